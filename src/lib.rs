@@ -1,0 +1,14 @@
+//! # blastfield
+//!
+//! Real-time explosion fragmentation after Chen & Xiong, "Simulation of Explosion
+//! Fragmentation Effect Based on Flow Field": the air speed behind a spherical blast front is
+//! a scalar field obeying a diffusion equation, advanced with the Douglas ADI scheme; its
+//! speed and gradient push rigid fragments, which tumble by a torque rule.
+//!
+//! - [`sim`]: the flow field, the wave front, fragment motion and the per-step loop.
+//! - [`model`]: meshes, glTF import, the built-in Utah teapot.
+//! - [`fracture`]: cutting a mesh into fragments.
+
+pub mod fracture;
+pub mod model;
+pub mod sim;

@@ -1,0 +1,8 @@
+//! Models: the mesh type, glTF import and the built-in Utah teapot.
+//!
+//! Pure Rust (glam + gltf): no GPU, no web. Everything works from bytes, because the browser
+//! has no file system.
+
+pub mod mesh;
+
+pub use mesh::{Aabb, Material, Mesh, Texture};

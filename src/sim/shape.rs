@@ -1,0 +1,64 @@
+//! The geometry of one fragment as the simulation sees it (METHOD §4, Step 1).
+//!
+//! ```text
+//! area-weighted centre   c = Σ Aᵢ gᵢ / Σ Aᵢ          (gᵢ: centroid of triangle i)
+//! principal normal       n = normalise(Σ Aᵢ nᵢ)      (fallback: any axis when the sum vanishes)
+//! mass                   m = density × thickness × Σ Aᵢ   (thin shell)
+//! ```
+
+use glam::Vec3;
+
+/// The outer surface of one fragment, in rest pose (world space, metres).
+///
+/// Only the outer (original) surface belongs here: the principal normal and the shell mass
+/// are defined on it. Inner and side faces made by the fracture are rendering detail.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FragmentShape {
+    /// Vertex positions.
+    pub vertices: Vec<Vec3>,
+    /// Triangles indexing `vertices`.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+/// What the simulation derives from a [`FragmentShape`] once, at set-up.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShapeProps {
+    /// Area-weighted centre of the surface (m).
+    pub centre: Vec3,
+    /// Area-weighted mean unit normal.
+    pub normal: Vec3,
+    /// Surface area (m²).
+    pub area: f32,
+}
+
+impl FragmentShape {
+    /// Area-weighted centre, principal normal and area.
+    ///
+    /// A shape with zero area (no triangles, or only degenerate ones) gets the vertex mean as
+    /// centre, +Y as normal and area 0.
+    pub fn props(&self) -> ShapeProps {
+        let mut area = 0.0f64;
+        let mut weighted = glam::DVec3::ZERO;
+        let mut normal = Vec3::ZERO;
+        for t in &self.triangles {
+            let [a, b, c] = t.map(|i| self.vertices[i as usize]);
+            let n2 = (b - a).cross(c - a); // 2 × area × unit normal
+            let ai = 0.5 * f64::from(n2.length());
+            area += ai;
+            weighted += ai * ((a + b + c) / 3.0).as_dvec3();
+            normal += n2;
+        }
+        let centre = if area > 0.0 {
+            (weighted / area).as_vec3()
+        } else if self.vertices.is_empty() {
+            Vec3::ZERO
+        } else {
+            self.vertices.iter().copied().sum::<Vec3>() / self.vertices.len() as f32
+        };
+        ShapeProps {
+            centre,
+            normal: normal.try_normalize().unwrap_or(Vec3::Y),
+            area: area as f32,
+        }
+    }
+}
