@@ -1,1 +1,450 @@
-//! Cutting a mesh into fragments.
+//! Cutting a mesh into fragments (METHOD §4, Step 1: the object arrives already broken).
+//!
+//! Works on any triangle soup: open, non-manifold, concave, several disjoint parts.
+//!
+//! ```text
+//! 1. weld        vertices within 1e-6 × diagonal share one geometric identity (seams)
+//! 2. seeds       N points spread evenly over the area: area-weighted candidates, then
+//!                farthest-point selection, denser near the blast point if asked     (seeds.rs)
+//! 3. cells       every surface point belongs to its nearest seed (3-d Voronoi diagram
+//!                restricted to the surface); triangles spanning several cells are clipped
+//!                along the bisector planes, so cracks are straight across triangles   (cut.rs)
+//! 4. islands     connected pieces of one cell (Euclidean cells can reach across a gap to
+//!                another sheet of the surface) become separate fragments         (assemble.rs)
+//! 5. shells      with thickness t > 0 each fragment gets an inner surface offset by −t along
+//!                the welded vertex normals and side walls along all its boundary edges (crack
+//!                edges and the mesh's own open border): shards of a thin shell look solid.
+//!                Closed meshes are treated the same way (no solid-cell capping).
+//! ```
+//!
+//! Alternatively ([`FractureParams::use_parts`]) each source part (`Mesh::triangle_part`, one
+//! per mesh node) becomes one fragment as it is, the paper's situation.
+//!
+//! Everything is deterministic: the same mesh and parameters give the same bits, on every
+//! platform (a self-contained SplitMix64 generator, no hashing order is ever observed).
+
+mod assemble;
+mod cut;
+mod hash;
+mod kdtree;
+mod seeds;
+mod weld;
+
+use std::fmt;
+use std::ops::Range;
+
+use glam::{Vec2, Vec3, Vec4};
+
+use crate::model::{Material, Mesh};
+use crate::sim::FragmentShape;
+
+/// Most pieces one call may ask for.
+pub const MAX_PIECES: u32 = 100_000;
+/// Most pieces per (non-degenerate) input triangle: beyond this the cells would be far finer
+/// than the tessellation, which is never what a caller wants and only costs time.
+pub const MAX_PIECES_PER_TRIANGLE: u32 = 64;
+/// Triangles (input or output) with area below this × (bounding-box diagonal)² are degenerate:
+/// input ones are dropped and counted, output slivers dropped and their area reported.
+pub const DEGENERATE_AREA_REL: f64 = 1e-12;
+/// Crack attribute value meaning "this edge is no crack" (metres; far beyond any line width).
+pub const NO_CRACK: f32 = 1.0e6;
+/// Vertices closer than this × diagonal are welded.
+const WELD_REL: f32 = 1e-6;
+
+/// Parameters of [`fracture`]; validated once, at the call.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FractureParams {
+    /// Number of cells to cut the surface into, 1..=[`MAX_PIECES`] and at most
+    /// [`MAX_PIECES_PER_TRIANGLE`] × triangles. Default: 86 (the paper's teapot).
+    /// The result may hold more fragments (islands) — see [`FractureReport`].
+    pub pieces: u32,
+    /// Seed of the random seed placement. Default: 1.
+    pub seed: u64,
+    /// Shell thickness of the shards (m), ≥ 0; 0 gives bare surface pieces without inner
+    /// surfaces or side walls. Default: 0.01.
+    pub thickness: f32,
+    /// Blast point (world, m) and density bias strength s ≥ 0: the seed density is
+    /// ρ = (1 + s) / (1 + s·d/R) at distance d from the point (R: bounding-sphere radius), so
+    /// fragments near the blast are up to (1 + s)× smaller in area. Default: `None` (uniform).
+    pub focus: Option<(Vec3, f32)>,
+    /// One fragment per source part (`Mesh::triangle_part`) instead of cutting; `pieces`,
+    /// `seed` and `focus` are then ignored and parts are never split into islands.
+    /// Default: false.
+    pub use_parts: bool,
+}
+
+impl Default for FractureParams {
+    fn default() -> Self {
+        Self {
+            pieces: 86,
+            seed: 1,
+            thickness: 0.01,
+            focus: None,
+            use_parts: false,
+        }
+    }
+}
+
+/// Why a mesh could not be fractured.
+#[derive(Clone, Debug, PartialEq)]
+pub enum FractureError {
+    /// The mesh has no triangles.
+    EmptyMesh,
+    /// Every triangle is degenerate (zero area).
+    NoArea,
+    /// A vertex position is NaN or infinite.
+    NonFinitePosition { vertex: usize },
+    /// `pieces` is 0 or above the limit for this mesh.
+    Pieces { requested: u32, max: u32 },
+    /// `thickness` is negative, NaN or infinite.
+    Thickness(f32),
+    /// The focus point or strength is not finite, or the strength is negative.
+    Focus,
+}
+
+impl fmt::Display for FractureError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::EmptyMesh => write!(f, "the mesh has no triangles to fracture"),
+            Self::NoArea => write!(f, "every triangle of the mesh has zero area"),
+            Self::NonFinitePosition { vertex } => {
+                write!(f, "vertex {vertex} has a NaN or infinite position")
+            }
+            Self::Pieces { requested, max } => write!(
+                f,
+                "cannot cut into {requested} pieces: choose 1 to {max} for this mesh \
+                 (at most {MAX_PIECES}, and {MAX_PIECES_PER_TRIANGLE} per triangle)"
+            ),
+            Self::Thickness(t) => {
+                write!(
+                    f,
+                    "shell thickness must be a finite number ≥ 0 (metres), got {t}"
+                )
+            }
+            Self::Focus => write!(
+                f,
+                "the blast focus needs a finite point and a finite density strength ≥ 0"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for FractureError {}
+
+/// Which surface of a shard a vertex belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[repr(u8)]
+pub enum SurfaceKind {
+    /// The original surface of the model (source material).
+    Outer = 0,
+    /// The offset inner surface of a thick shell (interior material).
+    Inner = 1,
+    /// A wall along the fragment's border, joining outer and inner (interior material).
+    Side = 2,
+}
+
+/// All fragments in one static, indexed vertex buffer (structure of arrays, rest pose, world
+/// space, metres). Every per-vertex array has the same length; triangles are counter-clockwise
+/// seen from outside the shard.
+///
+/// **Crack lines.** `crack[v]` holds, per corner of the vertex's triangle, the distance (m) to
+/// that triangle's edge k (corner k → corner k+1) when edge k is a crack (a border shared with
+/// another fragment), or [`NO_CRACK`] otherwise. Linearly interpolated across the triangle it
+/// is the exact in-plane distance to each crack edge, so a fragment shader draws the cracks of
+/// an intact object with
+/// `let d = min(c.x, min(c.y, c.z)); if d < line_width_m { colour = crack_colour; }`
+/// (or with a pixel width via `d / fwidth(d)`). Each side of a crack draws its half of the line.
+/// Triangles with a crack edge have vertices of their own; the others share vertices.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RenderMesh {
+    pub positions: Vec<Vec3>,
+    /// Unit shading normals (inner faces: reversed; side walls: flat).
+    pub normals: Vec<Vec3>,
+    pub uvs: Vec<Vec2>,
+    /// Linear RGBA vertex colours.
+    pub colors: Vec<Vec4>,
+    /// Fragment index of each vertex (selects the fragment's transform in the vertex shader).
+    pub fragment: Vec<u32>,
+    pub kind: Vec<SurfaceKind>,
+    /// Distances to crack edges (m), see the type docs.
+    pub crack: Vec<Vec3>,
+    /// Index into [`Fractured::materials`].
+    pub material: Vec<u32>,
+    /// Triangle list, three indices per triangle.
+    pub indices: Vec<u32>,
+    /// Per triangle (`indices.len() / 3`): the input triangle it comes from.
+    pub triangle_source: Vec<u32>,
+}
+
+impl RenderMesh {
+    fn with_capacity(vertices: usize, indices: usize) -> Self {
+        Self {
+            positions: Vec::with_capacity(vertices),
+            normals: Vec::with_capacity(vertices),
+            uvs: Vec::with_capacity(vertices),
+            colors: Vec::with_capacity(vertices),
+            fragment: Vec::with_capacity(vertices),
+            kind: Vec::with_capacity(vertices),
+            crack: Vec::with_capacity(vertices),
+            material: Vec::with_capacity(vertices),
+            indices: Vec::with_capacity(indices),
+            triangle_source: Vec::with_capacity(indices / 3),
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn push(
+        &mut self,
+        p: Vec3,
+        n: Vec3,
+        uv: Vec2,
+        color: Vec4,
+        fragment: u32,
+        kind: SurfaceKind,
+        crack: Vec3,
+        material: u32,
+    ) -> u32 {
+        self.positions.push(p);
+        self.normals.push(n);
+        self.uvs.push(uv);
+        self.colors.push(color);
+        self.fragment.push(fragment);
+        self.kind.push(kind);
+        self.crack.push(crack);
+        self.material.push(material);
+        (self.positions.len() - 1) as u32
+    }
+
+    fn triangle(&mut self, idx: [u32; 3], source: u32) {
+        self.indices.extend_from_slice(&idx);
+        self.triangle_source.push(source);
+    }
+
+    /// Number of vertices.
+    pub fn vertex_count(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Number of triangles.
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len() / 3
+    }
+}
+
+/// One fragment.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fragment {
+    /// Outer surface only, for the simulation (centre, principal normal, area).
+    pub shape: FragmentShape,
+    /// Outer surface area (m²); the simulation's mass is area × thickness × density.
+    pub area: f32,
+    /// Shell thickness (m), as requested.
+    pub thickness: f32,
+    /// The cell it was cut from: the seed index (or the part index with `use_parts`).
+    pub cell: u32,
+    /// 0 for the first connected piece of its cell, 1, 2, … for islands split off.
+    pub island: u32,
+    /// Its vertices in [`RenderMesh`] (contiguous).
+    pub vertices: Range<u32>,
+    /// Its indices in [`RenderMesh::indices`]: outer, then inner, then side triangles.
+    pub indices: Range<u32>,
+    /// The outer-surface prefix of `indices`.
+    pub outer_indices: Range<u32>,
+}
+
+/// What the fracture did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FractureReport {
+    /// Pieces asked for (cells to cut; the part count with `use_parts`).
+    pub requested: u32,
+    /// Fragments produced: `cells_nonempty + islands`.
+    pub produced: u32,
+    /// Seeds placed (equals `requested` unless the surface ran out of distinct points).
+    pub seeds: u32,
+    /// Cells that received any surface.
+    pub cells_nonempty: u32,
+    /// Extra fragments from disconnected pieces inside one cell.
+    pub islands: u32,
+    /// Input triangles used.
+    pub triangles_in: u32,
+    /// Input triangles dropped as degenerate (area below [`DEGENERATE_AREA_REL`]).
+    pub degenerate_dropped: u32,
+    /// Input triangles cut between cells.
+    pub triangles_split: u32,
+    /// Output slivers dropped, and their total area (m²), which is what the fragments lack.
+    pub slivers_dropped: u32,
+    pub sliver_area: f64,
+    /// Area of the input mesh and total outer area of the fragments (m²).
+    pub mesh_area: f64,
+    pub fragment_area: f64,
+}
+
+/// The fractured model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fractured {
+    /// Every fragment's outer, inner and side triangles.
+    pub render: RenderMesh,
+    pub fragments: Vec<Fragment>,
+    /// The input materials followed by the interior material of inner and side faces.
+    pub materials: Vec<Material>,
+    /// Index of the interior material in `materials` (= the input's material count).
+    pub interior_material: u32,
+    /// The cell seeds (empty with `use_parts`).
+    pub seeds: Vec<Vec3>,
+    pub report: FractureReport,
+}
+
+/// Cuts `mesh` into fragments; see the module docs for the method.
+///
+/// # Errors
+/// [`FractureError`] for an empty or all-degenerate mesh, non-finite positions, and parameters
+/// out of range.
+pub fn fracture(mesh: &Mesh, params: &FractureParams) -> Result<Fractured, FractureError> {
+    if mesh.triangles.is_empty() {
+        return Err(FractureError::EmptyMesh);
+    }
+    if let Some(vertex) = mesh.positions.iter().position(|p| !p.is_finite()) {
+        return Err(FractureError::NonFinitePosition { vertex });
+    }
+    if !(params.thickness.is_finite() && params.thickness >= 0.0) {
+        return Err(FractureError::Thickness(params.thickness));
+    }
+    if let Some((p, s)) = params.focus {
+        if !(p.is_finite() && s.is_finite() && s >= 0.0) {
+            return Err(FractureError::Focus);
+        }
+    }
+    let bounds = mesh.bounds().ok_or(FractureError::EmptyMesh)?;
+    let diag = 2.0 * bounds.radius();
+    let rep = weld::weld(&mesh.positions, (diag * WELD_REL).max(f32::MIN_POSITIVE));
+    let min_area = DEGENERATE_AREA_REL * f64::from(diag) * f64::from(diag);
+
+    // Usable triangles (in welded positions).
+    let mut tris = Vec::with_capacity(mesh.triangles.len());
+    let mut src = Vec::with_capacity(mesh.triangles.len());
+    let mut areas = Vec::with_capacity(mesh.triangles.len());
+    let mut rep_tris = Vec::with_capacity(mesh.triangles.len());
+    for (i, t) in mesh.triangles.iter().enumerate() {
+        let r = t.map(|v| rep[v as usize]);
+        let [a, b, c] = r.map(|v| mesh.positions[v as usize].as_dvec3());
+        let area = 0.5 * (b - a).cross(c - a).length();
+        if r[0] == r[1] || r[1] == r[2] || r[0] == r[2] || area <= min_area {
+            continue;
+        }
+        tris.push(*t);
+        src.push(i as u32);
+        areas.push(area);
+        rep_tris.push(r);
+    }
+    if tris.is_empty() {
+        return Err(FractureError::NoArea);
+    }
+    let max_pieces = MAX_PIECES.min((tris.len() as u32).saturating_mul(MAX_PIECES_PER_TRIANGLE));
+    if !params.use_parts && !(1..=max_pieces).contains(&params.pieces) {
+        return Err(FractureError::Pieces {
+            requested: params.pieces,
+            max: max_pieces,
+        });
+    }
+
+    let (cut, seeds) = if params.use_parts {
+        let tris_out = tris
+            .iter()
+            .zip(&src)
+            .zip(&rep_tris)
+            .map(|((&t, &s), &r)| cut::OutTri {
+                geo: r,
+                attr: t,
+                src: s,
+                cell: mesh.triangle_part[s as usize],
+            })
+            .collect();
+        let c = cut::Cut {
+            geo_pos: mesh.positions.clone(),
+            n_orig: mesh.positions.len() as u32,
+            tris: tris_out,
+            triangles_split: 0,
+            slivers_dropped: 0,
+            sliver_area: 0.0,
+        };
+        (c, Vec::new())
+    } else {
+        let density = params.focus.map(|(focus, strength)| seeds::Density {
+            focus,
+            strength,
+            radius: bounds.radius().max(f32::MIN_POSITIVE),
+        });
+        let seeds = seeds::place(
+            &mesh.positions,
+            &rep_tris,
+            &areas,
+            params.pieces as usize,
+            params.seed,
+            density,
+        );
+        let tree = kdtree::KdTree::new(&seeds);
+        // Nearest seed of every representative vertex; mesh order is spatially coherent, so
+        // the previous answer is a good start.
+        let mut cell = vec![(u32::MAX, f32::INFINITY); mesh.positions.len()];
+        let mut last = 0u32;
+        for (v, &p) in mesh.positions.iter().enumerate() {
+            if rep[v] as usize == v {
+                let start = (last, seeds[last as usize].distance_squared(p));
+                cell[v] = tree.nearest_from(p, start);
+                last = cell[v].0;
+            }
+        }
+        let cutter = cut::Cutter {
+            positions: &mesh.positions,
+            rep: &rep,
+            seeds: &seeds,
+            tree: &tree,
+            cell: &cell,
+            min_double_area: 2.0 * min_area,
+        };
+        (cutter.run(&tris, &src), seeds)
+    };
+
+    let interior_material = mesh.materials.len() as u32;
+    let asm = assemble::Assembly {
+        mesh,
+        cut: &cut,
+        thickness: params.thickness,
+        split_islands: !params.use_parts,
+        interior_material,
+    }
+    .run();
+    let mut materials = mesh.materials.clone();
+    materials.push(Material {
+        name: "fracture interior".to_owned(),
+        base_color: Vec4::new(0.55, 0.52, 0.48, 1.0),
+        base_color_texture: None,
+        double_sided: false,
+    });
+    let report = FractureReport {
+        requested: if params.use_parts {
+            mesh.part_count.max(1)
+        } else {
+            params.pieces
+        },
+        produced: asm.fragments.len() as u32,
+        seeds: seeds.len() as u32,
+        cells_nonempty: asm.cells_nonempty as u32,
+        islands: asm.islands as u32,
+        triangles_in: tris.len() as u32,
+        degenerate_dropped: (mesh.triangles.len() - tris.len()) as u32,
+        triangles_split: cut.triangles_split as u32,
+        slivers_dropped: cut.slivers_dropped as u32,
+        sliver_area: cut.sliver_area,
+        mesh_area: areas.iter().sum(),
+        fragment_area: asm.fragments.iter().map(|f| f64::from(f.area)).sum(),
+    };
+    Ok(Fractured {
+        render: asm.render,
+        fragments: asm.fragments,
+        materials,
+        interior_material,
+        seeds,
+        report,
+    })
+}

@@ -1,0 +1,455 @@
+//! From cut triangles to fragments: islands, crack edges, shells, the render mesh.
+//!
+//! ```text
+//! islands      union-find over outer triangles sharing a welded edge inside one cell
+//! fragment     one per connected component, ordered by (cell, first triangle)
+//! boundary     an edge no other triangle of the same fragment shares
+//! crack edge   a boundary edge that some triangle of another fragment shares
+//! inner        outer vertex p ↦ p − t · n̂(p), n̂ = area-weighted normal of the welded vertex
+//! side wall    per boundary edge a→b: quad (a, a′, b′, b), facing away from the fragment
+//! ```
+
+use std::ops::Range;
+
+use glam::{Vec2, Vec3, Vec4};
+
+use super::cut::{Cut, OutTri};
+use super::{Fragment, RenderMesh, SurfaceKind, NO_CRACK};
+use crate::model::Mesh;
+use crate::sim::FragmentShape;
+
+pub struct Assembly<'a> {
+    pub mesh: &'a Mesh,
+    pub cut: &'a Cut,
+    /// Shell thickness (m), 0 for a bare surface.
+    pub thickness: f32,
+    /// Whether disconnected pieces of one cell become separate fragments.
+    pub split_islands: bool,
+    pub interior_material: u32,
+}
+
+pub struct Assembled {
+    pub render: RenderMesh,
+    pub fragments: Vec<Fragment>,
+    pub islands: usize,
+    pub cells_nonempty: usize,
+}
+
+fn find(parent: &mut [u32], mut x: u32) -> u32 {
+    while parent[x as usize] != x {
+        let p = parent[parent[x as usize] as usize];
+        parent[x as usize] = p;
+        x = p;
+    }
+    x
+}
+
+/// Corner attributes of an outer triangle.
+struct Corner {
+    normal: Vec3,
+    uv: Vec2,
+    color: Vec4,
+}
+
+impl Assembly<'_> {
+    pub fn run(&self) -> Assembled {
+        let cut = self.cut;
+        let tris = &cut.tris;
+        let ngeo = cut.geo_pos.len();
+        // Incidence: geometric vertex → triangles.
+        let mut inc_start = vec![0u32; ngeo + 1];
+        for t in tris {
+            for &g in &t.geo {
+                inc_start[g as usize + 1] += 1;
+            }
+        }
+        for k in 0..ngeo {
+            inc_start[k + 1] += inc_start[k];
+        }
+        let mut fill = inc_start.clone();
+        let mut inc = vec![0u32; tris.len() * 3];
+        for (i, t) in tris.iter().enumerate() {
+            for &g in &t.geo {
+                inc[fill[g as usize] as usize] = i as u32;
+                fill[g as usize] += 1;
+            }
+        }
+        drop(fill);
+        let neighbours = |t: usize, k: usize| {
+            let (a, b) = (tris[t].geo[k], tris[t].geo[(k + 1) % 3]);
+            inc[inc_start[a as usize] as usize..inc_start[a as usize + 1] as usize]
+                .iter()
+                .copied()
+                .filter(move |&u| u as usize != t && tris[u as usize].geo.contains(&b))
+        };
+
+        // Components.
+        let ncells = tris.iter().map(|t| t.cell + 1).max().unwrap_or(0) as usize;
+        let mut comp_of_tri = vec![0u32; tris.len()];
+        let mut comp_cell: Vec<u32> = Vec::new();
+        if self.split_islands {
+            let mut parent: Vec<u32> = (0..tris.len() as u32).collect();
+            for t in 0..tris.len() {
+                for k in 0..3 {
+                    for u in neighbours(t, k) {
+                        if (u as usize) > t && tris[u as usize].cell == tris[t].cell {
+                            let (ra, rb) = (find(&mut parent, t as u32), find(&mut parent, u));
+                            if ra != rb {
+                                parent[ra.max(rb) as usize] = ra.min(rb);
+                            }
+                        }
+                    }
+                }
+            }
+            let mut comp_of_root = vec![u32::MAX; tris.len()];
+            for t in 0..tris.len() {
+                let r = find(&mut parent, t as u32) as usize;
+                if comp_of_root[r] == u32::MAX {
+                    comp_of_root[r] = comp_cell.len() as u32;
+                    comp_cell.push(tris[t].cell);
+                }
+                comp_of_tri[t] = comp_of_root[r];
+            }
+        } else {
+            let mut comp_of_cell = vec![u32::MAX; ncells];
+            for (t, tri) in tris.iter().enumerate() {
+                let c = &mut comp_of_cell[tri.cell as usize];
+                if *c == u32::MAX {
+                    *c = comp_cell.len() as u32;
+                    comp_cell.push(tri.cell);
+                }
+                comp_of_tri[t] = *c;
+            }
+        }
+        // Fragments ordered by (cell, first appearance).
+        let mut order: Vec<u32> = (0..comp_cell.len() as u32).collect();
+        order.sort_by_key(|&c| (comp_cell[c as usize], c));
+        let mut frag_of_comp = vec![0u32; comp_cell.len()];
+        let mut island_of_frag = Vec::with_capacity(order.len());
+        let mut cells_nonempty = 0;
+        for (f, &c) in order.iter().enumerate() {
+            frag_of_comp[c as usize] = f as u32;
+            let first = f == 0 || comp_cell[order[f - 1] as usize] != comp_cell[c as usize];
+            if first {
+                cells_nonempty += 1;
+                island_of_frag.push(0);
+            } else {
+                island_of_frag.push(island_of_frag[f - 1] + 1);
+            }
+        }
+        let nfrag = order.len();
+        let frag: Vec<u32> = comp_of_tri
+            .iter()
+            .map(|&c| frag_of_comp[c as usize])
+            .collect();
+
+        // Edge flags: bit k boundary edge k, bit 3 + k crack edge k.
+        let flags: Vec<u8> = (0..tris.len())
+            .map(|t| {
+                let mut fl = 0u8;
+                for k in 0..3 {
+                    let (mut same, mut other) = (false, false);
+                    for u in neighbours(t, k) {
+                        if frag[u as usize] == frag[t] {
+                            same = true;
+                        } else {
+                            other = true;
+                        }
+                    }
+                    if !same {
+                        fl |= 1 << k;
+                        if other {
+                            fl |= 1 << (3 + k);
+                        }
+                    }
+                }
+                fl
+            })
+            .collect();
+
+        // Offset directions of the welded vertices.
+        let offset: Vec<Vec3> = if self.thickness > 0.0 {
+            let mut acc = vec![Vec3::ZERO; ngeo];
+            for t in tris {
+                let [a, b, c] = t.geo.map(|g| cut.geo_pos[g as usize]);
+                let n = (b - a).cross(c - a);
+                for &g in &t.geo {
+                    acc[g as usize] += n;
+                }
+            }
+            acc.into_iter().map(|n| n.normalize_or_zero()).collect()
+        } else {
+            Vec::new()
+        };
+
+        // Triangles grouped by fragment, input order kept.
+        let mut fstart = vec![0u32; nfrag + 1];
+        for &f in &frag {
+            fstart[f as usize + 1] += 1;
+        }
+        for k in 0..nfrag {
+            fstart[k + 1] += fstart[k];
+        }
+        let mut fill = fstart.clone();
+        let mut by_frag = vec![0u32; tris.len()];
+        for (t, &f) in frag.iter().enumerate() {
+            by_frag[fill[f as usize] as usize] = t as u32;
+            fill[f as usize] += 1;
+        }
+
+        let mut e = Emitter::new(self, ngeo, tris.len(), self.thickness > 0.0);
+        let mut fragments = Vec::with_capacity(nfrag);
+        for f in 0..nfrag {
+            let list = &by_frag[fstart[f] as usize..fstart[f + 1] as usize];
+            let cell = tris[list[0] as usize].cell;
+            let mut frag = e.fragment(f as u32, list, &flags, &offset);
+            frag.cell = cell;
+            frag.island = island_of_frag[f];
+            fragments.push(frag);
+        }
+        Assembled {
+            render: e.render,
+            fragments,
+            islands: nfrag - cells_nonempty,
+            cells_nonempty,
+        }
+    }
+
+    fn corner(&self, t: &OutTri, k: usize) -> Corner {
+        let m = self.mesh;
+        let a = t.attr[k];
+        if a < self.cut.n_orig {
+            let v = a as usize;
+            return Corner {
+                normal: m.normals[v],
+                uv: m.uvs[v],
+                color: m.colors[v],
+            };
+        }
+        let src = m.triangles[t.src as usize];
+        let q = src.map(|v| m.positions[v as usize]);
+        let w = barycentric(self.cut.geo_pos[a as usize], q);
+        let [i, j, l] = src.map(|v| v as usize);
+        Corner {
+            normal: (m.normals[i] * w[0] + m.normals[j] * w[1] + m.normals[l] * w[2])
+                .try_normalize()
+                .unwrap_or(m.normals[i]),
+            uv: m.uvs[i] * w[0] + m.uvs[j] * w[1] + m.uvs[l] * w[2],
+            color: m.colors[i] * w[0] + m.colors[j] * w[1] + m.colors[l] * w[2],
+        }
+    }
+}
+
+/// Barycentric coordinates of `p` (projected onto the plane of `q`).
+fn barycentric(p: Vec3, q: [Vec3; 3]) -> [f32; 3] {
+    let (e0, e1, ep) = (q[1] - q[0], q[2] - q[0], p - q[0]);
+    let (d00, d01, d11) = (e0.dot(e0), e0.dot(e1), e1.dot(e1));
+    let (d20, d21) = (ep.dot(e0), ep.dot(e1));
+    let den = d00 * d11 - d01 * d01;
+    if den <= 0.0 || !den.is_finite() {
+        return [1.0 / 3.0; 3];
+    }
+    let v = ((d11 * d20 - d01 * d21) / den).clamp(0.0, 1.0);
+    let w = ((d00 * d21 - d01 * d20) / den).clamp(0.0, 1.0 - v);
+    [1.0 - v - w, v, w]
+}
+
+/// Builds the render mesh fragment by fragment.
+struct Emitter<'a, 'b> {
+    asm: &'b Assembly<'a>,
+    render: RenderMesh,
+    /// Per attribute id: (fragment, source triangle, render index) of its outer vertex.
+    outer_stamp: Vec<(u32, u32, u32)>,
+    inner_stamp: Vec<(u32, u32, u32)>,
+    /// Per geometric id: (fragment, local index) in the fragment's shape.
+    shape_stamp: Vec<(u32, u32)>,
+}
+
+impl<'a, 'b> Emitter<'a, 'b> {
+    fn new(asm: &'b Assembly<'a>, ngeo: usize, ntris: usize, shell: bool) -> Self {
+        let est_v = if shell { ntris * 2 } else { ntris } + ntris / 4;
+        Self {
+            asm,
+            render: RenderMesh::with_capacity(est_v, ntris * if shell { 6 } else { 3 }),
+            outer_stamp: vec![(u32::MAX, 0, 0); ngeo],
+            inner_stamp: if shell {
+                vec![(u32::MAX, 0, 0); ngeo]
+            } else {
+                Vec::new()
+            },
+            shape_stamp: vec![(u32::MAX, 0); ngeo],
+        }
+    }
+
+    fn fragment(&mut self, f: u32, list: &[u32], flags: &[u8], offset: &[Vec3]) -> Fragment {
+        let asm = self.asm;
+        let cut = asm.cut;
+        let thickness = asm.thickness;
+        let v0 = self.render.positions.len() as u32;
+        let i0 = self.render.indices.len() as u32;
+        let mut shape = FragmentShape::default();
+        let mut area = 0.0f64;
+        // Outer surface.
+        for &t in list {
+            let tri = &cut.tris[t as usize];
+            let fl = flags[t as usize];
+            let p = tri.geo.map(|g| cut.geo_pos[g as usize]);
+            let n2 = (p[1] - p[0]).cross(p[2] - p[0]);
+            let len2 = n2.length();
+            area += 0.5 * f64::from(len2);
+            let material = asm.mesh.triangle_material[tri.src as usize];
+            let mut crack = [Vec3::splat(NO_CRACK); 3];
+            if fl & 0b111000 != 0 {
+                for k in 0..3 {
+                    if fl & (1 << (3 + k)) != 0 {
+                        // Edge k runs from corner k to k+1; its opposite corner is k+2.
+                        let len = p[k].distance(p[(k + 1) % 3]);
+                        let h = if len > 0.0 { len2 / len } else { 0.0 };
+                        for (j, c) in crack.iter_mut().enumerate() {
+                            c[k] = if j == (k + 2) % 3 { h } else { 0.0 };
+                        }
+                    }
+                }
+            }
+            let mut idx = [0u32; 3];
+            for k in 0..3 {
+                let a = tri.attr[k] as usize;
+                let st = self.outer_stamp[a];
+                let shareable = fl & 0b111000 == 0;
+                let src_key = if tri.attr[k] < cut.n_orig {
+                    u32::MAX
+                } else {
+                    tri.src
+                };
+                if shareable
+                    && st.0 == f
+                    && st.1 == src_key
+                    && self.render.material[st.2 as usize] == material
+                {
+                    idx[k] = st.2;
+                    continue;
+                }
+                let c = asm.corner(tri, k);
+                idx[k] = self.render.push(
+                    p[k],
+                    c.normal,
+                    c.uv,
+                    c.color,
+                    f,
+                    SurfaceKind::Outer,
+                    crack[k],
+                    material,
+                );
+                if shareable {
+                    self.outer_stamp[a] = (f, src_key, idx[k]);
+                }
+            }
+            self.render.triangle(idx, tri.src);
+            // Shape.
+            let mut local = [0u32; 3];
+            for k in 0..3 {
+                let g = tri.geo[k] as usize;
+                if self.shape_stamp[g].0 != f {
+                    self.shape_stamp[g] = (f, shape.vertices.len() as u32);
+                    shape.vertices.push(p[k]);
+                }
+                local[k] = self.shape_stamp[g].1;
+            }
+            shape.triangles.push(local);
+        }
+        let outer_end = self.render.indices.len() as u32;
+        if thickness > 0.0 {
+            let inner_pos = |g: u32, fallback: Vec3| {
+                let n = offset[g as usize];
+                let n = if n == Vec3::ZERO { fallback } else { n };
+                cut.geo_pos[g as usize] - thickness * n
+            };
+            let mat = asm.interior_material;
+            // Inner surface, reversed winding.
+            for &t in list {
+                let tri = &cut.tris[t as usize];
+                let mut idx = [0u32; 3];
+                for k in 0..3 {
+                    let a = tri.attr[k] as usize;
+                    let src_key = if tri.attr[k] < cut.n_orig {
+                        u32::MAX
+                    } else {
+                        tri.src
+                    };
+                    let st = self.inner_stamp[a];
+                    if st.0 == f && st.1 == src_key {
+                        idx[k] = st.2;
+                        continue;
+                    }
+                    let c = asm.corner(tri, k);
+                    idx[k] = self.render.push(
+                        inner_pos(tri.geo[k], c.normal),
+                        -c.normal,
+                        c.uv,
+                        c.color,
+                        f,
+                        SurfaceKind::Inner,
+                        Vec3::splat(NO_CRACK),
+                        mat,
+                    );
+                    self.inner_stamp[a] = (f, src_key, idx[k]);
+                }
+                self.render.triangle([idx[0], idx[2], idx[1]], tri.src);
+            }
+            // Side walls along boundary edges.
+            for &t in list {
+                let fl = flags[t as usize];
+                if fl & 0b111 == 0 {
+                    continue;
+                }
+                let tri = &cut.tris[t as usize];
+                for k in 0..3 {
+                    if fl & (1 << k) == 0 {
+                        continue;
+                    }
+                    let k1 = (k + 1) % 3;
+                    let (ca, cb) = (asm.corner(tri, k), asm.corner(tri, k1));
+                    let a = cut.geo_pos[tri.geo[k] as usize];
+                    let b = cut.geo_pos[tri.geo[k1] as usize];
+                    let a_in = inner_pos(tri.geo[k], ca.normal);
+                    let b_in = inner_pos(tri.geo[k1], cb.normal);
+                    let n = (a_in - a).cross(b_in - a) + (b_in - a).cross(b - a);
+                    let Some(n) = n.try_normalize() else { continue };
+                    let mut push = |p: Vec3, c: &Corner| {
+                        self.render.push(
+                            p,
+                            n,
+                            c.uv,
+                            c.color,
+                            f,
+                            SurfaceKind::Side,
+                            Vec3::splat(NO_CRACK),
+                            mat,
+                        )
+                    };
+                    let ia = push(a, &ca);
+                    let ib = push(b, &cb);
+                    let ib2 = push(b_in, &cb);
+                    let ia2 = push(a_in, &ca);
+                    self.render.triangle([ia, ia2, ib2], tri.src);
+                    self.render.triangle([ia, ib2, ib], tri.src);
+                }
+            }
+        }
+        let v1 = self.render.positions.len() as u32;
+        let i1 = self.render.indices.len() as u32;
+        Fragment {
+            shape,
+            area: area as f32,
+            thickness,
+            cell: 0,
+            island: 0,
+            vertices: v0..v1,
+            indices: i0..i1,
+            outer_indices: Range {
+                start: i0,
+                end: outer_end,
+            },
+        }
+    }
+}
