@@ -83,24 +83,43 @@ impl Assembly<'_> {
                 .filter(move |&u| u as usize != t && tris[u as usize].geo.contains(&b))
         };
 
-        // Components.
+        // Edge flags: bit k boundary edge k, bit 3 + k crack edge k. A neighbour in the same
+        // cell is in the same fragment (fragments are the cells' edge-connected components),
+        // so one pass over the edges serves both the flags and the components.
         let ncells = tris.iter().map(|t| t.cell + 1).max().unwrap_or(0) as usize;
         let mut comp_of_tri = vec![0u32; tris.len()];
         let mut comp_cell: Vec<u32> = Vec::new();
-        if self.split_islands {
-            let mut parent: Vec<u32> = (0..tris.len() as u32).collect();
-            for t in 0..tris.len() {
-                for k in 0..3 {
-                    for u in neighbours(t, k) {
-                        if (u as usize) > t && tris[u as usize].cell == tris[t].cell {
-                            let (ra, rb) = (find(&mut parent, t as u32), find(&mut parent, u));
-                            if ra != rb {
-                                parent[ra.max(rb) as usize] = ra.min(rb);
-                            }
+        let mut parent: Vec<u32> = (0..tris.len() as u32).collect();
+        let mut flags = vec![0u8; tris.len()];
+        for t in 0..tris.len() {
+            let mut fl = 0u8;
+            for k in 0..3 {
+                let (mut same, mut other) = (false, false);
+                for u in neighbours(t, k) {
+                    if tris[u as usize].cell != tris[t].cell {
+                        other = true;
+                        continue;
+                    }
+                    same = true;
+                    if (u as usize) > t {
+                        let (ra, rb) = (find(&mut parent, t as u32), find(&mut parent, u));
+                        if ra != rb {
+                            parent[ra.max(rb) as usize] = ra.min(rb);
                         }
                     }
                 }
+                if !same {
+                    fl |= 1 << k;
+                    if other {
+                        fl |= 1 << (3 + k);
+                    }
+                }
             }
+            flags[t] = fl;
+        }
+
+        // Components.
+        if self.split_islands {
             let mut comp_of_root = vec![u32::MAX; tris.len()];
             for t in 0..tris.len() {
                 let r = find(&mut parent, t as u32) as usize;
@@ -141,30 +160,6 @@ impl Assembly<'_> {
         let frag: Vec<u32> = comp_of_tri
             .iter()
             .map(|&c| frag_of_comp[c as usize])
-            .collect();
-
-        // Edge flags: bit k boundary edge k, bit 3 + k crack edge k.
-        let flags: Vec<u8> = (0..tris.len())
-            .map(|t| {
-                let mut fl = 0u8;
-                for k in 0..3 {
-                    let (mut same, mut other) = (false, false);
-                    for u in neighbours(t, k) {
-                        if frag[u as usize] == frag[t] {
-                            same = true;
-                        } else {
-                            other = true;
-                        }
-                    }
-                    if !same {
-                        fl |= 1 << k;
-                        if other {
-                            fl |= 1 << (3 + k);
-                        }
-                    }
-                }
-                fl
-            })
             .collect();
 
         // Offset directions of the welded vertices.
@@ -260,23 +255,22 @@ struct Emitter<'a, 'b> {
     render: RenderMesh,
     /// Per attribute id: (fragment, source triangle, render index) of its outer vertex.
     outer_stamp: Vec<(u32, u32, u32)>,
-    inner_stamp: Vec<(u32, u32, u32)>,
+    /// Geometric id of each outer vertex of the current fragment.
+    outer_geo: Vec<u32>,
     /// Per geometric id: (fragment, local index) in the fragment's shape.
     shape_stamp: Vec<(u32, u32)>,
 }
 
 impl<'a, 'b> Emitter<'a, 'b> {
     fn new(asm: &'b Assembly<'a>, ngeo: usize, ntris: usize, shell: bool) -> Self {
-        let est_v = if shell { ntris * 2 } else { ntris } + ntris / 4;
+        // Typical sizes: about 0.6 outer vertices per triangle plus three per crack triangle,
+        // doubled by the inner surface, plus the walls.
+        let (est_v, est_i) = if shell { (3 * ntris, 7 * ntris) } else { (ntris, 3 * ntris) };
         Self {
             asm,
-            render: RenderMesh::with_capacity(est_v, ntris * if shell { 6 } else { 3 }),
+            render: RenderMesh::with_capacity(est_v, est_i),
             outer_stamp: vec![(u32::MAX, 0, 0); ngeo],
-            inner_stamp: if shell {
-                vec![(u32::MAX, 0, 0); ngeo]
-            } else {
-                Vec::new()
-            },
+            outer_geo: Vec::new(),
             shape_stamp: vec![(u32::MAX, 0); ngeo],
         }
     }
@@ -287,6 +281,7 @@ impl<'a, 'b> Emitter<'a, 'b> {
         let thickness = asm.thickness;
         let v0 = self.render.positions.len() as u32;
         let i0 = self.render.indices.len() as u32;
+        self.outer_geo.clear();
         let mut shape = FragmentShape::default();
         let mut area = 0.0f64;
         // Outer surface.
@@ -340,6 +335,7 @@ impl<'a, 'b> Emitter<'a, 'b> {
                     crack[k],
                     material,
                 );
+                self.outer_geo.push(tri.geo[k]);
                 if shareable {
                     self.outer_stamp[a] = (f, src_key, idx[k]);
                 }
@@ -359,82 +355,7 @@ impl<'a, 'b> Emitter<'a, 'b> {
         }
         let outer_end = self.render.indices.len() as u32;
         if thickness > 0.0 {
-            let inner_pos = |g: u32, fallback: Vec3| {
-                let n = offset[g as usize];
-                let n = if n == Vec3::ZERO { fallback } else { n };
-                cut.geo_pos[g as usize] - thickness * n
-            };
-            let mat = asm.interior_material;
-            // Inner surface, reversed winding.
-            for &t in list {
-                let tri = &cut.tris[t as usize];
-                let mut idx = [0u32; 3];
-                for k in 0..3 {
-                    let a = tri.attr[k] as usize;
-                    let src_key = if tri.attr[k] < cut.n_orig {
-                        u32::MAX
-                    } else {
-                        tri.src
-                    };
-                    let st = self.inner_stamp[a];
-                    if st.0 == f && st.1 == src_key {
-                        idx[k] = st.2;
-                        continue;
-                    }
-                    let c = asm.corner(tri, k);
-                    idx[k] = self.render.push(
-                        inner_pos(tri.geo[k], c.normal),
-                        -c.normal,
-                        c.uv,
-                        c.color,
-                        f,
-                        SurfaceKind::Inner,
-                        Vec3::splat(NO_CRACK),
-                        mat,
-                    );
-                    self.inner_stamp[a] = (f, src_key, idx[k]);
-                }
-                self.render.triangle([idx[0], idx[2], idx[1]], tri.src);
-            }
-            // Side walls along boundary edges.
-            for &t in list {
-                let fl = flags[t as usize];
-                if fl & 0b111 == 0 {
-                    continue;
-                }
-                let tri = &cut.tris[t as usize];
-                for k in 0..3 {
-                    if fl & (1 << k) == 0 {
-                        continue;
-                    }
-                    let k1 = (k + 1) % 3;
-                    let (ca, cb) = (asm.corner(tri, k), asm.corner(tri, k1));
-                    let a = cut.geo_pos[tri.geo[k] as usize];
-                    let b = cut.geo_pos[tri.geo[k1] as usize];
-                    let a_in = inner_pos(tri.geo[k], ca.normal);
-                    let b_in = inner_pos(tri.geo[k1], cb.normal);
-                    let n = (a_in - a).cross(b_in - a) + (b_in - a).cross(b - a);
-                    let Some(n) = n.try_normalize() else { continue };
-                    let mut push = |p: Vec3, c: &Corner| {
-                        self.render.push(
-                            p,
-                            n,
-                            c.uv,
-                            c.color,
-                            f,
-                            SurfaceKind::Side,
-                            Vec3::splat(NO_CRACK),
-                            mat,
-                        )
-                    };
-                    let ia = push(a, &ca);
-                    let ib = push(b, &cb);
-                    let ib2 = push(b_in, &cb);
-                    let ia2 = push(a_in, &ca);
-                    self.render.triangle([ia, ia2, ib2], tri.src);
-                    self.render.triangle([ia, ib2, ib], tri.src);
-                }
-            }
+            self.shell(f, list, flags, offset, v0, i0);
         }
         let v1 = self.render.positions.len() as u32;
         let i1 = self.render.indices.len() as u32;
@@ -450,6 +371,60 @@ impl<'a, 'b> Emitter<'a, 'b> {
                 start: i0,
                 end: outer_end,
             },
+        }
+    }
+
+    /// Inner surface (a reversed, offset copy of the outer vertices and triangles) and side
+    /// walls along the boundary edges of fragment `f`, whose outer part starts at vertex `v0`
+    /// and index `i0`.
+    fn shell(&mut self, f: u32, list: &[u32], flags: &[u8], offset: &[Vec3], v0: u32, i0: u32) {
+        let cut = self.asm.cut;
+        let thickness = self.asm.thickness;
+        let mat = self.asm.interior_material;
+        let r = &mut self.render;
+        let (v0u, v1u) = (v0 as usize, r.positions.len());
+        let n_outer = (v1u - v0u) as u32;
+        for (i, &g) in self.outer_geo.iter().enumerate() {
+            let v = v0u + i;
+            let n = offset[g as usize];
+            let n = if n == Vec3::ZERO { r.normals[v] } else { n };
+            r.positions.push(cut.geo_pos[g as usize] - thickness * n);
+            r.normals.push(-r.normals[v]);
+        }
+        r.uvs.extend_from_within(v0u..v1u);
+        r.colors.extend_from_within(v0u..v1u);
+        r.fragment.resize(r.positions.len(), f);
+        r.kind.resize(r.positions.len(), SurfaceKind::Inner);
+        r.crack.resize(r.positions.len(), Vec3::splat(NO_CRACK));
+        r.material.resize(r.positions.len(), mat);
+        let (i0u, i1u) = (i0 as usize, r.indices.len());
+        for k in (i0u..i1u).step_by(3) {
+            let [a, b, c] = [r.indices[k], r.indices[k + 1], r.indices[k + 2]];
+            r.indices.extend_from_slice(&[a + n_outer, c + n_outer, b + n_outer]);
+            r.triangle_source.push(r.triangle_source[k / 3]);
+        }
+        // Side walls: quad (a, a′, b′, b) per boundary edge a → b.
+        for (j, &t) in list.iter().enumerate() {
+            let fl = flags[t as usize];
+            if fl & 0b111 == 0 {
+                continue;
+            }
+            let src = cut.tris[t as usize].src;
+            let base = i0u + 3 * j;
+            for k in (0..3).filter(|&k| fl & (1 << k) != 0) {
+                let (ia, ib) = (r.indices[base + k], r.indices[base + (k + 1) % 3]);
+                let (ia2, ib2) = (ia + n_outer, ib + n_outer);
+                let q = [ia, ib, ib2, ia2].map(|i| r.positions[i as usize]);
+                let n = (q[3] - q[0]).cross(q[2] - q[0]) + (q[2] - q[0]).cross(q[1] - q[0]);
+                let Some(n) = n.try_normalize() else { continue };
+                let first = r.positions.len() as u32;
+                for (i, &v) in [ia, ib, ib, ia].iter().enumerate() {
+                    let (uv, color) = (r.uvs[v as usize], r.colors[v as usize]);
+                    r.push(q[i], n, uv, color, f, SurfaceKind::Side, Vec3::splat(NO_CRACK), mat);
+                }
+                r.triangle([first, first + 3, first + 2], src);
+                r.triangle([first, first + 2, first + 1], src);
+            }
         }
     }
 }
