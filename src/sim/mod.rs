@@ -1,7 +1,27 @@
 //! The simulation core: flow field, wave front, fragments (METHOD §2–§4).
 //!
-//! Depends on glam only: no GPU, no web.
+//! ```text
+//!   params ──validate──▶ Simulation::new ──▶ per blast: Grid + Field (Douglas ADI) + Front
+//!                                       └──▶ Fragments (from FragmentShape: centre, normal, mass)
+//!   Simulation::step:  front → wake + tumble → Douglas x/y/z → gradient → move fragments
+//! ```
+//!
+//! Depends on glam only: no GPU, no web. The same code runs natively and in wasm.
 
+pub mod field;
+pub mod fragment;
+pub mod front;
+pub mod grid;
+pub mod params;
 pub mod shape;
+pub mod simulation;
+pub mod tridiag;
 
+pub use field::Field;
+pub use fragment::{FragmentState, Fragments, Tumble};
+pub use front::Front;
+pub use grid::Grid;
+pub use params::{BlastParams, FrontLaw, ParamError, PushLaw};
 pub use shape::{FragmentShape, ShapeProps};
+pub use simulation::{BlastSpec, SimError, Simulation};
+pub use tridiag::ThomasFactors;

@@ -1,0 +1,365 @@
+//! The air-speed field behind the blast front and its Douglas ADI time step (METHOD §2–§3).
+//!
+//! ```text
+//!   ∂v/∂t = a (∂²v/∂x² + ∂²v/∂y² + ∂²v/∂z²) + c                                   (4)
+//!
+//!   Douglas scheme, delta form, r = a τ / h²,  δx² v = v(i+1) − 2 v(i) + v(i−1):
+//!     S          = r (δx² + δy² + δz²) vⁿ + τ c
+//!     (1 − r/2 δx²) Δ*  = S
+//!     (1 − r/2 δy²) Δ** = Δ*
+//!     (1 − r/2 δz²) Δ   = Δ**
+//!     vⁿ⁺¹ = max(vⁿ + Δ, 0)                     (speed cannot be negative; Δ = 0 on faces)
+//!
+//!   gradient: central differences inside, one-sided on the faces
+//!   v(x, y, z, 0) = u  where |x − blast|² ≤ R²,  0 elsewhere;   v = 0 on all six faces
+//! ```
+//!
+//! The delta form is algebraically identical to METHOD's three-line form: O(τ² + h²),
+//! unconditionally stable. Each fractional step is a set of independent tridiagonal solves,
+//! one per grid line, all sharing one [`ThomasFactors`].
+//!
+//! Memory layout and order of work: x is the fastest axis. Everything except the last
+//! back-substitution happens plane by plane (a z-plane of a 65³ grid is 17 KB, in L1): build
+//! S for plane k, solve its x-lines and y-lines, then run the z forward elimination for that
+//! plane against plane k−1. A single backward pass over the planes finishes the z solve and
+//! updates v. The y and z recurrences run on whole rows/planes at once (many independent lines
+//! per SIMD register); the x recurrence runs across the rows of a plane, so that its lines are
+//! independent in the inner loop as well. No allocation happens per step.
+
+use glam::{Vec3, Vec4};
+
+use super::grid::Grid;
+use super::tridiag::ThomasFactors;
+
+/// The speed field on a [`Grid`] with its Douglas stepper and the sampled speed/gradient.
+#[derive(Clone, Debug)]
+pub struct Field {
+    grid: Grid,
+    /// Mesh ratio r = a τ / h².
+    r: f32,
+    tau: f32,
+    c: f32,
+    clamp: bool,
+    factors: ThomasFactors,
+    /// Speed vⁿ at every node (m/s).
+    v: Vec<f32>,
+    /// Scratch for S → Δ* → Δ** → Δ; zero on the faces.
+    delta: Vec<f32>,
+    /// Per node `(v, ∂v/∂x, ∂v/∂y, ∂v/∂z)`, what trilinear sampling reads.
+    sampled: Vec<Vec4>,
+    /// Second speed buffer for [`Field::explicit_sweep`], allocated on first use.
+    spare: Vec<f32>,
+    steps: u64,
+}
+
+impl Field {
+    /// A zero field on `grid` for diffusivity `a` (m²/s), source term `c` (m/s²) and step
+    /// `tau` (s); speeds are clamped at 0 after each step.
+    ///
+    /// # Panics
+    /// If `a`, `tau` or `c` is not finite, `a < 0` or `tau ≤ 0` (validate user input first).
+    pub fn new(grid: Grid, a: f32, c: f32, tau: f32) -> Self {
+        assert!(
+            a.is_finite() && a >= 0.0,
+            "diffusivity must be finite and ≥ 0, got {a}"
+        );
+        assert!(
+            tau.is_finite() && tau > 0.0,
+            "time step must be positive, got {tau}"
+        );
+        assert!(c.is_finite(), "source term must be finite, got {c}");
+        let r = a * tau / (grid.h * grid.h);
+        let len = grid.len();
+        Self {
+            grid,
+            r,
+            tau,
+            c,
+            clamp: true,
+            factors: ThomasFactors::new(r, grid.n - 2),
+            v: vec![0.0; len],
+            delta: vec![0.0; len],
+            sampled: vec![Vec4::ZERO; len],
+            spare: Vec::new(),
+            steps: 0,
+        }
+    }
+
+    /// Sets the paper's initial condition: speed `u` at the nodes within `radius` of the grid
+    /// centre, 0 elsewhere and on the faces; resets the step count and the gradient.
+    pub fn set_sphere(&mut self, u: f32, radius: f32) {
+        let g = self.grid;
+        let c = (g.n - 1) / 2;
+        // Integer node offsets keep the sphere exactly symmetric under axis swaps/reflections.
+        let r2 = f64::from(radius) * f64::from(radius);
+        let h2 = f64::from(g.h) * f64::from(g.h);
+        for k in 0..g.n {
+            for j in 0..g.n {
+                for i in 0..g.n {
+                    let off = |q: usize| (q as f64 - c as f64).powi(2);
+                    let inside = h2 * (off(i) + off(j) + off(k)) <= r2;
+                    let face = [i, j, k].iter().any(|&q| q == 0 || q == g.n - 1);
+                    self.v[g.index(i, j, k)] = if inside && !face { u } else { 0.0 };
+                }
+            }
+        }
+        self.steps = 0;
+        self.spare.clear();
+        self.update_gradient();
+    }
+
+    /// Sets the speed at every node, faces included, from a function of the node position
+    /// (for tests and custom sources). Face values act as fixed Dirichlet data: the Douglas
+    /// step never changes them (Δ = 0 on the faces). Refreshes the gradient.
+    pub fn set_with(&mut self, mut f: impl FnMut(Vec3) -> f32) {
+        let g = self.grid;
+        for k in 0..g.n {
+            for j in 0..g.n {
+                for i in 0..g.n {
+                    self.v[g.index(i, j, k)] = f(g.node_position(i, j, k));
+                }
+            }
+        }
+        self.steps = 0;
+        self.spare.clear();
+        self.update_gradient();
+    }
+
+    /// Whether speeds are clamped at 0 after each step (default true, METHOD's reading).
+    pub fn set_clamp(&mut self, clamp: bool) {
+        self.clamp = clamp;
+    }
+
+    /// The grid.
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+
+    /// Mesh ratio r = a τ / h².
+    pub fn mesh_ratio(&self) -> f32 {
+        self.r
+    }
+
+    /// Steps taken since the initial condition.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Speed at every node, index [`Grid::index`].
+    pub fn speed(&self) -> &[f32] {
+        &self.v
+    }
+
+    /// Speed and gradient `(v, ∂v/∂x, ∂v/∂y, ∂v/∂z)` at every node.
+    pub fn sampled(&self) -> &[Vec4] {
+        &self.sampled
+    }
+
+    /// Largest speed on the grid.
+    pub fn max_speed(&self) -> f32 {
+        self.v.iter().fold(0.0f32, |m, &v| m.max(v))
+    }
+
+    /// Advances one Douglas step of τ, clamps, and recomputes the gradient.
+    pub fn step(&mut self) {
+        self.douglas();
+        self.update_gradient();
+        self.steps += 1;
+    }
+
+    /// The Douglas ADI update vⁿ → vⁿ⁺¹ (without the gradient).
+    pub fn douglas(&mut self) {
+        let n = self.grid.n;
+        let nn = n * n;
+        let hr = self.factors.half_r;
+        let (r, tc) = (self.r, self.tau * self.c);
+        let inv = &self.factors.inv_pivot;
+        let back = &self.factors.back;
+        let v = &self.v;
+        let d = &mut self.delta;
+
+        for k in 1..n - 1 {
+            let (below, rest) = d.split_at_mut(k * nn);
+            let plane = &mut rest[..nn];
+            let vb = &v[(k - 1) * nn..k * nn];
+            let vc = &v[k * nn..(k + 1) * nn];
+            let va = &v[(k + 1) * nn..(k + 2) * nn];
+
+            // S = r (δx² + δy² + δz²) vⁿ + τ c on the interior of the plane.
+            for j in 1..n - 1 {
+                let row = j * n;
+                let out = &mut plane[row + 1..row + n - 1];
+                let c0 = &vc[row + 1..row + n - 1];
+                let xm = &vc[row..row + n - 2];
+                let xp = &vc[row + 2..row + n];
+                let ym = &vc[row - n + 1..row - 1];
+                let yp = &vc[row + n + 1..row + 2 * n - 1];
+                let zm = &vb[row + 1..row + n - 1];
+                let zp = &va[row + 1..row + n - 1];
+                for q in 0..n - 2 {
+                    let lap = xm[q] + xp[q] + ym[q] + yp[q] + zm[q] + zp[q] - 6.0 * c0[q];
+                    out[q] = r * lap + tc;
+                }
+            }
+
+            // x-lines: the recurrence runs along i, the rows j are independent lines.
+            for i in 1..n - 1 {
+                let w = inv[i - 1];
+                for j in 1..n - 1 {
+                    let p = j * n + i;
+                    plane[p] = (plane[p] + hr * plane[p - 1]) * w;
+                }
+            }
+            for i in (1..n - 2).rev() {
+                let b = back[i - 1];
+                for j in 1..n - 1 {
+                    let p = j * n + i;
+                    plane[p] += b * plane[p + 1];
+                }
+            }
+
+            // y-lines: whole rows at once.
+            for j in 1..n - 1 {
+                let (prev, cur) = plane.split_at_mut(j * n);
+                let prev = &prev[(j - 1) * n..];
+                let w = inv[j - 1];
+                for (c, &p) in cur[..n].iter_mut().zip(prev) {
+                    *c = (*c + hr * p) * w;
+                }
+            }
+            for j in (1..n - 2).rev() {
+                let (cur, next) = plane.split_at_mut((j + 1) * n);
+                let cur = &mut cur[j * n..];
+                let b = back[j - 1];
+                for (c, &q) in cur.iter_mut().zip(&next[..n]) {
+                    *c += b * q;
+                }
+            }
+
+            // z forward elimination against the plane below (zero when k = 1).
+            let prev = &below[(k - 1) * nn..];
+            let w = inv[k - 1];
+            for (c, &p) in plane.iter_mut().zip(prev) {
+                *c = (*c + hr * p) * w;
+            }
+        }
+
+        // z back-substitution, top plane down, and the update vⁿ⁺¹ = vⁿ + Δ.
+        let v = &mut self.v;
+        for k in (1..n - 1).rev() {
+            if k < n - 2 {
+                let (cur, next) = d.split_at_mut((k + 1) * nn);
+                let cur = &mut cur[k * nn..];
+                let b = back[k - 1];
+                for (c, &q) in cur.iter_mut().zip(&next[..nn]) {
+                    *c += b * q;
+                }
+            }
+            let plane = &d[k * nn..(k + 1) * nn];
+            let vk = &mut v[k * nn..(k + 1) * nn];
+            if self.clamp {
+                for (x, &dx) in vk.iter_mut().zip(plane) {
+                    *x = (*x + dx).max(0.0);
+                }
+            } else {
+                for (x, &dx) in vk.iter_mut().zip(plane) {
+                    *x += dx;
+                }
+            }
+        }
+        // Face nodes of the interior planes were updated with Δ = 0 and keep their values.
+    }
+
+    /// One explicit (FTCS) 7-point update vⁿ⁺¹ = vⁿ + r Δ_h vⁿ + τ c, clamped like
+    /// [`Field::douglas`]. Stable only for r ≤ 1/6; kept as the memory-bound reference the
+    /// Douglas step is measured against, and as a cross-check in tests.
+    pub fn explicit_sweep(&mut self) {
+        let n = self.grid.n;
+        let nn = n * n;
+        let (r, tc) = (self.r, self.tau * self.c);
+        if self.spare.len() != self.v.len() {
+            self.spare.clone_from(&self.v); // same face values; the interior is overwritten
+        }
+        let v = &self.v;
+        let out = &mut self.spare;
+        for k in 1..n - 1 {
+            for j in 1..n - 1 {
+                let row = k * nn + j * n;
+                let o = &mut out[row + 1..row + n - 1];
+                let c0 = &v[row + 1..row + n - 1];
+                let xm = &v[row..row + n - 2];
+                let xp = &v[row + 2..row + n];
+                let ym = &v[row - n + 1..row - 1];
+                let yp = &v[row + n + 1..row + 2 * n - 1];
+                let zm = &v[row - nn + 1..row - nn + n - 1];
+                let zp = &v[row + nn + 1..row + nn + n - 1];
+                for q in 0..n - 2 {
+                    let lap = xm[q] + xp[q] + ym[q] + yp[q] + zm[q] + zp[q] - 6.0 * c0[q];
+                    o[q] = (c0[q] + r * lap + tc).max(0.0);
+                }
+            }
+        }
+        std::mem::swap(&mut self.v, &mut self.spare);
+        self.steps += 1;
+    }
+
+    /// Recomputes `(v, ∇v)` at every node: central differences inside, one-sided on faces.
+    pub fn update_gradient(&mut self) {
+        let n = self.grid.n;
+        let nn = n * n;
+        let inv_h = 1.0 / self.grid.h;
+        let half_inv_h = 0.5 * inv_h;
+        let v = &self.v;
+        // One-sided at the ends, central inside, along a line with stride `s`.
+        let diff = |idx: usize, q: usize, s: usize| -> f32 {
+            if q == 0 {
+                (v[idx + s] - v[idx]) * inv_h
+            } else if q == n - 1 {
+                (v[idx] - v[idx - s]) * inv_h
+            } else {
+                (v[idx + s] - v[idx - s]) * half_inv_h
+            }
+        };
+        for k in 0..n {
+            for j in 0..n {
+                let row = k * nn + j * n;
+                for i in 0..n {
+                    let idx = row + i;
+                    self.sampled[idx] =
+                        Vec4::new(v[idx], diff(idx, i, 1), diff(idx, j, n), diff(idx, k, nn));
+                }
+            }
+        }
+    }
+
+    /// Trilinear interpolation of `(v, ∂v/∂x, ∂v/∂y, ∂v/∂z)` at world point `p`;
+    /// zero outside the grid (and for non-finite `p`).
+    #[inline]
+    pub fn sample(&self, p: Vec3) -> Vec4 {
+        sample_trilinear(&self.grid, &self.sampled, p)
+    }
+}
+
+/// Trilinear interpolation of per-node values on `grid`; zero outside it.
+#[inline]
+pub fn sample_trilinear(grid: &Grid, values: &[Vec4], p: Vec3) -> Vec4 {
+    let n = grid.n;
+    let g = grid.to_grid(p);
+    let top = (n - 1) as f32;
+    // Written so that NaN fails every comparison and lands outside.
+    if !(g.x >= 0.0 && g.y >= 0.0 && g.z >= 0.0 && g.x <= top && g.y <= top && g.z <= top) {
+        return Vec4::ZERO;
+    }
+    let i = (g.x as usize).min(n - 2);
+    let j = (g.y as usize).min(n - 2);
+    let k = (g.z as usize).min(n - 2);
+    let f = g - Vec3::new(i as f32, j as f32, k as f32);
+    let base = i + n * (j + n * k);
+    let nn = n * n;
+    let lerp = |a: Vec4, b: Vec4, t: f32| a + (b - a) * t;
+    let c00 = lerp(values[base], values[base + 1], f.x);
+    let c10 = lerp(values[base + n], values[base + n + 1], f.x);
+    let c01 = lerp(values[base + nn], values[base + nn + 1], f.x);
+    let c11 = lerp(values[base + nn + n], values[base + nn + n + 1], f.x);
+    lerp(lerp(c00, c10, f.y), lerp(c01, c11, f.y), f.z)
+}

@@ -1,0 +1,216 @@
+//! Fragment state and motion under the field (METHOD §4).
+//!
+//! ```text
+//! Translation, per step τ, for a MOVING fragment at x with velocity v_c:
+//!   (s, ∇v)  = Σ_blasts trilinear(field, x)          speed and gradient
+//!   g = |∇v|,   d = −∇v / g                          flow direction
+//!   F_push = P(α, g, s) d                            P = α g s (or α g + s, see PushLaw)
+//!   F_r    = −k |v_c| v_c                            air resistance
+//!   a_c    = (F_push + F_r) / m + gravity
+//!   x     += v_c τ + a_c τ² / 2,     v_c += a_c τ
+//!
+//! Tumbling, once, when the front reaches the centre c (blast point B, principal normal N):
+//!   d_n, d_f = nearest / farthest vertex distance to B;  l = |p_f − p_n|
+//!   T  = b (d_f − d_n) l  along  (p_f − p_n) × N,  sign: the near vertex turns away from B
+//!   n1 = (c − B)/|c − B|,   n_d = n1 × N / |n1 × N|,   n2 = n1 × n_d
+//!   ω  = (T·n1) n1 + (T·n2) n2                       applied every step:  q ← exp(ω τ) q
+//! ```
+
+use glam::{Quat, Vec3};
+
+use super::params::PushLaw;
+
+/// Life cycle of a fragment.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[repr(u8)]
+pub enum FragmentState {
+    /// Not yet reached by a wave front: at rest in its original pose.
+    #[default]
+    Still = 0,
+    /// Reached: pushed by the field, falling, tumbling.
+    Moving = 1,
+    /// Came to rest on the ground.
+    Resting = 2,
+}
+
+/// The tumbling set up when the front reaches a fragment.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tumble {
+    /// Torque vector T (magnitude b (d_f − d_n) l).
+    pub torque: Vec3,
+    /// First principal axis: the blast's radial direction at the centre.
+    pub n1: Vec3,
+    /// Second principal axis, ⟂ n1 and n_d.
+    pub n2: Vec3,
+    /// Angular rate about n1 (rad/s): T·n1.
+    pub r1: f32,
+    /// Angular rate about n2 (rad/s): T·n2.
+    pub r2: f32,
+}
+
+impl Tumble {
+    /// Angular velocity `r1 n1 + r2 n2` (rad/s, world frame).
+    pub fn omega(&self) -> Vec3 {
+        self.r1 * self.n1 + self.r2 * self.n2
+    }
+}
+
+/// The tumbling rule for a fragment with vertices `points`, centre `centre` and principal
+/// normal `normal`, reached by the front of a blast at `blast`, with coefficient `b`.
+///
+/// Degenerate cases: no points, or all at one distance, give zero torque; a line parallel to
+/// the normal, or a normal parallel to the radial direction (face-on fragment), fall back to
+/// an arbitrary perpendicular axis.
+pub fn tumble(points: &[Vec3], centre: Vec3, normal: Vec3, blast: Vec3, b: f32) -> Tumble {
+    let n1 = (centre - blast).try_normalize().unwrap_or(Vec3::Y);
+    let n_d = n1
+        .cross(normal)
+        .try_normalize()
+        .unwrap_or_else(|| n1.any_orthonormal_vector());
+    let n2 = n1.cross(n_d);
+
+    let mut near = (f32::INFINITY, Vec3::ZERO);
+    let mut far = (f32::NEG_INFINITY, Vec3::ZERO);
+    for &p in points {
+        let d = (p - blast).length();
+        if d < near.0 {
+            near = (d, p);
+        }
+        if d > far.0 {
+            far = (d, p);
+        }
+    }
+    let torque = if points.is_empty() {
+        Vec3::ZERO
+    } else {
+        let line = far.1 - near.1;
+        let magnitude = b * (far.0 - near.0) * line.length();
+        let mut axis = line
+            .cross(normal)
+            .try_normalize()
+            .unwrap_or_else(|| line.try_normalize().unwrap_or(n1).any_orthonormal_vector());
+        // The near vertex must turn away from the blast: its velocity ω × (p_n − c) points
+        // along (p_n − B).
+        if axis.cross(near.1 - centre).dot(near.1 - blast) < 0.0 {
+            axis = -axis;
+        }
+        magnitude * axis
+    };
+    Tumble {
+        torque,
+        n1,
+        n2,
+        r1: torque.dot(n1),
+        r2: torque.dot(n2),
+    }
+}
+
+/// Coefficients of the translation law, gathered once per step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MotionLaw {
+    /// Push coefficient α.
+    pub alpha: f32,
+    /// Push law.
+    pub push: PushLaw,
+    /// Drag coefficient k (kg/m).
+    pub drag_k: f32,
+    /// Gravity (m/s²).
+    pub gravity: Vec3,
+    /// Time step τ (s).
+    pub tau: f32,
+}
+
+impl MotionLaw {
+    /// Acceleration of a fragment of mass `m` with velocity `vel`, given the summed field
+    /// sample `speed` (s) and `grad` (∇v) at its centre.
+    #[inline]
+    pub fn acceleration(&self, m: f32, vel: Vec3, speed: f32, grad: Vec3) -> Vec3 {
+        let g = grad.length();
+        let push = if g > 0.0 {
+            // d = −∇v/|∇v|
+            -grad * (self.push.magnitude(self.alpha, g, speed) / g)
+        } else {
+            Vec3::ZERO
+        };
+        let drag = -self.drag_k * vel.length() * vel;
+        (push + drag) / m + self.gravity
+    }
+
+    /// One step of METHOD's integrator: returns the new position and velocity.
+    #[inline]
+    pub fn integrate(&self, pos: Vec3, vel: Vec3, acc: Vec3) -> (Vec3, Vec3) {
+        let t = self.tau;
+        (pos + vel * t + acc * (0.5 * t * t), vel + acc * t)
+    }
+}
+
+/// All fragments, structure-of-arrays (the update loop touches a few arrays per fragment).
+#[derive(Clone, Debug, Default)]
+pub struct Fragments {
+    /// Rest-pose centre (m).
+    pub rest_centre: Vec<Vec3>,
+    /// Rest-pose principal normal (unit).
+    pub normal: Vec<Vec3>,
+    /// Mass (kg).
+    pub mass: Vec<f32>,
+    /// Largest distance from the rest centre to a vertex (m).
+    pub bound_radius: Vec<f32>,
+    /// Current centre (m).
+    pub position: Vec<Vec3>,
+    /// Current velocity of the centre (m/s).
+    pub velocity: Vec<Vec3>,
+    /// Current orientation relative to the rest pose.
+    pub rotation: Vec<Quat>,
+    /// Angular velocity (rad/s, world frame), set at wake-up.
+    pub omega: Vec<Vec3>,
+    /// Life-cycle state.
+    pub state: Vec<FragmentState>,
+    /// Simulation time at which the fragment woke (s), NaN while still.
+    pub wake_time: Vec<f32>,
+    /// Rest-pose vertices of all fragments, concatenated (for the torque rule and contact).
+    pub points: Vec<Vec3>,
+    /// Per fragment: start of its run in `points` (`len + 1` entries).
+    pub point_start: Vec<u32>,
+}
+
+impl Fragments {
+    /// Number of fragments.
+    pub fn len(&self) -> usize {
+        self.mass.len()
+    }
+
+    /// True when there are no fragments.
+    pub fn is_empty(&self) -> bool {
+        self.mass.is_empty()
+    }
+
+    /// Rest-pose vertices of fragment `i`.
+    pub fn points_of(&self, i: usize) -> &[Vec3] {
+        &self.points[self.point_start[i] as usize..self.point_start[i + 1] as usize]
+    }
+
+    /// Translation and rotation mapping fragment `i`'s rest-pose vertices to the current pose:
+    /// `x = rotation · x_rest + translation`.
+    #[inline]
+    pub fn transform(&self, i: usize) -> (Vec3, Quat) {
+        let q = self.rotation[i];
+        (self.position[i] - q * self.rest_centre[i], q)
+    }
+
+    /// Number of fragments in `state`.
+    pub fn count(&self, state: FragmentState) -> usize {
+        self.state.iter().filter(|&&s| s == state).count()
+    }
+
+    /// Puts every fragment back in its rest pose, still.
+    pub fn reset(&mut self) {
+        self.position.clone_from(&self.rest_centre);
+        self.velocity.iter_mut().for_each(|v| *v = Vec3::ZERO);
+        self.rotation.iter_mut().for_each(|q| *q = Quat::IDENTITY);
+        self.omega.iter_mut().for_each(|w| *w = Vec3::ZERO);
+        self.state
+            .iter_mut()
+            .for_each(|s| *s = FragmentState::Still);
+        self.wake_time.iter_mut().for_each(|t| *t = f32::NAN);
+    }
+}

@@ -1,0 +1,489 @@
+//! The per-step loop of METHOD §4 (Step 4), for one or several blasts.
+
+use std::fmt;
+
+use glam::{Quat, Vec3, Vec4};
+
+use super::field::Field;
+use super::fragment::{tumble, FragmentState, Fragments, MotionLaw};
+use super::front::Front;
+use super::grid::Grid;
+use super::params::{BlastParams, ParamError};
+use super::shape::FragmentShape;
+
+/// Where and when a blast goes off.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BlastSpec {
+    /// Blast point, world space (m). The blast's grid is centred on it.
+    pub point: Vec3,
+    /// Delay after the simulation starts (s), ≥ 0.
+    pub delay: f32,
+}
+
+impl BlastSpec {
+    /// A blast at `point` going off at t = 0.
+    pub fn at(point: Vec3) -> Self {
+        Self { point, delay: 0.0 }
+    }
+}
+
+/// Why a simulation could not be built.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SimError {
+    /// A parameter is out of range.
+    Param(ParamError),
+    /// No blast was given.
+    NoBlast,
+    /// A blast point or delay is NaN/infinite, or the delay is negative.
+    BadBlast {
+        /// Index of the blast.
+        index: usize,
+    },
+    /// A fragment has a non-finite vertex.
+    BadFragment {
+        /// Index of the fragment.
+        index: usize,
+    },
+}
+
+impl fmt::Display for SimError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SimError::Param(e) => e.fmt(f),
+            SimError::NoBlast => write!(f, "a simulation needs at least one blast point"),
+            SimError::BadBlast { index } => write!(
+                f,
+                "blast {index}: the point must be finite and the delay finite and ≥ 0"
+            ),
+            SimError::BadFragment { index } => {
+                write!(f, "fragment {index} has a NaN or infinite vertex")
+            }
+        }
+    }
+}
+
+impl std::error::Error for SimError {}
+
+impl From<ParamError> for SimError {
+    fn from(e: ParamError) -> Self {
+        SimError::Param(e)
+    }
+}
+
+/// One blast: its field on a grid centred on the point, its front, and the fragments sorted
+/// by distance so that waking them costs O(woken), not O(all), per step.
+#[derive(Clone, Debug)]
+struct BlastState {
+    spec: BlastSpec,
+    field: Field,
+    front: Front,
+    /// Fragment indices by increasing distance from the point.
+    order: Vec<u32>,
+    /// Distances matching `order`.
+    distance: Vec<f32>,
+    /// Entries of `order` already reached by the front.
+    reached: usize,
+}
+
+/// Lower bound on a fragment's mass, so that a zero-area fragment cannot divide by zero (kg).
+const MIN_MASS: f32 = 1e-9;
+/// Below this speed (m/s) a fragment touching the ground, with no field push, comes to rest.
+const REST_SPEED: f32 = 0.05;
+
+/// Grid, front(s) and fragments, advanced by [`Simulation::step`].
+#[derive(Clone, Debug)]
+pub struct Simulation {
+    params: BlastParams,
+    law: MotionLaw,
+    blasts: Vec<BlastState>,
+    fragments: Fragments,
+    time: f32,
+    accumulator: f32,
+    steps: u64,
+}
+
+impl Simulation {
+    /// Builds a simulation of `shapes` (rest pose, outer surfaces) hit by `blasts`.
+    ///
+    /// Masses are area × `thickness` × `density`. Each blast gets a grid of `grid_nodes`³
+    /// centred on its point, with half extent `extent` or, when `None`, 3 × the radius of the
+    /// fragments' bounding sphere (1 m without fragments).
+    ///
+    /// # Errors
+    /// Invalid parameters, no blast, a non-finite blast or vertex.
+    pub fn new(
+        params: BlastParams,
+        shapes: &[FragmentShape],
+        blasts: &[BlastSpec],
+    ) -> Result<Self, SimError> {
+        params.validate()?;
+        if blasts.is_empty() {
+            return Err(SimError::NoBlast);
+        }
+        for (index, b) in blasts.iter().enumerate() {
+            if !b.point.is_finite() || !b.delay.is_finite() || b.delay < 0.0 {
+                return Err(SimError::BadBlast { index });
+            }
+        }
+        for (index, s) in shapes.iter().enumerate() {
+            if s.vertices.iter().any(|p| !p.is_finite()) {
+                return Err(SimError::BadFragment { index });
+            }
+        }
+
+        let fragments = build_fragments(&params, shapes);
+        let extent = params
+            .extent
+            .unwrap_or_else(|| default_extent(&fragments.points));
+        let blasts = blasts
+            .iter()
+            .map(|&spec| {
+                let grid = Grid::centred(spec.point, extent, params.grid_nodes as usize);
+                let mut field = Field::new(grid, params.a, params.c, params.tau);
+                field.set_sphere(params.u, params.radius);
+                let mut by_distance: Vec<(f32, u32)> = fragments
+                    .rest_centre
+                    .iter()
+                    .enumerate()
+                    .map(|(i, c)| ((*c - spec.point).length(), i as u32))
+                    .collect();
+                by_distance.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                BlastState {
+                    spec,
+                    field,
+                    front: Front {
+                        law: params.front_law,
+                        speed: params.front_speed,
+                        start_radius: params.radius,
+                    },
+                    order: by_distance.iter().map(|p| p.1).collect(),
+                    distance: by_distance.iter().map(|p| p.0).collect(),
+                    reached: 0,
+                }
+            })
+            .collect();
+        let law = MotionLaw {
+            alpha: params.push_alpha,
+            push: params.push_law,
+            drag_k: params.drag_k,
+            gravity: params.gravity,
+            tau: params.tau,
+        };
+        Ok(Self {
+            params,
+            law,
+            blasts,
+            fragments,
+            time: 0.0,
+            accumulator: 0.0,
+            steps: 0,
+        })
+    }
+
+    /// One fixed step of τ — METHOD §4, Step 4:
+    ///
+    /// 1. **advance the wave front** of every blast that has gone off;
+    /// 2. **wake fragments** the front has reached (STILL → MOVING) and set their tumbling
+    ///    (T = b (d_f − d_n) l, axes n1, n2, rates r1, r2) — once, from the first front;
+    /// 3. **advance the field** one Douglas ADI step (x, y, z sweeps, clamp v ≥ 0);
+    /// 4. **gradient** of the speed at every node;
+    /// 5. **move fragments**: trilinear speed and gradient at each MOVING centre (summed over
+    ///    blasts), push + drag + gravity, D = v τ + a τ²/2, rotation by ω τ, ground contact.
+    pub fn step(&mut self) {
+        self.time += self.params.tau;
+        let time = self.time;
+        let b = self.params.torque_b;
+
+        for blast in &mut self.blasts {
+            let local = time - blast.spec.delay;
+            if local < 0.0 {
+                continue;
+            }
+            // 1–2. Front and wake-up.
+            let radius = blast.front.radius(local);
+            let frags = &mut self.fragments;
+            while blast.reached < blast.order.len() && blast.distance[blast.reached] <= radius {
+                let i = blast.order[blast.reached] as usize;
+                blast.reached += 1;
+                if frags.state[i] != FragmentState::Still {
+                    continue;
+                }
+                let t = tumble(
+                    frags.points_of(i),
+                    frags.rest_centre[i],
+                    frags.normal[i],
+                    blast.spec.point,
+                    b,
+                );
+                frags.omega[i] = t.omega();
+                frags.state[i] = FragmentState::Moving;
+                frags.wake_time[i] = time;
+            }
+            // 3–4. Field.
+            blast.field.step();
+        }
+
+        // 5. Fragments.
+        self.move_fragments();
+        self.steps += 1;
+    }
+
+    /// Step 5 of [`Simulation::step`] alone: moves every MOVING fragment through the current
+    /// field (exposed for benchmarks and tests).
+    pub fn move_fragments(&mut self) {
+        let law = self.law;
+        let tau = self.params.tau;
+        let time = self.time;
+        let ground = self.params.ground;
+        let (restitution, friction) = (self.params.restitution, self.params.friction);
+        let rest_accel = 0.5 * law.gravity.length();
+        let f = &mut self.fragments;
+        for i in 0..f.len() {
+            if f.state[i] != FragmentState::Moving {
+                continue;
+            }
+            let pos = f.position[i];
+            let mut sample = Vec4::ZERO;
+            for blast in &self.blasts {
+                if time >= blast.spec.delay {
+                    sample += blast.field.sample(pos);
+                }
+            }
+            let (speed, grad) = (sample.x, Vec3::new(sample.y, sample.z, sample.w));
+            let m = f.mass[i];
+            let acc = law.acceleration(m, f.velocity[i], speed, grad);
+            let (mut p, mut v) = law.integrate(pos, f.velocity[i], acc);
+            let w = f.omega[i];
+            let mut q = f.rotation[i];
+            if w != Vec3::ZERO {
+                q = (Quat::from_scaled_axis(w * tau) * q).normalize();
+            }
+
+            if let Some(y0) = ground {
+                if p.y - f.bound_radius[i] < y0 {
+                    let lowest = lowest_point(f, i, p, q);
+                    if lowest < y0 {
+                        p.y += y0 - lowest;
+                        let vn = v.y.min(0.0);
+                        v.y -= (1.0 + restitution) * vn;
+                        // Coulomb friction: the tangential impulse is bounded by μ × normal.
+                        let vt = Vec3::new(v.x, 0.0, v.z);
+                        let vt_len = vt.length();
+                        let dv = (friction * (1.0 + restitution) * -vn).min(vt_len);
+                        if vt_len > 0.0 {
+                            v -= vt * (dv / vt_len);
+                        }
+                        f.omega[i] = w / (1.0 + friction);
+                        let field_accel = (acc - law.gravity).length();
+                        if v.length() < REST_SPEED && field_accel < rest_accel {
+                            v = Vec3::ZERO;
+                            f.omega[i] = Vec3::ZERO;
+                            f.state[i] = FragmentState::Resting;
+                        }
+                    }
+                }
+            }
+            f.position[i] = p;
+            f.velocity[i] = v;
+            f.rotation[i] = q;
+        }
+    }
+
+    /// Advances by wall-clock `dt` seconds in fixed steps of τ, carrying the remainder to the
+    /// next call; at most `max_steps_per_advance` steps, dropping the excess time. A negative
+    /// or non-finite `dt` advances nothing. Returns the number of steps taken.
+    pub fn advance(&mut self, dt: f32) -> u32 {
+        if !dt.is_finite() || dt <= 0.0 {
+            return 0;
+        }
+        let tau = self.params.tau;
+        self.accumulator += dt;
+        let wanted = (self.accumulator / tau).floor();
+        let cap = self.params.max_steps_per_advance;
+        let steps = if wanted > cap as f32 {
+            self.accumulator = 0.0;
+            cap
+        } else {
+            self.accumulator -= wanted * tau;
+            wanted as u32
+        };
+        for _ in 0..steps {
+            self.step();
+        }
+        steps
+    }
+
+    /// Back to t = 0: fragments at rest, fields at their initial condition.
+    pub fn reset(&mut self) {
+        self.fragments.reset();
+        for blast in &mut self.blasts {
+            blast.field.set_sphere(self.params.u, self.params.radius);
+            blast.reached = 0;
+        }
+        self.time = 0.0;
+        self.accumulator = 0.0;
+        self.steps = 0;
+    }
+
+    /// Simulated time (s).
+    pub fn time(&self) -> f32 {
+        self.time
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// The parameters in force.
+    pub fn params(&self) -> &BlastParams {
+        &self.params
+    }
+
+    /// The fragments.
+    pub fn fragments(&self) -> &Fragments {
+        &self.fragments
+    }
+
+    /// Number of blasts.
+    pub fn blast_count(&self) -> usize {
+        self.blasts.len()
+    }
+
+    /// The field of blast `i`.
+    ///
+    /// # Panics
+    /// If `i` is out of range.
+    pub fn field(&self, i: usize) -> &Field {
+        &self.blasts[i].field
+    }
+
+    /// The blast point and delay of blast `i`.
+    pub fn blast(&self, i: usize) -> BlastSpec {
+        self.blasts[i].spec
+    }
+
+    /// Current front radius of blast `i` (m); the source radius before it goes off.
+    pub fn front_radius(&self, i: usize) -> f32 {
+        let b = &self.blasts[i];
+        b.front.radius(self.time - b.spec.delay)
+    }
+
+    /// Sum of every blast's `(v, ∇v)` at a world point (what a fragment there would feel).
+    pub fn sample(&self, p: Vec3) -> Vec4 {
+        self.blasts
+            .iter()
+            .filter(|b| self.time >= b.spec.delay)
+            .map(|b| b.field.sample(p))
+            .sum()
+    }
+
+    /// True when no fragment is still moving (all still or resting) after at least one
+    /// fragment woke, or when every moving fragment is below `floor` (m).
+    pub fn settled(&self, floor: f32) -> bool {
+        let f = &self.fragments;
+        let any_woke = f.state.iter().any(|&s| s != FragmentState::Still);
+        any_woke
+            && (0..f.len()).all(|i| f.state[i] != FragmentState::Moving || f.position[i].y < floor)
+    }
+
+    /// FNV-1a hash over the bits of every fragment's pose and velocity, its state, and every
+    /// field value: equal hashes mean bit-identical state.
+    pub fn state_hash(&self) -> u64 {
+        let mut h = Fnv::default();
+        let f = &self.fragments;
+        for i in 0..f.len() {
+            h.vec3(f.position[i]);
+            h.vec3(f.velocity[i]);
+            h.floats(&f.rotation[i].to_array());
+            h.vec3(f.omega[i]);
+            h.byte(f.state[i] as u8);
+        }
+        for b in &self.blasts {
+            h.floats(b.field.speed());
+        }
+        h.floats(&[self.time]);
+        h.0
+    }
+}
+
+/// Lowest world y of fragment `i`'s vertices at position `p`, rotation `q`.
+fn lowest_point(f: &Fragments, i: usize, p: Vec3, q: Quat) -> f32 {
+    let c = f.rest_centre[i];
+    f.points_of(i)
+        .iter()
+        .fold(f32::INFINITY, |lo, &x| lo.min((q * (x - c)).y))
+        + p.y
+}
+
+/// Radius of the bounding sphere of `points` about their bounds' centre, ×3; 1 m when empty
+/// or degenerate.
+fn default_extent(points: &[Vec3]) -> f32 {
+    let Some(&first) = points.first() else {
+        return 1.0;
+    };
+    let (lo, hi) = points
+        .iter()
+        .fold((first, first), |(l, h), &p| (l.min(p), h.max(p)));
+    let centre = 0.5 * (lo + hi);
+    let r = points
+        .iter()
+        .fold(0.0f32, |m, p| m.max((*p - centre).length()));
+    if r > 0.0 {
+        3.0 * r
+    } else {
+        1.0
+    }
+}
+
+fn build_fragments(params: &BlastParams, shapes: &[FragmentShape]) -> Fragments {
+    let mut f = Fragments::default();
+    f.point_start.push(0);
+    for s in shapes {
+        let props = s.props();
+        f.rest_centre.push(props.centre);
+        f.normal.push(props.normal);
+        f.mass
+            .push((props.area * params.thickness * params.density).max(MIN_MASS));
+        f.bound_radius.push(
+            s.vertices
+                .iter()
+                .fold(0.0f32, |m, p| m.max((*p - props.centre).length())),
+        );
+        f.points.extend_from_slice(&s.vertices);
+        f.point_start.push(f.points.len() as u32);
+    }
+    let n = shapes.len();
+    f.position = f.rest_centre.clone();
+    f.velocity = vec![Vec3::ZERO; n];
+    f.rotation = vec![Quat::IDENTITY; n];
+    f.omega = vec![Vec3::ZERO; n];
+    f.state = vec![FragmentState::Still; n];
+    f.wake_time = vec![f32::NAN; n];
+    f
+}
+
+/// 64-bit FNV-1a.
+struct Fnv(u64);
+
+impl Default for Fnv {
+    fn default() -> Self {
+        Self(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Fnv {
+    fn byte(&mut self, b: u8) {
+        self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    fn floats(&mut self, xs: &[f32]) {
+        for x in xs {
+            for b in x.to_bits().to_le_bytes() {
+                self.byte(b);
+            }
+        }
+    }
+    fn vec3(&mut self, v: Vec3) {
+        self.floats(&v.to_array());
+    }
+}
