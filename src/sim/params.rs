@@ -43,14 +43,14 @@ impl PushLaw {
 /// (≈ 0.3 m) object; every field names its unit, default and accepted range.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BlastParams {
-    /// `u`: air speed inside the blast source at t = 0 (m/s). Default 60. Range (0, 10⁴].
+    /// `u`: air speed inside the blast source at t = 0 (m/s). Default 80. Range (0, 10⁴].
     pub u: f32,
-    /// `R`: radius of the blast source (m). Default 0.08. Range (0, 10³].
+    /// `R`: radius of the blast source (m). Default 0.1. Range (0, 10³].
     /// Nodes within R of the blast point start at speed `u`.
     pub radius: f32,
-    /// `a`: diffusivity of the speed field, μ/ρ in eq. (4) (m²/s). Default 0.5. Range [0, 10⁴].
+    /// `a`: diffusivity of the speed field, μ/ρ in eq. (4) (m²/s). Default 0.2. Range [0, 10⁴].
     pub a: f32,
-    /// `c`: the constant pressure-gradient term of eq. (4) (m/s²). Default −40. Range [−10⁶, 0]:
+    /// `c`: the constant pressure-gradient term of eq. (4) (m/s²). Default −15. Range [−10⁶, 0]:
     /// the pressure gradient behind the front decelerates the flow; speed is clamped at 0.
     pub c: f32,
     /// `τ`: fixed time step (s). Default 0.01 (the paper's). Range (0, 0.1].
@@ -68,7 +68,7 @@ pub struct BlastParams {
     /// `k`: air-resistance coefficient, F_r = k |v|² against the velocity (kg/m).
     /// Default 0.002. Range [0, 10³].
     pub drag_k: f32,
-    /// `α`: push coefficient of the field (kg for the product law). Default 0.01. Range [0, 10⁶].
+    /// `α`: push coefficient of the field (kg for the product law). Default 0.006. Range [0, 10⁶].
     pub push_alpha: f32,
     /// Which push law to use. Default [`PushLaw::Product`].
     pub push_law: PushLaw,
@@ -97,17 +97,17 @@ pub struct BlastParams {
 impl Default for BlastParams {
     fn default() -> Self {
         Self {
-            u: 60.0,
-            radius: 0.08,
-            a: 0.5,
-            c: -40.0,
+            u: 80.0,
+            radius: 0.1,
+            a: 0.2,
+            c: -15.0,
             tau: 0.01,
             grid_nodes: 21,
             extent: None,
             front_law: FrontLaw::Constant,
             front_speed: 4.0,
             drag_k: 0.002,
-            push_alpha: 0.01,
+            push_alpha: 0.006,
             push_law: PushLaw::Product,
             torque_b: 6000.0,
             gravity: Vec3::new(0.0, -9.81, 0.0),

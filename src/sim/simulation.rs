@@ -107,7 +107,8 @@ impl Simulation {
     ///
     /// Masses are area × `thickness` × `density`. Each blast gets a grid of `grid_nodes`³
     /// centred on its point, with half extent `extent` or, when `None`, 3 × the radius of the
-    /// fragments' bounding sphere (1 m without fragments).
+    /// fragments' bounding sphere and at least 1.5 × the farthest vertex from the blast along
+    /// an axis (1 m without fragments).
     ///
     /// # Errors
     /// Invalid parameters, no blast, a non-finite blast or vertex.
@@ -132,12 +133,12 @@ impl Simulation {
         }
 
         let fragments = build_fragments(&params, shapes);
-        let extent = params
-            .extent
-            .unwrap_or_else(|| default_extent(&fragments.points));
         let blasts = blasts
             .iter()
             .map(|&spec| {
+                let extent = params
+                    .extent
+                    .unwrap_or_else(|| default_extent(&fragments.points, spec.point));
                 let grid = Grid::centred(spec.point, extent, params.grid_nodes as usize);
                 let mut field = Field::new(grid, params.a, params.c, params.tau);
                 field.set_sphere(params.u, params.radius);
@@ -416,9 +417,10 @@ fn lowest_point(f: &Fragments, i: usize, p: Vec3, q: Quat) -> f32 {
         + p.y
 }
 
-/// Radius of the bounding sphere of `points` about their bounds' centre, ×3; 1 m when empty
-/// or degenerate.
-fn default_extent(points: &[Vec3]) -> f32 {
+/// The default half extent of a blast's grid: 3 × the radius of the fragments' bounding
+/// sphere, and at least 1.5 × the farthest fragment vertex from the blast along any axis, so
+/// that a blast placed off the model still covers it; 1 m without fragments.
+fn default_extent(points: &[Vec3], blast: Vec3) -> f32 {
     let Some(&first) = points.first() else {
         return 1.0;
     };
@@ -429,8 +431,10 @@ fn default_extent(points: &[Vec3]) -> f32 {
     let r = points
         .iter()
         .fold(0.0f32, |m, p| m.max((*p - centre).length()));
-    if r > 0.0 {
-        3.0 * r
+    let reach = (lo - blast).abs().max((hi - blast).abs()).max_element();
+    let e = (3.0 * r).max(1.5 * reach);
+    if e > 0.0 {
+        e
     } else {
         1.0
     }
