@@ -141,13 +141,27 @@ impl Mesh {
         assert_eq!(self.normals.len(), n, "normals length");
         assert_eq!(self.uvs.len(), n, "uvs length");
         assert_eq!(self.colors.len(), n, "colors length");
-        assert_eq!(self.triangle_material.len(), self.triangles.len(), "triangle_material length");
-        assert_eq!(self.triangle_part.len(), self.triangles.len(), "triangle_part length");
+        assert_eq!(
+            self.triangle_material.len(),
+            self.triangles.len(),
+            "triangle_material length"
+        );
+        assert_eq!(
+            self.triangle_part.len(),
+            self.triangles.len(),
+            "triangle_part length"
+        );
         for t in &self.triangles {
-            assert!(t.iter().all(|&i| (i as usize) < n), "triangle index out of range: {t:?}");
+            assert!(
+                t.iter().all(|&i| (i as usize) < n),
+                "triangle index out of range: {t:?}"
+            );
         }
         for &m in &self.triangle_material {
-            assert!((m as usize) < self.materials.len(), "material index out of range: {m}");
+            assert!(
+                (m as usize) < self.materials.len(),
+                "material index out of range: {m}"
+            );
         }
         for &p in &self.triangle_part {
             assert!(p < self.part_count.max(1), "part index out of range: {p}");

@@ -4,5 +4,8 @@
 //! has no file system.
 
 pub mod mesh;
+pub mod teapot;
+mod teapot_data;
 
 pub use mesh::{Aabb, Material, Mesh, Texture};
+pub use teapot::{teapot, teapot_default};
