@@ -308,8 +308,9 @@ impl Field {
         let n = self.grid.n;
         let nn = n * n;
         let inv_h = 1.0 / self.grid.h;
-        let half_inv_h = 0.5 * inv_h;
+        let half = 0.5 * inv_h;
         let v = &self.v;
+        let out = &mut self.sampled;
         // One-sided at the ends, central inside, along a line with stride `s`.
         let diff = |idx: usize, q: usize, s: usize| -> f32 {
             if q == 0 {
@@ -317,16 +318,40 @@ impl Field {
             } else if q == n - 1 {
                 (v[idx] - v[idx - s]) * inv_h
             } else {
-                (v[idx + s] - v[idx - s]) * half_inv_h
+                (v[idx + s] - v[idx - s]) * half
             }
         };
         for k in 0..n {
             for j in 0..n {
                 let row = k * nn + j * n;
-                for i in 0..n {
+                let general = |i: usize| {
                     let idx = row + i;
-                    self.sampled[idx] =
-                        Vec4::new(v[idx], diff(idx, i, 1), diff(idx, j, n), diff(idx, k, nn));
+                    Vec4::new(v[idx], diff(idx, i, 1), diff(idx, j, n), diff(idx, k, nn))
+                };
+                out[row] = general(0);
+                out[row + n - 1] = general(n - 1);
+                if j == 0 || j == n - 1 || k == 0 || k == n - 1 {
+                    for i in 1..n - 1 {
+                        out[row + i] = general(i);
+                    }
+                    continue;
+                }
+                // Interior row: every neighbour exists, no branches, contiguous slices.
+                let c = &v[row + 1..row + n - 1];
+                let (xm, xp) = (&v[row..row + n - 2], &v[row + 2..row + n]);
+                let (ym, yp) = (&v[row - n + 1..row - 1], &v[row + n + 1..row + 2 * n - 1]);
+                let (zm, zp) = (
+                    &v[row - nn + 1..row - nn + n - 1],
+                    &v[row + nn + 1..row + nn + n - 1],
+                );
+                let o = &mut out[row + 1..row + n - 1];
+                for q in 0..n - 2 {
+                    o[q] = Vec4::new(
+                        c[q],
+                        (xp[q] - xm[q]) * half,
+                        (yp[q] - ym[q]) * half,
+                        (zp[q] - zm[q]) * half,
+                    );
                 }
             }
         }

@@ -1,0 +1,30 @@
+#!/usr/bin/env python3
+"""Collects criterion results into one JSON object (milliseconds), printed and written to
+target/bench-summary.json. Keys are the benchmark ids with '/' replaced by '_'. Browser
+figures, when present in target/bench-browser.json, are merged in."""
+import json
+import os
+import pathlib
+import sys
+
+target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", "target"))
+root = target / "criterion"
+summary = {}
+for bench in sorted(root.glob("**/new/benchmark.json")):
+    meta = json.loads(bench.read_text())
+    est = json.loads((bench.parent / "estimates.json").read_text())
+    key = "_".join(p for p in (meta.get("group_id"), meta.get("function_id"), meta.get("value_str")) if p)
+    summary[key] = round(est["mean"]["point_estimate"] / 1e6, 5)
+
+if "douglas_step_ms_65" in summary and "explicit_sweep_ms_65" in summary:
+    summary["douglas_over_explicit_65"] = round(summary["douglas_step_ms_65"] / summary["explicit_sweep_ms_65"], 3)
+
+browser = target / "bench-browser.json"
+if browser.exists():
+    summary.update(json.loads(browser.read_text()))
+
+if not summary:
+    sys.exit(f"no criterion results under {root}")
+out = target / "bench-summary.json"
+out.write_text(json.dumps(summary, indent=2, sort_keys=True) + "\n")
+print(json.dumps(summary, indent=2, sort_keys=True))
