@@ -25,6 +25,8 @@ pub struct Assembly<'a> {
     pub thickness: f32,
     /// Whether disconnected pieces of one cell become separate fragments.
     pub split_islands: bool,
+    /// Islands below this area (m²) merge into a neighbour; 0 keeps them all.
+    pub min_island_area: f64,
     pub interior_material: u32,
 }
 
@@ -32,6 +34,7 @@ pub struct Assembled {
     pub render: RenderMesh,
     pub fragments: Vec<Fragment>,
     pub islands: usize,
+    pub islands_merged: usize,
     pub cells_nonempty: usize,
 }
 
@@ -140,10 +143,80 @@ impl Assembly<'_> {
                 comp_of_tri[t] = *c;
             }
         }
-        // Fragments ordered by (cell, first appearance).
-        let mut order: Vec<u32> = (0..comp_cell.len() as u32).collect();
-        order.sort_by_key(|&c| (comp_cell[c as usize], c));
-        let mut frag_of_comp = vec![0u32; comp_cell.len()];
+        // Component areas; each cell's largest component is its main piece.
+        let ncomp = comp_cell.len();
+        let mut comp_area = vec![0.0f64; ncomp];
+        for (t, tri) in tris.iter().enumerate() {
+            let [p0, p1, p2] = tri.geo.map(|g| cut.geo_pos[g as usize]);
+            comp_area[comp_of_tri[t] as usize] += 0.5 * f64::from((p1 - p0).cross(p2 - p0).length());
+        }
+        let mut main_of_cell = vec![u32::MAX; ncells];
+        for c in 0..ncomp {
+            let m = &mut main_of_cell[comp_cell[c] as usize];
+            if *m == u32::MAX || comp_area[c] > comp_area[*m as usize] {
+                *m = c as u32;
+            }
+        }
+        let is_main = |c: usize| main_of_cell[comp_cell[c] as usize] == c as u32;
+
+        // Small islands merge into the neighbour they share the longest crack with.
+        let mut comp_parent: Vec<u32> = (0..ncomp as u32).collect();
+        let mut merged = 0;
+        if self.split_islands && self.min_island_area > 0.0 {
+            let mut small: Vec<u32> = (0..ncomp as u32)
+                .filter(|&c| !is_main(c as usize) && comp_area[c as usize] < self.min_island_area)
+                .collect();
+            small.sort_by(|&x, &y| comp_area[x as usize].total_cmp(&comp_area[y as usize]).then(x.cmp(&y)));
+            if !small.is_empty() {
+                let mut members: Vec<Vec<u32>> = vec![Vec::new(); ncomp];
+                for &c in &small {
+                    members[c as usize] = Vec::new();
+                }
+                let mut wanted = vec![false; ncomp];
+                small.iter().for_each(|&c| wanted[c as usize] = true);
+                for (t, &c) in comp_of_tri.iter().enumerate() {
+                    if wanted[c as usize] {
+                        members[c as usize].push(t as u32);
+                    }
+                }
+                let mut shared: Vec<(u32, f32)> = Vec::new();
+                for &c in &small {
+                    let own = find(&mut comp_parent, c);
+                    shared.clear();
+                    for &t in &members[c as usize] {
+                        let t = t as usize;
+                        for k in (0..3).filter(|&k| flags[t] & (1 << (3 + k)) != 0) {
+                            let (a, b) = (tris[t].geo[k], tris[t].geo[(k + 1) % 3]);
+                            let len = cut.geo_pos[a as usize].distance(cut.geo_pos[b as usize]);
+                            for u in neighbours(t, k) {
+                                let r = find(&mut comp_parent, comp_of_tri[u as usize]);
+                                if r == own {
+                                    continue;
+                                }
+                                match shared.iter_mut().find(|s| s.0 == r) {
+                                    Some(s) => s.1 += len,
+                                    None => shared.push((r, len)),
+                                }
+                            }
+                        }
+                    }
+                    let best = shared
+                        .iter()
+                        .copied()
+                        .max_by(|x, y| x.1.total_cmp(&y.1).then(y.0.cmp(&x.0)));
+                    if let Some((target, _)) = best {
+                        comp_parent[own as usize] = target;
+                        merged += 1;
+                    }
+                }
+            }
+        }
+        let comp_root: Vec<u32> = (0..ncomp as u32).map(|c| find(&mut comp_parent, c)).collect();
+
+        // Fragments: surviving components ordered by (cell, main piece first, first appearance).
+        let mut order: Vec<u32> = (0..ncomp as u32).filter(|&c| comp_root[c as usize] == c).collect();
+        order.sort_by_key(|&c| (comp_cell[c as usize], !is_main(c as usize), c));
+        let mut frag_of_comp = vec![0u32; ncomp];
         let mut island_of_frag = Vec::with_capacity(order.len());
         let mut cells_nonempty = 0;
         for (f, &c) in order.iter().enumerate() {
@@ -157,10 +230,34 @@ impl Assembly<'_> {
             }
         }
         let nfrag = order.len();
-        let frag: Vec<u32> = comp_of_tri
-            .iter()
-            .map(|&c| frag_of_comp[c as usize])
-            .collect();
+        let frag: Vec<u32> =
+            comp_of_tri.iter().map(|&c| frag_of_comp[comp_root[c as usize] as usize]).collect();
+        if merged > 0 {
+            // Borders between a merged island and its new fragment are no longer cracks.
+            for t in 0..tris.len() {
+                if flags[t] == 0 {
+                    continue;
+                }
+                let mut fl = 0u8;
+                for k in 0..3 {
+                    let (mut same, mut other) = (false, false);
+                    for u in neighbours(t, k) {
+                        if frag[u as usize] == frag[t] {
+                            same = true;
+                        } else {
+                            other = true;
+                        }
+                    }
+                    if !same {
+                        fl |= 1 << k;
+                        if other {
+                            fl |= 1 << (3 + k);
+                        }
+                    }
+                }
+                flags[t] = fl;
+            }
+        }
 
         // Offset directions of the welded vertices.
         let offset: Vec<Vec3> = if self.thickness > 0.0 {
@@ -206,6 +303,7 @@ impl Assembly<'_> {
             render: e.render,
             fragments,
             islands: nfrag - cells_nonempty,
+            islands_merged: merged,
             cells_nonempty,
         }
     }

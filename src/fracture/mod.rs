@@ -61,7 +61,7 @@ pub struct FractureParams {
     /// Seed of the random seed placement. Default: 1.
     pub seed: u64,
     /// Shell thickness of the shards (m), ≥ 0; 0 gives bare surface pieces without inner
-    /// surfaces or side walls. Default: 0.01.
+    /// surfaces or side walls. Default: 0.005 (a 5 mm wall, teapot scale).
     pub thickness: f32,
     /// Blast point (world, m) and density bias strength s ≥ 0: the seed density is
     /// ρ = (1 + s) / (1 + s·d/R) at distance d from the point (R: bounding-sphere radius), so
@@ -71,6 +71,11 @@ pub struct FractureParams {
     /// `seed` and `focus` are then ignored and parts are never split into islands.
     /// Default: false.
     pub use_parts: bool,
+    /// Islands (pieces of a cell other than its largest) smaller than this fraction of the
+    /// mean cell area (mesh area / `pieces`) merge into the neighbouring fragment they share
+    /// the longest crack with, instead of flying as specks; 0 keeps every island. An island
+    /// touching no other fragment is always kept. Default: 0.25.
+    pub min_island: f32,
 }
 
 impl Default for FractureParams {
@@ -78,9 +83,10 @@ impl Default for FractureParams {
         Self {
             pieces: 86,
             seed: 1,
-            thickness: 0.01,
+            thickness: 0.005,
             focus: None,
             use_parts: false,
+            min_island: 0.25,
         }
     }
 }
@@ -100,6 +106,8 @@ pub enum FractureError {
     Thickness(f32),
     /// The focus point or strength is not finite, or the strength is negative.
     Focus,
+    /// `min_island` is negative, NaN or infinite.
+    MinIsland(f32),
 }
 
 impl fmt::Display for FractureError {
@@ -120,6 +128,9 @@ impl fmt::Display for FractureError {
                     f,
                     "shell thickness must be a finite number ≥ 0 (metres), got {t}"
                 )
+            }
+            Self::MinIsland(v) => {
+                write!(f, "min_island must be a finite fraction ≥ 0 of the mean cell area, got {v}")
             }
             Self::Focus => write!(
                 f,
@@ -265,6 +276,8 @@ pub struct FractureReport {
     pub cells_nonempty: u32,
     /// Extra fragments from disconnected pieces inside one cell.
     pub islands: u32,
+    /// Small islands merged into a neighbouring fragment (not counted in `islands`).
+    pub islands_merged: u32,
     /// Input triangles used.
     pub triangles_in: u32,
     /// Input triangles dropped as degenerate (area below [`DEGENERATE_AREA_REL`]).
@@ -308,6 +321,9 @@ pub fn fracture(mesh: &Mesh, params: &FractureParams) -> Result<Fractured, Fract
     }
     if !(params.thickness.is_finite() && params.thickness >= 0.0) {
         return Err(FractureError::Thickness(params.thickness));
+    }
+    if !(params.min_island.is_finite() && params.min_island >= 0.0) {
+        return Err(FractureError::MinIsland(params.min_island));
     }
     if let Some((p, s)) = params.focus {
         if !(p.is_finite() && s.is_finite() && s >= 0.0) {
@@ -406,11 +422,13 @@ pub fn fracture(mesh: &Mesh, params: &FractureParams) -> Result<Fractured, Fract
     };
 
     let interior_material = mesh.materials.len() as u32;
+    let mesh_area: f64 = areas.iter().sum();
     let asm = assemble::Assembly {
         mesh,
         cut: &cut,
         thickness: params.thickness,
         split_islands: !params.use_parts,
+        min_island_area: f64::from(params.min_island) * mesh_area / f64::from(params.pieces),
         interior_material,
     }
     .run();
@@ -431,12 +449,13 @@ pub fn fracture(mesh: &Mesh, params: &FractureParams) -> Result<Fractured, Fract
         seeds: seeds.len() as u32,
         cells_nonempty: asm.cells_nonempty as u32,
         islands: asm.islands as u32,
+        islands_merged: asm.islands_merged as u32,
         triangles_in: tris.len() as u32,
         degenerate_dropped: (mesh.triangles.len() - tris.len()) as u32,
         triangles_split: cut.triangles_split as u32,
         slivers_dropped: cut.slivers_dropped as u32,
         sliver_area: cut.sliver_area,
-        mesh_area: areas.iter().sum(),
+        mesh_area,
         fragment_area: asm.fragments.iter().map(|f| f64::from(f.area)).sum(),
     };
     Ok(Fractured {
