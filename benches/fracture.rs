@@ -1,20 +1,20 @@
-//! Fracture timings: a generated 124k-triangle sphere (same size as the teapot) at 86 and
-//! 1000 pieces, with the default 1 cm shell.
+//! Fracture of the built-in teapot (123,552 triangles) at 86 and 1000 pieces, default shell.
 
 use std::hint::black_box;
 
 use blastfield::fracture::{fracture, FractureParams};
+use blastfield::model::teapot::teapot_default;
 use criterion::{criterion_group, criterion_main, Criterion};
 
-#[path = "../tests/fracture_meshes.rs"]
-mod meshes;
-
 fn bench(c: &mut Criterion) {
-    let sphere = meshes::sphere_with_triangles(124_000);
+    let teapot = teapot_default();
     for pieces in [86, 1000] {
-        let p = FractureParams { pieces, ..FractureParams::default() };
-        c.bench_function(&format!("fracture_sphere124k_{pieces}_ms"), |b| {
-            b.iter(|| fracture(black_box(&sphere), black_box(&p)).unwrap())
+        let p = FractureParams {
+            pieces,
+            ..FractureParams::default()
+        };
+        c.bench_function(&format!("fracture_teapot_{pieces}_ms"), |b| {
+            b.iter(|| fracture(black_box(&teapot), black_box(&p)).unwrap())
         });
     }
 }

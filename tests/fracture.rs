@@ -177,8 +177,10 @@ fn check_straight_cracks(mesh: &Mesh, f: &Fractured) {
         .collect();
     let seeds: Vec<DVec3> = f.seeds.iter().map(|s| s.as_dvec3()).collect();
     let r = &f.render;
+    // Brute-force nearest seeds: test a sample of at most ~3000 crack points.
+    let stride = (r.vertex_count() * f.seeds.len() / 200_000_000).max(1);
     let mut checked = 0;
-    for v in 0..r.vertex_count() {
+    for v in (0..r.vertex_count()).step_by(stride) {
         if r.kind[v] != SurfaceKind::Outer
             || input.contains(&r.positions[v].to_array().map(f32::to_bits))
         {
@@ -452,4 +454,86 @@ fn degenerate_input_triangles_are_dropped_and_counted() {
     m.triangle_part.push(0);
     let f = fracture(&m, &params(10, 0.0)).unwrap();
     assert_eq!(f.report.degenerate_dropped, 1);
+}
+
+/// The built-in teapot: open, non-manifold where spout and handle pierce the body, concave.
+mod teapot {
+    use super::*;
+    use blastfield::model::teapot::teapot_default;
+
+    #[test]
+    fn teapot_86_area_ratio_bounded() {
+        let m = teapot_default();
+        // Measured max/min fragment area over seeds 0..10: 4.9 to 7.3 (the smallest fragments
+        // are islands just above the merge threshold of 0.25 × the mean cell area).
+        for seed in 0..4 {
+            let f = check(
+                &m,
+                &FractureParams {
+                    seed,
+                    ..FractureParams::default()
+                },
+            );
+            let (lo, hi) = f
+                .fragments
+                .iter()
+                .fold((f32::INFINITY, 0.0f32), |(lo, hi), fr| {
+                    (lo.min(fr.area), hi.max(fr.area))
+                });
+            assert!(hi / lo < 10.0, "seed {seed}: area ratio {}", hi / lo);
+            assert!(
+                f.report.islands > 0,
+                "the teapot's separate sheets give islands"
+            );
+            assert!(f.report.islands_merged > 0);
+            assert!(f.render.kind.contains(&SurfaceKind::Side));
+            if seed == 0 {
+                let again = fracture(
+                    &m,
+                    &FractureParams {
+                        seed,
+                        ..FractureParams::default()
+                    },
+                );
+                assert_eq!(fingerprint(&f), fingerprint(&again.unwrap()), "same bits");
+            }
+        }
+    }
+
+    #[test]
+    fn teapot_open_border_and_no_merge() {
+        let m = teapot_default();
+        let f = check(
+            &m,
+            &FractureParams {
+                pieces: 1,
+                ..FractureParams::default()
+            },
+        );
+        // Lid, body, handle and spout are separate sheets.
+        assert!(f.fragments.len() >= 4, "{:?}", f.report);
+        assert!(
+            f.render.kind.contains(&SurfaceKind::Side),
+            "open rim gets walls"
+        );
+        let p = FractureParams {
+            min_island: 0.0,
+            ..FractureParams::default()
+        };
+        let f = check(&m, &p);
+        assert_eq!(f.report.islands_merged, 0);
+    }
+
+    #[test]
+    fn teapot_20000_pieces() {
+        let m = teapot_default();
+        let f = check(
+            &m,
+            &FractureParams {
+                pieces: 20_000,
+                ..FractureParams::default()
+            },
+        );
+        assert!(f.fragments.len() >= 20_000);
+    }
 }

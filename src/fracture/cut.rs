@@ -184,9 +184,9 @@ impl Cutter<'_> {
             sc.order
                 .sort_unstable_by(|u, v| u.0.total_cmp(&v.0).then(u.1.cmp(&v.1)));
             sc.poly.clear();
-            for k in 0..3 {
+            for (k, &pos) in pos64.iter().enumerate() {
                 sc.poly.push(PolyVert {
-                    pos: pos64[k],
+                    pos,
                     id: k as u32,
                     next: edge_support(k),
                 });

@@ -20,8 +20,9 @@
 //! Alternatively ([`FractureParams::use_parts`]) each source part (`Mesh::triangle_part`, one
 //! per mesh node) becomes one fragment as it is, the paper's situation.
 //!
-//! Everything is deterministic: the same mesh and parameters give the same bits, on every
-//! platform (a self-contained SplitMix64 generator, no hashing order is ever observed).
+//! Everything is deterministic: the same mesh and parameters give the same bits (a
+//! self-contained SplitMix64 generator, only IEEE-exact operations decide the topology, and no
+//! hash-map iteration order is ever observed).
 
 mod assemble;
 mod cut;
@@ -130,7 +131,10 @@ impl fmt::Display for FractureError {
                 )
             }
             Self::MinIsland(v) => {
-                write!(f, "min_island must be a finite fraction ≥ 0 of the mean cell area, got {v}")
+                write!(
+                    f,
+                    "min_island must be a finite fraction ≥ 0 of the mean cell area, got {v}"
+                )
             }
             Self::Focus => write!(
                 f,
@@ -428,7 +432,7 @@ pub fn fracture(mesh: &Mesh, params: &FractureParams) -> Result<Fractured, Fract
         cut: &cut,
         thickness: params.thickness,
         split_islands: !params.use_parts,
-        min_island_area: f64::from(params.min_island) * mesh_area / f64::from(params.pieces),
+        min_island_area: f64::from(params.min_island) * mesh_area / f64::from(params.pieces.max(1)),
         interior_material,
     }
     .run();
