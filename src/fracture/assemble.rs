@@ -70,11 +70,13 @@ impl Assembly<'_> {
             inc_start[k + 1] += inc_start[k];
         }
         let mut fill = inc_start.clone();
-        let mut inc = vec![0u32; tris.len() * 3];
+        // Entries (triangle, next corner, previous corner): edge lookups stay in this array.
+        let mut inc = vec![[0u32; 3]; tris.len() * 3];
         for (i, t) in tris.iter().enumerate() {
-            for &g in &t.geo {
-                inc[fill[g as usize] as usize] = i as u32;
-                fill[g as usize] += 1;
+            for k in 0..3 {
+                let g = t.geo[k] as usize;
+                inc[fill[g] as usize] = [i as u32, t.geo[(k + 1) % 3], t.geo[(k + 2) % 3]];
+                fill[g] += 1;
             }
         }
         drop(fill);
@@ -82,8 +84,8 @@ impl Assembly<'_> {
             let (a, b) = (tris[t].geo[k], tris[t].geo[(k + 1) % 3]);
             inc[inc_start[a as usize] as usize..inc_start[a as usize + 1] as usize]
                 .iter()
-                .copied()
-                .filter(move |&u| u as usize != t && tris[u as usize].geo.contains(&b))
+                .filter(move |e| (e[1] == b || e[2] == b) && e[0] as usize != t)
+                .map(|e| e[0])
         };
 
         // Edge flags: bit k boundary edge k, bit 3 + k crack edge k. A neighbour in the same
@@ -404,7 +406,10 @@ impl<'a, 'b> Emitter<'a, 'b> {
         let v0 = self.render.positions.len() as u32;
         let i0 = self.render.indices.len() as u32;
         self.outer_geo.clear();
-        let mut shape = FragmentShape::default();
+        let mut shape = FragmentShape {
+            vertices: Vec::with_capacity(list.len() / 2 + 8),
+            triangles: Vec::with_capacity(list.len()),
+        };
         let mut area = 0.0f64;
         // Outer surface.
         for &t in list {
