@@ -128,3 +128,34 @@ fn build(points: &[Vec3], ids: &mut [u32], axis: &mut [u8], offset: usize) {
     build(points, left, axis, offset);
     build(points, &mut rest[1..], axis, offset + mid + 1);
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fracture::seeds::SplitMix64;
+
+    #[test]
+    fn matches_brute_force() {
+        let mut rng = SplitMix64::new(7);
+        let mut r = || rng.next_f64() as f32;
+        // Points on a plane (a degenerate axis) plus a cluster of duplicates.
+        let mut pts: Vec<Vec3> = (0..500).map(|_| Vec3::new(r(), 0.0, r())).collect();
+        pts.extend([Vec3::splat(0.5); 20]);
+        let tree = KdTree::new(&pts);
+        for _ in 0..300 {
+            let q = Vec3::new(r() * 1.2 - 0.1, r() - 0.5, r() * 1.2 - 0.1);
+            let (i, d) = tree.nearest_from(q, (u32::MAX, f32::INFINITY));
+            let best = pts.iter().map(|p| p.distance_squared(q)).fold(f32::INFINITY, f32::min);
+            assert_eq!(d, best);
+            assert_eq!(pts[i as usize].distance_squared(q), best);
+            let rad = r() * 0.3;
+            let mut got = Vec::new();
+            tree.within(q, rad, &mut got);
+            got.sort_unstable();
+            let want: Vec<u32> = (0..pts.len() as u32)
+                .filter(|&k| pts[k as usize].distance_squared(q) <= rad * rad)
+                .collect();
+            assert_eq!(got, want);
+        }
+    }
+}

@@ -172,14 +172,18 @@ pub enum SurfaceKind {
 /// Triangles with a crack edge have vertices of their own; the others share vertices.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct RenderMesh {
+    /// Rest-pose positions (world, m).
     pub positions: Vec<Vec3>,
     /// Unit shading normals (inner faces: reversed; side walls: flat).
     pub normals: Vec<Vec3>,
+    /// Texture coordinates, interpolated from the input (inner and side faces reuse the outer
+    /// surface's, so a texture continues onto the break).
     pub uvs: Vec<Vec2>,
     /// Linear RGBA vertex colours.
     pub colors: Vec<Vec4>,
     /// Fragment index of each vertex (selects the fragment's transform in the vertex shader).
     pub fragment: Vec<u32>,
+    /// Outer, inner or side surface (`repr(u8)`: 0, 1, 2).
     pub kind: Vec<SurfaceKind>,
     /// Distances to crack edges (m), see the type docs.
     pub crack: Vec<Vec3>,
@@ -288,11 +292,13 @@ pub struct FractureReport {
     pub degenerate_dropped: u32,
     /// Input triangles cut between cells.
     pub triangles_split: u32,
-    /// Output slivers dropped, and their total area (m²), which is what the fragments lack.
+    /// Output slivers dropped (area below [`DEGENERATE_AREA_REL`] × diagonal²).
     pub slivers_dropped: u32,
+    /// Their total area (m²): what the fragments lack, negligible by construction.
     pub sliver_area: f64,
-    /// Area of the input mesh and total outer area of the fragments (m²).
+    /// Area of the input mesh's usable triangles (m²).
     pub mesh_area: f64,
+    /// Total outer area of the fragments (m²): `mesh_area − sliver_area` up to rounding.
     pub fragment_area: f64,
 }
 
@@ -301,13 +307,16 @@ pub struct FractureReport {
 pub struct Fractured {
     /// Every fragment's outer, inner and side triangles.
     pub render: RenderMesh,
+    /// Ordered by cell, each cell's main piece first; index = `RenderMesh::fragment` value.
     pub fragments: Vec<Fragment>,
     /// The input materials followed by the interior material of inner and side faces.
     pub materials: Vec<Material>,
     /// Index of the interior material in `materials` (= the input's material count).
     pub interior_material: u32,
-    /// The cell seeds (empty with `use_parts`).
+    /// The cell seeds on the surface (world, m), indexed by `Fragment::cell`; empty with
+    /// `use_parts`.
     pub seeds: Vec<Vec3>,
+    /// Counts and areas of what was done.
     pub report: FractureReport,
 }
 
