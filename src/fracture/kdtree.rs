@@ -145,7 +145,10 @@ mod tests {
         for _ in 0..300 {
             let q = Vec3::new(r() * 1.2 - 0.1, r() - 0.5, r() * 1.2 - 0.1);
             let (i, d) = tree.nearest_from(q, (u32::MAX, f32::INFINITY));
-            let best = pts.iter().map(|p| p.distance_squared(q)).fold(f32::INFINITY, f32::min);
+            let best = pts
+                .iter()
+                .map(|p| p.distance_squared(q))
+                .fold(f32::INFINITY, f32::min);
             assert_eq!(d, best);
             assert_eq!(pts[i as usize].distance_squared(q), best);
             let rad = r() * 0.3;
