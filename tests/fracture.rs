@@ -60,6 +60,12 @@ fn fingerprint(f: &Fractured) -> u64 {
 
 /// Every invariant that holds for any mesh and parameters; returns the result for more.
 fn check(mesh: &Mesh, p: &FractureParams) -> Fractured {
+    check_folds(mesh, p, 0.0)
+}
+
+/// [`check`], allowing this fraction of inner triangles to fold over (where the shell is
+/// thicker than the surface's radius of curvature).
+fn check_folds(mesh: &Mesh, p: &FractureParams, folds: f64) -> Fractured {
     let f = fracture(mesh, p).expect("fracture");
     let r = &f.render;
     let rep = &f.report;
@@ -87,6 +93,7 @@ fn check(mesh: &Mesh, p: &FractureParams) -> Fractured {
         "area {total} vs {mesh_area}"
     );
     let mut per_src = vec![0.0f64; mesh.triangles.len()];
+    let (mut wrong_winding, mut inner, mut inner_folded) = (0, 0, 0);
     for (t, idx) in r.indices.chunks(3).enumerate() {
         let q = [0, 1, 2].map(|k| r.positions[idx[k] as usize]);
         let a = tri_area(q);
@@ -99,11 +106,45 @@ fn check(mesh: &Mesh, p: &FractureParams) -> Fractured {
             kinds.iter().all(|&k| k == kinds[0]),
             "mixed kinds in one triangle"
         );
+        // Winding agrees with the shading normals (the renderer may cull back faces).
+        let n = (q[1] - q[0]).cross(q[2] - q[0]);
+        let shade: Vec3 = idx.iter().map(|&i| r.normals[i as usize]).sum();
+        if kinds[0] == SurfaceKind::Inner {
+            inner += 1;
+            inner_folded += usize::from(n.dot(shade) <= 0.0);
+        } else if kinds[0] == SurfaceKind::Side {
+            assert!(
+                n.dot(shade) > 0.0,
+                "side triangle {t} winds against its normals"
+            );
+        } else {
+            wrong_winding += usize::from(n.dot(shade) <= 0.0);
+        }
         if kinds[0] == SurfaceKind::Outer {
             assert!(a > min_area, "degenerate outer triangle {t}: {a}");
             per_src[r.triangle_source[t] as usize] += a;
         }
     }
+    // Outer triangles keep the input's winding, so they agree wherever the input does.
+    let input_wrong = mesh
+        .triangles
+        .iter()
+        .filter(|t| {
+            let [a, b, c] = t.map(|i| mesh.positions[i as usize]);
+            let shade: Vec3 = t.iter().map(|&i| mesh.normals[i as usize]).sum();
+            (b - a).cross(c - a).dot(shade) <= 0.0
+        })
+        .count();
+    if input_wrong == 0 {
+        assert_eq!(
+            wrong_winding, 0,
+            "outer triangles wind against their normals"
+        );
+    }
+    assert!(
+        inner_folded as f64 <= folds * inner as f64,
+        "{inner_folded} of {inner} inner triangles fold over"
+    );
     for (i, tri) in mesh.triangles.iter().enumerate() {
         let want = f64::from(mesh.triangle_area(tri));
         let got = per_src[i];
@@ -461,25 +502,26 @@ mod teapot {
     use super::*;
     use blastfield::model::teapot::teapot_default;
 
+    /// The default 5 mm shell is thicker than the spout lip's radius of curvature: measured
+    /// 0.4 % of the inner triangles fold over there (none at 1 mm); allowed 1 %.
+    const FOLDS: f64 = 0.01;
+
     #[test]
     fn teapot_86_area_ratio_bounded() {
         let m = teapot_default();
         // Measured max/min fragment area over seeds 0..10: 4.9 to 7.3 (the smallest fragments
         // are islands just above the merge threshold of 0.25 × the mean cell area).
         for seed in 0..4 {
-            let f = check(
-                &m,
-                &FractureParams {
-                    seed,
-                    ..FractureParams::default()
-                },
+            let p = FractureParams {
+                seed,
+                ..FractureParams::default()
+            };
+            let f = check_folds(&m, &p, FOLDS);
+            let areas = f.fragments.iter().map(|fr| fr.area);
+            let (lo, hi) = (
+                areas.clone().fold(f32::INFINITY, f32::min),
+                areas.fold(0.0, f32::max),
             );
-            let (lo, hi) = f
-                .fragments
-                .iter()
-                .fold((f32::INFINITY, 0.0f32), |(lo, hi), fr| {
-                    (lo.min(fr.area), hi.max(fr.area))
-                });
             assert!(hi / lo < 10.0, "seed {seed}: area ratio {}", hi / lo);
             assert!(
                 f.report.islands > 0,
@@ -488,14 +530,8 @@ mod teapot {
             assert!(f.report.islands_merged > 0);
             assert!(f.render.kind.contains(&SurfaceKind::Side));
             if seed == 0 {
-                let again = fracture(
-                    &m,
-                    &FractureParams {
-                        seed,
-                        ..FractureParams::default()
-                    },
-                );
-                assert_eq!(fingerprint(&f), fingerprint(&again.unwrap()), "same bits");
+                let again = fracture(&m, &p).unwrap();
+                assert_eq!(fingerprint(&f), fingerprint(&again), "same bits");
             }
         }
     }
@@ -503,13 +539,12 @@ mod teapot {
     #[test]
     fn teapot_open_border_and_no_merge() {
         let m = teapot_default();
-        let f = check(
-            &m,
-            &FractureParams {
-                pieces: 1,
-                ..FractureParams::default()
-            },
-        );
+        let one = FractureParams {
+            pieces: 1,
+            thickness: 0.001,
+            ..FractureParams::default()
+        };
+        let f = check(&m, &one);
         // Lid, body, handle and spout are separate sheets.
         assert!(f.fragments.len() >= 4, "{:?}", f.report);
         assert!(
@@ -520,20 +555,18 @@ mod teapot {
             min_island: 0.0,
             ..FractureParams::default()
         };
-        let f = check(&m, &p);
+        let f = check_folds(&m, &p, FOLDS);
         assert_eq!(f.report.islands_merged, 0);
     }
 
     #[test]
     fn teapot_20000_pieces() {
         let m = teapot_default();
-        let f = check(
-            &m,
-            &FractureParams {
-                pieces: 20_000,
-                ..FractureParams::default()
-            },
-        );
+        let p = FractureParams {
+            pieces: 20_000,
+            ..FractureParams::default()
+        };
+        let f = check_folds(&m, &p, FOLDS);
         assert!(f.fragments.len() >= 20_000);
     }
 }

@@ -5,7 +5,8 @@
 //! fragment     one per connected component, ordered by (cell, first triangle)
 //! boundary     an edge no other triangle of the same fragment shares
 //! crack edge   a boundary edge that some triangle of another fragment shares
-//! inner        outer vertex p ↦ p − t · n̂(p), n̂ = area-weighted normal of the welded vertex
+//! inner        outer vertex p ↦ p − t(p) · n̂(p), n̂ = area-weighted normal of the welded vertex,
+//!              t(p) = min(thickness, ½ local radius of curvature)
 //! side wall    per boundary edge a→b: quad (a, a′, b′, b), facing away from the fragment
 //! ```
 
@@ -28,6 +29,8 @@ pub struct Assembly<'a> {
     /// Islands below this area (m²) merge into a neighbour; 0 keeps them all.
     pub min_island_area: f64,
     pub interior_material: u32,
+    /// Welded representative of each input vertex.
+    pub rep: &'a [u32],
 }
 
 pub struct Assembled {
@@ -52,6 +55,8 @@ struct Corner {
     normal: Vec3,
     uv: Vec2,
     color: Vec4,
+    /// Inner surface = outer − this (m; zero without a shell).
+    offset: Vec3,
 }
 
 impl Assembly<'_> {
@@ -272,17 +277,50 @@ impl Assembly<'_> {
             }
         }
 
-        // Offset directions of the welded vertices.
+        // Offsets of the welded input vertices: direction = area-weighted face normal, length
+        // = the thickness, clamped to half the local radius of curvature |Δx| / |Δn| over the
+        // vertex's edges (an offset beyond the radius folds the inner surface over). Crack
+        // points interpolate the offset vectors linearly inside their source triangle, so the
+        // inner surface of each source triangle is one affine image of it: its pieces, however
+        // thin, never flip.
         let offset: Vec<Vec3> = if self.thickness > 0.0 {
-            let mut acc = vec![Vec3::ZERO; ngeo];
+            let n_orig = cut.n_orig as usize;
+            let mut acc = vec![Vec3::ZERO; n_orig];
             for t in tris {
                 let [a, b, c] = t.geo.map(|g| cut.geo_pos[g as usize]);
                 let n = (b - a).cross(c - a);
-                for &g in &t.geo {
+                for &g in t.geo.iter().filter(|&&g| g < cut.n_orig) {
                     acc[g as usize] += n;
                 }
             }
-            acc.into_iter().map(|n| n.normalize_or_zero()).collect()
+            let dir: Vec<Vec3> = acc.into_iter().map(|n| n.normalize_or_zero()).collect();
+            let mut len = vec![self.thickness; n_orig];
+            for t in &self.mesh.triangles {
+                let r = t.map(|v| self.rep[v as usize] as usize);
+                for k in 0..3 {
+                    let (a, b) = (r[k], r[(k + 1) % 3]);
+                    let dn = dir[a].distance(dir[b]);
+                    if dn > 0.0 {
+                        let lim = 0.5 * cut.geo_pos[a].distance(cut.geo_pos[b]) / dn;
+                        len[a] = len[a].min(lim);
+                        len[b] = len[b].min(lim);
+                    }
+                }
+            }
+            // Lengths may change at most half as fast as position along an edge, or neighbours
+            // of a clamped vertex could still fold (two relaxation sweeps).
+            for _ in 0..2 {
+                for t in &self.mesh.triangles {
+                    let r = t.map(|v| self.rep[v as usize] as usize);
+                    for k in 0..3 {
+                        let (a, b) = (r[k], r[(k + 1) % 3]);
+                        let half = 0.5 * cut.geo_pos[a].distance(cut.geo_pos[b]);
+                        len[a] = len[a].min(len[b] + half);
+                        len[b] = len[b].min(len[a] + half);
+                    }
+                }
+            }
+            dir.iter().zip(&len).map(|(&d, &l)| d * l).collect()
         } else {
             Vec::new()
         };
@@ -312,11 +350,12 @@ impl Assembly<'_> {
             0
         };
         let mut e = Emitter::new(self, ngeo, tris.len(), walls, shell);
+        e.offset = offset;
         let mut fragments = Vec::with_capacity(nfrag);
         for f in 0..nfrag {
             let list = &by_frag[fstart[f] as usize..fstart[f + 1] as usize];
             let cell = comp_cell[order[f] as usize];
-            let mut frag = e.fragment(f as u32, list, &flags, &offset);
+            let mut frag = e.fragment(f as u32, list, &flags);
             frag.cell = cell;
             frag.island = island_of_frag[f];
             fragments.push(frag);
@@ -330,25 +369,47 @@ impl Assembly<'_> {
         }
     }
 
-    fn corner(&self, t: &OutTri, k: usize) -> Corner {
+    fn corner(&self, t: &OutTri, k: usize, offset: &[Vec3]) -> Corner {
         let m = self.mesh;
         let a = t.attr[k];
+        let shell = !offset.is_empty();
+        let or_normal = |d: Vec3, n: Vec3| {
+            if d == Vec3::ZERO {
+                self.thickness * n
+            } else {
+                d
+            }
+        };
         if a < self.cut.n_orig {
             let v = a as usize;
+            let d = if shell {
+                or_normal(offset[t.geo[k] as usize], m.normals[v])
+            } else {
+                Vec3::ZERO
+            };
             return Corner {
                 normal: m.normals[v],
                 uv: m.uvs[v],
                 color: m.colors[v],
+                offset: d,
             };
         }
         let src = m.triangles[t.src as usize];
         let q = src.map(|v| m.positions[v as usize]);
         let w = barycentric(self.cut.geo_pos[a as usize], q);
         let [i, j, l] = src.map(|v| v as usize);
+        let normal = (m.normals[i] * w[0] + m.normals[j] * w[1] + m.normals[l] * w[2])
+            .try_normalize()
+            .unwrap_or(m.normals[i]);
+        let d = if shell {
+            let [oi, oj, ol] = src.map(|v| offset[self.rep[v as usize] as usize]);
+            or_normal(oi * w[0] + oj * w[1] + ol * w[2], normal)
+        } else {
+            Vec3::ZERO
+        };
         Corner {
-            normal: (m.normals[i] * w[0] + m.normals[j] * w[1] + m.normals[l] * w[2])
-                .try_normalize()
-                .unwrap_or(m.normals[i]),
+            normal,
+            offset: d,
             uv: m.uvs[i] * w[0] + m.uvs[j] * w[1] + m.uvs[l] * w[2],
             color: m.colors[i] * w[0] + m.colors[j] * w[1] + m.colors[l] * w[2],
         }
@@ -375,8 +436,10 @@ struct Emitter<'a, 'b> {
     render: RenderMesh,
     /// Per attribute id: (fragment, source triangle, render index) of its outer vertex.
     outer_stamp: Vec<(u32, u32, u32)>,
-    /// Geometric id of each outer vertex of the current fragment.
-    outer_geo: Vec<u32>,
+    /// Offset vector of each outer vertex of the current fragment.
+    outer_offset: Vec<Vec3>,
+    /// Offset vectors of the welded input vertices (empty without a shell).
+    offset: Vec<Vec3>,
     /// Per geometric id: (fragment, local index) in the fragment's shape.
     shape_stamp: Vec<(u32, u32)>,
 }
@@ -394,18 +457,19 @@ impl<'a, 'b> Emitter<'a, 'b> {
             asm,
             render: RenderMesh::with_capacity(est_v, est_i),
             outer_stamp: vec![(u32::MAX, 0, 0); ngeo],
-            outer_geo: Vec::new(),
+            outer_offset: Vec::new(),
+            offset: Vec::new(),
             shape_stamp: vec![(u32::MAX, 0); ngeo],
         }
     }
 
-    fn fragment(&mut self, f: u32, list: &[u32], flags: &[u8], offset: &[Vec3]) -> Fragment {
+    fn fragment(&mut self, f: u32, list: &[u32], flags: &[u8]) -> Fragment {
         let asm = self.asm;
         let cut = asm.cut;
         let thickness = asm.thickness;
         let v0 = self.render.positions.len() as u32;
         let i0 = self.render.indices.len() as u32;
-        self.outer_geo.clear();
+        self.outer_offset.clear();
         let mut shape = FragmentShape {
             vertices: Vec::with_capacity(list.len() / 2 + 8),
             triangles: Vec::with_capacity(list.len()),
@@ -451,7 +515,7 @@ impl<'a, 'b> Emitter<'a, 'b> {
                     idx[k] = st.2;
                     continue;
                 }
-                let c = asm.corner(tri, k);
+                let c = asm.corner(tri, k, &self.offset);
                 idx[k] = self.render.push(
                     p[k],
                     c.normal,
@@ -462,7 +526,7 @@ impl<'a, 'b> Emitter<'a, 'b> {
                     crack[k],
                     material,
                 );
-                self.outer_geo.push(tri.geo[k]);
+                self.outer_offset.push(c.offset);
                 if shareable {
                     self.outer_stamp[a] = (f, src_key, idx[k]);
                 }
@@ -482,7 +546,7 @@ impl<'a, 'b> Emitter<'a, 'b> {
         }
         let outer_end = self.render.indices.len() as u32;
         if thickness > 0.0 {
-            self.shell(f, list, flags, offset, v0, i0);
+            self.shell(f, list, flags, v0, i0);
         }
         let v1 = self.render.positions.len() as u32;
         let i1 = self.render.indices.len() as u32;
@@ -504,18 +568,15 @@ impl<'a, 'b> Emitter<'a, 'b> {
     /// Inner surface (a reversed, offset copy of the outer vertices and triangles) and side
     /// walls along the boundary edges of fragment `f`, whose outer part starts at vertex `v0`
     /// and index `i0`.
-    fn shell(&mut self, f: u32, list: &[u32], flags: &[u8], offset: &[Vec3], v0: u32, i0: u32) {
+    fn shell(&mut self, f: u32, list: &[u32], flags: &[u8], v0: u32, i0: u32) {
         let cut = self.asm.cut;
-        let thickness = self.asm.thickness;
         let mat = self.asm.interior_material;
         let r = &mut self.render;
         let (v0u, v1u) = (v0 as usize, r.positions.len());
         let n_outer = (v1u - v0u) as u32;
-        for (i, &g) in self.outer_geo.iter().enumerate() {
+        for (i, &d) in self.outer_offset.iter().enumerate() {
             let v = v0u + i;
-            let n = offset[g as usize];
-            let n = if n == Vec3::ZERO { r.normals[v] } else { n };
-            r.positions.push(cut.geo_pos[g as usize] - thickness * n);
+            r.positions.push(r.positions[v] - d);
             r.normals.push(-r.normals[v]);
         }
         r.uvs.extend_from_within(v0u..v1u);
@@ -543,24 +604,33 @@ impl<'a, 'b> Emitter<'a, 'b> {
                 let (ia, ib) = (r.indices[base + k], r.indices[base + (k + 1) % 3]);
                 let (ia2, ib2) = (ia + n_outer, ib + n_outer);
                 let q = [ia, ib, ib2, ia2].map(|i| r.positions[i as usize]);
-                let n = (q[3] - q[0]).cross(q[2] - q[0]) + (q[2] - q[0]).cross(q[1] - q[0]);
-                let Some(n) = n.try_normalize() else { continue };
-                let first = r.positions.len() as u32;
-                for (i, &v) in [ia, ib, ib, ia].iter().enumerate() {
-                    let (uv, color) = (r.uvs[v as usize], r.colors[v as usize]);
-                    r.push(
-                        q[i],
-                        n,
-                        uv,
-                        color,
-                        f,
-                        SurfaceKind::Side,
-                        Vec3::splat(NO_CRACK),
-                        mat,
-                    );
+                let c1 = (q[3] - q[0]).cross(q[2] - q[0]); // (a, a′, b′)
+                let c2 = (q[2] - q[0]).cross(q[1] - q[0]); // (a, b′, b)
+                let Some(n) = (c1 + c2).try_normalize() else {
+                    continue;
+                };
+                let attr = [ia, ib, ib, ia].map(|v| (r.uvs[v as usize], r.colors[v as usize]));
+                let side = Vec3::splat(NO_CRACK);
+                if c1.dot(n) > 0.0 && c2.dot(n) > 0.0 {
+                    // A flat enough quad: four shared vertices.
+                    let first = r.positions.len() as u32;
+                    for (i, &(uv, color)) in attr.iter().enumerate() {
+                        r.push(q[i], n, uv, color, f, SurfaceKind::Side, side, mat);
+                    }
+                    r.triangle([first, first + 3, first + 2], src);
+                    r.triangle([first, first + 2, first + 1], src);
+                } else {
+                    // Twisted (strongly varying offsets): each triangle with its own normal.
+                    for (c, corners) in [(c1, [0, 3, 2]), (c2, [0, 2, 1])] {
+                        let Some(n) = c.try_normalize() else { continue };
+                        let first = r.positions.len() as u32;
+                        for i in corners {
+                            let (uv, color) = attr[i];
+                            r.push(q[i], n, uv, color, f, SurfaceKind::Side, side, mat);
+                        }
+                        r.triangle([first, first + 1, first + 2], src);
+                    }
                 }
-                r.triangle([first, first + 3, first + 2], src);
-                r.triangle([first, first + 2, first + 1], src);
             }
         }
     }

@@ -12,9 +12,12 @@
 //! 4. islands     connected pieces of one cell (Euclidean cells can reach across a gap to
 //!                another sheet of the surface) become separate fragments         (assemble.rs)
 //! 5. shells      with thickness t > 0 each fragment gets an inner surface offset by −t along
-//!                the welded vertex normals and side walls along all its boundary edges (crack
-//!                edges and the mesh's own open border): shards of a thin shell look solid.
-//!                Closed meshes are treated the same way (no solid-cell capping).
+//!                the welded vertex normals (reversed winding) and side walls along all its
+//!                boundary edges (crack edges and the mesh's own open border): shards of a thin
+//!                shell look solid. The offset is clamped to half the local radius of
+//!                curvature, so the inner surface folds only where the tessellation's normals
+//!                turn faster than that (the teapot's spout lip at 5 mm: 0.4 % of the inner
+//!                triangles). Closed meshes are treated the same way (no solid-cell capping).
 //! ```
 //!
 //! Alternatively ([`FractureParams::use_parts`]) each source part (`Mesh::triangle_part`, one
@@ -62,7 +65,8 @@ pub struct FractureParams {
     /// Seed of the random seed placement. Default: 1.
     pub seed: u64,
     /// Shell thickness of the shards (m), ≥ 0; 0 gives bare surface pieces without inner
-    /// surfaces or side walls. Default: 0.005 (a 5 mm wall, teapot scale).
+    /// surfaces or side walls. The inner surface is drawn thinner where the surface curves
+    /// tighter than 2 × this; the simulation's mass uses the nominal value. Default: 0.005 (a 5 mm wall, teapot scale).
     pub thickness: f32,
     /// Blast point (world, m) and density bias strength s ≥ 0: the seed density is
     /// ρ = (1 + s) / (1 + s·d/R) at distance d from the point (R: bounding-sphere radius), so
@@ -443,6 +447,7 @@ pub fn fracture(mesh: &Mesh, params: &FractureParams) -> Result<Fractured, Fract
         split_islands: !params.use_parts,
         min_island_area: f64::from(params.min_island) * mesh_area / f64::from(params.pieces.max(1)),
         interior_material,
+        rep: &rep,
     }
     .run();
     let mut materials = mesh.materials.clone();
