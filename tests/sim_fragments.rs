@@ -397,18 +397,22 @@ fn bad_input_is_an_error_with_a_message() {
         tau: f32::NAN,
         ..Default::default()
     };
-    let e =
-        Simulation::new(bad_params, &[shape.clone()], &[BlastSpec::at(Vec3::ZERO)]).unwrap_err();
+    let e = Simulation::new(
+        bad_params,
+        std::slice::from_ref(&shape),
+        &[BlastSpec::at(Vec3::ZERO)],
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("tau"), "{e}");
     assert!(
-        Simulation::new(BlastParams::default(), &[shape.clone()], &[])
+        Simulation::new(BlastParams::default(), std::slice::from_ref(&shape), &[])
             .unwrap_err()
             .to_string()
             .contains("blast")
     );
     let e = Simulation::new(
         BlastParams::default(),
-        &[shape.clone()],
+        std::slice::from_ref(&shape),
         &[BlastSpec::at(Vec3::NAN)],
     )
     .unwrap_err();
