@@ -12,7 +12,10 @@ mod meshes;
 fn bench(c: &mut Criterion) {
     let sphere = meshes::sphere_with_triangles(124_000);
     for pieces in [86, 1000] {
-        let p = FractureParams { pieces, ..FractureParams::default() };
+        let p = FractureParams {
+            pieces,
+            ..FractureParams::default()
+        };
         c.bench_function(&format!("fracture_sphere124k_{pieces}_ms"), |b| {
             b.iter(|| fracture(black_box(&sphere), black_box(&p)).unwrap())
         });

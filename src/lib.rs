@@ -11,4 +11,6 @@
 
 pub mod fracture;
 pub mod model;
+pub mod render;
+pub mod scene;
 pub mod sim;

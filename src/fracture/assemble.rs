@@ -148,7 +148,8 @@ impl Assembly<'_> {
         let mut comp_area = vec![0.0f64; ncomp];
         for (t, tri) in tris.iter().enumerate() {
             let [p0, p1, p2] = tri.geo.map(|g| cut.geo_pos[g as usize]);
-            comp_area[comp_of_tri[t] as usize] += 0.5 * f64::from((p1 - p0).cross(p2 - p0).length());
+            comp_area[comp_of_tri[t] as usize] +=
+                0.5 * f64::from((p1 - p0).cross(p2 - p0).length());
         }
         let mut main_of_cell = vec![u32::MAX; ncells];
         for c in 0..ncomp {
@@ -166,7 +167,11 @@ impl Assembly<'_> {
             let mut small: Vec<u32> = (0..ncomp as u32)
                 .filter(|&c| !is_main(c as usize) && comp_area[c as usize] < self.min_island_area)
                 .collect();
-            small.sort_by(|&x, &y| comp_area[x as usize].total_cmp(&comp_area[y as usize]).then(x.cmp(&y)));
+            small.sort_by(|&x, &y| {
+                comp_area[x as usize]
+                    .total_cmp(&comp_area[y as usize])
+                    .then(x.cmp(&y))
+            });
             if !small.is_empty() {
                 let mut members: Vec<Vec<u32>> = vec![Vec::new(); ncomp];
                 for &c in &small {
@@ -211,10 +216,14 @@ impl Assembly<'_> {
                 }
             }
         }
-        let comp_root: Vec<u32> = (0..ncomp as u32).map(|c| find(&mut comp_parent, c)).collect();
+        let comp_root: Vec<u32> = (0..ncomp as u32)
+            .map(|c| find(&mut comp_parent, c))
+            .collect();
 
         // Fragments: surviving components ordered by (cell, main piece first, first appearance).
-        let mut order: Vec<u32> = (0..ncomp as u32).filter(|&c| comp_root[c as usize] == c).collect();
+        let mut order: Vec<u32> = (0..ncomp as u32)
+            .filter(|&c| comp_root[c as usize] == c)
+            .collect();
         order.sort_by_key(|&c| (comp_cell[c as usize], !is_main(c as usize), c));
         let mut frag_of_comp = vec![0u32; ncomp];
         let mut island_of_frag = Vec::with_capacity(order.len());
@@ -230,8 +239,10 @@ impl Assembly<'_> {
             }
         }
         let nfrag = order.len();
-        let frag: Vec<u32> =
-            comp_of_tri.iter().map(|&c| frag_of_comp[comp_root[c as usize] as usize]).collect();
+        let frag: Vec<u32> = comp_of_tri
+            .iter()
+            .map(|&c| frag_of_comp[comp_root[c as usize] as usize])
+            .collect();
         if merged > 0 {
             // Borders between a merged island and its new fragment are no longer cracks.
             for t in 0..tris.len() {
@@ -363,7 +374,11 @@ impl<'a, 'b> Emitter<'a, 'b> {
     fn new(asm: &'b Assembly<'a>, ngeo: usize, ntris: usize, shell: bool) -> Self {
         // Typical sizes: about 0.6 outer vertices per triangle plus three per crack triangle,
         // doubled by the inner surface, plus the walls.
-        let (est_v, est_i) = if shell { (3 * ntris, 7 * ntris) } else { (ntris, 3 * ntris) };
+        let (est_v, est_i) = if shell {
+            (3 * ntris, 7 * ntris)
+        } else {
+            (ntris, 3 * ntris)
+        };
         Self {
             asm,
             render: RenderMesh::with_capacity(est_v, est_i),
@@ -498,7 +513,8 @@ impl<'a, 'b> Emitter<'a, 'b> {
         let (i0u, i1u) = (i0 as usize, r.indices.len());
         for k in (i0u..i1u).step_by(3) {
             let [a, b, c] = [r.indices[k], r.indices[k + 1], r.indices[k + 2]];
-            r.indices.extend_from_slice(&[a + n_outer, c + n_outer, b + n_outer]);
+            r.indices
+                .extend_from_slice(&[a + n_outer, c + n_outer, b + n_outer]);
             r.triangle_source.push(r.triangle_source[k / 3]);
         }
         // Side walls: quad (a, a′, b′, b) per boundary edge a → b.
@@ -518,7 +534,16 @@ impl<'a, 'b> Emitter<'a, 'b> {
                 let first = r.positions.len() as u32;
                 for (i, &v) in [ia, ib, ib, ia].iter().enumerate() {
                     let (uv, color) = (r.uvs[v as usize], r.colors[v as usize]);
-                    r.push(q[i], n, uv, color, f, SurfaceKind::Side, Vec3::splat(NO_CRACK), mat);
+                    r.push(
+                        q[i],
+                        n,
+                        uv,
+                        color,
+                        f,
+                        SurfaceKind::Side,
+                        Vec3::splat(NO_CRACK),
+                        mat,
+                    );
                 }
                 r.triangle([first, first + 3, first + 2], src);
                 r.triangle([first, first + 2, first + 1], src);

@@ -130,7 +130,10 @@ impl fmt::Display for FractureError {
                 )
             }
             Self::MinIsland(v) => {
-                write!(f, "min_island must be a finite fraction ≥ 0 of the mean cell area, got {v}")
+                write!(
+                    f,
+                    "min_island must be a finite fraction ≥ 0 of the mean cell area, got {v}"
+                )
             }
             Self::Focus => write!(
                 f,

@@ -79,7 +79,7 @@ pub struct BlastParams {
     /// Material density (kg/m³). Default 2400 (ceramic). Range (0, 10⁵].
     pub density: f32,
     /// Shell thickness used for the mass, m = area × thickness × density (m).
-    /// Default 0.004. Range (0, 10].
+    /// Default 0.005 (the fracture's default shell). Range (0, 10].
     pub thickness: f32,
     /// Height of the ground plane (m, world y), `None` for no ground. Default `Some(0.0)`.
     /// Range [−10⁴, 10⁴].
@@ -112,7 +112,7 @@ impl Default for BlastParams {
             torque_b: 6000.0,
             gravity: Vec3::new(0.0, -9.81, 0.0),
             density: 2400.0,
-            thickness: 0.004,
+            thickness: 0.005,
             ground: Some(0.0),
             restitution: 0.3,
             friction: 0.6,

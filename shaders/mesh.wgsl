@@ -1,0 +1,223 @@
+// All fragments in one draw. Each vertex carries its fragment index; the vertex shader reads
+// that fragment's rigid transform (translation + quaternion) from a float texture, which works
+// on WebGPU and on WebGL2 (no storage buffers there).
+
+struct Globals {
+    view_proj: mat4x4<f32>,
+    eye: vec4<f32>,
+    // xyz: unit direction towards the light; w: ambient level.
+    light: vec4<f32>,
+    // xyz: blast point; w: wave-front radius (cracks show where the front has passed).
+    blast: vec4<f32>,
+    // x: crack line width (m); y: 1 when the base texture is real; z: ground height; w: ground half size.
+    misc: vec4<f32>,
+    // rgb: colour of inner and side faces.
+    interior: vec4<f32>,
+    // xyz: ground centre; w: field-slice extent (half size, m).
+    ground: vec4<f32>,
+    // x: field-slice colour scale (1 / max speed); y: slice opacity; z: time (s);
+    // w: 1 when the target is not sRGB and the shader must gamma-encode itself.
+    slice: vec4<f32>,
+    // rgb: the clear colour as displayed (the ground fades into it).
+    background: vec4<f32>,
+};
+
+@group(0) @binding(0) var<uniform> globals: Globals;
+@group(0) @binding(1) var transforms: texture_2d<f32>;
+@group(0) @binding(2) var base_color: texture_2d<f32>;
+@group(0) @binding(3) var base_sampler: sampler;
+@group(0) @binding(4) var field_slice: texture_2d<f32>;
+
+// Two texels per fragment, 512 fragments per texture row.
+const PER_ROW: u32 = 512u;
+
+fn rotate(q: vec4<f32>, v: vec3<f32>) -> vec3<f32> {
+    let t = 2.0 * cross(q.xyz, v);
+    return v + q.w * t + cross(q.xyz, t);
+}
+
+struct VertexIn {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) uv: vec2<f32>,
+    @location(3) color: vec4<f32>,
+    @location(4) crack: vec3<f32>,
+    @location(5) fragment: u32,
+    // bits 0-1: surface kind (0 outer, 1 inner, 2 side); bit 2: uses the base texture.
+    @location(6) flags: u32,
+};
+
+struct VertexOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) uv: vec2<f32>,
+    @location(3) color: vec4<f32>,
+    @location(4) crack: vec3<f32>,
+    @location(5) rest: vec3<f32>,
+    @location(6) @interpolate(flat) flags: u32,
+};
+
+@vertex
+fn vs_main(v: VertexIn) -> VertexOut {
+    let col = i32((v.fragment % PER_ROW) * 2u);
+    let row = i32(v.fragment / PER_ROW);
+    let translation = textureLoad(transforms, vec2<i32>(col, row), 0).xyz;
+    let rotation = textureLoad(transforms, vec2<i32>(col + 1, row), 0);
+    let world = rotate(rotation, v.position) + translation;
+    var out: VertexOut;
+    out.clip = globals.view_proj * vec4<f32>(world, 1.0);
+    out.world = world;
+    out.normal = rotate(rotation, v.normal);
+    out.uv = v.uv;
+    out.color = v.color;
+    out.crack = v.crack;
+    out.rest = v.position;
+    out.flags = v.flags;
+    return out;
+}
+
+fn encode(rgb: vec3<f32>) -> vec3<f32> {
+    if (globals.slice.w > 0.5) {
+        return pow(max(rgb, vec3<f32>(0.0)), vec3<f32>(1.0 / 2.2));
+    }
+    return rgb;
+}
+
+fn shade(base: vec3<f32>, n_in: vec3<f32>, world: vec3<f32>, front: bool) -> vec3<f32> {
+    // Thin shells are seen from both sides: light the side that faces the viewer.
+    var n = normalize(n_in);
+    if (!front) {
+        n = -n;
+    }
+    let l = globals.light.xyz;
+    let view = normalize(globals.eye.xyz - world);
+    let diffuse = max(dot(n, l), 0.0);
+    let h = normalize(l + view);
+    let spec = pow(max(dot(n, h), 0.0), 48.0) * 0.25;
+    let ambient = globals.light.w;
+    return base * (ambient + (1.0 - ambient) * diffuse) + vec3<f32>(spec);
+}
+
+@fragment
+fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+    let kind = in.flags & 3u;
+    let tex = textureSample(base_color, base_sampler, in.uv);
+    var base = in.color.rgb;
+    if ((in.flags & 4u) != 0u) {
+        base = base * tex.rgb;
+    }
+    if (kind != 0u) {
+        base = globals.interior.rgb;
+    }
+    var rgb = shade(base, in.normal, in.world, front);
+    // Crack lines: distance to the nearest crack edge of this triangle, drawn once the front
+    // has passed the point.
+    let d = min(in.crack.x, min(in.crack.y, in.crack.z));
+    // Derivatives only in uniform control flow (WGSL uniformity rules).
+    let aa = max(fwidth(d), 1e-6);
+    let w = globals.misc.x;
+    let reached = distance(in.rest, globals.blast.xyz) <= globals.blast.w;
+    if (kind == 0u && reached && w > 0.0) {
+        let line = 1.0 - smoothstep(w - aa, w + aa, d);
+        rgb = mix(rgb, vec3<f32>(0.05, 0.04, 0.03), line * 0.85);
+    }
+    return vec4<f32>(encode(rgb), 1.0);
+}
+
+// ---- Ground plane: a large quad with a soft grid, fading out with distance. ----
+
+struct GroundOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+};
+
+@vertex
+fn vs_ground(@builtin(vertex_index) i: u32) -> GroundOut {
+    var corners = array<vec2<f32>, 6>(
+        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, -1.0), vec2<f32>(1.0, 1.0),
+        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, 1.0), vec2<f32>(-1.0, 1.0),
+    );
+    let c = corners[i] * globals.misc.w;
+    let world = vec3<f32>(globals.ground.x + c.x, globals.misc.z, globals.ground.z + c.y);
+    var out: GroundOut;
+    out.clip = globals.view_proj * vec4<f32>(world, 1.0);
+    out.world = world;
+    return out;
+}
+
+@fragment
+fn fs_ground(in: GroundOut) -> @location(0) vec4<f32> {
+    let size = globals.misc.w;
+    let cell = size / 24.0;
+    let p = (in.world.xz - globals.ground.xz) / cell;
+    let g = abs(fract(p - 0.5) - 0.5) / max(fwidth(p), vec2<f32>(1e-6));
+    let line = 1.0 - min(min(g.x, g.y), 1.0);
+    let r = length(in.world.xz - globals.ground.xz) / size;
+    let fade = 1.0 - smoothstep(0.55, 1.0, r);
+    let base = vec3<f32>(0.30, 0.31, 0.33);
+    let rgb = shade(mix(base, vec3<f32>(0.42, 0.43, 0.46), line * 0.6), vec3<f32>(0.0, 1.0, 0.0), in.world, true);
+    return vec4<f32>(encode(rgb) * fade + globals.background.rgb * (1.0 - fade), 1.0);
+}
+
+// ---- Wave front: a translucent sphere around the blast point. ----
+
+const LAT: u32 = 16u;
+const LON: u32 = 32u;
+
+@vertex
+fn vs_front(@builtin(vertex_index) i: u32) -> GroundOut {
+    let quad = i / 6u;
+    let corner = i % 6u;
+    var du = array<u32, 6>(0u, 1u, 1u, 0u, 1u, 0u);
+    var dv = array<u32, 6>(0u, 0u, 1u, 0u, 1u, 1u);
+    let u = f32(quad % LON + du[corner]) / f32(LON) * 6.2831853;
+    let v = f32(quad / LON + dv[corner]) / f32(LAT) * 3.1415927;
+    let dir = vec3<f32>(sin(v) * cos(u), cos(v), sin(v) * sin(u));
+    let world = globals.blast.xyz + dir * globals.blast.w;
+    var out: GroundOut;
+    out.clip = globals.view_proj * vec4<f32>(world, 1.0);
+    out.world = world;
+    return out;
+}
+
+@fragment
+fn fs_front(in: GroundOut) -> @location(0) vec4<f32> {
+    let n = normalize(in.world - globals.blast.xyz);
+    let view = normalize(globals.eye.xyz - in.world);
+    let rim = 1.0 - abs(dot(n, view));
+    let a = 0.08 + 0.35 * rim * rim;
+    return vec4<f32>(encode(vec3<f32>(1.0, 0.62, 0.25)) * a, a);
+}
+
+// ---- Field slice: the speed on the horizontal plane through the blast point. ----
+
+fn colormap(t: f32) -> vec3<f32> {
+    let x = clamp(t, 0.0, 1.0);
+    return clamp(vec3<f32>(1.5 * x, 1.5 * x * x, 0.35 + 0.65 * x * x * x) * vec3<f32>(1.0, 1.0, 1.0)
+        + vec3<f32>(0.0, 0.0, 0.25 * (1.0 - x)), vec3<f32>(0.0), vec3<f32>(1.0));
+}
+
+@vertex
+fn vs_slice(@builtin(vertex_index) i: u32) -> GroundOut {
+    var corners = array<vec2<f32>, 6>(
+        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, -1.0), vec2<f32>(1.0, 1.0),
+        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, 1.0), vec2<f32>(-1.0, 1.0),
+    );
+    let c = corners[i] * globals.ground.w;
+    let world = globals.blast.xyz + vec3<f32>(c.x, 0.0, c.y);
+    var out: GroundOut;
+    out.clip = globals.view_proj * vec4<f32>(world, 1.0);
+    out.world = world;
+    return out;
+}
+
+@fragment
+fn fs_slice(in: GroundOut) -> @location(0) vec4<f32> {
+    let dims = vec2<f32>(textureDimensions(field_slice));
+    let uv = (in.world.xz - globals.blast.xz) / (2.0 * globals.ground.w) + 0.5;
+    let texel = clamp(vec2<i32>(uv * dims), vec2<i32>(0), vec2<i32>(dims) - 1);
+    let s = textureLoad(field_slice, texel, 0).r * globals.slice.x;
+    let a = globals.slice.y * smoothstep(0.0, 0.02, s);
+    return vec4<f32>(encode(colormap(s)) * a, a);
+}

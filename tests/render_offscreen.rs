@@ -1,0 +1,135 @@
+//! Offscreen rendering on a real wgpu device (lavapipe / llvmpipe natively): the teapot is
+//! drawn where it should be, in its colour, and a detonation changes the picture where the
+//! fragments move.
+
+use blastfield::fracture::FractureParams;
+use blastfield::model::teapot::teapot_default;
+use blastfield::render::{Offscreen, OrbitCamera, Renderer, View, OFFSCREEN_FORMAT};
+use blastfield::scene::Scene;
+use blastfield::sim::BlastParams;
+
+const W: u32 = 192;
+const H: u32 = 144;
+
+fn device() -> (wgpu::Device, wgpu::Queue, String) {
+    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
+        backends: wgpu::Backends::VULKAN | wgpu::Backends::GL,
+        ..wgpu::InstanceDescriptor::new_without_display_handle()
+    });
+    let adapter =
+        pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default()))
+            .expect("a wgpu adapter (install mesa-vulkan-drivers for lavapipe; `make test` does)");
+    let info = adapter.get_info();
+    // The browser's WebGL2 path is the weakest target: hold the native device to its limits.
+    let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+        label: Some("blastfield test device"),
+        required_limits: wgpu::Limits::downlevel_webgl2_defaults(),
+        ..Default::default()
+    }))
+    .expect("device");
+    (device, queue, format!("{} ({:?})", info.name, info.backend))
+}
+
+fn render(
+    renderer: &mut Renderer,
+    scene: &Scene,
+    view: &View,
+    target: &Offscreen,
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+) -> Vec<u8> {
+    renderer.update(&scene.sim, view.show_slice);
+    renderer.render(&target.view, target.width, target.height, &scene.sim, view);
+    pollster::block_on(target.read_rgba(device, queue)).expect("read back")
+}
+
+fn differs(a: &[u8], b: &[u8], i: usize) -> bool {
+    (0..3).any(|c| (i32::from(a[i * 4 + c]) - i32::from(b[i * 4 + c])).abs() > 12)
+}
+
+#[test]
+fn teapot_renders_and_detonation_moves_it() {
+    let (device, queue, name) = device();
+    println!("adapter: {name}");
+    let mesh = teapot_default();
+    let mut scene = Scene::new(
+        &mesh,
+        &FractureParams::default(),
+        BlastParams::default(),
+        &[],
+    )
+    .unwrap();
+    let mut renderer = Renderer::new(&device, &queue, OFFSCREEN_FORMAT, 1);
+    renderer.set_model(&scene.fractured, None);
+    let target = Offscreen::new(&device, W, H);
+    let c = scene.bounds.center();
+    let view = View {
+        camera: OrbitCamera::framing(c, scene.bounds.radius()),
+        show_ground: false,
+        ..View::default()
+    };
+
+    // A frame with no model is pure background: the reference for coverage.
+    let mut empty = Renderer::new(&device, &queue, OFFSCREEN_FORMAT, 1);
+    let background = render(&mut empty, &scene, &view, &target, &device, &queue);
+    let before = render(&mut renderer, &scene, &view, &target, &device, &queue);
+    let again = render(&mut renderer, &scene, &view, &target, &device, &queue);
+    assert_eq!(before, again, "the same scene renders the same pixels");
+    std::fs::create_dir_all("target/artifacts").unwrap();
+    write_ppm("target/artifacts/render_before.ppm", &before);
+
+    let n = (W * H) as usize;
+    let covered: Vec<usize> = (0..n)
+        .filter(|&i| differs(&before, &background, i))
+        .collect();
+    let coverage = covered.len() as f32 / n as f32;
+    println!("teapot coverage {:.1}% of the frame", coverage * 100.0);
+    // Framed so that the bounding sphere spans the view height, the teapot fills a good part of the frame but not all
+    // of it; these bounds catch an empty frame, a frame filled by a broken projection, or a
+    // model drawn far off-centre.
+    assert!((0.08..0.6).contains(&coverage), "coverage {coverage}");
+    let centre = ((H / 2) * W + W / 2) as usize;
+    assert!(
+        covered.contains(&centre),
+        "the model is not at the centre of the frame"
+    );
+    // The teapot's colour: a lit, warm, light ceramic — its mean is brighter than the
+    // background and not saturated to white.
+    let mean: [f32; 3] = std::array::from_fn(|ch| {
+        covered
+            .iter()
+            .map(|&i| f32::from(before[i * 4 + ch]))
+            .sum::<f32>()
+            / covered.len() as f32
+    });
+    println!("mean model colour {mean:?}");
+    assert!(mean.iter().all(|&m| m > 60.0 && m < 250.0), "{mean:?}");
+
+    // Detonate: after 0.3 s the fragments have moved, so the picture changes, mostly where
+    // the model was (and around it, where pieces fly).
+    for _ in 0..30 {
+        scene.sim.step();
+    }
+    let after = render(&mut renderer, &scene, &view, &target, &device, &queue);
+    let changed = (0..n).filter(|&i| differs(&before, &after, i)).count();
+    let changed_on_model = covered
+        .iter()
+        .filter(|&&i| differs(&before, &after, i))
+        .count();
+    println!("changed {changed} px, {changed_on_model} on the model");
+    assert!(
+        changed as f32 > 0.02 * n as f32,
+        "the blast changed too little: {changed}"
+    );
+    assert!(changed_on_model as f32 > 0.05 * covered.len() as f32);
+    write_ppm("target/artifacts/render_after.ppm", &after);
+}
+
+/// A viewable artefact without an image dependency.
+fn write_ppm(path: &str, rgba: &[u8]) {
+    let mut out = format!("P6\n{W} {H}\n255\n").into_bytes();
+    for px in rgba.chunks_exact(4) {
+        out.extend_from_slice(&px[..3]);
+    }
+    std::fs::write(path, out).unwrap();
+}
