@@ -3,9 +3,12 @@
 //! Pure Rust (glam + gltf): no GPU, no web. Everything works from bytes, because the browser
 //! has no file system.
 
+mod gltf_data;
+pub mod gltf_load;
 pub mod mesh;
 pub mod teapot;
 mod teapot_data;
 
+pub use gltf_load::{load_gltf, LoadError, LoadStats, LoadedModel, NoResources, Resources};
 pub use mesh::{Aabb, Material, Mesh, Texture};
 pub use teapot::{teapot, teapot_default};
