@@ -541,8 +541,9 @@ impl Loader<'_> {
         let local: Vec<Vec3> = positions
             .values
             .chunks_exact(3)
-            .map(|c| Vec3::new(c[0], c[1], c[2]))
+            .map(Vec3::from_slice)
             .collect();
+        drop(positions);
 
         let same_count = |name: &str, len: usize| -> Result<(), LoadError> {
             if len == n {
@@ -624,7 +625,7 @@ impl Loader<'_> {
         }
         let mut triangles = Vec::with_capacity(source.len());
         for t in source {
-            if is_degenerate(&local, t) || is_degenerate(&placed, t) {
+            if is_degenerate(&local, t) || has_no_area(&placed, t) {
                 self.stats.degenerate_triangles += 1;
             } else {
                 triangles.push(if mirrored { [t[0], t[2], t[1]] } else { t });
@@ -844,7 +845,9 @@ fn assemble(mode: Mode, indices: &[u32]) -> Vec<[u32; 3]> {
     }
 }
 
-/// Whether a triangle has a repeated corner or (relative to its longest edge, in f64) no area.
+/// Whether a triangle of the source data has a repeated corner or no area: |ab × ac| ≤ 10⁻¹²
+/// of its longest edge squared, in f64, where products of f32 coordinates are exact, so
+/// collinear corners are caught and slivers of real area are kept.
 fn is_degenerate(p: &[Vec3], t: [u32; 3]) -> bool {
     if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
         return true;
@@ -855,7 +858,13 @@ fn is_degenerate(p: &[Vec3], t: [u32; 3]) -> bool {
         .length_squared()
         .max(ac.length_squared())
         .max(bc.length_squared());
-    ab.cross(ac).length() <= 1e-12 * longest
+    ab.cross(ac).length_squared() <= 1e-24 * longest * longest
+}
+
+/// Whether a placed triangle lost its area to the transform (a zero scale, say).
+fn has_no_area(p: &[Vec3], t: [u32; 3]) -> bool {
+    let [a, b, c] = t.map(|i| p[i as usize]);
+    (b - a).cross(c - a) == Vec3::ZERO
 }
 
 /// Area-weighted vertex normals (+Y for vertices no triangle uses).
