@@ -321,8 +321,14 @@ impl<'a> Buffers<'a> {
             )));
         }
         let mut values = vec![0f32; layout.count * layout.dims];
-        let decode = component_decoder(layout.component, layout.normalized);
-        self.fill(root, index, what, &layout, &mut values, &decode)?;
+        // Plain floats, by far the most common, get their own monomorphic copy of the loop.
+        if layout.component == ComponentType::F32 {
+            let decode = |b: &[u8]| f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+            self.fill(root, index, what, &layout, &mut values, &decode)?;
+        } else {
+            let decode = component_decoder(layout.component, layout.normalized);
+            self.fill(root, index, what, &layout, &mut values, &decode)?;
+        }
         Ok(Floats {
             dims: layout.dims,
             values,
@@ -351,8 +357,20 @@ impl<'a> Buffers<'a> {
             )));
         }
         let mut values = vec![0u32; layout.count];
-        let decode = integer_decoder(layout.component);
-        self.fill(root, index, what, &layout, &mut values, &decode)?;
+        match layout.component {
+            ComponentType::U32 => {
+                let decode = |b: &[u8]| u32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+                self.fill(root, index, what, &layout, &mut values, &decode)?;
+            }
+            ComponentType::U16 => {
+                let decode = |b: &[u8]| u32::from(u16::from_le_bytes([b[0], b[1]]));
+                self.fill(root, index, what, &layout, &mut values, &decode)?;
+            }
+            _ => {
+                let decode = |b: &[u8]| u32::from(b[0]);
+                self.fill(root, index, what, &layout, &mut values, &decode)?;
+            }
+        }
         Ok(values)
     }
 

@@ -610,9 +610,10 @@ impl Loader<'_> {
             }
             None => (0..n as u32).collect(),
         };
-        let source = assemble(mode, &indices);
+        let mut triangles = assemble(mode, &indices);
+        drop(indices);
         self.stats.primitives += 1;
-        self.stats.source_triangles += source.len();
+        self.stats.source_triangles += triangles.len();
 
         // World space, and the triangles that survive.
         let mirrored = Mat3::from_mat4(world).determinant() < 0.0;
@@ -623,12 +624,13 @@ impl Loader<'_> {
                  nodes"
             )));
         }
-        let mut triangles = Vec::with_capacity(source.len());
-        for t in source {
-            if is_degenerate(&local, t) || has_no_area(&placed, t) {
-                self.stats.degenerate_triangles += 1;
-            } else {
-                triangles.push(if mirrored { [t[0], t[2], t[1]] } else { t });
+        let before = triangles.len();
+        triangles.retain(|&t| !is_degenerate(&local, t) && !has_no_area(&placed, t));
+        self.stats.degenerate_triangles += before - triangles.len();
+        drop(local);
+        if mirrored {
+            for t in &mut triangles {
+                t.swap(1, 2);
             }
         }
 

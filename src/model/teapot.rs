@@ -22,7 +22,7 @@
 //! without being trimmed, as in the original.
 //!
 //! Placement: the data's Z-up coordinates become +Y up, scaled by [`TEAPOT_SCALE`] to metres,
-//! so the teapot rests on y = 0 with its body axis on x = z = 0: 0.326 m from handle to spout,
+//! so the teapot rests on y = 0 with its body axis on x = z = 0: 0.32 m from handle to spout,
 //! 0.2 m body diameter, 0.158 m tall. The spout points to +X.
 
 use std::collections::HashMap;
@@ -37,7 +37,7 @@ use super::teapot_data::{PATCHES, VERTICES};
 /// 124,008 faces.
 pub const DEFAULT_SEGMENTS: u32 = 44;
 
-/// Largest accepted tessellation level (8.4 M triangles).
+/// Largest accepted tessellation level (4.2 M triangles).
 pub const MAX_SEGMENTS: u32 = 256;
 
 /// Metres per unit of the original data set.
@@ -266,8 +266,11 @@ impl Hasher for CellHasher {
     }
 
     fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(u64::from(b));
+        // `[i64; 3]` keys arrive here as 24 bytes: take them 8 at a time.
+        for chunk in bytes.chunks(8) {
+            let mut word = [0u8; 8];
+            word[..chunk.len()].copy_from_slice(chunk);
+            self.write_u64(u64::from_le_bytes(word));
         }
     }
 
