@@ -1,18 +1,25 @@
-# blastfield — every entry point installs what it needs that is missing.
-#   make test    native tests, lint, and the wasm32 build of the library
-#   make bench   criterion benchmarks + target/bench-summary.json
-#   make demo    the demonstration (see README)
+# blastfield — every entry point installs what it needs that is missing (see README).
+#   make demo    build the browser demo and serve it on 127.0.0.1 (prints the URL)
+#   make test    lint, native tests (incl. lavapipe rendering), wasm tests in headless
+#                Chromium, end-to-end page tests on WebGL2 and WebGPU
+#   make bench   criterion benchmarks + browser benchmark → target/bench-summary.json
 
 SHELL := /bin/bash
 CARGO ?= cargo
 WASM_TARGET := wasm32-unknown-unknown
 TARGET_DIR := $(or $(CARGO_TARGET_DIR),target)
+WASM_PROFILE := wasm-release
+WASM_FILE := $(TARGET_DIR)/$(WASM_TARGET)/$(WASM_PROFILE)/blastfield.wasm
+PORT ?= 8080
+# The CLI must equal the wasm-bindgen crate in Cargo.lock.
+WASM_BINDGEN_VERSION := $(shell sed -n '/^name = "wasm-bindgen"$$/{n;s/version = "\(.*\)"/\1/p}' Cargo.lock)
+export PATH := $(HOME)/.cargo/bin:$(PATH)
 
-.PHONY: all deps test test-native lint wasm-check bench demo clean
+.PHONY: all deps rust-deps tools node-deps system-deps test test-native test-wasm test-e2e lint wasm-check web demo bench clean
 
 all: test
 
-deps:
+rust-deps:
 	@command -v $(CARGO) >/dev/null || { echo "cargo not found: install Rust with rustup"; exit 1; }
 	@if command -v rustup >/dev/null; then \
 	  rustup target list --installed | grep -qx $(WASM_TARGET) || rustup target add $(WASM_TARGET); \
@@ -20,26 +27,73 @@ deps:
 	  rustup component list --installed | grep -q '^rustfmt' || rustup component add rustfmt; \
 	fi
 
-test: deps lint test-native wasm-check
+# Chromium + driver for browser tests, lavapipe (software Vulkan) for native render tests.
+system-deps:
+	@need=""; \
+	command -v chromium >/dev/null || need="$$need chromium"; \
+	command -v chromedriver >/dev/null || need="$$need chromium-driver"; \
+	ls /usr/share/vulkan/icd.d/lvp_icd*.json >/dev/null 2>&1 || need="$$need mesa-vulkan-drivers libvulkan1 libegl1 libgl1-mesa-dri libegl-mesa0"; \
+	if [ -n "$$need" ]; then \
+	  echo "installing:$$need"; \
+	  if [ "$$(id -u)" = 0 ]; then apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$need; \
+	  else sudo apt-get update -qq && sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$need; fi; \
+	fi
+
+# wasm-bindgen CLI pinned to Cargo.lock (no --locked: its lock file wants a crate the
+# registry lacks), wasm-pack for `wasm-pack test`.
+tools: rust-deps
+	@if [ "$$(wasm-bindgen --version 2>/dev/null | cut -d' ' -f2)" != "$(WASM_BINDGEN_VERSION)" ]; then \
+	  $(CARGO) install wasm-bindgen-cli --version $(WASM_BINDGEN_VERSION) --force; fi
+	@command -v wasm-pack >/dev/null || $(CARGO) install wasm-pack --locked
+
+node-deps:
+	@[ -x node_modules/.bin/wasm-opt ] && [ -d node_modules/playwright-core ] || npm install --no-audit --no-fund
+
+deps: rust-deps system-deps tools node-deps
+
+# ---- browser build ----------------------------------------------------------------------
+
+web: rust-deps tools node-deps
+	$(CARGO) build --profile $(WASM_PROFILE) --lib --target $(WASM_TARGET)
+	rm -rf www/pkg
+	wasm-bindgen --target web --out-dir www/pkg $(WASM_FILE)
+	node_modules/.bin/wasm-opt -Oz www/pkg/blastfield_bg.wasm -o www/pkg/blastfield_bg.wasm
+	@ls -l www/pkg/blastfield_bg.wasm | awk '{printf "www/pkg/blastfield_bg.wasm: %d bytes\n", $$5}'
+
+demo: web
+	@echo "blastfield demo: http://127.0.0.1:$(PORT)/   (Ctrl-C stops the server)"
+	python3 -m http.server $(PORT) --bind 127.0.0.1 --directory www
+
+# ---- tests ------------------------------------------------------------------------------
+
+test: deps lint test-native wasm-check web test-wasm test-e2e
+
+lint:
+	$(CARGO) fmt --all -- --check
+	$(CARGO) clippy --release --all-targets -- -D warnings
+	$(CARGO) clippy --release --lib --target $(WASM_TARGET) -- -D warnings
 
 test-native:
 	$(CARGO) test --release --all-targets
 	$(CARGO) test --release --doc
 
-lint:
-	$(CARGO) fmt --all -- --check
-	$(CARGO) clippy --release --all-targets -- -D warnings
-
-# The library (simulation core, models, fracture) must build for the browser.
-wasm-check: deps
+wasm-check: rust-deps
 	$(CARGO) build --release --lib --target $(WASM_TARGET)
 
-bench: deps
-	$(CARGO) bench --benches
-	python3 scripts/bench_summary.py
+# The core's tests and the renderer in headless Chromium (webdriver.json has the flags).
+test-wasm: deps
+	WASM_BINDGEN_TEST_TIMEOUT=300 wasm-pack test --release --headless --chrome --chromedriver "$$(command -v chromedriver)" . --test wasm
 
-demo: deps
-	$(CARGO) run --release --bin blastfield -- demo
+test-e2e: node-deps system-deps
+	node --test tests/e2e/
+
+# ---- benchmarks -------------------------------------------------------------------------
+
+bench: deps web
+	$(CARGO) bench --benches
+	node tests/e2e/bench.mjs
+	python3 scripts/bench_summary.py
 
 clean:
 	$(CARGO) clean
+	rm -rf www/pkg

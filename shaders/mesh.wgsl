@@ -93,10 +93,12 @@ fn shade(base: vec3<f32>, n_in: vec3<f32>, world: vec3<f32>, front: bool) -> vec
     let l = globals.light.xyz;
     let view = normalize(globals.eye.xyz - world);
     let diffuse = max(dot(n, l), 0.0);
+    // A soft fill from the viewer's side keeps faces turned from the key light readable.
+    let fill = 0.35 * max(dot(n, view), 0.0);
     let h = normalize(l + view);
     let spec = pow(max(dot(n, h), 0.0), 48.0) * 0.25;
     let ambient = globals.light.w;
-    return base * (ambient + (1.0 - ambient) * diffuse) + vec3<f32>(spec);
+    return base * (ambient + (1.0 - ambient) * (0.8 * diffuse + fill)) + vec3<f32>(spec);
 }
 
 @fragment

@@ -14,3 +14,5 @@ pub mod model;
 pub mod render;
 pub mod scene;
 pub mod sim;
+#[cfg(target_arch = "wasm32")]
+pub mod web;

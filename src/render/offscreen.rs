@@ -88,12 +88,7 @@ impl Offscreen {
         buffer.map_async(wgpu::MapMode::Read, .., move |r| {
             signal.set(r.map_err(|e| e.to_string()))
         });
-        // Natively the callback only runs inside poll; in the browser this returns at once.
-        #[cfg(not(target_arch = "wasm32"))]
-        device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| format!("waiting for the GPU failed: {e}"))?;
-        done.await?;
+        wait(device, &done).await?;
         let mapped = buffer
             .slice(..)
             .get_mapped_range()
@@ -112,11 +107,50 @@ impl Offscreen {
 /// The result slot and the waker of a [`OneShot`].
 type Slot = (Option<Result<(), String>>, Option<Waker>);
 
+/// Waits for the map callback. Natively the callback runs inside a blocking poll. In the
+/// browser, WebGPU fires it from the event loop, while WebGL2 (wgpu-core) fires it from
+/// `poll`, which must not block there: poll, then yield to the event loop, until done.
+async fn wait(device: &wgpu::Device, done: &OneShot) -> Result<(), String> {
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| format!("waiting for the GPU failed: {e}"))?;
+        done.clone().await
+    }
+    #[cfg(target_arch = "wasm32")]
+    {
+        for _ in 0..20_000 {
+            let _ = device.poll(wgpu::PollType::Poll);
+            if let Some(r) = done.take() {
+                return r;
+            }
+            sleep_ms(1).await;
+        }
+        Err("the GPU did not finish the read-back within 20 s".into())
+    }
+}
+
+#[cfg(target_arch = "wasm32")]
+async fn sleep_ms(ms: i32) {
+    let promise = js_sys::Promise::new(&mut |resolve, _| {
+        if let Some(w) = web_sys::window() {
+            let _ = w.set_timeout_with_callback_and_timeout_and_arguments_0(&resolve, ms);
+        }
+    });
+    let _ = wasm_bindgen_futures::JsFuture::from(promise).await;
+}
+
 /// A minimal one-shot future fulfilled by the buffer-map callback.
 #[derive(Clone, Default)]
 struct OneShot(Arc<Mutex<Slot>>);
 
 impl OneShot {
+    #[cfg(target_arch = "wasm32")]
+    fn take(&self) -> Option<Result<(), String>> {
+        self.0.lock().unwrap_or_else(|e| e.into_inner()).0.take()
+    }
+
     fn set(&self, value: Result<(), String>) {
         let mut g = self.0.lock().unwrap_or_else(|e| e.into_inner());
         g.0 = Some(value);

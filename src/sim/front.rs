@@ -25,7 +25,8 @@ impl Front {
         let t = t.max(0.0);
         match self.law {
             FrontLaw::Constant => self.start_radius + self.speed * t,
-            FrontLaw::SedovTaylor => self.start_radius + self.speed * t.powf(0.4),
+            // libm: the same bits natively and in wasm.
+            FrontLaw::SedovTaylor => self.start_radius + self.speed * libm::powf(t, 0.4),
         }
     }
 }

@@ -21,7 +21,7 @@ pub use field::Field;
 pub use fragment::{FragmentState, Fragments, Tumble};
 pub use front::Front;
 pub use grid::Grid;
-pub use params::{BlastParams, FrontLaw, ParamError, PushLaw};
+pub use params::{field_name, BlastParams, FieldInfo, FrontLaw, ParamError, PushLaw, FIELDS};
 pub use shape::{FragmentShape, ShapeProps};
 pub use simulation::{BlastSpec, SimError, Simulation};
 pub use tridiag::ThomasFactors;

@@ -391,3 +391,260 @@ mod tests {
         .unwrap();
     }
 }
+
+/// Describes one numeric parameter for user interfaces: name (as in [`BlastParams::set`]),
+/// unit, suggested slider range and a one-line description. Validation is always
+/// [`BlastParams::validate`]; the range here is only what a slider offers.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FieldInfo {
+    /// Name accepted by [`BlastParams::get`] / [`BlastParams::set`].
+    pub name: &'static str,
+    /// Unit, for display.
+    pub unit: &'static str,
+    /// Suggested lower end of a slider.
+    pub min: f32,
+    /// Suggested upper end of a slider.
+    pub max: f32,
+    /// What it does.
+    pub doc: &'static str,
+}
+
+const fn info(
+    name: &'static str,
+    unit: &'static str,
+    min: f32,
+    max: f32,
+    doc: &'static str,
+) -> FieldInfo {
+    FieldInfo {
+        name,
+        unit,
+        min,
+        max,
+        doc,
+    }
+}
+
+/// Every parameter settable by name, in display order. Enumerations are numbers:
+/// `front_law` 0 = constant, 1 = Sedov–Taylor; `push_law` 0 = α·g·s, 1 = α·g + s.
+/// `extent` 0 means automatic; `ground_enabled` 0/1.
+pub const FIELDS: &[FieldInfo] = &[
+    info(
+        "u",
+        "m/s",
+        1.0,
+        400.0,
+        "initial air speed inside the blast source",
+    ),
+    info("radius", "m", 0.01, 1.0, "blast source radius R"),
+    info(
+        "a",
+        "m²/s",
+        0.0,
+        2.0,
+        "diffusivity of the speed field (μ/ρ)",
+    ),
+    info(
+        "c",
+        "m/s²",
+        -200.0,
+        0.0,
+        "pressure-gradient term (decelerates the flow)",
+    ),
+    info("tau", "s", 0.001, 0.05, "fixed time step τ"),
+    info(
+        "grid_nodes",
+        "nodes",
+        5.0,
+        129.0,
+        "grid nodes per axis (odd)",
+    ),
+    info(
+        "extent",
+        "m",
+        0.0,
+        20.0,
+        "grid half size (0 = 3 × model radius)",
+    ),
+    info(
+        "front_law",
+        "",
+        0.0,
+        1.0,
+        "front radius law: 0 constant speed, 1 Sedov–Taylor t^(2/5)",
+    ),
+    info("front_speed", "m/s", 0.1, 50.0, "wave-front speed"),
+    info("drag_k", "kg/m", 0.0, 0.05, "air resistance k (F = k v²)"),
+    info("push_alpha", "kg", 0.0, 0.1, "push coefficient α"),
+    info("push_law", "", 0.0, 1.0, "push law: 0 α·g·s, 1 α·g + s"),
+    info(
+        "torque_b",
+        "rad/(s·m²)",
+        0.0,
+        50000.0,
+        "tumbling coefficient b",
+    ),
+    info("gravity", "m/s²", -30.0, 0.0, "gravity (y component)"),
+    info("density", "kg/m³", 10.0, 20000.0, "material density"),
+    info(
+        "thickness",
+        "m",
+        0.0005,
+        0.05,
+        "shell thickness for the mass",
+    ),
+    info(
+        "ground_enabled",
+        "",
+        0.0,
+        1.0,
+        "ground plane on (1) or off (0)",
+    ),
+    info("ground", "m", -10.0, 10.0, "ground height"),
+    info(
+        "restitution",
+        "",
+        0.0,
+        1.0,
+        "bounce: fraction of normal speed kept",
+    ),
+    info("friction", "", 0.0, 2.0, "ground friction coefficient"),
+];
+
+impl BlastParams {
+    /// The value of parameter `name` (see [`FIELDS`]), `None` for an unknown name.
+    pub fn get(&self, name: &str) -> Option<f32> {
+        Some(match name {
+            "u" => self.u,
+            "radius" => self.radius,
+            "a" => self.a,
+            "c" => self.c,
+            "tau" => self.tau,
+            "grid_nodes" => self.grid_nodes as f32,
+            "extent" => self.extent.unwrap_or(0.0),
+            "front_law" => (self.front_law == FrontLaw::SedovTaylor) as u8 as f32,
+            "front_speed" => self.front_speed,
+            "drag_k" => self.drag_k,
+            "push_alpha" => self.push_alpha,
+            "push_law" => (self.push_law == PushLaw::Sum) as u8 as f32,
+            "torque_b" => self.torque_b,
+            "gravity" => self.gravity.y,
+            "density" => self.density,
+            "thickness" => self.thickness,
+            "ground_enabled" => self.ground.is_some() as u8 as f32,
+            "ground" => self.ground.unwrap_or(0.0),
+            "restitution" => self.restitution,
+            "friction" => self.friction,
+            _ => return None,
+        })
+    }
+
+    /// Sets parameter `name` to `value` and validates the result; on error `self` is
+    /// unchanged and the message names the parameter and its range.
+    ///
+    /// # Errors
+    /// An unknown name, a non-integer for an integer or switch parameter, or a value outside
+    /// the parameter's range.
+    pub fn set(&mut self, name: &'static str, value: f32) -> Result<(), ParamError> {
+        let mut p = self.clone();
+        let bad = |range: &'static str| ParamError {
+            name,
+            value: format!("{value}"),
+            range,
+        };
+        let switch = |v: f32| -> Result<bool, ParamError> {
+            match v {
+                0.0 => Ok(false),
+                1.0 => Ok(true),
+                _ => Err(bad("0 or 1")),
+            }
+        };
+        match name {
+            "u" => p.u = value,
+            "radius" => p.radius = value,
+            "a" => p.a = value,
+            "c" => p.c = value,
+            "tau" => p.tau = value,
+            "grid_nodes" => {
+                if value.fract() != 0.0 || !(0.0..=1e6).contains(&value) {
+                    return Err(bad("an odd node count per axis from 5 to 257"));
+                }
+                p.grid_nodes = value as u32;
+            }
+            "extent" => p.extent = if value == 0.0 { None } else { Some(value) },
+            "front_law" => {
+                p.front_law = if switch(value)? {
+                    FrontLaw::SedovTaylor
+                } else {
+                    FrontLaw::Constant
+                }
+            }
+            "front_speed" => p.front_speed = value,
+            "drag_k" => p.drag_k = value,
+            "push_alpha" => p.push_alpha = value,
+            "push_law" => {
+                p.push_law = if switch(value)? {
+                    PushLaw::Sum
+                } else {
+                    PushLaw::Product
+                }
+            }
+            "torque_b" => p.torque_b = value,
+            "gravity" => p.gravity.y = value,
+            "density" => p.density = value,
+            "thickness" => p.thickness = value,
+            "ground_enabled" => p.ground = switch(value)?.then_some(self.ground.unwrap_or(0.0)),
+            "ground" => p.ground = Some(value),
+            "restitution" => p.restitution = value,
+            "friction" => p.friction = value,
+            _ => {
+                return Err(ParamError {
+                    name,
+                    value: format!("{value}"),
+                    range: "a known parameter name",
+                })
+            }
+        }
+        p.validate()?;
+        *self = p;
+        Ok(())
+    }
+}
+
+/// The `&'static str` spelling of a parameter name from [`FIELDS`], for [`BlastParams::set`].
+pub fn field_name(name: &str) -> Option<&'static str> {
+    FIELDS.iter().find(|f| f.name == name).map(|f| f.name)
+}
+
+#[cfg(test)]
+mod field_tests {
+    use super::*;
+
+    #[test]
+    fn every_field_round_trips_and_bad_values_leave_params_unchanged() {
+        let mut p = BlastParams::default();
+        for f in FIELDS {
+            let v = p.get(f.name).unwrap_or_else(|| panic!("get {}", f.name));
+            p.set(f.name, v)
+                .unwrap_or_else(|e| panic!("set {}: {e}", f.name));
+            assert_eq!(p.get(f.name), Some(v), "{}", f.name);
+        }
+        assert_eq!(p, BlastParams::default());
+        for (name, v) in [
+            ("u", f32::NAN),
+            ("grid_nodes", 20.0),
+            ("grid_nodes", 21.5),
+            ("push_law", 0.5),
+            ("tau", -1.0),
+        ] {
+            let e = p.set(field_name(name).unwrap(), v).unwrap_err();
+            assert_eq!(e.name, name, "{e}");
+            assert_eq!(p, BlastParams::default());
+        }
+        assert!(p.set("nonsense", 1.0).is_err());
+        p.set("ground_enabled", 0.0).unwrap();
+        assert_eq!(p.ground, None);
+        p.set("extent", 2.0).unwrap();
+        assert_eq!(p.extent, Some(2.0));
+    }
+}

@@ -1,0 +1,136 @@
+//! Browser tests (`wasm-pack test --headless --chrome`, run by `make test`): the core runs in
+//! wasm with the same bits as natively, and the renderer draws the teapot on WebGL2 and on
+//! WebGPU, read back from an offscreen texture.
+#![cfg(target_arch = "wasm32")]
+
+#[path = "support/golden.rs"]
+mod golden;
+
+use blastfield::fracture::FractureParams;
+use blastfield::model::teapot_default;
+use blastfield::render::{Offscreen, OrbitCamera, Renderer, View, OFFSCREEN_FORMAT};
+use blastfield::scene::Scene;
+use blastfield::sim::{BlastParams, Field, Grid};
+use glam::Vec3;
+use wasm_bindgen::JsCast;
+use wasm_bindgen_test::*;
+
+wasm_bindgen_test_configure!(run_in_browser);
+
+#[wasm_bindgen_test]
+fn golden_hash_matches_native() {
+    assert_eq!(golden::golden_run(), golden::GOLDEN_HASH);
+}
+
+#[wasm_bindgen_test]
+fn douglas_is_second_order_in_space_in_wasm() {
+    // The decaying mode sin(πx)sin(2πy)sin(3πz) at fixed r, as in the native test.
+    let k = [1.0f64, 2.0, 3.0];
+    let rate = std::f64::consts::PI.powi(2) * k.iter().map(|q| q * q).sum::<f64>();
+    let t_end = 0.7 / rate;
+    let mut errors = Vec::new();
+    for n in [9usize, 17, 33] {
+        let grid = Grid::centred(Vec3::splat(0.5), 0.5, n);
+        let h = f64::from(grid.h);
+        let steps = (t_end / (0.1 * h * h)).round() as usize;
+        let mut f = Field::new(grid, 1.0, 0.0, (t_end / steps as f64) as f32);
+        f.set_clamp(false);
+        let mode = |p: Vec3| {
+            let s = |q: f64, x: f32| (q * std::f64::consts::PI * f64::from(x)).sin();
+            s(k[0], p.x) * s(k[1], p.y) * s(k[2], p.z)
+        };
+        f.set_with(|p| mode(p) as f32);
+        for _ in 0..steps {
+            f.step();
+        }
+        let decay = (-rate * t_end).exp();
+        let mut err = 0.0f64;
+        for kk in 0..n {
+            for j in 0..n {
+                for i in 0..n {
+                    let e = mode(grid.node_position(i, j, kk)) * decay;
+                    err = err.max((f64::from(f.speed()[grid.index(i, j, kk)]) - e).abs());
+                }
+            }
+        }
+        errors.push(err / decay);
+    }
+    let last = (errors[1] / errors[2]).log2();
+    assert!(last >= 1.8, "order {last} from {errors:?}");
+}
+
+async fn render_teapot(backend: wgpu::Backends) -> (String, f32) {
+    let document = web_sys::window().unwrap().document().unwrap();
+    let canvas: web_sys::HtmlCanvasElement = document
+        .create_element("canvas")
+        .unwrap()
+        .dyn_into()
+        .unwrap();
+    canvas.set_width(96);
+    canvas.set_height(72);
+    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
+        backends: backend,
+        ..wgpu::InstanceDescriptor::new_without_display_handle()
+    });
+    // WebGL2 adapters come from a canvas; the surface is only used to find the adapter.
+    let surface = instance
+        .create_surface(wgpu::SurfaceTarget::Canvas(canvas))
+        .expect("surface");
+    let adapter = instance
+        .request_adapter(&wgpu::RequestAdapterOptions {
+            compatible_surface: Some(&surface),
+            ..Default::default()
+        })
+        .await
+        .unwrap_or_else(|e| panic!("no {backend:?} adapter: {e}"));
+    let (device, queue) = adapter
+        .request_device(&wgpu::DeviceDescriptor {
+            required_limits: wgpu::Limits::downlevel_webgl2_defaults()
+                .using_resolution(adapter.limits()),
+            ..Default::default()
+        })
+        .await
+        .expect("device");
+    let scene = Scene::new(
+        &teapot_default(),
+        &FractureParams::default(),
+        BlastParams::default(),
+        &[],
+    )
+    .unwrap();
+    let view = View {
+        camera: OrbitCamera::framing(scene.bounds.center(), scene.bounds.radius()),
+        show_ground: false,
+        ..View::default()
+    };
+    let target = Offscreen::new(&device, 96, 72);
+    let mut renderer = Renderer::new(&device, &queue, OFFSCREEN_FORMAT, 1);
+    renderer.set_model(&scene.fractured, None);
+    renderer.update(&scene.sim, false);
+    renderer.render(&target.view, 96, 72, &scene.sim, &view);
+    let px = target.read_rgba(&device, &queue).await.expect("read back");
+    let bg = view.background * 255.0;
+    let covered: Vec<&[u8]> = px
+        .chunks_exact(4)
+        .filter(|p| (0..3).any(|c| (f32::from(p[c]) - bg[c]).abs() > 12.0))
+        .collect();
+    let coverage = covered.len() as f32 / (96.0 * 72.0);
+    // Where the model is, it is lit ceramic: brighter than the background.
+    let mean = covered.iter().map(|p| f32::from(p[0])).sum::<f32>() / covered.len().max(1) as f32;
+    assert!(mean > 60.0, "model pixels too dark: {mean}");
+    (format!("{:?}", adapter.get_info().backend), coverage)
+}
+
+#[wasm_bindgen_test]
+async fn teapot_renders_on_webgl2() {
+    let (backend, coverage) = render_teapot(wgpu::Backends::GL).await;
+    assert_eq!(backend, "Gl");
+    assert!((0.08..0.6).contains(&coverage), "coverage {coverage}");
+}
+
+#[wasm_bindgen_test]
+async fn teapot_renders_on_webgpu() {
+    let (backend, coverage) = render_teapot(wgpu::Backends::BROWSER_WEBGPU).await;
+    assert_eq!(backend, "BrowserWebGpu");
+    assert!((0.08..0.6).contains(&coverage), "coverage {coverage}");
+}
