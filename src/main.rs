@@ -1,1 +1,289 @@
-fn main() {}
+//! `blastfield` command-line tool: inspect models, cut them, and run the simulation natively.
+//!
+//! ```text
+//! blastfield inspect MODEL                       meshes, triangles, bounds, materials, warnings
+//! blastfield fracture MODEL [--pieces N] [--seed S] [--thickness M] [--parts]
+//! blastfield simulate MODEL [--pieces N] [--seconds S] [--seed S]
+//! ```
+//! MODEL is a `.glb`/`.gltf` path or `teapot` for the built-in Utah teapot. Exit status 0 on
+//! success, 1 with a one-line message on bad input, 2 on bad usage.
+
+use std::collections::HashMap;
+use std::path::Path;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use blastfield::fracture::{fracture, FractureParams};
+use blastfield::model::{load_gltf, teapot_default, Mesh};
+use blastfield::scene::Scene;
+use blastfield::sim::{BlastParams, FragmentState};
+
+const USAGE: &str = "usage:
+  blastfield inspect MODEL
+  blastfield fracture MODEL [--pieces N] [--seed S] [--thickness M] [--parts]
+  blastfield simulate MODEL [--pieces N] [--seed S] [--seconds S]
+MODEL: a .glb or .gltf file, or `teapot` (built in)";
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match run(&args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Failure::Usage(msg)) => {
+            eprintln!("blastfield: {msg}\n{USAGE}");
+            ExitCode::from(2)
+        }
+        Err(Failure::Input(msg)) => {
+            eprintln!("blastfield: {msg}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+enum Failure {
+    Usage(String),
+    Input(String),
+}
+
+struct Options {
+    model: String,
+    pieces: u32,
+    seed: u64,
+    thickness: f32,
+    parts: bool,
+    seconds: f32,
+}
+
+fn parse(rest: &[String]) -> Result<Options, Failure> {
+    let mut o = Options {
+        model: String::new(),
+        pieces: 86,
+        seed: 1,
+        thickness: 0.005,
+        parts: false,
+        seconds: 2.0,
+    };
+    let mut it = rest.iter();
+    while let Some(a) = it.next() {
+        let mut value = |name: &str| {
+            it.next()
+                .cloned()
+                .ok_or_else(|| Failure::Usage(format!("{name} needs a value")))
+        };
+        let num = |name: &str, v: String| -> Result<f64, Failure> {
+            v.parse::<f64>()
+                .map_err(|_| Failure::Usage(format!("{name}: `{v}` is not a number")))
+        };
+        match a.as_str() {
+            "--pieces" => o.pieces = num("--pieces", value("--pieces")?)? as u32,
+            "--seed" => o.seed = num("--seed", value("--seed")?)? as u64,
+            "--thickness" => o.thickness = num("--thickness", value("--thickness")?)? as f32,
+            "--seconds" => o.seconds = num("--seconds", value("--seconds")?)? as f32,
+            "--parts" => o.parts = true,
+            s if s.starts_with("--") => return Err(Failure::Usage(format!("unknown option {s}"))),
+            s if o.model.is_empty() => o.model = s.to_owned(),
+            s => return Err(Failure::Usage(format!("unexpected argument {s}"))),
+        }
+    }
+    if o.model.is_empty() {
+        return Err(Failure::Usage("no MODEL given".into()));
+    }
+    if !(o.seconds.is_finite() && o.seconds > 0.0 && o.seconds <= 600.0) {
+        return Err(Failure::Usage("--seconds must be in (0, 600]".into()));
+    }
+    Ok(o)
+}
+
+/// Loads a model; a `.gltf`'s external files are read from its folder.
+fn load(model: &str) -> Result<(Mesh, Vec<String>), Failure> {
+    if model == "teapot" {
+        return Ok((teapot_default(), Vec::new()));
+    }
+    let path = Path::new(model);
+    let bytes = std::fs::read(path).map_err(|e| Failure::Input(format!("{model}: {e}")))?;
+    let mut resources: HashMap<String, Vec<u8>> = HashMap::new();
+    if let Some(dir) = path.parent().filter(|_| model.ends_with(".gltf")) {
+        let json: gltf_uris::Uris = gltf_uris::uris(&bytes);
+        for uri in json.0 {
+            if let Ok(b) = std::fs::read(dir.join(&uri)) {
+                resources.insert(uri, b);
+            }
+        }
+    }
+    let loaded =
+        load_gltf(&bytes, &resources).map_err(|e| Failure::Input(format!("{model}: {e}")))?;
+    Ok((loaded.mesh, loaded.warnings))
+}
+
+/// Just enough JSON scanning to find the relative URIs a `.gltf` names (the loader itself
+/// parses the file properly and reports anything missing).
+mod gltf_uris {
+    pub struct Uris(pub Vec<String>);
+
+    pub fn uris(bytes: &[u8]) -> Uris {
+        let text = String::from_utf8_lossy(bytes);
+        let mut out = Vec::new();
+        let mut rest = &text[..];
+        while let Some(i) = rest.find("\"uri\"") {
+            rest = &rest[i + 5..];
+            let Some(start) = rest.find('"') else { break };
+            let after = &rest[start + 1..];
+            let Some(end) = after.find('"') else { break };
+            let uri = &after[..end];
+            if !uri.starts_with("data:") {
+                out.push(uri.to_owned());
+            }
+            rest = &after[end + 1..];
+        }
+        Uris(out)
+    }
+}
+
+fn cut_params(o: &Options) -> FractureParams {
+    FractureParams {
+        pieces: o.pieces,
+        seed: o.seed,
+        thickness: o.thickness,
+        use_parts: o.parts,
+        ..FractureParams::default()
+    }
+}
+
+fn run(args: &[String]) -> Result<(), Failure> {
+    let Some((cmd, rest)) = args.split_first() else {
+        return Err(Failure::Usage("no command given".into()));
+    };
+    match cmd.as_str() {
+        "inspect" => inspect(&parse(rest)?),
+        "fracture" => cut(&parse(rest)?),
+        "simulate" => simulate(&parse(rest)?),
+        "-h" | "--help" | "help" => {
+            println!("{USAGE}");
+            Ok(())
+        }
+        other => Err(Failure::Usage(format!("unknown command `{other}`"))),
+    }
+}
+
+fn inspect(o: &Options) -> Result<(), Failure> {
+    let t0 = Instant::now();
+    let (mesh, warnings) = load(&o.model)?;
+    let load_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let b = mesh
+        .bounds()
+        .ok_or_else(|| Failure::Input(format!("{}: no vertices", o.model)))?;
+    println!("model       {}", o.model);
+    println!("triangles   {}", mesh.triangles.len());
+    println!("vertices    {}", mesh.positions.len());
+    println!(
+        "parts       {} (mesh nodes; `--parts` uses them as fragments)",
+        mesh.part_count.max(1)
+    );
+    println!(
+        "bounds      min {:.4?}  max {:.4?}  (m)",
+        b.min.to_array(),
+        b.max.to_array()
+    );
+    println!("area        {:.5} m²", mesh.area());
+    println!("uvs/colours {}/{}", mesh.has_uvs, mesh.has_colors);
+    for (i, m) in mesh.materials.iter().enumerate() {
+        println!(
+            "material {i}  {:<16} base colour {:.3?}{}",
+            m.name,
+            m.base_color.to_array(),
+            if m.base_color_texture.is_some() {
+                ", textured"
+            } else {
+                ""
+            }
+        );
+    }
+    for w in &warnings {
+        println!("warning     {w}");
+    }
+    println!("loaded in   {load_ms:.1} ms");
+    let t1 = Instant::now();
+    let f =
+        fracture(&mesh, &cut_params(o)).map_err(|e| Failure::Input(format!("{}: {e}", o.model)))?;
+    println!(
+        "fracture    {} pieces requested → {} fragments ({} islands), {} render triangles, {:.1} ms",
+        o.pieces,
+        f.fragments.len(),
+        f.report.islands,
+        f.render.triangle_count(),
+        t1.elapsed().as_secs_f64() * 1e3
+    );
+    Ok(())
+}
+
+fn cut(o: &Options) -> Result<(), Failure> {
+    let (mesh, _) = load(&o.model)?;
+    let t0 = Instant::now();
+    let f =
+        fracture(&mesh, &cut_params(o)).map_err(|e| Failure::Input(format!("{}: {e}", o.model)))?;
+    let ms = t0.elapsed().as_secs_f64() * 1e3;
+    let r = &f.report;
+    let areas: Vec<f32> = f.fragments.iter().map(|g| g.area).collect();
+    let (lo, hi) = areas
+        .iter()
+        .fold((f32::INFINITY, 0.0f32), |(l, h), &a| (l.min(a), h.max(a)));
+    let mean = areas.iter().sum::<f32>() / areas.len().max(1) as f32;
+    println!(
+        "fragments       {} (requested {}, non-empty cells {}, islands {}, merged {})",
+        r.produced, r.requested, r.cells_nonempty, r.islands, r.islands_merged
+    );
+    println!(
+        "triangles       {} in, {} split along cracks, {} degenerate dropped",
+        r.triangles_in, r.triangles_split, r.degenerate_dropped
+    );
+    println!(
+        "render mesh     {} vertices, {} triangles",
+        f.render.vertex_count(),
+        f.render.triangle_count()
+    );
+    println!(
+        "area            mesh {:.6} m², fragments {:.6} m²",
+        r.mesh_area, r.fragment_area
+    );
+    println!(
+        "fragment area   min {lo:.3e}  mean {mean:.3e}  max {hi:.3e} m²  (max/min {:.1})",
+        hi / lo.max(f32::MIN_POSITIVE)
+    );
+    println!("time            {ms:.1} ms");
+    Ok(())
+}
+
+fn simulate(o: &Options) -> Result<(), Failure> {
+    let (mesh, _) = load(&o.model)?;
+    let mut scene = Scene::new(&mesh, &cut_params(o), BlastParams::default(), &[])
+        .map_err(|e| Failure::Input(format!("{}: {e}", o.model)))?;
+    let steps = (o.seconds / scene.sim.params().tau).round() as u32;
+    let t0 = Instant::now();
+    for _ in 0..steps {
+        scene.sim.step();
+    }
+    let ms = t0.elapsed().as_secs_f64() * 1e3;
+    let f = scene.sim.fragments();
+    let speed_max = f.velocity.iter().map(|v| v.length()).fold(0.0f32, f32::max);
+    let spread = (0..f.len())
+        .map(|i| (f.position[i] - f.rest_centre[i]).length())
+        .fold(0.0f32, f32::max);
+    println!(
+        "blast point     {:.4?}",
+        scene.sim.blast(0).point.to_array()
+    );
+    println!(
+        "fragments       {} ({} moving, {} resting, {} still)",
+        f.len(),
+        f.count(FragmentState::Moving),
+        f.count(FragmentState::Resting),
+        f.count(FragmentState::Still)
+    );
+    println!(
+        "simulated       {:.2} s in {steps} steps, {ms:.1} ms ({:.3} ms/step)",
+        scene.sim.time(),
+        ms / f64::from(steps.max(1))
+    );
+    println!("largest speed   {speed_max:.2} m/s, farthest flight {spread:.2} m");
+    println!("state hash      {:#018x}", scene.sim.state_hash());
+    Ok(())
+}

@@ -136,7 +136,7 @@ function buildParams() {
     input.id = `p-${p.name}`;
     input.name = p.name;
     input.step = 'any';
-    input.value = view.param(p.name);
+    input.value = +view.param(p.name).toPrecision(6);
     const msg = document.createElement('div');
     msg.className = 'msg';
     input.addEventListener('change', () => setParam(p.name, input, row, msg));
@@ -285,7 +285,7 @@ function wireInput() {
   $('defaults').onclick = () => {
     for (const p of table) {
       const input = $(`p-${p.name}`);
-      input.value = p.default;
+      input.value = +p.default.toPrecision(6);
       setParam(p.name, input, input.parentElement, input.parentElement.querySelector('.msg'));
     }
   };

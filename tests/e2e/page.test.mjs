@@ -1,0 +1,111 @@
+// End-to-end tests of the demo page in headless Chromium, on both backends. Screenshots go to
+// target/artifacts/. Requires the built page (`make web`); `make test` builds it first.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { mkdir, writeFile, access } from 'node:fs/promises';
+import { serve, launch, decodePng, changedFraction, octahedronGlb } from './browser.mjs';
+
+const ART = 'target/artifacts';
+let srv, ctx;
+
+before(async () => {
+  await access('www/pkg/blastfield_bg.wasm').catch(() => { throw new Error('www/pkg is missing: run `make web` first'); });
+  await mkdir(ART, { recursive: true });
+  srv = await serve('www');
+  ctx = await launch();
+});
+after(async () => { await ctx?.close(); await srv?.close(); });
+
+async function open(backend, query = '') {
+  const page = await ctx.newPage();
+  const problems = [];
+  page.on('console', (m) => { if (m.type() === 'error') problems.push(`console: ${m.text()}`); });
+  page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
+  await page.goto(`${srv.url}?backend=${backend}${query}`);
+  await page.waitForFunction(() => window.blastfield.ready || !document.getElementById('error').hidden, null, { timeout: 90_000 });
+  const error = await page.locator('#error').textContent();
+  assert.equal(await page.locator('#error').isHidden(), true, `the page shows an error: ${error}`);
+  return { page, problems };
+}
+
+const shot = async (page, name) => {
+  const png = await page.locator('#view').screenshot();
+  await writeFile(`${ART}/e2e-${name}.png`, png);
+  return decodePng(png);
+};
+const frames = (page) => page.evaluate(() => window.blastfield.frames);
+const stats = (page) => page.evaluate(() => window.blastfield.view.stats());
+
+for (const backend of ['webgl', 'webgpu']) {
+  test(`${backend}: teapot loads, reports its backend, and detonation moves fragments`, async () => {
+    const { page, problems } = await open(backend);
+    const s0 = await stats(page);
+    assert.equal(s0.backend, backend);
+    assert.match(await page.locator('#status').textContent(), new RegExp(backend, 'i'));
+    assert.ok(s0.fragments >= 86, `fragments ${s0.fragments}`);
+    assert.equal(s0.moving, 0);
+    await page.waitForTimeout(300);
+    const beforeImg = await shot(page, `${backend}-before`);
+    await page.click('#detonate');
+    await page.waitForTimeout(1000);
+    const afterImg = await shot(page, `${backend}-after`);
+    const s1 = await stats(page);
+    assert.ok(s1.moving + s1.resting > 0.5 * s1.fragments, `moving ${s1.moving}, resting ${s1.resting}`);
+    assert.ok(s1.time > 0.2, `simulated time ${s1.time}`);
+    const changed = changedFraction(beforeImg, afterImg);
+    assert.ok(changed > 0.01, `only ${(changed * 100).toFixed(2)}% of the canvas changed`);
+    assert.deepEqual(problems, []);
+    await page.close();
+  });
+
+  test(`${backend}: a .glb from the file input loads; a corrupt file shows an error and the scene keeps running`, async () => {
+    const { page, problems } = await open(backend);
+    await page.setInputFiles('#file', { name: 'octahedron.glb', mimeType: 'model/gltf-binary', buffer: octahedronGlb() });
+    await page.waitForFunction(() => window.blastfield.model?.name === 'octahedron.glb', null, { timeout: 60_000 });
+    const info = await page.evaluate(() => window.blastfield.model);
+    assert.equal(info.triangles, 8);
+    assert.ok(info.fragments >= 8, `fragments ${info.fragments}`);
+    assert.equal(await page.locator('#error').isHidden(), true);
+    await shot(page, `${backend}-glb`);
+
+    const text = await page.locator('#model-info').textContent();
+    await page.setInputFiles('#file', { name: 'broken.glb', mimeType: 'model/gltf-binary', buffer: Buffer.from('glTF\x02\x00\x00\x00garbage, not a model') });
+    await page.waitForSelector('#error:not([hidden])', { timeout: 30_000 });
+    const msg = await page.locator('#error').textContent();
+    assert.match(msg, /broken\.glb/);
+    assert.equal(await page.locator('#model-info').textContent(), text, 'the previous model stays');
+    const f0 = await frames(page);
+    await page.waitForTimeout(500);
+    assert.ok((await frames(page)) > f0, 'the render loop stopped after the bad file');
+    await shot(page, `${backend}-corrupt`);
+    assert.deepEqual(problems, []);
+    await page.close();
+  });
+}
+
+test('an invalid parameter shows the validation message and is not applied', async () => {
+  const { page, problems } = await open('webgl');
+  const input = page.locator('#p-tau');
+  await input.fill('-1');
+  await input.dispatchEvent('change');
+  const msg = await page.locator('#p-tau ~ .msg').textContent();
+  assert.match(msg, /tau/);
+  assert.ok(Math.abs((await page.evaluate(() => window.blastfield.view.param('tau'))) - 0.01) < 1e-7, 'tau unchanged');
+  await input.fill('0.005');
+  await input.dispatchEvent('change');
+  assert.equal(await page.locator('#p-tau ~ .msg').textContent(), '');
+  assert.ok(Math.abs((await page.evaluate(() => window.blastfield.view.param('tau'))) - 0.005) < 1e-7);
+  assert.match(page.url(), /p\.tau=0\.005/);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('?autoplay=1 detonates by itself and the URL state is applied', async () => {
+  const { page, problems } = await open('webgl', '&autoplay=1&pieces=40&seed=7');
+  await page.waitForTimeout(800);
+  const s = await stats(page);
+  assert.equal(s.detonated, true);
+  assert.ok(s.fragments >= 40 && s.fragments < 86, `fragments ${s.fragments}`);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
