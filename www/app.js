@@ -356,6 +356,7 @@ async function main() {
   updateStats();
   requestAnimationFrame((t) => {
     loop(t);
+    window.blastfield.firstFrameMs = performance.now();
     window.blastfield.ready = true;
     if (q.get('autoplay') === '1') view.detonate();
   });

@@ -3,6 +3,8 @@
 //! the boundary; every fallible call returns `Result<_, JsValue>` whose error is a message a
 //! user can read.
 
+pub mod bench;
+
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};

@@ -1,0 +1,102 @@
+//! Benchmarks callable from the page (`make bench` runs them in headless Chromium): the same
+//! workloads as the native criterion benches, timed with `performance.now()`.
+
+use glam::{Quat, Vec3};
+use wasm_bindgen::prelude::*;
+
+use super::now_ms;
+use crate::fracture::{fracture, FractureParams};
+use crate::model::teapot_default;
+use crate::scene::Scene;
+use crate::sim::{BlastParams, BlastSpec, Field, FragmentShape, Grid, Simulation};
+
+/// Mean ms of one Douglas step on an `n`³ grid, over `iters` steps.
+#[wasm_bindgen]
+pub fn bench_douglas(n: u32, iters: u32) -> f64 {
+    let n = (n as usize | 1).clamp(5, 257);
+    let mut f = Field::new(Grid::centred(Vec3::ZERO, 0.6, n), 0.2, -15.0, 0.01);
+    f.set_sphere(80.0, 0.2);
+    f.douglas();
+    let t0 = now_ms();
+    for _ in 0..iters.max(1) {
+        f.douglas();
+    }
+    (now_ms() - t0) / f64::from(iters.max(1))
+}
+
+/// Mean ms of one full `step()` of the paper's scene (teapot, 86 pieces, 21³ grid), measured
+/// over `iters` steps right after detonation.
+#[wasm_bindgen]
+pub fn bench_paper_scene(iters: u32) -> Result<f64, JsValue> {
+    let scene = Scene::new(
+        &teapot_default(),
+        &FractureParams::default(),
+        BlastParams::default(),
+        &[],
+    )
+    .map_err(|e| JsValue::from_str(&e.to_string()))?;
+    let mut sim = scene.sim;
+    for _ in 0..3 {
+        sim.step();
+    }
+    let t0 = now_ms();
+    for _ in 0..iters.max(1) {
+        sim.step();
+    }
+    Ok((now_ms() - t0) / f64::from(iters.max(1)))
+}
+
+/// ms to cut the teapot into `pieces` fragments.
+#[wasm_bindgen]
+pub fn bench_fracture_teapot(pieces: u32) -> Result<f64, JsValue> {
+    let mesh = teapot_default();
+    let t0 = now_ms();
+    fracture(
+        &mesh,
+        &FractureParams {
+            pieces,
+            ..FractureParams::default()
+        },
+    )
+    .map_err(|e| JsValue::from_str(&e.to_string()))?;
+    Ok(now_ms() - t0)
+}
+
+/// Mean ms of one full `step()` with `count` small moving fragments on a 21³ grid.
+#[wasm_bindgen]
+pub fn bench_fragments_step(count: u32) -> f64 {
+    let shapes: Vec<FragmentShape> = (0..count as usize)
+        .map(|i| {
+            let t = i as f32 / count.max(1) as f32;
+            let dir = Quat::from_euler(
+                glam::EulerRot::YXZ,
+                i as f32 * 2.399,
+                (2.0 * t - 1.0).asin(),
+                0.0,
+            ) * Vec3::X;
+            let c = dir * (0.1 + 0.15 * ((i * 7919) % 101) as f32 / 100.0);
+            let u = dir.any_orthonormal_vector() * 0.01;
+            let v = dir.cross(u);
+            FragmentShape {
+                vertices: vec![c - u - v, c + u - v, c + u + v, c - u + v],
+                triangles: vec![[0, 1, 2], [0, 2, 3]],
+            }
+        })
+        .collect();
+    let params = BlastParams {
+        ground: None,
+        ..BlastParams::default()
+    };
+    let Ok(mut sim) = Simulation::new(params, &shapes, &[BlastSpec::at(Vec3::ZERO)]) else {
+        return f64::NAN;
+    };
+    for _ in 0..5 {
+        sim.step();
+    }
+    let iters = 10;
+    let t0 = now_ms();
+    for _ in 0..iters {
+        sim.step();
+    }
+    (now_ms() - t0) / f64::from(iters)
+}
