@@ -7,7 +7,7 @@ use std::time::Duration;
 
 use blastfield::sim::{BlastParams, BlastSpec, Field, FragmentShape, Grid, Simulation};
 use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
-use glam::{Quat, Vec3};
+use glam::Vec3;
 
 /// A field a few steps after detonation (values spread over the grid, as in use).
 fn warm_field(n: usize) -> Field {
@@ -48,26 +48,8 @@ fn douglas(c: &mut Criterion) {
     g.finish();
 }
 
-/// `count` small plates on a shell of radius 0.1–0.25 m around the origin.
 fn plates(count: usize) -> Vec<FragmentShape> {
-    (0..count)
-        .map(|i| {
-            let t = i as f32 / count as f32;
-            let dir = Quat::from_euler(
-                glam::EulerRot::YXZ,
-                i as f32 * 2.399,
-                (2.0 * t - 1.0).asin(),
-                0.0,
-            ) * Vec3::X;
-            let c = dir * (0.1 + 0.15 * ((i * 7919) % 101) as f32 / 100.0);
-            let u = dir.any_orthonormal_vector() * 0.01;
-            let v = dir.cross(u);
-            FragmentShape {
-                vertices: vec![c - u - v, c + u - v, c + u + v, c - u + v],
-                triangles: vec![[0, 1, 2], [0, 2, 3]],
-            }
-        })
-        .collect()
+    FragmentShape::plate_cloud(count)
 }
 
 fn fragments(c: &mut Criterion) {

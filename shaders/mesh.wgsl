@@ -15,7 +15,8 @@ struct Globals {
     interior: vec4<f32>,
     // xyz: ground centre; w: field-slice extent (half size, m).
     ground: vec4<f32>,
-    // x: field-slice colour scale (1 / max speed); y: slice opacity; z: time (s);
+    // x: field-slice colour scale (1 / max speed); y: slice opacity; z: nodes per side of the
+    // slice (the texture is larger; the slice fills its top-left corner);
     // w: 1 when the target is not sRGB and the shader must gamma-encode itself.
     slice: vec4<f32>,
     // rgb: the clear colour as displayed (the ground fades into it).
@@ -28,8 +29,9 @@ struct Globals {
 @group(0) @binding(3) var base_sampler: sampler;
 @group(0) @binding(4) var field_slice: texture_2d<f32>;
 
-// Two texels per fragment, 512 fragments per texture row.
-const PER_ROW: u32 = 512u;
+// Four texels per fragment, 256 fragments per texture row: translation, rotation,
+// (centre, 1 while moving), (velocity, 0).
+const PER_ROW: u32 = 256u;
 
 fn rotate(q: vec4<f32>, v: vec3<f32>) -> vec3<f32> {
     let t = 2.0 * cross(q.xyz, v);
@@ -60,7 +62,7 @@ struct VertexOut {
 
 @vertex
 fn vs_main(v: VertexIn) -> VertexOut {
-    let col = i32((v.fragment % PER_ROW) * 2u);
+    let col = i32((v.fragment % PER_ROW) * 4u);
     let row = i32(v.fragment / PER_ROW);
     let translation = textureLoad(transforms, vec2<i32>(col, row), 0).xyz;
     let rotation = textureLoad(transforms, vec2<i32>(col + 1, row), 0);
@@ -216,10 +218,36 @@ fn vs_slice(@builtin(vertex_index) i: u32) -> GroundOut {
 
 @fragment
 fn fs_slice(in: GroundOut) -> @location(0) vec4<f32> {
-    let dims = vec2<f32>(textureDimensions(field_slice));
+    let dims = vec2<f32>(globals.slice.z, globals.slice.z);
     let uv = (in.world.xz - globals.blast.xz) / (2.0 * globals.ground.w) + 0.5;
     let texel = clamp(vec2<i32>(uv * dims), vec2<i32>(0), vec2<i32>(dims) - 1);
     let s = textureLoad(field_slice, texel, 0).r * globals.slice.x;
     let a = globals.slice.y * smoothstep(0.0, 0.02, s);
     return vec4<f32>(encode(colormap(s)) * a, a);
+}
+
+// ---- Velocity arrows: a line from each moving fragment's centre along its velocity. ----
+
+struct ArrowOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) tip: f32,
+};
+
+@vertex
+fn vs_arrow(@builtin(vertex_index) i: u32, @builtin(instance_index) fragment: u32) -> ArrowOut {
+    let col = i32((fragment % PER_ROW) * 4u);
+    let row = i32(fragment / PER_ROW);
+    let centre = textureLoad(transforms, vec2<i32>(col + 2, row), 0);
+    let velocity = textureLoad(transforms, vec2<i32>(col + 3, row), 0).xyz;
+    // 0.04 s of flight: 10 m/s draws 0.4 m; still fragments collapse to a point (not drawn).
+    let along = f32(i) * 0.04 * centre.w;
+    var out: ArrowOut;
+    out.clip = globals.view_proj * vec4<f32>(centre.xyz + velocity * along, 1.0);
+    out.tip = f32(i);
+    return out;
+}
+
+@fragment
+fn fs_arrow(in: ArrowOut) -> @location(0) vec4<f32> {
+    return vec4<f32>(encode(mix(vec3<f32>(0.2, 0.7, 1.0), vec3<f32>(1.0, 0.95, 0.3), in.tip)), 1.0);
 }

@@ -123,6 +123,74 @@ fn teapot_renders_and_detonation_moves_it() {
     );
     assert!(changed_on_model as f32 > 0.05 * covered.len() as f32);
     write_ppm("target/artifacts/render_after.ppm", &after);
+
+    // Each overlay draws something of its own, 0.08 s into a fresh blast (pieces in flight, the
+    // front near the model, the field still strong).
+    scene.sim.reset();
+    for _ in 0..8 {
+        scene.sim.step();
+    }
+    let base = render(&mut renderer, &scene, &view, &target, &device, &queue);
+    for (name, v) in [
+        (
+            "velocity lines",
+            View {
+                show_arrows: true,
+                ..view
+            },
+        ),
+        (
+            "wave front",
+            View {
+                show_front: true,
+                ..view
+            },
+        ),
+    ] {
+        let img = render(&mut renderer, &scene, &v, &target, &device, &queue);
+        let added = (0..n).filter(|&i| differs(&base, &img, i)).count();
+        println!("{name}: {added} px");
+        assert!(added > 20, "{name} drew nothing visible ({added} px)");
+    }
+    // The slice lies inside the teapot (hidden by its walls): check it without the model, two
+    // steps in, while the field is strong.
+    scene.sim.reset();
+    scene.sim.step();
+    scene.sim.step();
+    println!("field max {:.2} m/s", scene.sim.field(0).max_speed());
+    let bare = render(&mut empty, &scene, &view, &target, &device, &queue);
+    let slice = render(
+        &mut empty,
+        &scene,
+        &View {
+            show_slice: true,
+            ..view
+        },
+        &target,
+        &device,
+        &queue,
+    );
+    let added = (0..n).filter(|&i| differs(&bare, &slice, i)).count();
+    println!("field slice: {added} px");
+    assert!(
+        added as f32 > 0.01 * n as f32,
+        "field slice drew too little ({added} px)"
+    );
+    let with = render(
+        &mut renderer,
+        &scene,
+        &View {
+            show_front: true,
+            show_slice: true,
+            show_arrows: true,
+            show_ground: true,
+            ..view
+        },
+        &target,
+        &device,
+        &queue,
+    );
+    write_ppm("target/artifacts/render_overlays.ppm", &with);
 }
 
 /// A viewable artefact without an image dependency.

@@ -18,10 +18,11 @@ pub use offscreen::{Offscreen, OFFSCREEN_FORMAT};
 /// WGSL of the renderer (mesh, ground, wave front, field slice).
 pub const MESH_WGSL: &str = include_str!("../../shaders/mesh.wgsl");
 
-/// Fragments per transform-texture row (two RGBA32F texels each); must match `PER_ROW` in
-/// `shaders/mesh.wgsl`.
-pub const TRANSFORMS_PER_ROW: u32 = 512;
-const TRANSFORM_TEX_WIDTH: u32 = TRANSFORMS_PER_ROW * 2;
+/// Fragments per transform-texture row; must match `PER_ROW` in `shaders/mesh.wgsl`.
+pub const TRANSFORMS_PER_ROW: u32 = 256;
+/// RGBA32F texels per fragment: translation, rotation, (centre, moving), (velocity, 0).
+const TEXELS_PER_FRAGMENT: u32 = 4;
+const TRANSFORM_TEX_WIDTH: u32 = TRANSFORMS_PER_ROW * TEXELS_PER_FRAGMENT;
 /// Largest field slice the renderer keeps (the largest grid allowed, 257 nodes).
 const MAX_SLICE: u32 = 257;
 /// Depth format of the main pass.
@@ -72,6 +73,8 @@ pub struct View {
     pub show_slice: bool,
     /// Draw the ground plane (when the simulation has one).
     pub show_ground: bool,
+    /// Draw each moving fragment's velocity as a line (0.04 s of flight long).
+    pub show_arrows: bool,
 }
 
 impl Default for View {
@@ -83,6 +86,7 @@ impl Default for View {
             show_front: false,
             show_slice: false,
             show_ground: true,
+            show_arrows: false,
         }
     }
 }
@@ -137,6 +141,7 @@ pub struct Renderer {
     ground: wgpu::RenderPipeline,
     front: wgpu::RenderPipeline,
     slice: wgpu::RenderPipeline,
+    arrows: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
     sampler: wgpu::Sampler,
     globals: wgpu::Buffer,
@@ -149,6 +154,7 @@ pub struct Renderer {
     vertex_buffer: Option<wgpu::Buffer>,
     index_buffer: Option<wgpu::Buffer>,
     index_count: u32,
+    fragment_count: u32,
     staging: Vec<f32>,
     slice_data: Vec<f32>,
     slice_n: u32,
@@ -224,6 +230,7 @@ impl Renderer {
             bias: wgpu::DepthBiasState::default(),
         };
         let pipeline = |label: &str,
+                        topology: wgpu::PrimitiveTopology,
                         vs: &str,
                         fs: &str,
                         buffers: &[Option<wgpu::VertexBufferLayout>],
@@ -239,7 +246,7 @@ impl Renderer {
                     buffers,
                 },
                 primitive: wgpu::PrimitiveState {
-                    topology: wgpu::PrimitiveTopology::TriangleList,
+                    topology,
                     cull_mode: None,
                     ..Default::default()
                 },
@@ -265,6 +272,7 @@ impl Renderer {
         let premultiplied = Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING);
         let mesh = pipeline(
             "blastfield fragments",
+            wgpu::PrimitiveTopology::TriangleList,
             "vs_main",
             "fs_main",
             &[Some(vertex_layout)],
@@ -273,6 +281,7 @@ impl Renderer {
         );
         let ground = pipeline(
             "blastfield ground",
+            wgpu::PrimitiveTopology::TriangleList,
             "vs_ground",
             "fs_ground",
             &[],
@@ -281,6 +290,7 @@ impl Renderer {
         );
         let front = pipeline(
             "blastfield wave front",
+            wgpu::PrimitiveTopology::TriangleList,
             "vs_front",
             "fs_front",
             &[],
@@ -289,11 +299,21 @@ impl Renderer {
         );
         let slice = pipeline(
             "blastfield field slice",
+            wgpu::PrimitiveTopology::TriangleList,
             "vs_slice",
             "fs_slice",
             &[],
             premultiplied,
             false,
+        );
+        let arrows = pipeline(
+            "blastfield velocity arrows",
+            wgpu::PrimitiveTopology::LineList,
+            "vs_arrow",
+            "fs_arrow",
+            &[],
+            None,
+            true,
         );
 
         let globals = device.create_buffer(&wgpu::BufferDescriptor {
@@ -344,6 +364,7 @@ impl Renderer {
             ground,
             front,
             slice,
+            arrows,
             layout,
             sampler,
             globals,
@@ -356,6 +377,7 @@ impl Renderer {
             vertex_buffer: None,
             index_buffer: None,
             index_count: 0,
+            fragment_count: 0,
             staging: Vec::new(),
             slice_data: Vec::new(),
             slice_n: 0,
@@ -386,6 +408,7 @@ impl Renderer {
             wgpu::BufferUsages::INDEX,
         ));
         self.index_count = model.render.indices.len() as u32;
+        self.fragment_count = model.fragments.len() as u32;
         let needed = (model.fragments.len() as u32).max(1);
         if needed > self.transform_capacity {
             let rows = needed.div_ceil(TRANSFORMS_PER_ROW);
@@ -442,11 +465,16 @@ impl Renderer {
         self.staging.clear();
         self.staging
             .resize((rows * TRANSFORM_TEX_WIDTH * 4) as usize, 0.0);
+        let stride = (TEXELS_PER_FRAGMENT * 4) as usize;
         for i in 0..n {
             let (t, q) = f.transform(i);
-            let o = i * 8;
+            let o = i * stride;
+            let moving = f.state[i] == crate::sim::FragmentState::Moving;
             self.staging[o..o + 3].copy_from_slice(&t.to_array());
             self.staging[o + 4..o + 8].copy_from_slice(&q.to_array());
+            self.staging[o + 8..o + 11].copy_from_slice(&f.position[i].to_array());
+            self.staging[o + 11] = if moving { 1.0 } else { 0.0 };
+            self.staging[o + 12..o + 15].copy_from_slice(&f.velocity[i].to_array());
         }
         if n == 0 {
             self.staging[7] = 1.0;
@@ -597,7 +625,7 @@ impl Renderer {
             slice: [
                 self.slice_scale,
                 0.75,
-                sim.time(),
+                self.slice_n as f32,
                 if self.format.is_srgb() { 0.0 } else { 1.0 },
             ],
             background: view.background.extend(1.0).to_array(),
@@ -657,6 +685,10 @@ impl Renderer {
                     pass.set_index_buffer(ib.slice(..), wgpu::IndexFormat::Uint32);
                     pass.draw_indexed(0..self.index_count, 0, 0..1);
                 }
+            }
+            if view.show_arrows && self.fragment_count > 0 {
+                pass.set_pipeline(&self.arrows);
+                pass.draw(0..2, 0..self.fragment_count.min(self.transform_capacity));
             }
             if view.show_slice && self.slice_n > 0 {
                 pass.set_pipeline(&self.slice);

@@ -62,3 +62,29 @@ impl FragmentShape {
         }
     }
 }
+
+impl FragmentShape {
+    /// `count` small square plates (2 cm, two triangles each) facing outward on shells of
+    /// radius 0.10–0.25 m around the origin, spread by a golden-angle spiral: a synthetic
+    /// fragment cloud for benchmarks and scale tests.
+    pub fn plate_cloud(count: usize) -> Vec<FragmentShape> {
+        (0..count)
+            .map(|i| {
+                let t = i as f32 / count.max(1) as f32;
+                let dir = glam::Quat::from_euler(
+                    glam::EulerRot::YXZ,
+                    i as f32 * 2.399,
+                    (2.0 * t - 1.0).asin(),
+                    0.0,
+                ) * Vec3::X;
+                let c = dir * (0.1 + 0.15 * ((i * 7919) % 101) as f32 / 100.0);
+                let u = dir.any_orthonormal_vector() * 0.01;
+                let v = dir.cross(u);
+                FragmentShape {
+                    vertices: vec![c - u - v, c + u - v, c + u + v, c - u + v],
+                    triangles: vec![[0, 1, 2], [0, 2, 3]],
+                }
+            })
+            .collect()
+    }
+}

@@ -1,7 +1,7 @@
 //! Benchmarks callable from the page (`make bench` runs them in headless Chromium): the same
 //! workloads as the native criterion benches, timed with `performance.now()`.
 
-use glam::{Quat, Vec3};
+use glam::Vec3;
 use wasm_bindgen::prelude::*;
 
 use super::now_ms;
@@ -65,24 +65,7 @@ pub fn bench_fracture_teapot(pieces: u32) -> Result<f64, JsValue> {
 /// Mean ms of one full `step()` with `count` small moving fragments on a 21³ grid.
 #[wasm_bindgen]
 pub fn bench_fragments_step(count: u32) -> f64 {
-    let shapes: Vec<FragmentShape> = (0..count as usize)
-        .map(|i| {
-            let t = i as f32 / count.max(1) as f32;
-            let dir = Quat::from_euler(
-                glam::EulerRot::YXZ,
-                i as f32 * 2.399,
-                (2.0 * t - 1.0).asin(),
-                0.0,
-            ) * Vec3::X;
-            let c = dir * (0.1 + 0.15 * ((i * 7919) % 101) as f32 / 100.0);
-            let u = dir.any_orthonormal_vector() * 0.01;
-            let v = dir.cross(u);
-            FragmentShape {
-                vertices: vec![c - u - v, c + u - v, c + u + v, c - u + v],
-                triangles: vec![[0, 1, 2], [0, 2, 3]],
-            }
-        })
-        .collect();
+    let shapes = FragmentShape::plate_cloud(count as usize);
     let params = BlastParams {
         ground: None,
         ..BlastParams::default()

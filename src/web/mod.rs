@@ -368,12 +368,13 @@ impl BlastView {
             OrbitCamera::framing(self.scene.bounds.center(), self.scene.bounds.radius());
     }
 
-    /// Switches a display option: `"front"`, `"slice"`, `"cracks"` or `"ground"`.
+    /// Switches a display option: `"front"`, `"slice"`, `"arrows"`, `"cracks"` or `"ground"`.
     pub fn set_toggle(&mut self, name: &str, on: bool) -> Result<(), JsValue> {
         match name {
             "front" => self.view.show_front = on,
             "slice" => self.view.show_slice = on,
             "ground" => self.view.show_ground = on,
+            "arrows" => self.view.show_arrows = on,
             "cracks" => {
                 self.view.crack_width = if on {
                     0.0015 * (self.scene.bounds.radius() / 0.2)
