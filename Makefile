@@ -15,7 +15,9 @@ PORT ?= 8080
 WASM_BINDGEN_VERSION := $(shell sed -n '/^name = "wasm-bindgen"$$/{n;s/version = "\(.*\)"/\1/p}' Cargo.lock)
 export PATH := $(HOME)/.cargo/bin:$(PATH)
 
-.PHONY: all deps rust-deps tools node-deps system-deps test test-native test-wasm test-e2e lint wasm-check web demo bench clean
+NPM_DIR := $(TARGET_DIR)/npm/blastfield
+
+.PHONY: all deps rust-deps tools node-deps system-deps test test-native test-wasm test-e2e lint wasm-check web npm demo bench clean
 
 all: test
 
@@ -60,13 +62,21 @@ web: rust-deps tools node-deps
 	node_modules/.bin/wasm-opt -Oz www/pkg/blastfield_bg.wasm -o www/pkg/blastfield_bg.wasm
 	@ls -l www/pkg/blastfield_bg.wasm | awk '{printf "www/pkg/blastfield_bg.wasm: %d bytes\n", $$5}'
 
+# The npm package: wasm-pack's output (bindings, .d.ts, wasm) + the widget module, packed.
+npm: rust-deps tools node-deps
+	rm -rf $(NPM_DIR)
+	wasm-pack build --target web --profile $(WASM_PROFILE) --no-opt --out-dir $(abspath $(NPM_DIR)) .
+	node_modules/.bin/wasm-opt -Oz $(NPM_DIR)/blastfield_bg.wasm -o $(NPM_DIR)/blastfield_bg.wasm
+	node scripts/npm_package.mjs $(NPM_DIR)
+	cd $(NPM_DIR) && npm pack --pack-destination ..
+
 demo: web
 	@echo "blastfield demo: http://127.0.0.1:$(PORT)/   (Ctrl-C stops the server)"
 	python3 -m http.server $(PORT) --bind 127.0.0.1 --directory www
 
 # ---- tests ------------------------------------------------------------------------------
 
-test: deps lint test-native wasm-check web test-wasm test-e2e
+test: deps lint test-native wasm-check web npm test-wasm test-e2e
 
 lint:
 	$(CARGO) fmt --all -- --check
@@ -85,7 +95,7 @@ test-wasm: deps
 	WASM_BINDGEN_TEST_TIMEOUT=300 wasm-pack test --release --headless --chrome --chromedriver "$$(command -v chromedriver)" . --test wasm
 
 test-e2e: node-deps system-deps
-	node --test tests/e2e/
+	BLASTFIELD_NPM_DIR=$(abspath $(TARGET_DIR)/npm) node --test tests/e2e/
 
 # ---- benchmarks -------------------------------------------------------------------------
 

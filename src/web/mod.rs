@@ -238,6 +238,16 @@ impl BlastView {
         Ok(self.model_info())
     }
 
+    /// Sets how the next loaded model is cut (pieces, seed, the model's own parts) without
+    /// re-cutting the current one. Rejects a piece count of 0.
+    pub fn configure_cut(&mut self, pieces: u32, seed: u32, use_parts: bool) -> Result<(), JsValue> {
+        if pieces == 0 {
+            return Err(err("the number of fragments must be at least 1"));
+        }
+        self.cut = FractureParams { pieces, seed: u64::from(seed), use_parts, ..self.cut.clone() };
+        Ok(())
+    }
+
     /// Sets simulation parameter `name` (see `parameter_table()`); an invalid value is
     /// rejected with the validation message and nothing changes. Resets the blast.
     pub fn set_param(&mut self, name: &str, value: f64) -> Result<(), JsValue> {

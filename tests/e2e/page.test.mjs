@@ -47,7 +47,9 @@ for (const backend of ['webgl', 'webgpu']) {
     await page.waitForTimeout(300);
     const beforeImg = await shot(page, `${backend}-before`);
     await page.click('#detonate');
+    // At least 1 s of wall time, and enough simulated time even on a slow software rasteriser.
     await page.waitForTimeout(1000);
+    await page.waitForFunction(() => window.blastfield.view.stats().time > 0.25, null, { timeout: 60_000 });
     const afterImg = await shot(page, `${backend}-after`);
     const s1 = await stats(page);
     assert.ok(s1.moving + s1.resting > 0.5 * s1.fragments, `moving ${s1.moving}, resting ${s1.resting}`);
@@ -102,7 +104,7 @@ test('an invalid parameter shows the validation message and is not applied', asy
 
 test('?autoplay=1 detonates by itself and the URL state is applied', async () => {
   const { page, problems } = await open('webgl', '&autoplay=1&pieces=40&seed=7');
-  await page.waitForTimeout(800);
+  await page.waitForFunction(() => window.blastfield.view.stats().time > 0.05, null, { timeout: 60_000 });
   const s = await stats(page);
   assert.equal(s.detonated, true);
   assert.ok(s.fragments >= 40 && s.fragments < 86, `fragments ${s.fragments}`);

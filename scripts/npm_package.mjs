@@ -1,0 +1,29 @@
+// Completes the npm package that `wasm-pack build --target web` wrote into DIR: adds the
+// <blast-view> widget module (importing the generated bindings beside it), and the
+// package.json fields a consumer needs. Usage: node scripts/npm_package.mjs DIR
+import { readFile, writeFile } from 'node:fs/promises';
+import { join } from 'node:path';
+
+const dir = process.argv[2];
+if (!dir) throw new Error('usage: node scripts/npm_package.mjs DIR');
+const widget = await readFile('www/blast-view.js', 'utf8');
+if (!widget.includes("'./pkg/blastfield.js'")) throw new Error('www/blast-view.js no longer imports ./pkg/blastfield.js');
+await writeFile(join(dir, 'blast-view.js'), widget.replaceAll("'./pkg/blastfield.js'", "'./blastfield.js'"));
+
+const pkgPath = join(dir, 'package.json');
+const pkg = JSON.parse(await readFile(pkgPath, 'utf8'));
+pkg.description = 'Explosion fragmentation driven by a diffusion flow field: WebAssembly core, wgpu renderer (WebGPU/WebGL2) and a <blast-view> web component';
+pkg.license = 'MIT OR Apache-2.0';
+pkg.type = 'module';
+pkg.module = 'blastfield.js';
+pkg.types = 'blastfield.d.ts';
+pkg.files = [...new Set([...(pkg.files || []), 'blastfield.js', 'blastfield_bg.wasm', 'blastfield.d.ts', 'blastfield_bg.wasm.d.ts', 'blast-view.js', 'README.md'])];
+pkg.exports = {
+  '.': { types: './blastfield.d.ts', default: './blastfield.js' },
+  './blast-view.js': './blast-view.js',
+  './blastfield_bg.wasm': './blastfield_bg.wasm',
+};
+pkg.sideEffects = ['./blast-view.js', './snippets/*'];
+pkg.keywords = ['explosion', 'fracture', 'webgpu', 'webgl2', 'wasm', 'gltf', 'web-component'];
+await writeFile(pkgPath, JSON.stringify(pkg, null, 2) + '\n');
+console.log(`${pkg.name}@${pkg.version}: ${pkg.files.join(', ')}`);
