@@ -8,7 +8,9 @@
 //! - [`sim`]: the flow field, the wave front, fragment motion and the per-step loop.
 //! - [`model`]: meshes, glTF import, the built-in Utah teapot.
 //! - [`fracture`]: cutting a mesh into fragments.
+//! - [`bake`]: a blast baked into an animated glTF (`.glb`) for other tools.
 
+pub mod bake;
 pub mod fracture;
 pub mod model;
 pub mod render;

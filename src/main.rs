@@ -4,8 +4,10 @@
 //! blastfield inspect MODEL                       meshes, triangles, bounds, materials, warnings
 //! blastfield fracture MODEL [--pieces N] [--seed S] [--thickness M] [--parts]
 //! blastfield simulate MODEL [--pieces N] [--seconds S] [--seed S]
+//! blastfield bake [MODEL] [--pieces N] [--seed S] [--seconds S] [--fps F] [--every-step] [--out FILE]
 //! ```
-//! MODEL is a `.glb`/`.gltf` path or `teapot` for the built-in Utah teapot. Exit status 0 on
+//! MODEL is a `.glb`/`.gltf` path or `teapot` for the built-in Utah teapot (the default of
+//! `bake`, which writes an animated `.glb`, `blast.glb` unless `--out` says otherwise). Exit status 0 on
 //! success, 1 with a one-line message on bad input, 2 on bad usage.
 
 use std::collections::HashMap;
@@ -13,6 +15,7 @@ use std::path::Path;
 use std::process::ExitCode;
 use std::time::Instant;
 
+use blastfield::bake::{bake_glb_with_stats, BakeOptions};
 use blastfield::fracture::{fracture, FractureParams};
 use blastfield::model::{load_gltf, teapot_default, Mesh};
 use blastfield::scene::Scene;
@@ -22,7 +25,9 @@ const USAGE: &str = "usage:
   blastfield inspect MODEL
   blastfield fracture MODEL [--pieces N] [--seed S] [--thickness M] [--parts]
   blastfield simulate MODEL [--pieces N] [--seed S] [--seconds S]
-MODEL: a .glb or .gltf file, or `teapot` (built in)";
+  blastfield bake [MODEL] [--pieces N] [--seed S] [--seconds S] [--fps F] [--every-step] [--out FILE]
+MODEL: a .glb or .gltf file, or `teapot` (built in; the default of `bake`)
+bake: writes the blast as an animated .glb (default: 3 s at 30 fps into blast.glb)";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -50,17 +55,25 @@ struct Options {
     seed: u64,
     thickness: f32,
     parts: bool,
-    seconds: f32,
+    seconds: Option<f32>,
+    fps: f32,
+    every_step: bool,
+    out: String,
 }
 
-fn parse(rest: &[String]) -> Result<Options, Failure> {
+/// Parses the options of `cmd`; `bake` has a default MODEL and validates its own numbers
+/// (bad values are input errors there, exit 1).
+fn parse(cmd: &str, rest: &[String]) -> Result<Options, Failure> {
     let mut o = Options {
         model: String::new(),
         pieces: 86,
         seed: 1,
         thickness: 0.005,
         parts: false,
-        seconds: 2.0,
+        seconds: None,
+        fps: 30.0,
+        every_step: false,
+        out: "blast.glb".to_owned(),
     };
     let mut it = rest.iter();
     while let Some(a) = it.next() {
@@ -77,17 +90,27 @@ fn parse(rest: &[String]) -> Result<Options, Failure> {
             "--pieces" => o.pieces = num("--pieces", value("--pieces")?)? as u32,
             "--seed" => o.seed = num("--seed", value("--seed")?)? as u64,
             "--thickness" => o.thickness = num("--thickness", value("--thickness")?)? as f32,
-            "--seconds" => o.seconds = num("--seconds", value("--seconds")?)? as f32,
+            "--seconds" => o.seconds = Some(num("--seconds", value("--seconds")?)? as f32),
+            "--fps" => o.fps = num("--fps", value("--fps")?)? as f32,
+            "--every-step" => o.every_step = true,
+            "--out" => o.out = value("--out")?,
             "--parts" => o.parts = true,
             s if s.starts_with("--") => return Err(Failure::Usage(format!("unknown option {s}"))),
             s if o.model.is_empty() => o.model = s.to_owned(),
             s => return Err(Failure::Usage(format!("unexpected argument {s}"))),
         }
     }
+    if o.model.is_empty() && cmd == "bake" {
+        o.model = "teapot".to_owned();
+    }
     if o.model.is_empty() {
         return Err(Failure::Usage("no MODEL given".into()));
     }
-    if !(o.seconds.is_finite() && o.seconds > 0.0 && o.seconds <= 600.0) {
+    if cmd != "bake"
+        && !o
+            .seconds
+            .is_none_or(|s| s.is_finite() && s > 0.0 && s <= 600.0)
+    {
         return Err(Failure::Usage("--seconds must be in (0, 600]".into()));
     }
     Ok(o)
@@ -153,9 +176,10 @@ fn run(args: &[String]) -> Result<(), Failure> {
         return Err(Failure::Usage("no command given".into()));
     };
     match cmd.as_str() {
-        "inspect" => inspect(&parse(rest)?),
-        "fracture" => cut(&parse(rest)?),
-        "simulate" => simulate(&parse(rest)?),
+        "inspect" => inspect(&parse(cmd, rest)?),
+        "fracture" => cut(&parse(cmd, rest)?),
+        "simulate" => simulate(&parse(cmd, rest)?),
+        "bake" => bake(&parse(cmd, rest)?),
         "-h" | "--help" | "help" => {
             println!("{USAGE}");
             Ok(())
@@ -256,7 +280,7 @@ fn simulate(o: &Options) -> Result<(), Failure> {
     let (mesh, _) = load(&o.model)?;
     let mut scene = Scene::new(&mesh, &cut_params(o), BlastParams::default(), &[])
         .map_err(|e| Failure::Input(format!("{}: {e}", o.model)))?;
-    let steps = (o.seconds / scene.sim.params().tau).round() as u32;
+    let steps = (o.seconds.unwrap_or(2.0) / scene.sim.params().tau).round() as u32;
     let t0 = Instant::now();
     for _ in 0..steps {
         scene.sim.step();
@@ -285,5 +309,38 @@ fn simulate(o: &Options) -> Result<(), Failure> {
     );
     println!("largest speed   {speed_max:.2} m/s, farthest flight {spread:.2} m");
     println!("state hash      {:#018x}", scene.sim.state_hash());
+    Ok(())
+}
+
+fn bake(o: &Options) -> Result<(), Failure> {
+    let (mesh, _) = load(&o.model)?;
+    let opts = BakeOptions {
+        seconds: o.seconds.unwrap_or(BakeOptions::default().seconds),
+        fps: o.fps,
+        every_step: o.every_step,
+    };
+    let t0 = Instant::now();
+    let mut scene = Scene::new(&mesh, &cut_params(o), BlastParams::default(), &[])
+        .map_err(|e| Failure::Input(format!("{}: {e}", o.model)))?;
+    let cut_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let t1 = Instant::now();
+    let (bytes, stats) =
+        bake_glb_with_stats(&mut scene, &opts).map_err(|e| Failure::Input(e.to_string()))?;
+    let bake_ms = t1.elapsed().as_secs_f64() * 1e3;
+    std::fs::write(&o.out, &bytes).map_err(|e| Failure::Input(format!("{}: {e}", o.out)))?;
+    println!("wrote           {} ({} bytes)", o.out, bytes.len());
+    println!(
+        "nodes           {} fragments, {} vertices, {} triangles",
+        stats.nodes, stats.vertices, stats.triangles
+    );
+    println!(
+        "keys            {} in {} channels ({} samples per channel before collapsing)",
+        stats.keys, stats.channels, stats.samples
+    );
+    println!(
+        "time            cut {cut_ms:.1} ms, bake {bake_ms:.1} ms ({} steps, {:.2} s simulated)",
+        stats.steps,
+        scene.sim.time()
+    );
     Ok(())
 }
