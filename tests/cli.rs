@@ -49,3 +49,39 @@ fn bad_input_is_one_line_and_exit_1() {
     assert_eq!(code, 2);
     assert!(err.contains("usage"));
 }
+
+#[test]
+fn bake_writes_a_glb_and_rejects_bad_numbers() {
+    let dir = std::env::temp_dir().join(format!("blastfield-bake-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("small.glb");
+    let path = out.to_str().unwrap();
+    let (code, stdout, err) = run(&[
+        "bake",
+        "--pieces",
+        "12",
+        "--seconds",
+        "0.5",
+        "--fps",
+        "10",
+        "--out",
+        path,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        stdout.contains("bytes") && stdout.contains("keys"),
+        "{stdout}"
+    );
+    let bytes = std::fs::read(&out).unwrap();
+    assert_eq!(&bytes[..4], b"glTF");
+    for args in [
+        vec!["bake", "--fps", "0", "--out", path],
+        vec!["bake", "--seconds", "-1", "--out", path],
+        vec!["bake", "teapot", "--seconds", "601", "--out", path],
+    ] {
+        let (code, _, err) = run(&args);
+        assert_eq!(code, 1, "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
