@@ -1,11 +1,18 @@
-//! Model benchmarks: building the built-in teapot, and loading a generated 1 M-triangle glb.
+//! Model benchmarks: building the built-in teapot, loading a generated 1 M-triangle glb, and
+//! baking the 86-piece teapot's blast (3 s at 30 fps, simulation included) into a `.glb`.
 //!
-//! Ids are read by the summary script: `teapot_build_ms`, `gltf_load_ms_1m_tris`.
+//! Ids are read by the summary script: `teapot_build_ms`, `gltf_load_ms_1m_tris`,
+//! `bake_teapot_3s_ms`; the baked file's size goes to `bake-size.json` in the target folder
+//! (`bake_teapot_3s_bytes`), which the script merges in.
 
 use std::hint::black_box;
 use std::time::Duration;
 
+use blastfield::bake::{bake_glb, BakeOptions};
+use blastfield::fracture::FractureParams;
 use blastfield::model::{load_gltf, teapot_default, NoResources};
+use blastfield::scene::Scene;
+use blastfield::sim::BlastParams;
 use criterion::{criterion_group, criterion_main, Criterion};
 
 #[path = "../tests/model_support/mod.rs"]
@@ -27,9 +34,34 @@ fn gltf_load_1m(c: &mut Criterion) {
     });
 }
 
+fn bake_teapot(c: &mut Criterion) {
+    let mut scene = Scene::new(
+        &teapot_default(),
+        &FractureParams::default(),
+        BlastParams::default(),
+        &[],
+    )
+    .expect("teapot scene");
+    let opts = BakeOptions::default();
+    let bytes = bake_glb(&mut scene, &opts).expect("bake");
+    println!("bake_teapot_3s_bytes: {}", bytes.len());
+    let target = std::env::var_os("CARGO_TARGET_DIR").unwrap_or_else(|| "target".into());
+    let path = std::path::Path::new(&target).join("bake-size.json");
+    if let Err(e) = std::fs::write(
+        &path,
+        format!("{{\"bake_teapot_3s_bytes\": {}}}\n", bytes.len()),
+    ) {
+        eprintln!("{}: {e}", path.display());
+    }
+    // `bake_glb` resets the simulation, so every iteration runs the same 300 steps.
+    c.bench_function("bake_teapot_3s_ms", |b| {
+        b.iter(|| black_box(bake_glb(&mut scene, &opts).unwrap()))
+    });
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(20).measurement_time(Duration::from_secs(6));
-    targets = teapot_build, gltf_load_1m
+    targets = teapot_build, gltf_load_1m, bake_teapot
 }
 criterion_main!(benches);

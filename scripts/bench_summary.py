@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Collects criterion results into one JSON object (milliseconds), printed and written to
 target/bench-summary.json. Keys are the benchmark ids with '/' replaced by '_'. Browser
-figures, when present in target/bench-browser.json, are merged in."""
+figures, when present in target/bench-browser.json, and the baked file's size, when present in
+target/bake-size.json (written by the `model` bench), are merged in."""
 import json
 import os
 import pathlib
@@ -19,9 +20,10 @@ for bench in sorted(root.glob("**/new/benchmark.json")):
 if "douglas_step_ms_65" in summary and "explicit_sweep_ms_65" in summary:
     summary["douglas_over_explicit_65"] = round(summary["douglas_step_ms_65"] / summary["explicit_sweep_ms_65"], 3)
 
-browser = target / "bench-browser.json"
-if browser.exists():
-    summary.update(json.loads(browser.read_text()))
+for extra in ("bench-browser.json", "bake-size.json"):
+    path = target / extra
+    if path.exists():
+        summary.update(json.loads(path.read_text()))
 
 if not summary:
     sys.exit(f"no criterion results under {root}")

@@ -159,7 +159,8 @@ pub fn bake_glb_with_stats(
     if !(opts.seconds.is_finite() && opts.seconds > 0.0 && opts.seconds <= MAX_SECONDS) {
         return Err(BakeError::Seconds(opts.seconds));
     }
-    if !opts.every_step && !(opts.fps.is_finite() && opts.fps > 0.0) {
+    let fps_ok = opts.fps.is_finite() && opts.fps > 0.0;
+    if !(opts.every_step || fps_ok) {
         return Err(BakeError::Fps(opts.fps));
     }
     let n = scene.fractured.fragments.len();
@@ -477,7 +478,9 @@ impl Writer {
         let mut samplers: Vec<String> = Vec::new();
         let mut channels: Vec<String> = Vec::new();
         for i in 0..fr.fragments.len() {
-            let tracks: [(&[u32], Vec<f32>, &str, &str, bool); 2] = [
+            // (keys, values, path, accessor type, constant)
+            type Channel<'a> = (&'a [u32], Vec<f32>, &'static str, &'static str, bool);
+            let tracks: [Channel; 2] = [
                 (
                     &translation[i].keys,
                     translation[i].values.concat(),
