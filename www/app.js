@@ -271,6 +271,19 @@ function wireInput() {
     url.searchParams.delete('model'); history.replaceState(null, '', url); statusLine();
   };
   $('file').onchange = (e) => loadFiles(e.target.files);
+  $('bake').onclick = async () => {
+    status('Baking 3 s at 30 fps…'); await nextFrame(); await nextFrame();
+    try {
+      const bytes = view.bake_glb(3, 30);
+      const a = document.createElement('a');
+      a.href = URL.createObjectURL(new Blob([bytes], { type: 'model/gltf-binary' }));
+      a.download = 'blast.glb';
+      a.click();
+      setTimeout(() => URL.revokeObjectURL(a.href), 10_000);
+      window.blastfield.bakedBytes = bytes.length;
+    } catch (e) { showError(message(e)); }
+    statusLine();
+  };
   $('recut').onclick = async () => {
     status('Cutting…'); await nextFrame(); await nextFrame();
     try {

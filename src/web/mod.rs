@@ -240,11 +240,21 @@ impl BlastView {
 
     /// Sets how the next loaded model is cut (pieces, seed, the model's own parts) without
     /// re-cutting the current one. Rejects a piece count of 0.
-    pub fn configure_cut(&mut self, pieces: u32, seed: u32, use_parts: bool) -> Result<(), JsValue> {
+    pub fn configure_cut(
+        &mut self,
+        pieces: u32,
+        seed: u32,
+        use_parts: bool,
+    ) -> Result<(), JsValue> {
         if pieces == 0 {
             return Err(err("the number of fragments must be at least 1"));
         }
-        self.cut = FractureParams { pieces, seed: u64::from(seed), use_parts, ..self.cut.clone() };
+        self.cut = FractureParams {
+            pieces,
+            seed: u64::from(seed),
+            use_parts,
+            ..self.cut.clone()
+        };
         Ok(())
     }
 
@@ -519,6 +529,21 @@ impl BlastView {
                 .set_model(&self.scene.fractured, self.textured_material);
         }
         ok
+    }
+
+    /// Bakes the current scene into a `.glb` with one node per fragment and one animation
+    /// (`seconds` long, `fps` samples per second), running the blast from the start; the view
+    /// is reset afterwards.
+    pub fn bake_glb(&mut self, seconds: f32, fps: f32) -> Result<Vec<u8>, JsValue> {
+        let opts = crate::bake::BakeOptions {
+            seconds,
+            fps,
+            ..Default::default()
+        };
+        let bytes = crate::bake::bake_glb(&mut self.scene, &opts).map_err(err)?;
+        self.scene.sim.reset();
+        self.detonated = false;
+        Ok(bytes)
     }
 
     /// `{name, triangles, fragments, requested, islands, warnings, texture}` of the scene.

@@ -111,3 +111,15 @@ test('?autoplay=1 detonates by itself and the URL state is applied', async () =>
   assert.deepEqual(problems, []);
   await page.close();
 });
+
+test('Download .glb bakes the current blast into a binary glTF', async () => {
+  const { page, problems } = await open('webgl', '&pieces=20');
+  const [download] = await Promise.all([page.waitForEvent('download', { timeout: 120_000 }), page.click('#bake')]);
+  assert.equal(download.suggestedFilename(), 'blast.glb');
+  const path = await download.path();
+  const bytes = await (await import('node:fs/promises')).readFile(path);
+  assert.equal(bytes.toString('ascii', 0, 4), 'glTF');
+  assert.equal(bytes.readUInt32LE(8), bytes.length, 'the GLB header length matches the file');
+  assert.deepEqual(problems, []);
+  await page.close();
+});
