@@ -61,6 +61,22 @@ struct Node {
     positions: Vec<Vec3>,
 }
 
+impl Node {
+    /// The node's animated translation and rotation at time `t` (its rest values when it has
+    /// no channel).
+    fn pose(&self, t: f32) -> (Vec3, Quat) {
+        let p = self
+            .moves
+            .as_ref()
+            .map_or(self.translation, |k| Vec3::from_slice(&k.eval(t)));
+        let q = self
+            .turns
+            .as_ref()
+            .map_or(self.rotation, |k| Quat::from_slice(&k.eval(t)));
+        (p, q)
+    }
+}
+
 fn read_back(bytes: &[u8]) -> Vec<Node> {
     let file = gltf::Gltf::from_slice(bytes).expect("gltf crate parses the bake");
     let blob = file.blob.as_deref().expect("BIN chunk");
@@ -214,14 +230,7 @@ fn baked_teapot_matches_the_simulation() {
         }
         let f = reference.sim.fragments();
         for (i, node) in nodes.iter().enumerate() {
-            let p = node
-                .moves
-                .as_ref()
-                .map_or(node.translation, |k| Vec3::from_slice(&k.eval(t)));
-            let q = node
-                .turns
-                .as_ref()
-                .map_or(node.rotation, |k| Quat::from_slice(&k.eval(t)));
+            let (p, q) = node.pose(t);
             let (tr, rot) = f.transform(i);
             let stride = (node.positions.len() / 7).max(1);
             for x in node.positions.iter().step_by(stride) {
@@ -308,14 +317,7 @@ fn every_step_samples_each_step() {
         let t = (step as f64 * f64::from(reference.sim.params().tau)) as f32;
         let f = reference.sim.fragments();
         for (i, node) in nodes.iter().enumerate() {
-            let p = node
-                .moves
-                .as_ref()
-                .map_or(node.translation, |k| Vec3::from_slice(&k.eval(t)));
-            let q = node
-                .turns
-                .as_ref()
-                .map_or(node.rotation, |k| Quat::from_slice(&k.eval(t)));
+            let (p, q) = node.pose(t);
             let (tr, rot) = f.transform(i);
             let x = node.positions[0];
             let err = ((p + q * x) - (tr + rot * (x + centres[i])))
