@@ -69,6 +69,11 @@ fn vs_main(v: VertexIn) -> VertexOut {
     let world = rotate(rotation, v.position) + translation;
     var out: VertexOut;
     out.clip = globals.view_proj * vec4<f32>(world, 1.0);
+    // Inner and side faces meet the outer surface exactly at its border: push them back a
+    // little in depth (a polygon offset) so that they never show through the intact surface.
+    if ((v.flags & 3u) != 0u) {
+        out.clip.z += 4e-5 * out.clip.w;
+    }
     out.world = world;
     out.normal = rotate(rotation, v.normal);
     out.uv = v.uv;
