@@ -625,27 +625,10 @@ impl Writer {
         stats
     }
 
-    /// The GLB container: header, JSON chunk (space-padded), BIN chunk (zero-padded).
+    /// The GLB container around the JSON and the buffer views.
     fn glb(self) -> Vec<u8> {
-        let mut json = self.json.into_bytes();
-        while json.len() % 4 != 0 {
-            json.push(b' ');
-        }
-        let bin_len: usize = self.views.iter().map(|v| v.bytes.len()).sum();
-        let total = 12 + 8 + json.len() + 8 + bin_len;
-        let mut out = Vec::with_capacity(total);
-        out.extend_from_slice(b"glTF");
-        out.extend_from_slice(&2u32.to_le_bytes());
-        out.extend_from_slice(&(total as u32).to_le_bytes());
-        out.extend_from_slice(&(json.len() as u32).to_le_bytes());
-        out.extend_from_slice(b"JSON");
-        out.extend_from_slice(&json);
-        out.extend_from_slice(&(bin_len as u32).to_le_bytes());
-        out.extend_from_slice(b"BIN\0");
-        for v in &self.views {
-            out.extend_from_slice(&v.bytes);
-        }
-        out
+        let parts: Vec<&[u8]> = self.views.iter().map(|v| v.bytes.as_slice()).collect();
+        crate::model::glb::write(self.json.as_bytes(), &parts)
     }
 }
 

@@ -163,8 +163,7 @@ export class BlastViewElement extends HTMLElement {
         try {
           this._view.frame(t);
         } catch (e) { this._fail(e); return; }
-        const s = this._view.stats();
-        if (s.settled && !this._settled) { this._settled = true; this.dispatchEvent(new CustomEvent('settled')); }
+        if (this._view.settled() && !this._settled) { this._settled = true; this.dispatchEvent(new CustomEvent('settled')); }
         this._raf = requestAnimationFrame(loop);
       };
       this._raf = requestAnimationFrame(loop);

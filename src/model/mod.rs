@@ -3,6 +3,7 @@
 //! Pure Rust (glam + gltf): no GPU, no web. Everything works from bytes, because the browser
 //! has no file system.
 
+pub mod glb;
 mod gltf_data;
 pub mod gltf_load;
 pub mod mesh;

@@ -188,18 +188,15 @@ impl Field {
             // S = r (δx² + δy² + δz²) vⁿ + τ c on the interior of the plane.
             for j in 1..n - 1 {
                 let row = j * n;
-                let out = &mut plane[row + 1..row + n - 1];
-                let c0 = &vc[row + 1..row + n - 1];
-                let xm = &vc[row..row + n - 2];
-                let xp = &vc[row + 2..row + n];
-                let ym = &vc[row - n + 1..row - 1];
-                let yp = &vc[row + n + 1..row + 2 * n - 1];
-                let zm = &vb[row + 1..row + n - 1];
-                let zp = &va[row + 1..row + n - 1];
-                for q in 0..n - 2 {
-                    let lap = xm[q] + xp[q] + ym[q] + yp[q] + zm[q] + zp[q] - 6.0 * c0[q];
-                    out[q] = r * lap + tc;
-                }
+                stencil_row(
+                    vb,
+                    vc,
+                    va,
+                    row,
+                    n,
+                    &mut plane[row + 1..row + n - 1],
+                    |_, lap| r * lap + tc,
+                );
             }
 
             // x-lines: the recurrence runs along i, the rows j are independent lines.
@@ -283,20 +280,23 @@ impl Field {
         let v = &self.v;
         let out = &mut self.spare;
         for k in 1..n - 1 {
+            let (vb, vc, va) = (
+                &v[(k - 1) * nn..k * nn],
+                &v[k * nn..(k + 1) * nn],
+                &v[(k + 1) * nn..(k + 2) * nn],
+            );
             for j in 1..n - 1 {
-                let row = k * nn + j * n;
-                let o = &mut out[row + 1..row + n - 1];
-                let c0 = &v[row + 1..row + n - 1];
-                let xm = &v[row..row + n - 2];
-                let xp = &v[row + 2..row + n];
-                let ym = &v[row - n + 1..row - 1];
-                let yp = &v[row + n + 1..row + 2 * n - 1];
-                let zm = &v[row - nn + 1..row - nn + n - 1];
-                let zp = &v[row + nn + 1..row + nn + n - 1];
-                for q in 0..n - 2 {
-                    let lap = xm[q] + xp[q] + ym[q] + yp[q] + zm[q] + zp[q] - 6.0 * c0[q];
-                    o[q] = (c0[q] + r * lap + tc).max(0.0);
-                }
+                let row = j * n;
+                let at = k * nn + row;
+                stencil_row(
+                    vb,
+                    vc,
+                    va,
+                    row,
+                    n,
+                    &mut out[at + 1..at + n - 1],
+                    |c, lap| (c + r * lap + tc).max(0.0),
+                );
             }
         }
         std::mem::swap(&mut self.v, &mut self.spare);
@@ -362,6 +362,33 @@ impl Field {
     #[inline]
     pub fn sample(&self, p: Vec3) -> Vec4 {
         sample_trilinear(&self.grid, &self.sampled, p)
+    }
+}
+
+/// The 7-point Laplacian (unscaled, δx² + δy² + δz²) along the interior of grid row `row`
+/// (= j·n) of plane `vc`, with `vb`/`va` the planes below and above; writes
+/// `f(centre value, laplacian)` into `out` (the row's n − 2 interior nodes). Contiguous slices
+/// only, so the loop vectorises.
+#[inline(always)]
+fn stencil_row(
+    vb: &[f32],
+    vc: &[f32],
+    va: &[f32],
+    row: usize,
+    n: usize,
+    out: &mut [f32],
+    f: impl Fn(f32, f32) -> f32,
+) {
+    let c0 = &vc[row + 1..row + n - 1];
+    let xm = &vc[row..row + n - 2];
+    let xp = &vc[row + 2..row + n];
+    let ym = &vc[row - n + 1..row - 1];
+    let yp = &vc[row + n + 1..row + 2 * n - 1];
+    let zm = &vb[row + 1..row + n - 1];
+    let zp = &va[row + 1..row + n - 1];
+    for q in 0..n - 2 {
+        let lap = xm[q] + xp[q] + ym[q] + yp[q] + zm[q] + zp[q] - 6.0 * c0[q];
+        out[q] = f(c0[q], lap);
     }
 }
 

@@ -489,6 +489,12 @@ impl BlastView {
         o.into()
     }
 
+    /// True once a detonated blast has come to rest: every fragment still or resting, or
+    /// fallen 50 m below the model (out of view). Cheap enough to poll every frame.
+    pub fn settled(&self) -> bool {
+        self.detonated && self.scene.sim.settled(self.scene.bounds.min.y - 50.0)
+    }
+
     /// The speed v(r) along +x from the blast point to the grid's edge, `samples` values
     /// (m/s), for the page's live plot.
     pub fn speed_profile(&self, samples: u32) -> Vec<f32> {
