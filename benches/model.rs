@@ -11,8 +11,8 @@ use std::time::Duration;
 use blastfield::bake::{bake_glb, BakeOptions};
 use blastfield::fracture::FractureParams;
 use blastfield::model::{load_gltf, teapot_default, NoResources};
-use blastfield::scene::Scene;
-use blastfield::sim::BlastParams;
+use blastfield::scene::{Scene, Settings};
+
 use criterion::{criterion_group, criterion_main, Criterion};
 
 #[path = "../tests/model_support/mod.rs"]
@@ -38,7 +38,7 @@ fn bake_teapot(c: &mut Criterion) {
     let mut scene = Scene::new(
         &teapot_default(),
         &FractureParams::default(),
-        BlastParams::default(),
+        &Settings::default(),
         &[],
     )
     .expect("teapot scene");

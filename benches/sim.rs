@@ -56,7 +56,7 @@ fn fragments(c: &mut Criterion) {
     let mut g = c.benchmark_group("fragments_update_ms");
     for count in [86usize, 10_000, 100_000] {
         let params = BlastParams {
-            ground: None,
+            ground_enabled: false,
             ..Default::default()
         };
         let mut sim =

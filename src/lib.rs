@@ -9,11 +9,16 @@
 //! - [`model`]: meshes, glTF import, the built-in Utah teapot.
 //! - [`fracture`]: cutting a mesh into fragments.
 //! - [`bake`]: a blast baked into an animated glTF (`.glb`) for other tools.
+//! - [`scene`]: mesh → fragments → simulation, with parameters scaled to the model.
+//! - [`report`]: what a viewer sees of a blast, as numbers (displacement, rotation, in view).
+//! - [`camera`]: the orbit camera and the start view that frames the debris.
 
 pub mod bake;
+pub mod camera;
 pub mod fracture;
 pub mod model;
 pub mod render;
+pub mod report;
 pub mod scene;
 pub mod sim;
 #[cfg(target_arch = "wasm32")]

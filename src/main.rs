@@ -3,8 +3,11 @@
 //! ```text
 //! blastfield inspect MODEL                       meshes, triangles, bounds, materials, warnings
 //! blastfield fracture MODEL [--pieces N] [--seed S] [--thickness M] [--parts]
-//! blastfield simulate MODEL [--pieces N] [--seconds S] [--seed S]
+//! blastfield simulate MODEL [--pieces N] [--seconds S] [--seed S] [--report T,T…] [--report-scaled T,T…]
 //! blastfield bake [MODEL] [--pieces N] [--seed S] [--seconds S] [--fps F] [--every-step] [--out FILE]
+//! blastfield figure MODEL [--times T,T…] [--size WxH] [--out FILE]   the blast drawn at those times
+//! blastfield params                              the parameter reference (Markdown)
+//! every command that simulates: [--param NAME=VALUE]… [--mode relative|absolute] [--units m|cm|mm|in]
 //! ```
 //! MODEL is a `.glb`/`.gltf` path or `teapot` for the built-in Utah teapot (the default of
 //! `bake`, which writes an animated `.glb`, `blast.glb` unless `--out` says otherwise). Exit status 0 on
@@ -18,16 +21,26 @@ use std::time::Instant;
 use blastfield::bake::{bake_glb_with_stats, BakeOptions};
 use blastfield::fracture::{fracture, FractureParams};
 use blastfield::model::{load_gltf, teapot_default, Mesh};
-use blastfield::scene::Scene;
-use blastfield::sim::{BlastParams, FragmentState};
+use blastfield::report;
+use blastfield::scene::{in_metres, Scene, Settings};
+use blastfield::sim::{params, FragmentState, ModelScale, ScaleMode, Units};
 
 const USAGE: &str = "usage:
   blastfield inspect MODEL
   blastfield fracture MODEL [--pieces N] [--seed S] [--thickness M] [--parts]
-  blastfield simulate MODEL [--pieces N] [--seed S] [--seconds S]
+  blastfield simulate MODEL [--pieces N] [--seed S] [--seconds S] [--report T,T,…] [--report-scaled T,T,…]
   blastfield bake [MODEL] [--pieces N] [--seed S] [--seconds S] [--fps F] [--every-step] [--out FILE]
+  blastfield figure MODEL [--pieces N] [--seed S] [--times T,T,…] [--size WxH] [--out FILE]
+  blastfield params
 MODEL: a .glb or .gltf file, or `teapot` (built in; the default of `bake`)
-bake: writes the blast as an animated .glb (default: 3 s at 30 fps into blast.glb)";
+every command: [--param NAME=VALUE]… (repeatable; `blastfield params` lists them)
+  [--mode relative|absolute] (relative, the default: values are for the 0.41 m teapot and
+  scale with the model; absolute: SI values as given) [--units m|cm|mm|in] (the file's unit)
+simulate --report: one JSON object with the look at each simulated time (s);
+  --report-scaled: the same at reference times × the model's time scale
+bake: writes the blast as an animated .glb (default: 3 s at 30 fps into blast.glb)
+figure: the blast from the start view at each time, side by side, as PNG (default times
+  0.14,0.28,0.45 × the model's time scale, 480x270 panels, into figure.png)";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -53,8 +66,13 @@ struct Options {
     model: String,
     pieces: u32,
     seed: u64,
-    thickness: f32,
+    settings: Settings,
+    /// `--param` values in order, applied once the model's size is known.
+    params: Vec<(String, f32)>,
     parts: bool,
+    report: Option<(Vec<f32>, bool)>,
+    times: Option<Vec<f32>>,
+    size: (u32, u32),
     seconds: Option<f32>,
     fps: f32,
     every_step: bool,
@@ -68,8 +86,12 @@ fn parse(cmd: &str, rest: &[String]) -> Result<Options, Failure> {
         model: String::new(),
         pieces: 86,
         seed: 1,
-        thickness: 0.005,
+        settings: Settings::default(),
+        params: Vec::new(),
         parts: false,
+        report: None,
+        times: None,
+        size: (480, 270),
         seconds: None,
         fps: 30.0,
         every_step: false,
@@ -89,7 +111,47 @@ fn parse(cmd: &str, rest: &[String]) -> Result<Options, Failure> {
         match a.as_str() {
             "--pieces" => o.pieces = num("--pieces", value("--pieces")?)? as u32,
             "--seed" => o.seed = num("--seed", value("--seed")?)? as u64,
-            "--thickness" => o.thickness = num("--thickness", value("--thickness")?)? as f32,
+            "--thickness" => {
+                let v = num("--thickness", value("--thickness")?)? as f32;
+                o.params.push(("thickness".into(), v));
+            }
+            "--param" => {
+                let kv = value("--param")?;
+                let (k, v) = kv
+                    .split_once('=')
+                    .ok_or_else(|| Failure::Usage(format!("--param {kv}: expected NAME=VALUE")))?;
+                let v = num(&format!("--param {k}"), v.trim().to_owned())? as f32;
+                o.params.push((k.trim().to_owned(), v));
+            }
+            "--mode" => {
+                let m = value("--mode")?;
+                o.settings.mode = ScaleMode::parse(&m).ok_or_else(|| {
+                    Failure::Usage(format!("--mode {m}: expected relative or absolute"))
+                })?;
+            }
+            "--units" => {
+                let u = value("--units")?;
+                o.settings.units = Units::parse(&u).ok_or_else(|| {
+                    Failure::Usage(format!("--units {u}: expected m, cm, mm or in"))
+                })?;
+            }
+            flag @ ("--report" | "--report-scaled") => {
+                let times = times(flag, &value(flag)?)?;
+                o.report = Some((times, flag == "--report-scaled"));
+            }
+            "--times" => o.times = Some(times("--times", &value("--times")?)?),
+            "--size" => {
+                let v = value("--size")?;
+                o.size = v
+                    .split_once('x')
+                    .and_then(|(w, h)| Some((w.parse().ok()?, h.parse().ok()?)))
+                    .filter(|&(w, h): &(u32, u32)| {
+                        (16..=4096).contains(&w) && (16..=4096).contains(&h)
+                    })
+                    .ok_or_else(|| {
+                        Failure::Usage(format!("--size {v}: expected WxH, each 16 to 4096"))
+                    })?;
+            }
             "--seconds" => o.seconds = Some(num("--seconds", value("--seconds")?)? as f32),
             "--fps" => o.fps = num("--fps", value("--fps")?)? as f32,
             "--every-step" => o.every_step = true,
@@ -114,6 +176,24 @@ fn parse(cmd: &str, rest: &[String]) -> Result<Options, Failure> {
         return Err(Failure::Usage("--seconds must be in (0, 600]".into()));
     }
     Ok(o)
+}
+
+/// A comma-separated list of times in [0, 600] s.
+fn times(flag: &str, list: &str) -> Result<Vec<f32>, Failure> {
+    let t: Vec<f32> = list
+        .split(',')
+        .map(|t| {
+            t.trim()
+                .parse::<f32>()
+                .ok()
+                .filter(|t| t.is_finite() && (0.0..=600.0).contains(t))
+                .ok_or_else(|| Failure::Usage(format!("{flag}: `{t}` is not a time in [0, 600] s")))
+        })
+        .collect::<Result<_, _>>()?;
+    if t.is_empty() || t.len() > 16 {
+        return Err(Failure::Usage(format!("{flag}: give 1 to 16 times")));
+    }
+    Ok(t)
 }
 
 /// Loads a model; a `.gltf`'s external files are read from its folder.
@@ -161,14 +241,49 @@ mod gltf_uris {
     }
 }
 
-fn cut_params(o: &Options) -> FractureParams {
-    FractureParams {
+/// The settings with every `--param` applied, each checked against its range: the
+/// reference range in relative mode, the range scaled to the model (`mesh`, in metres) in
+/// absolute mode.
+fn settings(o: &Options, mesh: &Mesh) -> Result<Settings, Failure> {
+    let mut s = o.settings.clone();
+    let scale = model_scale(mesh).ratio();
+    let at = if s.mode == ScaleMode::Absolute {
+        scale
+    } else {
+        1.0
+    };
+    for (k, v) in &o.params {
+        s.params
+            .set_at(k, *v, at)
+            .map_err(|e| Failure::Input(e.to_string()))?;
+    }
+    Ok(s)
+}
+
+fn model_scale(mesh: &Mesh) -> ModelScale {
+    mesh.bounds()
+        .map(|b| ModelScale::of_points([b.min, b.max].iter()))
+        .unwrap_or_default()
+}
+
+/// The cut for `fracture` and `inspect` (which cut without a scene; `mesh` in metres): the
+/// thickness is the parameter's, made effective for the model.
+fn cut_params(o: &Options, mesh: &Mesh) -> Result<FractureParams, Failure> {
+    let s = settings(o, mesh)?;
+    Ok(FractureParams {
         pieces: o.pieces,
         seed: o.seed,
-        thickness: o.thickness,
+        thickness: model_scale(mesh).effective(&s.params, s.mode).thickness,
         use_parts: o.parts,
         ..FractureParams::default()
-    }
+    })
+}
+
+fn scene(o: &Options, mesh: &Mesh) -> Result<Scene, Failure> {
+    let metres = in_metres(mesh, o.settings.units);
+    let settings = settings(o, &metres)?;
+    Scene::new(mesh, &cut_params(o, &metres)?, &settings, &[])
+        .map_err(|e| Failure::Input(format!("{}: {e}", o.model)))
 }
 
 fn run(args: &[String]) -> Result<(), Failure> {
@@ -180,6 +295,11 @@ fn run(args: &[String]) -> Result<(), Failure> {
         "fracture" => cut(&parse(cmd, rest)?),
         "simulate" => simulate(&parse(cmd, rest)?),
         "bake" => bake(&parse(cmd, rest)?),
+        "figure" => figure(&parse(cmd, rest)?),
+        "params" => {
+            print!("{}", params::markdown_reference());
+            Ok(())
+        }
         "-h" | "--help" | "help" => {
             println!("{USAGE}");
             Ok(())
@@ -191,6 +311,7 @@ fn run(args: &[String]) -> Result<(), Failure> {
 fn inspect(o: &Options) -> Result<(), Failure> {
     let t0 = Instant::now();
     let (mesh, warnings) = load(&o.model)?;
+    let mesh = in_metres(&mesh, o.settings.units);
     let load_ms = t0.elapsed().as_secs_f64() * 1e3;
     let b = mesh
         .bounds()
@@ -226,8 +347,8 @@ fn inspect(o: &Options) -> Result<(), Failure> {
     }
     println!("loaded in   {load_ms:.1} ms");
     let t1 = Instant::now();
-    let f =
-        fracture(&mesh, &cut_params(o)).map_err(|e| Failure::Input(format!("{}: {e}", o.model)))?;
+    let f = fracture(&mesh, &cut_params(o, &mesh)?)
+        .map_err(|e| Failure::Input(format!("{}: {e}", o.model)))?;
     println!(
         "fracture    {} pieces requested → {} fragments ({} islands), {} render triangles, {:.1} ms",
         o.pieces,
@@ -241,9 +362,10 @@ fn inspect(o: &Options) -> Result<(), Failure> {
 
 fn cut(o: &Options) -> Result<(), Failure> {
     let (mesh, _) = load(&o.model)?;
+    let mesh = in_metres(&mesh, o.settings.units);
     let t0 = Instant::now();
-    let f =
-        fracture(&mesh, &cut_params(o)).map_err(|e| Failure::Input(format!("{}: {e}", o.model)))?;
+    let f = fracture(&mesh, &cut_params(o, &mesh)?)
+        .map_err(|e| Failure::Input(format!("{}: {e}", o.model)))?;
     let ms = t0.elapsed().as_secs_f64() * 1e3;
     let r = &f.report;
     let areas: Vec<f32> = f.fragments.iter().map(|g| g.area).collect();
@@ -278,8 +400,19 @@ fn cut(o: &Options) -> Result<(), Failure> {
 
 fn simulate(o: &Options) -> Result<(), Failure> {
     let (mesh, _) = load(&o.model)?;
-    let mut scene = Scene::new(&mesh, &cut_params(o), BlastParams::default(), &[])
-        .map_err(|e| Failure::Input(format!("{}: {e}", o.model)))?;
+    let mut scene = scene(o, &mesh)?;
+    if let Some((times, scaled)) = &o.report {
+        let k = if *scaled {
+            scene.scale.time_scale()
+        } else {
+            1.0
+        };
+        let times: Vec<f32> = times.iter().map(|t| t * k).collect();
+        let r = report::run(&mut scene, &o.model, &times);
+        let json = serde_json::to_string(&r).map_err(|e| Failure::Input(e.to_string()))?;
+        println!("{json}");
+        return Ok(());
+    }
     let steps = (o.seconds.unwrap_or(2.0) / scene.sim.params().tau).round() as u32;
     let t0 = Instant::now();
     for _ in 0..steps {
@@ -320,8 +453,7 @@ fn bake(o: &Options) -> Result<(), Failure> {
         every_step: o.every_step,
     };
     let t0 = Instant::now();
-    let mut scene = Scene::new(&mesh, &cut_params(o), BlastParams::default(), &[])
-        .map_err(|e| Failure::Input(format!("{}: {e}", o.model)))?;
+    let mut scene = scene(o, &mesh)?;
     let cut_ms = t0.elapsed().as_secs_f64() * 1e3;
     let t1 = Instant::now();
     let (bytes, stats) =
@@ -343,4 +475,44 @@ fn bake(o: &Options) -> Result<(), Failure> {
         scene.sim.time()
     );
     Ok(())
+}
+
+fn figure(o: &Options) -> Result<(), Failure> {
+    let (mesh, _) = load(&o.model)?;
+    let mut scene = scene(o, &mesh)?;
+    let k = scene.scale.time_scale();
+    let times = o
+        .times
+        .clone()
+        .unwrap_or_else(|| [0.14, 0.28, 0.45].iter().map(|t| t * k).collect());
+    let (w, h) = o.size;
+    let pic = pollster::block_on(blastfield::render::figure::figure(&mut scene, &times, w, h))
+        .map_err(Failure::Input)?;
+    let out = if o.out == "blast.glb" {
+        "figure.png"
+    } else {
+        &o.out
+    };
+    write_png(out, pic.width, pic.height, &pic.rgba)
+        .map_err(|e| Failure::Input(format!("{out}: {e}")))?;
+    println!(
+        "wrote           {out} ({}×{}, t = {})",
+        pic.width,
+        pic.height,
+        times
+            .iter()
+            .map(|t| format!("{t:.3} s"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    Ok(())
+}
+
+fn write_png(path: &str, width: u32, height: u32, rgba: &[u8]) -> Result<(), String> {
+    let file = std::fs::File::create(path).map_err(|e| e.to_string())?;
+    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), width, height);
+    enc.set_color(png::ColorType::Rgba);
+    enc.set_depth(png::BitDepth::Eight);
+    let mut w = enc.write_header().map_err(|e| e.to_string())?;
+    w.write_image_data(rgba).map_err(|e| e.to_string())
 }

@@ -1,15 +1,21 @@
 //! A ready-to-run scene: a model, its fragments, and a simulation of them.
 //!
-//! This is the glue the command-line tool, the browser handle and the tests share: mesh →
-//! [`fracture`](crate::fracture::fracture) → [`Simulation`] with the fragments' outer surfaces.
+//! This is the glue the command-line tool, the browser handle and the tests share: mesh (in
+//! the file's [`Units`], made metres) → [`fracture`](crate::fracture::fracture) with the
+//! effective shell thickness → [`Simulation`] with the fragments' outer surfaces and the
+//! parameters made effective for the model's size ([`ModelScale::effective`]).
 
+use std::borrow::Cow;
 use std::fmt;
 
 use glam::Vec3;
 
+use crate::camera::OrbitCamera;
 use crate::fracture::{self, FractureError, FractureParams, Fractured};
 use crate::model::{Aabb, Mesh};
-use crate::sim::{BlastParams, BlastSpec, FragmentShape, SimError, Simulation};
+use crate::sim::{
+    BlastParams, BlastSpec, FragmentShape, ModelScale, ScaleMode, SimError, Simulation, Units,
+};
 
 /// Why a scene could not be built.
 #[derive(Clone, Debug, PartialEq)]
@@ -34,13 +40,39 @@ impl fmt::Display for SceneError {
 
 impl std::error::Error for SceneError {}
 
+/// What a user sets: the parameters, how they relate to the model's size, and the length
+/// unit the model file was authored in.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Settings {
+    /// The parameters as set: reference values in relative mode, SI in absolute mode.
+    pub params: BlastParams,
+    /// Relative (default: scaled to the model by Froude similarity) or absolute.
+    pub mode: ScaleMode,
+    /// The model file's length unit (default metres).
+    pub units: Units,
+}
+
+impl Settings {
+    /// Default parameters in `mode`.
+    pub fn with_mode(mode: ScaleMode) -> Self {
+        Self {
+            mode,
+            ..Self::default()
+        }
+    }
+}
+
 /// A fractured model and the simulation of its fragments.
 pub struct Scene {
-    /// Bounds of the unbroken model.
+    /// Bounds of the unbroken model (m, after units).
     pub bounds: Aabb,
-    /// The fragments (render mesh + per-fragment shapes).
+    /// The model's size as the similarity rule sees it.
+    pub scale: ModelScale,
+    /// What the scene was built with.
+    pub settings: Settings,
+    /// The fragments (render mesh + per-fragment shapes), in metres.
     pub fractured: Fractured,
-    /// The simulation (fragments at rest until stepped).
+    /// The simulation (fragments at rest until stepped), with the effective parameters.
     pub sim: Simulation,
 }
 
@@ -52,42 +84,98 @@ pub fn default_blast_point(bounds: &Aabb) -> Vec3 {
     c + Vec3::new(0.0, -0.15 * half.y, 0.45 * half.z)
 }
 
+/// `mesh` in metres: scaled by the unit's size when it is not metres.
+pub fn in_metres(mesh: &Mesh, units: Units) -> Cow<'_, Mesh> {
+    let k = units.metres();
+    if k == 1.0 {
+        return Cow::Borrowed(mesh);
+    }
+    let mut m = mesh.clone();
+    m.positions.iter_mut().for_each(|p| *p *= k);
+    Cow::Owned(m)
+}
+
 impl Scene {
-    /// Cuts `mesh` with `cut` and builds a simulation with `params` and the given blasts
-    /// (the default blast point when `blasts` is empty).
+    /// Cuts `mesh` (in `settings.units`) with `cut` and builds a simulation with the
+    /// effective parameters and the given blasts (world points in metres; the default blast
+    /// point when `blasts` is empty). The shell thickness is the parameter `thickness` (made
+    /// effective), whatever `cut.thickness` says.
     ///
     /// # Errors
     /// An empty mesh, a failed fracture, or parameters the simulation rejects.
     pub fn new(
         mesh: &Mesh,
         cut: &FractureParams,
-        params: BlastParams,
+        settings: &Settings,
         blasts: &[BlastSpec],
     ) -> Result<Self, SceneError> {
+        let mesh = in_metres(mesh, settings.units);
         let bounds = mesh
             .bounds()
             .filter(|_| !mesh.triangles.is_empty())
             .ok_or(SceneError::Empty)?;
-        let fractured = fracture::fracture(mesh, cut).map_err(SceneError::Fracture)?;
-        let sim = simulate(&fractured, params, blasts, &bounds)?;
+        let scale = ModelScale::of_points([bounds.min, bounds.max].iter());
+        let params = scale.effective(&settings.params, settings.mode);
+        // Check the parameters before the (costly) cut.
+        params
+            .validate_at(scale.ratio())
+            .map_err(|e| SceneError::Sim(SimError::Param(e)))?;
+        let cut = FractureParams {
+            thickness: params.thickness,
+            ..cut.clone()
+        };
+        let fractured = fracture::fracture(&mesh, &cut).map_err(SceneError::Fracture)?;
+        let sim = simulate(&fractured, params, blasts, &bounds, scale)?;
         Ok(Self {
             bounds,
+            scale,
+            settings: settings.clone(),
             fractured,
             sim,
         })
     }
 
-    /// Rebuilds the simulation (new parameters or blast points) on the same fragments.
+    /// A scene of `mesh` with default settings and cut, blast at the default point.
+    ///
+    /// # Errors
+    /// As [`Scene::new`].
+    pub fn with_defaults(mesh: &Mesh) -> Result<Self, SceneError> {
+        Self::new(mesh, &FractureParams::default(), &Settings::default(), &[])
+    }
+
+    /// Rebuilds the simulation (new settings or blast points) on the same fragments; the
+    /// units and the thickness are the cut's and stay as they were.
     ///
     /// # Errors
     /// Parameters or blasts the simulation rejects; the old simulation is kept then.
     pub fn resimulate(
         &mut self,
-        params: BlastParams,
+        settings: &Settings,
         blasts: &[BlastSpec],
     ) -> Result<(), SceneError> {
-        self.sim = simulate(&self.fractured, params, blasts, &self.bounds)?;
+        let params = self.scale.effective(&settings.params, settings.mode);
+        self.sim = simulate(&self.fractured, params, blasts, &self.bounds, self.scale)?;
+        self.settings = Settings {
+            units: self.settings.units,
+            ..settings.clone()
+        };
         Ok(())
+    }
+
+    /// The camera a view of this scene starts with ([`OrbitCamera::start_view`] of the
+    /// model's vertices).
+    pub fn start_camera(&self) -> OrbitCamera {
+        OrbitCamera::start_view(&self.fractured.render.positions)
+    }
+
+    /// Whether changing to `settings` needs a new cut (units or shell thickness differ).
+    pub fn needs_recut(&self, settings: &Settings) -> bool {
+        let now = self.sim.params().thickness;
+        let then = self
+            .scale
+            .effective(&settings.params, settings.mode)
+            .thickness;
+        settings.units != self.settings.units || now != then
     }
 }
 
@@ -96,6 +184,7 @@ fn simulate(
     params: BlastParams,
     blasts: &[BlastSpec],
     bounds: &Aabb,
+    scale: ModelScale,
 ) -> Result<Simulation, SceneError> {
     let shapes: Vec<FragmentShape> = fractured
         .fragments
@@ -108,5 +197,5 @@ fn simulate(
     } else {
         blasts
     };
-    Simulation::new(params, &shapes, blasts).map_err(SceneError::Sim)
+    Simulation::with_scale(params, &shapes, blasts, scale).map_err(SceneError::Sim)
 }

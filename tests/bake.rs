@@ -5,7 +5,7 @@
 use blastfield::bake::{bake_glb, bake_glb_with_stats, BakeError, BakeOptions};
 use blastfield::fracture::{FractureParams, FractureReport, Fractured, RenderMesh};
 use blastfield::model::teapot_default;
-use blastfield::scene::Scene;
+use blastfield::scene::{Scene, Settings};
 use blastfield::sim::{BlastParams, BlastSpec, FragmentState, Simulation};
 use glam::{Quat, Vec3};
 use gltf::animation::util::ReadOutputs;
@@ -16,7 +16,7 @@ fn teapot_scene(pieces: u32, blasts: &[BlastSpec]) -> Scene {
         pieces,
         ..FractureParams::default()
     };
-    Scene::new(&teapot_default(), &cut, BlastParams::default(), blasts).expect("teapot scene")
+    Scene::new(&teapot_default(), &cut, &Settings::default(), blasts).expect("teapot scene")
 }
 
 /// A channel's keys: times and values (3 or 4 floats).
@@ -361,6 +361,8 @@ fn bad_options_and_empty_scenes_are_errors() {
             report: FractureReport::default(),
         },
         sim: Simulation::new(BlastParams::default(), &[], &[BlastSpec::at(Vec3::ZERO)]).unwrap(),
+        scale: scene.scale,
+        settings: Settings::default(),
     };
     let e = bake_glb(&mut empty, &BakeOptions::default()).unwrap_err();
     assert_eq!(e, BakeError::EmptyScene);

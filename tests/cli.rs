@@ -85,3 +85,110 @@ fn bake_writes_a_glb_and_rejects_bad_numbers() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_parameter_reference_in_docs_is_generated_from_the_table() {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/parameters.md"))
+        .expect("docs/parameters.md (make docs writes it)");
+    assert_eq!(
+        text,
+        blastfield::sim::params::markdown_reference(),
+        "docs/parameters.md is stale: run `make docs`"
+    );
+}
+
+#[test]
+fn simulate_reports_the_look_as_one_json_object() {
+    let (code, out, err) = run(&[
+        "simulate",
+        "teapot",
+        "--param",
+        "tau=0.005",
+        "--param",
+        "u = 30",
+        "--report",
+        "0.14,0.28,0.45,1",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).expect("one JSON object");
+    assert_eq!(v["model"], "teapot");
+    assert!((v["diagonal"].as_f64().unwrap() - 0.41).abs() < 0.01);
+    assert_eq!(v["time_scale"], 1.0);
+    let times = v["times"].as_array().unwrap();
+    assert_eq!(times.len(), 4);
+    for (m, t) in times.iter().zip([0.14, 0.28, 0.45, 1.0]) {
+        assert!((m["t"].as_f64().unwrap() - t).abs() < 0.006, "{m}");
+        for key in ["disp", "disp_p90", "rot", "in_view", "resting", "max_speed"] {
+            assert!(m[key].as_f64().unwrap().is_finite(), "{key} in {m}");
+        }
+    }
+    // --report-scaled multiplies reference times by the model's time scale (√(L/L_ref)):
+    // the teapot in centimetres is a hundredth of the size, a tenth of the time.
+    let (code, out, err) = run(&[
+        "simulate",
+        "teapot",
+        "--units",
+        "cm",
+        "--report-scaled",
+        "0.14,0.45",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert!(
+        (v["time_scale"].as_f64().unwrap() - 0.1).abs() < 1e-4,
+        "{v}"
+    );
+    assert!(
+        (v["times"][1]["t"].as_f64().unwrap() - 0.045).abs() < 1e-3,
+        "{v}"
+    );
+}
+
+#[test]
+fn bad_parameters_are_one_line_errors_that_name_the_parameter() {
+    for (args, needle) in [
+        (&["simulate", "teapot", "--param", "tau=-1"][..], "tau"),
+        (
+            &["simulate", "teapot", "--param", "extent=1e-30"][..],
+            "extent",
+        ),
+        (
+            &["simulate", "teapot", "--param", "nonsense=1"][..],
+            "nonsense",
+        ),
+        (&["simulate", "teapot", "--param", "u=abc"][..], "u"),
+        (&["simulate", "teapot", "--param", "u"][..], "NAME=VALUE"),
+        (
+            &["simulate", "teapot", "--mode", "sideways"][..],
+            "relative",
+        ),
+        (&["simulate", "teapot", "--units", "furlong"][..], "cm"),
+        (&["simulate", "teapot", "--report", "0.1,x"][..], "time"),
+    ] {
+        let (code, _, err) = run(args);
+        assert!(code == 1 || code == 2, "{args:?}: exit {code}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert!(err.lines().count() <= 20, "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn figure_draws_the_blast_at_the_paper_times() {
+    let out = std::env::temp_dir().join(format!("blastfield-figure-{}.png", std::process::id()));
+    let path = out.to_str().unwrap();
+    let (code, stdout, err) = run(&[
+        "figure", "teapot", "--pieces", "30", "--size", "96x54", "--out", path,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("0.140 s, 0.280 s, 0.450 s"), "{stdout}");
+    let bytes = std::fs::read(&out).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+    // Three 96 px panels, 2 px apart.
+    assert_eq!(
+        u32::from_be_bytes(bytes[16..20].try_into().unwrap()),
+        3 * 96 + 2 * 2
+    );
+    assert_eq!(u32::from_be_bytes(bytes[20..24].try_into().unwrap()), 54);
+    let _ = std::fs::remove_file(&out);
+}

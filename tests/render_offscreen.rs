@@ -5,8 +5,7 @@
 use blastfield::fracture::FractureParams;
 use blastfield::model::teapot::teapot_default;
 use blastfield::render::{Offscreen, OrbitCamera, Renderer, View, OFFSCREEN_FORMAT};
-use blastfield::scene::Scene;
-use blastfield::sim::BlastParams;
+use blastfield::scene::{Scene, Settings};
 
 const W: u32 = 192;
 const H: u32 = 144;
@@ -52,13 +51,8 @@ fn teapot_renders_and_detonation_moves_it() {
     let (device, queue, name) = device();
     println!("adapter: {name}");
     let mesh = teapot_default();
-    let mut scene = Scene::new(
-        &mesh,
-        &FractureParams::default(),
-        BlastParams::default(),
-        &[],
-    )
-    .unwrap();
+    let mut scene =
+        Scene::new(&mesh, &FractureParams::default(), &Settings::default(), &[]).unwrap();
     let mut renderer = Renderer::new(&device, &queue, OFFSCREEN_FORMAT, 1);
     renderer.set_model(&scene.fractured, None);
     let target = Offscreen::new(&device, W, H);

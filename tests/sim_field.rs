@@ -216,11 +216,20 @@ fn initial_sphere_boundary_and_c_term() {
             for i in 0..grid.n {
                 let d = (grid.node_position(i, j, k) - centre).length();
                 let v = f.speed()[grid.index(i, j, k)];
-                assert_eq!(
-                    v,
-                    if d <= 0.45 + 1e-5 { 3.0 } else { 0.0 },
-                    "node {i},{j},{k} d={d}"
+                // Anti-aliased over one spacing: u inside R − h/2, 0 beyond R + h/2.
+                let face = [i, j, k].iter().any(|&q| q == 0 || q == grid.n - 1);
+                let w = (0.5 + (0.45 - d) / grid.h).clamp(0.0, 1.0);
+                let expected = if face { 0.0 } else { 3.0 * w };
+                assert!(
+                    (v - expected).abs() < 1e-5,
+                    "node {i},{j},{k} d={d}: {v} vs {expected}"
                 );
+                if d < 0.45 - 0.5 * grid.h - 1e-4 {
+                    assert_eq!(v, 3.0);
+                }
+                if d > 0.45 + 0.5 * grid.h + 1e-4 {
+                    assert_eq!(v, 0.0);
+                }
             }
         }
     }

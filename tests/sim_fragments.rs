@@ -17,7 +17,7 @@ fn plate(c: Vec3, normal: Vec3, s: f32) -> FragmentShape {
 
 fn no_ground() -> BlastParams {
     BlastParams {
-        ground: None,
+        ground_enabled: false,
         ..Default::default()
     }
 }
@@ -46,9 +46,10 @@ fn without_a_field_a_fragment_is_an_exact_projectile() {
         if woke_at.is_none() && f.state[0] == FragmentState::Moving {
             woke_at = Some(step);
         }
-        if let Some(w) = woke_at {
-            // D = vτ + aτ²/2 is exact for constant acceleration: p = p₀ + g t²/2.
-            let t = (step - w + 1) as f32 * 0.01;
+        if woke_at.is_some() {
+            // Constant acceleration is integrated exactly, from the moment the front passed
+            // (inside the step): p = p₀ + g t²/2.
+            let t = sim.time() - f.wake_time[0];
             let expected = start + 0.5 * g * t * t;
             assert!(
                 (f.position[0] - expected).length() < 2e-5,
@@ -213,8 +214,17 @@ fn tumbling_follows_the_torque_rule_on_a_hand_built_shape() {
 
 #[test]
 fn a_ring_around_a_centred_blast_flies_radially_and_nearer_is_faster() {
+    // A strong, fast-spreading blast (absolute values, not the teapot's defaults), so that
+    // every ring is pushed well clear of the grid's discretisation.
     let params = BlastParams {
         gravity: Vec3::ZERO,
+        u: 80.0,
+        radius: 0.1,
+        a: 0.2,
+        c: -15.0,
+        front_speed: 4.0,
+        push_alpha: 2.0,
+        drag_k: 0.5,
         ..no_ground()
     };
     let radii = [0.15f32, 0.22, 0.3];

@@ -9,7 +9,7 @@ mod golden;
 use blastfield::fracture::FractureParams;
 use blastfield::model::teapot_default;
 use blastfield::render::{Offscreen, OrbitCamera, Renderer, View, OFFSCREEN_FORMAT};
-use blastfield::scene::Scene;
+use blastfield::scene::{Scene, Settings};
 use blastfield::sim::{BlastParams, Field, Grid};
 use glam::Vec3;
 use wasm_bindgen::JsCast;
@@ -94,7 +94,7 @@ async fn render_teapot(backend: wgpu::Backends) -> (String, f32) {
     let scene = Scene::new(
         &teapot_default(),
         &FractureParams::default(),
-        BlastParams::default(),
+        &Settings::default(),
         &[],
     )
     .unwrap();

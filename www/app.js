@@ -1,5 +1,5 @@
 // The demo page: loads the wasm module, creates a BlastView on the canvas, and wires the UI.
-import init, { BlastView, parameter_table, last_panic } from './pkg/blastfield.js';
+import init, { BlastView, parameter_table, unit_names, last_panic } from './pkg/blastfield.js';
 
 const $ = (id) => document.getElementById(id);
 const canvas = $('view');
@@ -81,6 +81,8 @@ async function loadBytes(name, bytes, names = [], extra = []) {
     const info = view.load_gltf(name, bytes, names, extra);
     clearError();
     showModelInfo(info);
+    refreshParams();
+    applyPlayback();
     syncBlastInputs();
     if (info.texture) await applyTexture();
     window.blastfield.model = info;
@@ -137,12 +139,53 @@ function buildParams() {
     input.name = p.name;
     input.step = 'any';
     input.value = +view.param(p.name).toPrecision(6);
+    const eff = document.createElement('span');
+    eff.className = 'effective';
+    eff.id = `e-${p.name}`;
     const msg = document.createElement('div');
     msg.className = 'msg';
     input.addEventListener('change', () => setParam(p.name, input, row, msg));
-    row.append(label, input, msg);
+    row.append(label, input, eff, msg);
     form.append(row);
   }
+  refreshParams();
+}
+
+// The inputs show the values as set; beside each, in relative mode, the value this model
+// actually uses (SI), when it differs.
+function refreshParams() {
+  const relative = view.mode() === 'relative';
+  for (const p of table) {
+    const input = $(`p-${p.name}`);
+    if (document.activeElement !== input) input.value = +view.param(p.name).toPrecision(6);
+    const eff = view.effective_param(p.name);
+    const shown = relative && p.exponent !== 0 && p.name !== 'extent';
+    $(`e-${p.name}`).textContent = shown || (relative && p.name === 'ground') ? `→ ${+eff.toPrecision(4)} ${p.unit}` : '';
+  }
+  const s = view.stats();
+  $('mode').value = s.mode;
+  $('units').value = s.units;
+  $('mode-hint').textContent = relative
+    ? `Values are for the teapot (0.41 m); this model is ${s.diagonal.toPrecision(3)} m across, so each scales with its unit (→ the value used here).`
+    : `SI values used as they are for this ${s.diagonal.toPrecision(3)} m model.`;
+}
+
+// ---- Playback -------------------------------------------------------------------------
+
+// The view plays at the model's own time scale × the speed slider (so any model's blast
+// unfolds like the teapot's), or at real time × the slider.
+function applyPlayback() {
+  const speed = Number($('time-scale').value);
+  const real = $('real-time').checked;
+  const base = real ? 1 : view.model_time_scale();
+  view.set_time_scale(base * speed);
+  const rate = base * speed;
+  const word = Math.abs(rate - 1) < 1e-3 ? 'real time' : rate < 1 ? `slow motion × ${(1 / rate).toPrecision(3)}` : `fast forward × ${rate.toPrecision(3)}`;
+  const ts = view.model_time_scale();
+  const d = view.stats().diagonal;
+  $('time-scale-out').textContent = real || Math.abs(ts - 1) < 1e-3 ? word
+    : `${word}: this ${d.toPrecision(3)} m model's blast at the teapot's pace`;
+  window.blastfield.playback = { rate, word };
 }
 
 function setParam(name, input, row, msg) {
@@ -151,6 +194,7 @@ function setParam(name, input, row, msg) {
     view.set_param(name, value);
     row.classList.remove('invalid');
     msg.textContent = '';
+    refreshParams();
     syncUrl();
   } catch (e) {
     row.classList.add('invalid');
@@ -175,6 +219,9 @@ function syncUrl() {
     const v = view.param(p.name);
     if (v !== undefined && Math.abs(v - p.default) > 1e-9 * Math.max(1, Math.abs(p.default))) u.searchParams.set(`p.${p.name}`, String(+v.toPrecision(6)));
   }
+  if (view.mode() !== 'relative') u.searchParams.set('mode', view.mode()); else u.searchParams.delete('mode');
+  if (view.units() !== 'm') u.searchParams.set('units', view.units()); else u.searchParams.delete('units');
+  if ($('real-time').checked) u.searchParams.set('realtime', '1'); else u.searchParams.delete('realtime');
   u.searchParams.set('pieces', $('pieces').value);
   u.searchParams.set('seed', $('seed').value);
   if ($('use-parts').checked) u.searchParams.set('parts', '1'); else u.searchParams.delete('parts');
@@ -195,7 +242,7 @@ function updateStats() {
   const rows = [
     ['fps', s.fps.toFixed(0)], ['sim / step', `${s.stepMs.toFixed(2)} ms`], ['frame (CPU)', `${s.frameMs.toFixed(2)} ms`],
     ['fragments', `${s.moving} moving · ${s.resting} resting · ${s.fragments} total`], ['triangles', s.triangles.toLocaleString()],
-    ['grid', `${s.grid}³`], ['time', `${s.time.toFixed(2)} s`], ['last cut', `${s.cutMs.toFixed(0)} ms`], ['backend', `${s.backend}`],
+    ['grid', `${s.grid}³`], ['time', `${s.time.toFixed(3)} s (model ${s.diagonal.toPrecision(3)} m, time scale ${s.modelTimeScale.toPrecision(3)})`], ['last cut', `${s.cutMs.toFixed(0)} ms`], ['backend', `${s.backend}`],
   ];
   $('stats').innerHTML = rows.map(([k, v]) => `<dt>${k}</dt><dd>${v}</dd>`).join('');
   $('pause').textContent = view.paused() ? 'Resume' : 'Pause';
@@ -256,10 +303,17 @@ function wireInput() {
   $('reset').onclick = () => view.reset();
   $('pause').onclick = () => view.set_paused(!view.paused());
   $('step').onclick = () => { view.set_paused(true); view.step_once(); };
-  $('time-scale').oninput = (e) => {
-    const s = Number(e.target.value);
-    view.set_time_scale(s);
-    $('time-scale-out').textContent = `${s.toFixed(2)}×`;
+  $('time-scale').oninput = applyPlayback;
+  $('real-time').onchange = () => { applyPlayback(); syncUrl(); };
+  for (const u of unit_names()) $('units').add(new Option(u, u));
+  $('mode').onchange = () => {
+    try { view.set_mode($('mode').value); clearError(); } catch (e) { showError(message(e)); }
+    refreshParams(); syncUrl();
+  };
+  $('units').onchange = async () => {
+    status('Cutting…'); await nextFrame(); await nextFrame();
+    try { view.set_units($('units').value); clearError(); syncBlastInputs(); } catch (e) { showError(message(e)); }
+    refreshParams(); applyPlayback(); syncUrl(); statusLine();
   };
   $('place').onclick = () => {
     try { view.set_blast(Number($('bx').value), Number($('by').value), Number($('bz').value)); clearError(); syncUrl(); }
@@ -267,7 +321,7 @@ function wireInput() {
   };
   $('teapot').onclick = async () => {
     status('Cutting the teapot…'); await nextFrame(); await nextFrame();
-    try { showModelInfo(view.load_teapot()); syncBlastInputs(); clearError(); } catch (e) { showError(message(e)); }
+    try { showModelInfo(view.load_teapot()); syncBlastInputs(); clearError(); refreshParams(); applyPlayback(); } catch (e) { showError(message(e)); }
     url.searchParams.delete('model'); history.replaceState(null, '', url); statusLine();
   };
   $('file').onchange = (e) => loadFiles(e.target.files);
@@ -288,7 +342,7 @@ function wireInput() {
     status('Cutting…'); await nextFrame(); await nextFrame();
     try {
       showModelInfo(view.set_pieces(Number($('pieces').value), Number($('seed').value) >>> 0, $('use-parts').checked));
-      clearError(); syncUrl();
+      clearError(); refreshParams(); syncUrl();
     } catch (e) { showError(message(e)); }
     statusLine();
   };
@@ -296,6 +350,7 @@ function wireInput() {
     box.onchange = () => view.set_toggle(box.dataset.toggle, box.checked);
   }
   $('defaults').onclick = () => {
+    if (view.mode() !== 'relative') { view.set_mode('relative'); }
     for (const p of table) {
       const input = $(`p-${p.name}`);
       input.value = +p.default.toPrecision(6);
@@ -351,7 +406,12 @@ async function main() {
   if (q.has('pieces')) $('pieces').value = q.get('pieces');
   if (q.has('seed')) $('seed').value = q.get('seed');
   if (q.get('parts') === '1') $('use-parts').checked = true;
+  if (q.get('realtime') === '1') $('real-time').checked = true;
+  if (q.has('units')) { try { view.set_units(q.get('units')); } catch (e) { showError(message(e)); } }
+  if (q.has('mode')) { try { view.set_mode(q.get('mode')); } catch (e) { showError(message(e)); } }
   applyUrlParams();
+  refreshParams();
+  applyPlayback();
   if (q.has('pieces') || q.has('seed') || q.has('parts')) {
     try { showModelInfo(view.set_pieces(Number($('pieces').value), Number($('seed').value) >>> 0, $('use-parts').checked)); }
     catch (e) { showError(message(e)); }

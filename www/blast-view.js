@@ -5,8 +5,11 @@
 //   <blast-view src="model.glb" pieces="86" autoplay controls></blast-view>
 //
 // Attributes: src (URL of a .glb/.gltf; the built-in teapot when absent), pieces, seed,
-// blast ("x,y,z" in metres), params ("u=120; a=0.3", names as in parameter_table()),
-// backend ("auto" | "webgpu" | "webgl"), autoplay, controls.
+// blast ("x,y,z" in metres), params ("u=120; a=0.3", names as in parameter_table(); in
+// relative mode values are the teapot's and scale with the model), mode ("relative" |
+// "absolute"), units (the file's unit: "m" | "cm" | "mm" | "in"), time-scale ("model", the
+// default: any model's blast plays at the teapot's pace; "real"; or simulated seconds per
+// real second), backend ("auto" | "webgpu" | "webgl"), autoplay, controls.
 // Methods: detonate(), reset(), load(urlOrBytesOrFile). Properties: params (object), view
 // (the underlying BlastView, once ready), ready (a promise).
 // Events: load (detail: model info), detonate, settled (all fragments at rest or out of
@@ -19,7 +22,8 @@ const ensureWasm = () => (wasmReady ??= init());
 const STYLE = `
 :host { display: block; position: relative; width: 100%; height: 300px; contain: content; }
 canvas { display: block; width: 100%; height: 100%; touch-action: none; outline: none; }
-.bar { position: absolute; left: 8px; bottom: 8px; display: flex; gap: 6px; }
+.bar { position: absolute; left: 8px; bottom: 8px; display: flex; gap: 6px; align-items: center; }
+.pace { font: 11px system-ui, sans-serif; color: #ddd; text-shadow: 0 0 2px #000; }
 .bar[hidden], .err[hidden] { display: none; }
 button { font: 12px system-ui, sans-serif; padding: 3px 9px; border-radius: 4px; border: 1px solid #888; background: #2b2f36cc; color: #eee; cursor: pointer; }
 .err { position: absolute; inset: auto 8px 8px 8px; padding: 6px 8px; font: 12px system-ui, sans-serif; color: #fff; background: #6b1f24e6; border-radius: 4px; white-space: pre-wrap; }
@@ -28,7 +32,7 @@ button { font: 12px system-ui, sans-serif; padding: 3px 9px; border-radius: 4px;
 const message = (e) => (e && e.message) ? e.message : String(e);
 
 export class BlastViewElement extends HTMLElement {
-  static observedAttributes = ['src', 'pieces', 'seed', 'blast', 'params', 'backend', 'controls', 'autoplay'];
+  static observedAttributes = ['src', 'pieces', 'seed', 'blast', 'params', 'mode', 'units', 'time-scale', 'backend', 'controls', 'autoplay'];
   /** Elements currently holding a live view (for leak checks). */
   static live = 0;
 
@@ -36,10 +40,11 @@ export class BlastViewElement extends HTMLElement {
     super();
     const root = this.attachShadow({ mode: 'open' });
     root.innerHTML = `<style>${STYLE}</style><canvas part="canvas"></canvas>
-      <div class="bar" part="controls" hidden><button data-act="detonate">Detonate</button><button data-act="reset">Reset</button></div>
+      <div class="bar" part="controls" hidden><button data-act="detonate">Detonate</button><button data-act="reset">Reset</button><span class="pace" part="pace"></span></div>
       <div class="err" part="error" hidden></div>`;
     this._bar = root.querySelector('.bar');
     this._err = root.querySelector('.err');
+    this._pace = root.querySelector('.pace');
     this._bar.addEventListener('click', (e) => {
       const act = e.target?.dataset?.act;
       if (act === 'detonate') this.detonate();
@@ -75,6 +80,9 @@ export class BlastViewElement extends HTMLElement {
     else if (name === 'pieces' || name === 'seed') this._guard(() => this._recut());
     else if (name === 'blast') this._guard(() => this._applyBlast());
     else if (name === 'params') this._guard(() => this._applyParams(parseParams(value ?? '')));
+    else if (name === 'mode') this._guard(() => { this._view.set_mode(value || 'relative'); });
+    else if (name === 'units') this._guard(() => { this._view.set_units(value || 'm'); this._applyBlast(); this._applyPace(); });
+    else if (name === 'time-scale') this._guard(() => this._applyPace());
   }
 
   /** Sets off the blast (from the start if it already ran). */
@@ -134,6 +142,7 @@ export class BlastViewElement extends HTMLElement {
       }
       this._err.hidden = true;
       this._applyBlast();
+      this._applyPace();
       this.dispatchEvent(new CustomEvent('load', { detail: info }));
       if (this.hasAttribute('autoplay')) this.detonate();
       return info;
@@ -157,6 +166,8 @@ export class BlastViewElement extends HTMLElement {
       this._observer = new ResizeObserver(() => this._resize(canvas));
       this._observer.observe(this);
       this._wirePointer(canvas);
+      if (this.hasAttribute('units')) view.set_units(this.getAttribute('units'));
+      if (this.hasAttribute('mode')) view.set_mode(this.getAttribute('mode'));
       this._applyParams(parseParams(this.getAttribute('params') ?? ''));
       const loop = (t) => {
         if (!this._view) return;
@@ -249,6 +260,16 @@ export class BlastViewElement extends HTMLElement {
     if (!b) return;
     const [x, y, z] = b.split(',').map(Number);
     this._view.set_blast(x, y, z);
+  }
+
+  /** Plays at the model's pace (default), real time, or a given rate; shows the factor. */
+  _applyPace() {
+    const a = (this.getAttribute('time-scale') ?? 'model').trim();
+    if (a === 'model' || a === '') this._view.follow_model_time();
+    else if (a === 'real') this._view.set_time_scale(1);
+    else this._view.set_time_scale(Number(a));
+    const rate = this._view.time_scale();
+    this._pace.textContent = Math.abs(rate - 1) < 1e-3 ? '' : rate < 1 ? `slow motion × ${(1 / rate).toPrecision(3)}` : `fast forward × ${rate.toPrecision(3)}`;
   }
 
   _applyParams(entries) {

@@ -4,15 +4,17 @@
 //! Runs on WebGPU, on WebGL2 (wgpu's downlevel path: no storage buffers, no compute) and
 //! natively (offscreen, e.g. lavapipe in tests). Shaders live in `shaders/`.
 
-pub mod camera;
 pub mod offscreen;
 
 use bytemuck::{Pod, Zeroable};
 use glam::{Vec3, Vec4};
 
+pub use crate::camera::OrbitCamera;
 use crate::fracture::{Fractured, SurfaceKind};
 use crate::sim::Simulation;
-pub use camera::OrbitCamera;
+
+#[cfg(not(target_arch = "wasm32"))]
+pub mod figure;
 pub use offscreen::{Offscreen, OFFSCREEN_FORMAT};
 
 /// WGSL of the renderer (mesh, ground, wave front, field slice).
@@ -607,7 +609,7 @@ impl Renderer {
         } else {
             1.0
         };
-        let ground_y = sim.params().ground.unwrap_or(0.0);
+        let ground_y = sim.params().ground_height().unwrap_or(0.0);
         let light = Vec3::new(0.4, 0.9, 0.3).normalize();
         let g = GlobalsRaw {
             view_proj: cam.view_proj(aspect).to_cols_array_2d(),
@@ -674,7 +676,7 @@ impl Renderer {
                 multiview_mask: None,
             });
             pass.set_bind_group(0, &self.bind_group, &[]);
-            if view.show_ground && sim.params().ground.is_some() {
+            if view.show_ground && sim.params().ground_enabled {
                 pass.set_pipeline(&self.ground);
                 pass.draw(0..6, 0..1);
             }

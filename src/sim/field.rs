@@ -11,7 +11,8 @@
 //!     vⁿ⁺¹ = max(vⁿ + Δ, 0)                     (speed cannot be negative; Δ = 0 on faces)
 //!
 //!   gradient: central differences inside, one-sided on the faces
-//!   v(x, y, z, 0) = u  where |x − blast|² ≤ R²,  0 elsewhere;   v = 0 on all six faces
+//!   v(x, y, z, 0) = u  where |x − blast| ≤ R,  0 elsewhere (anti-aliased over one cell h);
+//!   v = 0 on all six faces
 //! ```
 //!
 //! The delta form is algebraically identical to METHOD's three-line form: O(τ² + h²),
@@ -53,6 +54,9 @@ pub struct Field {
 }
 
 impl Field {
+    /// Memory per grid node (bytes): speed, scratch, `(v, ∇v)` and the explicit sweep's spare.
+    pub const BYTES_PER_NODE: usize = 4 + 4 + 16 + 4;
+
     /// A zero field on `grid` for diffusivity `a` (m²/s), source term `c` (m/s²) and step
     /// `tau` (s); speeds are clamped at 0 after each step.
     ///
@@ -85,21 +89,28 @@ impl Field {
         }
     }
 
-    /// Sets the paper's initial condition: speed `u` at the nodes within `radius` of the grid
-    /// centre, 0 elsewhere and on the faces; resets the step count and the gradient.
+    /// Sets the paper's initial condition: speed `u` inside the sphere of `radius` around the
+    /// grid centre, 0 outside and on the faces; resets the step count and the gradient.
+    ///
+    /// The sphere is anti-aliased over one node spacing: a node at distance d gets
+    /// `u · clamp(½ + (R − d)/h, 0, 1)`, about the share of its cell inside the sphere, so the
+    /// source's strength grows smoothly with R instead of jumping when R crosses a shell of
+    /// nodes (a sphere many cells wide is the paper's sharp one).
     pub fn set_sphere(&mut self, u: f32, radius: f32) {
         let g = self.grid;
         let c = (g.n - 1) / 2;
-        // Integer node offsets keep the sphere exactly symmetric under axis swaps/reflections.
-        let r2 = f64::from(radius) * f64::from(radius);
-        let h2 = f64::from(g.h) * f64::from(g.h);
+        let h = f64::from(g.h);
+        let r = f64::from(radius);
         for k in 0..g.n {
             for j in 0..g.n {
                 for i in 0..g.n {
+                    // Integer node offsets keep the sphere exactly symmetric under axis
+                    // swaps and reflections.
                     let off = |q: usize| (q as f64 - c as f64).powi(2);
-                    let inside = h2 * (off(i) + off(j) + off(k)) <= r2;
+                    let d = h * (off(i) + off(j) + off(k)).sqrt();
+                    let w = (0.5 + (r - d) / h).clamp(0.0, 1.0);
                     let face = [i, j, k].iter().any(|&q| q == 0 || q == g.n - 1);
-                    self.v[g.index(i, j, k)] = if inside && !face { u } else { 0.0 };
+                    self.v[g.index(i, j, k)] = if face { 0.0 } else { (f64::from(u) * w) as f32 };
                 }
             }
         }

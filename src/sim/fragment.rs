@@ -1,13 +1,18 @@
 //! Fragment state and motion under the field (METHOD §4).
 //!
 //! ```text
-//! Translation, per step τ, for a MOVING fragment at x with velocity v_c:
+//! Translation of a MOVING fragment at x with velocity v_c:
 //!   (s, ∇v)  = Σ_blasts trilinear(field, x)          speed and gradient
 //!   g = |∇v|,   d = −∇v / g                          flow direction
-//!   F_push = P(α, g, s) d                            P = α g s (or α g + s, see PushLaw)
-//!   F_r    = −k |v_c| v_c                            air resistance
-//!   a_c    = (F_push + F_r) / m + gravity
-//!   x     += v_c τ + a_c τ² / 2,     v_c += a_c τ
+//!   F_push = A P(α, g, s) d                          P = α g s (or α g + s, see PushLaw)
+//!   F_r    = −k A |v_c| v_c                          air resistance
+//!   a_c    = (F_push + F_r) / m + gravity            A: the fragment's outer area
+//!   Forces act per unit of the area a fragment presents (a reading: the paper's α and k are
+//!   per fragment), so m / A = thickness × density and a piece's motion does not depend on
+//!   how finely the model was cut or how much surface it has for its size.
+//!   The method's step x += v_c τ + a_c τ²/2, v_c += a_c τ is taken in sub-steps (see
+//!   Simulation::step): the push interpolated in time across the field step, the drag
+//!   integrated exactly, v/(1 + (k/m)|v| t), so no τ and no mass makes it diverge.
 //!
 //! Tumbling, once, when the front reaches the centre c (blast point B, principal normal N):
 //!   d_n, d_f = nearest / farthest vertex distance to B;  l = |p_f − p_n|
@@ -108,11 +113,11 @@ pub fn tumble(points: &[Vec3], centre: Vec3, normal: Vec3, blast: Vec3, b: f32) 
 /// Coefficients of the translation law, gathered once per step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MotionLaw {
-    /// Push coefficient α.
+    /// Push coefficient α (per m² of fragment area).
     pub alpha: f32,
     /// Push law.
     pub push: PushLaw,
-    /// Drag coefficient k (kg/m).
+    /// Drag coefficient k (per m² of fragment area, kg/m³).
     pub drag_k: f32,
     /// Gravity (m/s²).
     pub gravity: Vec3,
@@ -121,8 +126,8 @@ pub struct MotionLaw {
 }
 
 impl MotionLaw {
-    /// Acceleration of a fragment of mass `m` with velocity `vel`, given the summed field
-    /// sample `speed` (s) and `grad` (∇v) at its centre.
+    /// Acceleration of a fragment of areal mass `m` (mass / outer area, kg/m²) with velocity
+    /// `vel`, given the summed field sample `speed` (s) and `grad` (∇v) at its centre.
     #[inline]
     pub fn acceleration(&self, m: f32, vel: Vec3, speed: f32, grad: Vec3) -> Vec3 {
         let g = grad.length();
@@ -136,7 +141,26 @@ impl MotionLaw {
         (push + drag) / m + self.gravity
     }
 
-    /// One step of METHOD's integrator: returns the new position and velocity.
+    /// The push alone as an acceleration, `F_push / m`, for areal mass `m` (kg/m²), from a
+    /// summed field sample `(s, ∇v)`: zero where the gradient vanishes or the sample is not
+    /// finite.
+    #[inline]
+    pub fn push_accel(&self, m: f32, sample: glam::Vec4) -> Vec3 {
+        let (speed, grad) = (sample.x, Vec3::new(sample.y, sample.z, sample.w));
+        let g = grad.length();
+        let a = if g > 0.0 {
+            -grad * (self.push.magnitude(self.alpha, g, speed) / (g * m))
+        } else {
+            Vec3::ZERO
+        };
+        if a.is_finite() {
+            a
+        } else {
+            Vec3::ZERO
+        }
+    }
+
+    /// One step of the method's integrator: returns the new position and velocity.
     #[inline]
     pub fn integrate(&self, pos: Vec3, vel: Vec3, acc: Vec3) -> (Vec3, Vec3) {
         let t = self.tau;
@@ -153,6 +177,8 @@ pub struct Fragments {
     pub normal: Vec<Vec3>,
     /// Mass (kg).
     pub mass: Vec<f32>,
+    /// Outer surface area (m²): the forces act on it.
+    pub area: Vec<f32>,
     /// Largest distance from the rest centre to a vertex (m).
     pub bound_radius: Vec<f32>,
     /// Current centre (m).
@@ -167,6 +193,9 @@ pub struct Fragments {
     pub state: Vec<FragmentState>,
     /// Simulation time at which the fragment woke (s), NaN while still.
     pub wake_time: Vec<f32>,
+    /// Push acceleration (F_push / m) at the end of the last step, where the next step's
+    /// push starts; NaN before the first step after wake-up.
+    pub push: Vec<Vec3>,
     /// Rest-pose vertices of all fragments, concatenated (for the torque rule and contact).
     pub points: Vec<Vec3>,
     /// Per fragment: start of its run in `points` (`len + 1` entries).
@@ -212,5 +241,6 @@ impl Fragments {
             .iter_mut()
             .for_each(|s| *s = FragmentState::Still);
         self.wake_time.iter_mut().for_each(|t| *t = f32::NAN);
+        self.push.iter_mut().for_each(|p| *p = Vec3::NAN);
     }
 }

@@ -13,6 +13,7 @@ pub mod fragment;
 pub mod front;
 pub mod grid;
 pub mod params;
+pub mod scale;
 pub mod shape;
 pub mod simulation;
 pub mod tridiag;
@@ -21,7 +22,10 @@ pub use field::Field;
 pub use fragment::{FragmentState, Fragments, Tumble};
 pub use front::Front;
 pub use grid::Grid;
-pub use params::{field_name, BlastParams, FieldInfo, FrontLaw, ParamError, PushLaw, FIELDS};
+pub use params::{
+    field, field_name, BlastParams, FieldInfo, FrontLaw, Kind, ParamError, PushLaw, Unit, FIELDS,
+};
+pub use scale::{ModelScale, ScaleMode, Units, REFERENCE_SIZE};
 pub use shape::{FragmentShape, ShapeProps};
-pub use simulation::{BlastSpec, SimError, Simulation};
+pub use simulation::{steps_to_reach, BlastSpec, SimError, Simulation};
 pub use tridiag::ThomasFactors;

@@ -9,6 +9,7 @@ use super::fragment::{tumble, FragmentState, Fragments, MotionLaw};
 use super::front::Front;
 use super::grid::Grid;
 use super::params::{BlastParams, ParamError};
+use super::scale::ModelScale;
 use super::shape::FragmentShape;
 
 /// Where and when a blast goes off.
@@ -86,15 +87,25 @@ struct BlastState {
 }
 
 /// Lower bound on a fragment's mass, so that a zero-area fragment cannot divide by zero (kg).
-const MIN_MASS: f32 = 1e-9;
-/// Below this speed (m/s) a fragment touching the ground, with no field push, comes to rest.
-const REST_SPEED: f32 = 0.05;
+const MIN_MASS: f32 = 1e-12;
+/// Longest fragment sub-step at the reference size (s; × the model's time scale): within one
+/// field step of τ the push is interpolated in time and integrated in sub-steps no longer
+/// than this, so that the motion does not depend on τ.
+pub const SUBSTEP_REF: f32 = 0.0025;
+/// Most sub-steps per step.
+const MAX_SUBSTEPS: u32 = 64;
+/// Speeds (m/s) and spin rates (rad/s) are capped here: hostile parameters give absurd but
+/// finite motion, never an infinity or NaN.
+pub const MAX_SPEED: f32 = 1e6;
 
 /// Grid, front(s) and fragments, advanced by [`Simulation::step`].
 #[derive(Clone, Debug)]
 pub struct Simulation {
     params: BlastParams,
+    scale: ModelScale,
     law: MotionLaw,
+    /// Longest fragment sub-step (s).
+    substep: f32,
     blasts: Vec<BlastState>,
     fragments: Fragments,
     time: f32,
@@ -103,21 +114,39 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// Builds a simulation of `shapes` (rest pose, outer surfaces) hit by `blasts`.
-    ///
-    /// Masses are area × `thickness` × `density`. Each blast gets a grid of `grid_nodes`³
-    /// centred on its point, with half extent `extent` or, when `None`, 3 × the radius of the
-    /// fragments' bounding sphere and at least 1.5 × the farthest vertex from the blast along
-    /// an axis (1 m without fragments).
+    /// Builds a simulation of `shapes` (rest pose, outer surfaces) hit by `blasts`, sized by
+    /// the shapes' own bounding box (see [`Simulation::with_scale`]).
     ///
     /// # Errors
-    /// Invalid parameters, no blast, a non-finite blast or vertex.
+    /// As [`Simulation::with_scale`].
     pub fn new(
         params: BlastParams,
         shapes: &[FragmentShape],
         blasts: &[BlastSpec],
     ) -> Result<Self, SimError> {
-        params.validate()?;
+        let scale = ModelScale::of_points(shapes.iter().flat_map(|s| s.vertices.iter()));
+        Self::with_scale(params, shapes, blasts, scale)
+    }
+
+    /// Builds a simulation of `shapes` hit by `blasts`, for a model of size `scale`.
+    ///
+    /// `params` are SI values (see [`ModelScale::effective`] for relative ones); their
+    /// ranges are checked at the model's size ratio, and the grid conditions
+    /// ([`BlastParams::check_grid`]) for every blast. Masses are area × `thickness` ×
+    /// `density`. Each blast gets a grid of `grid_nodes`³ centred on its point, with half
+    /// extent `extent` or, when automatic, 3 × the radius of the fragments' bounding sphere
+    /// and at least 1.5 × the farthest vertex from the blast along an axis (L without
+    /// fragments).
+    ///
+    /// # Errors
+    /// Invalid parameters, no blast, a non-finite blast or vertex.
+    pub fn with_scale(
+        params: BlastParams,
+        shapes: &[FragmentShape],
+        blasts: &[BlastSpec],
+        scale: ModelScale,
+    ) -> Result<Self, SimError> {
+        params.validate_at(scale.ratio())?;
         if blasts.is_empty() {
             return Err(SimError::NoBlast);
         }
@@ -133,14 +162,25 @@ impl Simulation {
         }
 
         let fragments = build_fragments(&params, shapes);
+        let extents: Vec<f32> = blasts
+            .iter()
+            .map(|spec| {
+                params.fixed_extent().unwrap_or_else(|| {
+                    default_extent(&fragments.points, spec.point, scale.diagonal)
+                })
+            })
+            .collect();
+        for &e in &extents {
+            params.check_grid(e, blasts.len(), Field::BYTES_PER_NODE)?;
+        }
+        let time_unit = scale.time_scale();
         let blasts = blasts
             .iter()
-            .map(|&spec| {
-                let extent = params
-                    .extent
-                    .unwrap_or_else(|| default_extent(&fragments.points, spec.point));
+            .zip(&extents)
+            .map(|(&spec, &extent)| {
                 let grid = Grid::centred(spec.point, extent, params.grid_nodes as usize);
                 let mut field = Field::new(grid, params.a, params.c, params.tau);
+                field.set_clamp(params.clamp);
                 field.set_sphere(params.u, params.radius);
                 let mut by_distance: Vec<(f32, u32)> = fragments
                     .rest_centre
@@ -156,6 +196,7 @@ impl Simulation {
                         law: params.front_law,
                         speed: params.front_speed,
                         start_radius: params.radius,
+                        time_unit,
                     },
                     order: by_distance.iter().map(|p| p.1).collect(),
                     distance: by_distance.iter().map(|p| p.0).collect(),
@@ -171,7 +212,9 @@ impl Simulation {
             tau: params.tau,
         };
         Ok(Self {
+            substep: SUBSTEP_REF * time_unit,
             params,
+            scale,
             law,
             blasts,
             fragments,
@@ -181,22 +224,22 @@ impl Simulation {
         })
     }
 
-    /// One fixed step of τ — METHOD §4, Step 4:
+    /// One fixed step of τ, from t to t + τ:
     ///
     /// 1. **advance the wave front** of every blast that has gone off;
-    /// 2. **wake fragments** the front has reached (STILL → MOVING) and set their tumbling
-    ///    (T = b (d_f − d_n) l, axes n1, n2, rates r1, r2) — once, from the first front;
+    /// 2. **wake fragments** the front has reached (STILL → MOVING) at the moment it reached
+    ///    them, and set their tumbling (T = b (d_f − d_n) l, axes n1, n2, rates r1, r2) — once,
+    ///    from the first front;
     /// 3. **advance the field** one Douglas ADI step (x, y, z sweeps, clamp v ≥ 0);
     /// 4. **gradient** of the speed at every node;
-    /// 5. **move fragments**: trilinear speed and gradient at each MOVING centre (summed over
-    ///    blasts), push + drag + gravity, D = v τ + a τ²/2, rotation by ω τ, ground contact.
+    /// 5. **move fragments** ([`Simulation::move_fragments`]).
     pub fn step(&mut self) {
-        self.time += self.params.tau;
-        let time = self.time;
+        let start = self.time;
+        let end = ((self.steps + 1) as f64 * f64::from(self.params.tau)) as f32;
         let b = self.params.torque_b;
 
         for blast in &mut self.blasts {
-            let local = time - blast.spec.delay;
+            let local = end - blast.spec.delay;
             if local < 0.0 {
                 continue;
             }
@@ -205,6 +248,8 @@ impl Simulation {
             let frags = &mut self.fragments;
             while blast.reached < blast.order.len() && blast.distance[blast.reached] <= radius {
                 let i = blast.order[blast.reached] as usize;
+                let reached_at =
+                    blast.spec.delay + blast.front.time_to_reach(blast.distance[blast.reached]);
                 blast.reached += 1;
                 if frags.state[i] != FragmentState::Still {
                     continue;
@@ -216,55 +261,91 @@ impl Simulation {
                     blast.spec.point,
                     b,
                 );
-                frags.omega[i] = t.omega();
+                frags.omega[i] = clamp_length(t.omega());
                 frags.state[i] = FragmentState::Moving;
-                frags.wake_time[i] = time;
+                frags.wake_time[i] = reached_at.clamp(start, end);
+                frags.push[i] = Vec3::NAN;
             }
             // 3–4. Field.
             blast.field.step();
         }
 
         // 5. Fragments.
-        self.move_fragments();
+        self.time = end;
+        self.move_fragments_over(start);
         self.steps += 1;
     }
 
-    /// Step 5 of [`Simulation::step`] alone: moves every MOVING fragment through the current
-    /// field (exposed for benchmarks and tests).
+    /// Step 5 of [`Simulation::step`] alone, over the step that ends at the current time:
+    /// moves every MOVING fragment through the current field (exposed for benchmarks and
+    /// tests).
     pub fn move_fragments(&mut self) {
+        let start = self.time - self.params.tau;
+        self.move_fragments_over(start);
+    }
+
+    /// Moves every MOVING fragment from `start` to the current time:
+    ///
+    /// ```text
+    ///   P(t)  = push / m along −∇v, linear in t between P₀ (the end of the previous step,
+    ///           or P₁ for a fragment woken in this step) and P₁ = the new field sampled at
+    ///           the predicted end position
+    ///   sub-steps of ≤ SUBSTEP_REF × time scale from max(start, wake time):
+    ///     v ← drag(v, dt/2);  v' = v + (P(t_mid) + gravity) dt;  x += (v + v')/2 dt;
+    ///     v ← drag(v', dt/2)      drag(v, t) = v / (1 + (k/m)|v| t), exact for F = −k|v|v
+    ///   rotation q ← exp(ω h) q;  ground contact on the rotated vertices
+    /// ```
+    fn move_fragments_over(&mut self, start: f32) {
         let law = self.law;
         let tau = self.params.tau;
         let time = self.time;
-        let ground = self.params.ground;
-        let (restitution, friction) = (self.params.restitution, self.params.friction);
+        let ground = self.params.ground_height();
+        let p = &self.params;
+        let (restitution, friction) = (p.restitution, p.friction);
+        let (spin_damping, rest_speed) = (p.spin_damping, p.rest_speed);
         let rest_accel = 0.5 * law.gravity.length();
+        let substep = self.substep;
         let f = &mut self.fragments;
         for i in 0..f.len() {
             if f.state[i] != FragmentState::Moving {
                 continue;
             }
+            let from = f.wake_time[i].max(start);
+            let h = time - from;
             let pos = f.position[i];
-            let mut sample = Vec4::ZERO;
-            for blast in &self.blasts {
-                if time >= blast.spec.delay {
-                    sample += blast.field.sample(pos);
-                }
+            let mut v = f.velocity[i];
+            // Mass per unit of the area the forces act on.
+            let m = f.mass[i] / f.area[i].max(f32::MIN_POSITIVE);
+            let p0 = f.push[i];
+            let guess = if p0.is_finite() { p0 } else { Vec3::ZERO };
+            let predicted = pos + v * h + (0.5 * h * h) * (guess + law.gravity);
+            let p1 = law.push_accel(m, sample_all(&self.blasts, time, predicted));
+            let p0 = if p0.is_finite() { p0 } else { p1 };
+            let n = ((h / substep).ceil() as u32).clamp(1, MAX_SUBSTEPS);
+            let dt = h / n as f32;
+            let beta = law.drag_k / m;
+            let mut x = pos;
+            for j in 0..n {
+                let t_mid = from + (j as f32 + 0.5) * dt;
+                let w = ((t_mid - start) / tau).clamp(0.0, 1.0);
+                let a = p0.lerp(p1, w) + law.gravity;
+                let v_half = drag(v, beta, 0.5 * dt);
+                let v_new = v_half + a * dt;
+                x += (0.5 * dt) * (v_half + v_new);
+                v = clamp_length(drag(v_new, beta, 0.5 * dt));
             }
-            let (speed, grad) = (sample.x, Vec3::new(sample.y, sample.z, sample.w));
-            let m = f.mass[i];
-            let acc = law.acceleration(m, f.velocity[i], speed, grad);
-            let (mut p, mut v) = law.integrate(pos, f.velocity[i], acc);
+            f.push[i] = p1;
             let w = f.omega[i];
             let mut q = f.rotation[i];
             if w != Vec3::ZERO {
-                q = (Quat::from_scaled_axis(w * tau) * q).normalize();
+                q = (Quat::from_scaled_axis(w * h) * q).normalize();
             }
 
             if let Some(y0) = ground {
-                if p.y - f.bound_radius[i] < y0 {
-                    let lowest = lowest_point(f, i, p, q);
+                if x.y - f.bound_radius[i] < y0 {
+                    let lowest = lowest_point(f, i, x, q);
                     if lowest < y0 {
-                        p.y += y0 - lowest;
+                        x.y += y0 - lowest;
                         let vn = v.y.min(0.0);
                         v.y -= (1.0 + restitution) * vn;
                         // Coulomb friction: the tangential impulse is bounded by μ × normal.
@@ -274,9 +355,9 @@ impl Simulation {
                         if vt_len > 0.0 {
                             v -= vt * (dv / vt_len);
                         }
-                        f.omega[i] = w / (1.0 + friction);
-                        let field_accel = (acc - law.gravity).length();
-                        if v.length() < REST_SPEED && field_accel < rest_accel {
+                        // Spin decays with the time spent in contact, not per step.
+                        f.omega[i] = w * libm::expf(-spin_damping * h);
+                        if v.length() < rest_speed && p1.length() < rest_accel {
                             v = Vec3::ZERO;
                             f.omega[i] = Vec3::ZERO;
                             f.state[i] = FragmentState::Resting;
@@ -284,7 +365,7 @@ impl Simulation {
                     }
                 }
             }
-            f.position[i] = p;
+            f.position[i] = x;
             f.velocity[i] = v;
             f.rotation[i] = q;
         }
@@ -372,11 +453,12 @@ impl Simulation {
 
     /// Sum of every blast's `(v, ∇v)` at a world point (what a fragment there would feel).
     pub fn sample(&self, p: Vec3) -> Vec4 {
-        self.blasts
-            .iter()
-            .filter(|b| self.time >= b.spec.delay)
-            .map(|b| b.field.sample(p))
-            .sum()
+        sample_all(&self.blasts, self.time, p)
+    }
+
+    /// The size the simulation was built for.
+    pub fn scale(&self) -> ModelScale {
+        self.scale
     }
 
     /// True when no fragment is still moving (all still or resting) after at least one
@@ -408,6 +490,53 @@ impl Simulation {
     }
 }
 
+/// The number of steps of `tau` that first reaches time `t` (a time within 0.1 % of a step
+/// past a whole number of steps counts as that number: `0.28 / 0.01` is 28 steps, not 29).
+pub fn steps_to_reach(t: f32, tau: f32) -> u64 {
+    let n = f64::from(t) / f64::from(tau);
+    if n.is_finite() {
+        (n - 1e-3).ceil().max(0.0) as u64
+    } else {
+        0
+    }
+}
+
+/// Sum of the `(v, ∇v)` samples of every blast that has gone off by `time`.
+fn sample_all(blasts: &[BlastState], time: f32, p: Vec3) -> Vec4 {
+    let mut sample = Vec4::ZERO;
+    for blast in blasts {
+        if time >= blast.spec.delay {
+            sample += blast.field.sample(p);
+        }
+    }
+    sample
+}
+
+/// Quadratic drag over `t`: the exact solution of dv/dt = −β|v|v along v's direction.
+#[inline]
+fn drag(v: Vec3, beta: f32, t: f32) -> Vec3 {
+    let s = 1.0 + beta * v.length() * t;
+    if s.is_finite() {
+        v / s
+    } else {
+        Vec3::ZERO
+    }
+}
+
+/// `v` with its length capped at [`MAX_SPEED`]; NaN becomes zero.
+#[inline]
+fn clamp_length(v: Vec3) -> Vec3 {
+    if !v.is_finite() {
+        return Vec3::ZERO;
+    }
+    let l = v.length();
+    if l > MAX_SPEED {
+        v * (MAX_SPEED / l)
+    } else {
+        v
+    }
+}
+
 /// Lowest world y of fragment `i`'s vertices at position `p`, rotation `q`.
 fn lowest_point(f: &Fragments, i: usize, p: Vec3, q: Quat) -> f32 {
     let c = f.rest_centre[i];
@@ -419,10 +548,10 @@ fn lowest_point(f: &Fragments, i: usize, p: Vec3, q: Quat) -> f32 {
 
 /// The default half extent of a blast's grid: 3 × the radius of the fragments' bounding
 /// sphere, and at least 1.5 × the farthest fragment vertex from the blast along any axis, so
-/// that a blast placed off the model still covers it; 1 m without fragments.
-fn default_extent(points: &[Vec3], blast: Vec3) -> f32 {
+/// that a blast placed off the model still covers it; `size` without fragments.
+fn default_extent(points: &[Vec3], blast: Vec3, size: f32) -> f32 {
     let Some(&first) = points.first() else {
-        return 1.0;
+        return size;
     };
     let (lo, hi) = points
         .iter()
@@ -433,10 +562,10 @@ fn default_extent(points: &[Vec3], blast: Vec3) -> f32 {
         .fold(0.0f32, |m, p| m.max((*p - centre).length()));
     let reach = (lo - blast).abs().max((hi - blast).abs()).max_element();
     let e = (3.0 * r).max(1.5 * reach);
-    if e > 0.0 {
+    if e > 0.0 && e.is_finite() {
         e
     } else {
-        1.0
+        size
     }
 }
 
@@ -449,6 +578,7 @@ fn build_fragments(params: &BlastParams, shapes: &[FragmentShape]) -> Fragments 
         f.normal.push(props.normal);
         f.mass
             .push((props.area * params.thickness * params.density).max(MIN_MASS));
+        f.area.push(props.area);
         f.bound_radius.push(
             s.vertices
                 .iter()
@@ -464,6 +594,7 @@ fn build_fragments(params: &BlastParams, shapes: &[FragmentShape]) -> Fragments 
     f.omega = vec![Vec3::ZERO; n];
     f.state = vec![FragmentState::Still; n];
     f.wake_time = vec![f32::NAN; n];
+    f.push = vec![Vec3::NAN; n];
     f
 }
 

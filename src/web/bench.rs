@@ -7,7 +7,7 @@ use wasm_bindgen::prelude::*;
 use super::now_ms;
 use crate::fracture::{fracture, FractureParams};
 use crate::model::teapot_default;
-use crate::scene::Scene;
+use crate::scene::{Scene, Settings};
 use crate::sim::{BlastParams, BlastSpec, Field, FragmentShape, Grid, Simulation};
 
 /// Mean ms of one Douglas step on an `n`³ grid, over `iters` steps.
@@ -31,7 +31,7 @@ pub fn bench_paper_scene(iters: u32) -> Result<f64, JsValue> {
     let scene = Scene::new(
         &teapot_default(),
         &FractureParams::default(),
-        BlastParams::default(),
+        &Settings::default(),
         &[],
     )
     .map_err(|e| JsValue::from_str(&e.to_string()))?;
@@ -67,7 +67,7 @@ pub fn bench_fracture_teapot(pieces: u32) -> Result<f64, JsValue> {
 pub fn bench_fragments_step(count: u32) -> f64 {
     let shapes = FragmentShape::plate_cloud(count as usize);
     let params = BlastParams {
-        ground: None,
+        ground_enabled: false,
         ..BlastParams::default()
     };
     let Ok(mut sim) = Simulation::new(params, &shapes, &[BlastSpec::at(Vec3::ZERO)]) else {

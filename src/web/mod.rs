@@ -15,9 +15,9 @@ use web_sys::HtmlCanvasElement;
 
 use crate::fracture::FractureParams;
 use crate::model::{self, Mesh};
-use crate::render::{self, OrbitCamera, Renderer, View};
-use crate::scene::{default_blast_point, Scene};
-use crate::sim::{field_name, BlastParams, BlastSpec, FragmentState, FIELDS};
+use crate::render::{self, Renderer, View};
+use crate::scene::{default_blast_point, Scene, Settings};
+use crate::sim::{BlastSpec, FragmentState, ScaleMode, Units, FIELDS};
 
 /// Installs the panic hook so that a panic, if one ever happens, reaches the console and the
 /// page (through [`last_panic`]) instead of an opaque `unreachable`.
@@ -38,23 +38,32 @@ pub fn last_panic() -> Option<String> {
     PANIC.lock().unwrap_or_else(|e| e.into_inner()).clone()
 }
 
-/// The parameters the page can edit: an array of `{name, unit, min, max, doc, default}`.
+/// The parameters the page can edit: an array of `{name, unit, min, max, doc, default,
+/// range, exponent}` (slider range, default and accepted range at the reference size;
+/// `exponent`: the value scales as λ^exponent with the model's size in relative mode).
 #[wasm_bindgen]
 pub fn parameter_table() -> js_sys::Array {
-    let d = BlastParams::default();
     FIELDS
         .iter()
         .map(|f| {
             let o = js_sys::Object::new();
             set(&o, "name", &f.name.into());
-            set(&o, "unit", &f.unit.into());
+            set(&o, "unit", &f.unit.symbol().into());
             set(&o, "min", &f.min.into());
             set(&o, "max", &f.max.into());
-            set(&o, "doc", &f.doc.into());
-            set(&o, "default", &d.get(f.name).unwrap_or(0.0).into());
+            set(&o, "doc", &f.doc.trim().into());
+            set(&o, "default", &f.default_value().into());
+            set(&o, "range", &f.range_text(1.0).into());
+            set(&o, "exponent", &f.exponent().into());
             JsValue::from(o)
         })
         .collect()
+}
+
+/// The length units a model file may be declared in: `["m", "cm", "mm", "in"]`.
+#[wasm_bindgen]
+pub fn unit_names() -> Vec<String> {
+    Units::ALL.iter().map(|u| u.symbol().to_owned()).collect()
 }
 
 fn set(o: &js_sys::Object, key: &str, v: &JsValue) {
@@ -95,13 +104,14 @@ pub struct BlastView {
     texture: Option<model::Texture>,
     textured_material: Option<u32>,
     cut: FractureParams,
-    params: BlastParams,
+    settings: Settings,
     blast: Option<Vec3>,
     scene: Scene,
     view: View,
     detonated: bool,
     paused: bool,
-    time_scale: f32,
+    /// Simulated seconds per real second; `None`: the model's own time scale.
+    playback: Option<f32>,
     last_frame: Option<f64>,
     fps: f64,
     frame_ms: f64,
@@ -120,9 +130,9 @@ impl BlastView {
         let gpu = Gpu::new(canvas, &backend).await?;
         let mesh = model::teapot_default();
         let cut = FractureParams::default();
-        let params = BlastParams::default();
+        let settings = Settings::default();
         let t0 = now_ms();
-        let scene = Scene::new(&mesh, &cut, params.clone(), &[]).map_err(err)?;
+        let scene = Scene::new(&mesh, &cut, &settings, &[]).map_err(err)?;
         let cut_ms = now_ms() - t0;
         let mut v = BlastView {
             gpu,
@@ -131,13 +141,13 @@ impl BlastView {
             texture: None,
             textured_material: None,
             cut,
-            params,
+            settings,
             blast: None,
             scene,
             view: View::default(),
             detonated: false,
             paused: false,
-            time_scale: 1.0,
+            playback: None,
             last_frame: None,
             fps: 0.0,
             frame_ms: 0.0,
@@ -234,7 +244,7 @@ impl BlastView {
             use_parts,
             ..self.cut.clone()
         };
-        self.rebuild(cut, self.params.clone())?;
+        self.rebuild(cut, self.settings.clone())?;
         Ok(self.model_info())
     }
 
@@ -258,31 +268,79 @@ impl BlastView {
         Ok(())
     }
 
-    /// Sets simulation parameter `name` (see `parameter_table()`); an invalid value is
-    /// rejected with the validation message and nothing changes. Resets the blast.
+    /// Sets simulation parameter `name` (see `parameter_table()`), in the unit the mode
+    /// gives it: for the reference-size model in relative mode, SI for this model in absolute
+    /// mode. An invalid value is rejected with the validation message and nothing changes.
+    /// Resets the blast; re-cuts when the shell thickness changes.
     pub fn set_param(&mut self, name: &str, value: f64) -> Result<(), JsValue> {
-        let key = field_name(name).ok_or_else(|| err(format!("unknown parameter `{name}`")))?;
-        let mut p = self.params.clone();
-        p.set(key, value as f32).map_err(err)?;
-        if key == "thickness" {
-            // The shards' walls follow the mass thickness: re-cut with it.
-            let cut = FractureParams {
-                thickness: p.thickness,
-                ..self.cut.clone()
-            };
-            return self.rebuild(cut, p);
+        let mut next = self.settings.clone();
+        let at = match next.mode {
+            ScaleMode::Relative => 1.0,
+            ScaleMode::Absolute => self.scene.scale.ratio(),
+        };
+        next.params.set_at(name, value as f32, at).map_err(err)?;
+        self.apply(next)
+    }
+
+    /// The value of parameter `name` as set (see [`BlastView::set_param`]).
+    pub fn param(&self, name: &str) -> Option<f64> {
+        self.settings.params.get(name).map(f64::from)
+    }
+
+    /// The value of parameter `name` the simulation uses for this model (SI; the ground as
+    /// world y).
+    pub fn effective_param(&self, name: &str) -> Option<f64> {
+        self.scene.sim.params().get(name).map(f64::from)
+    }
+
+    /// `"relative"` (parameters for the reference-size teapot, scaled to the model) or
+    /// `"absolute"` (SI values used as they are). Switching keeps the blast the same: the
+    /// values are converted.
+    pub fn set_mode(&mut self, mode: &str) -> Result<(), JsValue> {
+        let to = ScaleMode::parse(mode)
+            .ok_or_else(|| err(format!("mode `{mode}`: use relative or absolute")))?;
+        let params = self
+            .scene
+            .scale
+            .convert(&self.settings.params, self.settings.mode, to);
+        self.apply(Settings {
+            params,
+            mode: to,
+            ..self.settings.clone()
+        })
+    }
+
+    /// The current mode, `"relative"` or `"absolute"`.
+    pub fn mode(&self) -> String {
+        self.settings.mode.name().into()
+    }
+
+    /// Declares the unit the model file was authored in (`m`, `cm`, `mm`, `in`) and re-cuts.
+    pub fn set_units(&mut self, units: &str) -> Result<(), JsValue> {
+        let units = Units::parse(units)
+            .ok_or_else(|| err(format!("units `{units}`: use one of m, cm, mm, in")))?;
+        let next = Settings {
+            units,
+            ..self.settings.clone()
+        };
+        // A model in other units is another size: the default blast point and start view.
+        let blast = self.blast.take();
+        if let Err(e) = self.rebuild(self.cut.clone(), next) {
+            self.blast = blast;
+            return Err(e);
         }
-        self.scene
-            .resimulate(p.clone(), &self.blasts())
-            .map_err(err)?;
-        self.params = p;
-        self.after_resimulate();
+        self.install_scene(true);
         Ok(())
     }
 
-    /// The current value of parameter `name`.
-    pub fn param(&self, name: &str) -> Option<f64> {
-        self.params.get(name).map(f64::from)
+    /// The declared unit of the model file.
+    pub fn units(&self) -> String {
+        self.settings.units.symbol().into()
+    }
+
+    /// How much slower than the teapot's this model's blast unfolds (√(L / L_ref)).
+    pub fn model_time_scale(&self) -> f32 {
+        self.scene.scale.time_scale()
     }
 
     /// Places the blast at a world point and resets.
@@ -292,7 +350,7 @@ impl BlastView {
             return Err(err("the blast point must be three finite numbers"));
         }
         self.scene
-            .resimulate(self.params.clone(), &[BlastSpec::at(p)])
+            .resimulate(&self.settings, &[BlastSpec::at(p)])
             .map_err(err)?;
         self.blast = Some(p);
         self.after_resimulate();
@@ -358,13 +416,26 @@ impl BlastView {
         self.step_ms = now_ms() - t0;
     }
 
-    /// Slow motion: simulated seconds per real second, in (0, 4].
+    /// Playback rate: simulated seconds per real second, in (0, 10⁴]; 1 is real time.
+    /// Until set, the view plays at the model's own time scale, so that any model's blast
+    /// unfolds on screen as the teapot's does ([`BlastView::model_time_scale`]).
     pub fn set_time_scale(&mut self, scale: f32) -> Result<(), JsValue> {
-        if !(scale > 0.0 && scale <= 4.0) {
-            return Err(err(format!("time scale {scale} must be in (0, 4]")));
+        if !(scale > 0.0 && scale <= 1e4) {
+            return Err(err(format!("time scale {scale} must be in (0, 10000]")));
         }
-        self.time_scale = scale;
+        self.playback = Some(scale);
         Ok(())
+    }
+
+    /// Plays at the model's own time scale again (the default).
+    pub fn follow_model_time(&mut self) {
+        self.playback = None;
+    }
+
+    /// The playback rate in force (simulated seconds per real second).
+    pub fn time_scale(&self) -> f32 {
+        self.playback
+            .unwrap_or_else(|| self.scene.scale.time_scale())
     }
 
     /// Rotates the camera by a pointer drag of (`dx`, `dy`) CSS pixels.
@@ -382,10 +453,11 @@ impl BlastView {
         self.view.camera.pan(dx, dy);
     }
 
-    /// Frames the model again.
+    /// Goes back to the start view: the model at about a third of the height, room around it
+    /// for the debris.
     pub fn frame_model(&mut self) {
-        self.view.camera =
-            OrbitCamera::framing(self.scene.bounds.center(), self.scene.bounds.radius());
+        let aspect = self.gpu.config.width as f32 / self.gpu.config.height.max(1) as f32;
+        self.view.camera = self.scene.start_camera().widened_for(aspect);
     }
 
     /// Switches a display option: `"front"`, `"slice"`, `"arrows"`, `"cracks"` or `"ground"`.
@@ -395,13 +467,7 @@ impl BlastView {
             "slice" => self.view.show_slice = on,
             "ground" => self.view.show_ground = on,
             "arrows" => self.view.show_arrows = on,
-            "cracks" => {
-                self.view.crack_width = if on {
-                    0.0015 * (self.scene.bounds.radius() / 0.2)
-                } else {
-                    0.0
-                }
-            }
+            "cracks" => self.view.crack_width = if on { self.crack_width() } else { 0.0 },
             _ => return Err(err(format!("unknown display option `{name}`"))),
         }
         Ok(())
@@ -431,7 +497,7 @@ impl BlastView {
         self.last_frame = Some(now);
         if self.detonated && !self.paused {
             let s0 = now_ms();
-            let steps = self.scene.sim.advance(dt as f32 * self.time_scale);
+            let steps = self.scene.sim.advance(dt as f32 * self.time_scale());
             if steps > 0 {
                 let per = (now_ms() - s0) / f64::from(steps);
                 self.step_ms = if self.step_ms == 0.0 {
@@ -476,23 +542,26 @@ impl BlastView {
             "triangles",
             &(self.scene.fractured.render.indices.len() as u32 / 3).into(),
         );
-        set(&o, "grid", &self.params.grid_nodes.into());
+        set(&o, "grid", &self.settings.params.grid_nodes.into());
+        set(&o, "timeScale", &self.time_scale().into());
+        set(&o, "modelTimeScale", &self.scene.scale.time_scale().into());
+        set(&o, "diagonal", &self.scene.scale.diagonal.into());
+        set(&o, "mode", &self.settings.mode.name().into());
+        set(&o, "units", &self.settings.units.symbol().into());
         set(&o, "backend", &self.gpu.backend.clone().into());
         set(&o, "adapter", &self.gpu.adapter.clone().into());
         set(&o, "time", &self.scene.sim.time().into());
         set(&o, "detonated", &self.detonated.into());
-        set(
-            &o,
-            "settled",
-            &(self.detonated && self.scene.sim.settled(self.scene.bounds.min.y - 50.0)).into(),
-        );
+        set(&o, "settled", &self.settled().into());
         o.into()
     }
 
     /// True once a detonated blast has come to rest: every fragment still or resting, or
-    /// fallen 50 m below the model (out of view). Cheap enough to poll every frame.
+    /// fallen 100 model diagonals below the model (out of view). Cheap enough to poll every
+    /// frame.
     pub fn settled(&self) -> bool {
-        self.detonated && self.scene.sim.settled(self.scene.bounds.min.y - 50.0)
+        let floor = self.scene.bounds.min.y - 100.0 * self.scene.scale.diagonal;
+        self.detonated && self.scene.sim.settled(floor)
     }
 
     /// The speed v(r) along +x from the blast point to the grid's edge, `samples` values
@@ -557,6 +626,8 @@ impl BlastView {
         let r = &self.scene.fractured.report;
         let o = js_sys::Object::new();
         set(&o, "name", &self.model_name.clone().into());
+        set(&o, "diagonal", &self.scene.scale.diagonal.into());
+        set(&o, "timeScale", &self.scene.scale.time_scale().into());
         set(&o, "triangles", &(self.mesh.triangles.len() as u32).into());
         set(&o, "parts", &self.mesh.part_count.into());
         set(
@@ -587,7 +658,7 @@ impl BlastView {
     ) -> Result<JsValue, JsValue> {
         let t0 = now_ms();
         // A new model gets the default blast point for its own bounds.
-        let scene = Scene::new(&mesh, &self.cut, self.params.clone(), &[])
+        let scene = Scene::new(&mesh, &self.cut, &self.settings, &[])
             .map_err(|e| err(format!("{name}: {e}")))?;
         self.cut_ms = now_ms() - t0;
         self.textured_material = mesh
@@ -606,15 +677,32 @@ impl BlastView {
         Ok(self.model_info())
     }
 
-    fn rebuild(&mut self, cut: FractureParams, params: BlastParams) -> Result<(), JsValue> {
+    fn rebuild(&mut self, cut: FractureParams, settings: Settings) -> Result<(), JsValue> {
         let t0 = now_ms();
-        let scene = Scene::new(&self.mesh, &cut, params.clone(), &self.blasts()).map_err(err)?;
+        let scene = Scene::new(&self.mesh, &cut, &settings, &self.blasts()).map_err(err)?;
         self.cut_ms = now_ms() - t0;
         self.cut = cut;
-        self.params = params;
+        self.settings = settings;
         self.scene = scene;
         self.install_scene(false);
         Ok(())
+    }
+
+    /// Rebuilds the simulation for `next` (re-cutting when the units or the thickness
+    /// change); nothing changes when it fails.
+    fn apply(&mut self, next: Settings) -> Result<(), JsValue> {
+        if self.scene.needs_recut(&next) {
+            return self.rebuild(self.cut.clone(), next);
+        }
+        self.scene.resimulate(&next, &self.blasts()).map_err(err)?;
+        self.settings = next;
+        self.after_resimulate();
+        Ok(())
+    }
+
+    /// Crack lines about 1.5 mm wide on the teapot, in proportion on any model.
+    fn crack_width(&self) -> f32 {
+        View::default().crack_width * self.scene.scale.ratio()
     }
 
     fn after_resimulate(&mut self) {
@@ -627,9 +715,7 @@ impl BlastView {
             .set_model(&self.scene.fractured, self.textured_material);
         if frame {
             self.frame_model();
-            let b = &self.scene.bounds;
-            // Keep the crack width proportional to the model's size.
-            self.view.crack_width = 0.0015 * (b.radius() / 0.2);
+            self.view.crack_width = self.crack_width();
         }
         self.detonated = false;
         if self.blast.is_none() {

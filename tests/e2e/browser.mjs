@@ -99,10 +99,10 @@ export function changedFraction(a, b, tol = 16) {
   return n / (a.width * a.height);
 }
 
-/** A small closed mesh as a .glb: an octahedron, two materials, no external data. */
-export function octahedronGlb() {
+/** A small closed mesh as a .glb: an octahedron 0.4 m across (× `scale`), no external data. */
+export function octahedronGlb(scale = 1) {
   const p = [1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1].map((v) => v * 0.2);
-  const positions = Float32Array.from(p.map((v, i) => (i % 3 === 1 ? v + 0.25 : v)));
+  const positions = Float32Array.from(p.map((v, i) => (i % 3 === 1 ? v + 0.25 : v) * scale));
   const idx = Uint16Array.from([0, 2, 4, 4, 2, 1, 1, 2, 5, 5, 2, 0, 4, 3, 0, 1, 3, 4, 5, 3, 1, 0, 3, 5]);
   const bin = Buffer.concat([Buffer.from(positions.buffer), Buffer.from(idx.buffer)]);
   const json = {
@@ -112,7 +112,7 @@ export function octahedronGlb() {
     buffers: [{ byteLength: bin.length }],
     bufferViews: [{ buffer: 0, byteOffset: 0, byteLength: 72 }, { buffer: 0, byteOffset: 72, byteLength: 48 }],
     accessors: [
-      { bufferView: 0, componentType: 5126, count: 6, type: 'VEC3', min: [-0.2, 0.05, -0.2], max: [0.2, 0.45, 0.2] },
+      { bufferView: 0, componentType: 5126, count: 6, type: 'VEC3', min: [-0.2, 0.05, -0.2].map((v) => v * scale), max: [0.2, 0.45, 0.2].map((v) => v * scale) },
       { bufferView: 1, componentType: 5123, count: 24, type: 'SCALAR' },
     ],
   };

@@ -123,3 +123,44 @@ test('Download .glb bakes the current blast into a binary glTF', async () => {
   assert.deepEqual(problems, []);
   await page.close();
 });
+
+test('a 1 cm model plays in slow motion at the teapot\'s pace, real time is one click away, and units rescale it', async () => {
+  const { page, problems } = await open('webgl');
+  // An octahedron 1 cm across: its blast takes √(L / L_ref) of the teapot's time.
+  await page.setInputFiles('#file', { name: 'tiny.glb', mimeType: 'model/gltf-binary', buffer: octahedronGlb(0.025) });
+  await page.waitForFunction(() => window.blastfield.model?.name === 'tiny.glb', null, { timeout: 60_000 });
+  const s = await stats(page);
+  assert.ok(s.diagonal > 0.009 && s.diagonal < 0.02, `diagonal ${s.diagonal}`);
+  assert.ok(Math.abs(s.modelTimeScale - Math.sqrt(s.diagonal / 0.41024327)) < 1e-3, `time scale ${s.modelTimeScale}`);
+  assert.ok(Math.abs(s.timeScale - s.modelTimeScale) < 1e-6, 'plays at the model time scale');
+  const label = await page.locator('#time-scale-out').textContent();
+  const factor = Number(label.match(/slow motion × ([\d.]+)/)?.[1]);
+  assert.ok(Math.abs(factor - 1 / s.modelTimeScale) < 0.05 * factor, `label "${label}"`);
+  // The effective values are shown next to the teapot-size ones: tau here is √λ × 10 ms.
+  const tauShown = await page.locator('#e-tau').textContent();
+  assert.match(tauShown, /→ 0\.00[0-9]+ s/);
+  // Detonating moves it at this pace: no NaN, pieces fly.
+  await page.click('#detonate');
+  await page.waitForFunction(() => window.blastfield.view.stats().time > 0.05, null, { timeout: 60_000 });
+  const s1 = await stats(page);
+  assert.ok(s1.moving + s1.resting > 0, 'the tiny model did not react');
+  await page.check('#real-time');
+  assert.equal((await stats(page)).timeScale, 1);
+  assert.equal(await page.locator('#time-scale-out').textContent(), 'real time');
+  assert.match(page.url(), /realtime=1/);
+  // Declared in millimetres it is a thousandth of the size.
+  await page.selectOption('#units', 'mm');
+  await page.waitForFunction(() => window.blastfield.view.stats().units === 'mm', null, { timeout: 60_000 });
+  const s2 = await stats(page);
+  assert.ok(Math.abs(s2.diagonal - s.diagonal / 1000) < 1e-3 * s.diagonal, `mm diagonal ${s2.diagonal}`);
+  assert.match(page.url(), /units=mm/);
+  // Absolute mode keeps the blast: the values shown become the effective SI ones.
+  const tauRel = await page.evaluate(() => window.blastfield.view.effective_param('tau'));
+  await page.selectOption('#mode', 'absolute');
+  const tauAbs = await page.evaluate(() => window.blastfield.view.param('tau'));
+  assert.ok(Math.abs(tauAbs - tauRel) < 1e-6 * Math.max(1, tauRel), `${tauAbs} vs ${tauRel}`);
+  assert.match(page.url(), /mode=absolute/);
+  assert.equal(await page.locator('#error').isHidden(), true, await page.locator('#error').textContent());
+  assert.deepEqual(problems, []);
+  await page.close();
+});

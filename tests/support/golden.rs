@@ -3,22 +3,21 @@
 
 use blastfield::fracture::FractureParams;
 use blastfield::model::teapot_default;
-use blastfield::scene::Scene;
-use blastfield::sim::BlastParams;
+use blastfield::scene::{Scene, Settings};
 
 /// Steps simulated before hashing.
 pub const STEPS: u32 = 200;
 
 /// `Simulation::state_hash` of the default teapot scene after [`STEPS`] steps. Changing the
 /// defaults, the teapot, the fracture or the integrator changes it: update it deliberately.
-pub const GOLDEN_HASH: u64 = 0x64d6_b5c9_cc60_adad;
+pub const GOLDEN_HASH: u64 = 0xce69_5df9_95d5_77e1;
 
 /// Runs the golden scene and returns its state hash.
 pub fn golden_run() -> u64 {
     let mut scene = Scene::new(
         &teapot_default(),
         &FractureParams::default(),
-        BlastParams::default(),
+        &Settings::default(),
         &[],
     )
     .expect("the default scene builds");

@@ -1,4 +1,5 @@
-//! An orbit camera: yaw/pitch/distance around a target, with pan and zoom.
+//! An orbit camera: yaw/pitch/distance around a target, with pan and zoom, and the start view
+//! that frames the volume a blast's debris will reach.
 
 use glam::{Mat4, Vec3, Vec4};
 
@@ -30,6 +31,13 @@ impl Default for OrbitCamera {
 }
 
 const MAX_PITCH: f32 = 1.55;
+/// Share of the view's height the intact model spans in [`OrbitCamera::start_view`].
+pub const START_VIEW_HEIGHT: f32 = 0.37;
+/// Elevation of [`OrbitCamera::start_view`] (rad).
+pub const START_VIEW_PITCH: f32 = 0.55;
+/// Height of [`OrbitCamera::start_view`]'s target, as a share of the model's height above
+/// its lowest point.
+pub const START_VIEW_AIM: f32 = -0.3;
 
 impl OrbitCamera {
     /// A camera framing a bounding sphere (centre, radius) from the default direction.
@@ -45,6 +53,69 @@ impl OrbitCamera {
         };
         c.distance = r / (0.5 * c.fov_y).sin();
         c
+    }
+
+    /// The view a scene starts with: from the default direction, looking down at
+    /// [`START_VIEW_PITCH`] on a target at [`START_VIEW_AIM`] of the model's height, as far
+    /// back as keeps the intact model (its `points`) at [`START_VIEW_HEIGHT`] of the view's
+    /// height: room around it for the debris of the first half second.
+    pub fn start_view(points: &[Vec3]) -> Self {
+        let finite = points.iter().filter(|p| p.is_finite());
+        let (lo, hi) = finite.fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(l, h), &p| {
+            (l.min(p), h.max(p))
+        });
+        let (lo, hi, pts): (Vec3, Vec3, &[Vec3]) =
+            if lo.cmple(hi).all() && (hi - lo).max_element() > 0.0 {
+                (lo, hi, points)
+            } else {
+                (
+                    Vec3::splat(-0.5),
+                    Vec3::splat(0.5),
+                    &[Vec3::splat(-0.5), Vec3::splat(0.5)],
+                )
+            };
+        let centre = 0.5 * (lo + hi);
+        let size = hi - lo;
+        let mut c = Self {
+            target: Vec3::new(centre.x, lo.y + START_VIEW_AIM * size.y, centre.z),
+            pitch: START_VIEW_PITCH,
+            ..Self::default()
+        };
+        // The projected height shrinks about as 1/distance: start from a guess and correct.
+        c.distance = size.length();
+        for _ in 0..6 {
+            let span = c.projected_height(pts);
+            if !(span.is_finite() && span > 0.0) {
+                break;
+            }
+            c.distance *= span / START_VIEW_HEIGHT;
+        }
+        c
+    }
+
+    /// [`OrbitCamera::start_view`] for a view narrower than 16:9: backed off so that about
+    /// as much floor to the sides stays in view (at most 1.6 times as far).
+    pub fn widened_for(mut self, aspect: f32) -> Self {
+        if aspect.is_finite() && aspect > 0.0 {
+            self.distance *= (16.0 / 9.0 / aspect).clamp(1.0, 1.6);
+        }
+        self
+    }
+
+    /// The share of the view's height (0 … 1 and beyond) the points cover; infinite when
+    /// one is behind the eye.
+    pub fn projected_height(&self, points: &[Vec3]) -> f32 {
+        let vp = self.view_proj(1.0);
+        let (mut top, mut bottom) = (f32::NEG_INFINITY, f32::INFINITY);
+        for p in points.iter().filter(|p| p.is_finite()) {
+            let c = vp * p.extend(1.0);
+            if c.w <= 0.0 {
+                return f32::INFINITY;
+            }
+            top = top.max(c.y / c.w);
+            bottom = bottom.min(c.y / c.w);
+        }
+        0.5 * (top - bottom)
     }
 
     /// Eye position (m).
@@ -144,6 +215,25 @@ mod tests {
         let (o, d) = c.ray(0.0, 0.0, 1.5);
         let closest = o + d * (c.target - o).dot(d);
         assert!((closest - c.target).length() < 1e-3);
+    }
+
+    #[test]
+    fn the_start_view_keeps_the_model_at_its_share_of_the_height() {
+        for (lo, hi) in [
+            (Vec3::ZERO, Vec3::new(0.32, 0.16, 0.2)),
+            (Vec3::splat(-100.0), Vec3::new(50.0, 20.0, 80.0)),
+            (Vec3::new(0.0, 0.0, 0.0), Vec3::new(0.01, 0.002, 0.01)),
+        ] {
+            let pts = [lo, hi, 0.5 * (lo + hi), Vec3::new(lo.x, hi.y, lo.z)];
+            let c = OrbitCamera::start_view(&pts);
+            let share = c.projected_height(&pts);
+            assert!((share - START_VIEW_HEIGHT).abs() < 0.01, "{share}");
+        }
+        // Nonsense or no points still give a usable camera.
+        for pts in [&[Vec3::NAN, Vec3::ONE][..], &[], &[Vec3::ONE]] {
+            let c = OrbitCamera::start_view(pts);
+            assert!(c.distance.is_finite() && c.distance > 0.0);
+        }
     }
 
     #[test]

@@ -1,0 +1,95 @@
+//! The paper's Fig. 3 for any scene: the blast drawn offscreen at a few moments from the
+//! view a user starts with, side by side in one picture (`blastfield figure`).
+
+use super::{sample_count_for, Offscreen, Renderer, View, OFFSCREEN_FORMAT};
+use crate::scene::Scene;
+
+/// An RGBA8 picture, rows top first.
+pub struct Picture {
+    /// Width (pixels).
+    pub width: u32,
+    /// Height (pixels).
+    pub height: u32,
+    /// Tightly packed RGBA8.
+    pub rgba: Vec<u8>,
+}
+
+/// A device without a window (lavapipe or llvmpipe when there is no GPU).
+///
+/// # Errors
+/// No adapter or no device.
+pub async fn headless_device() -> Result<(wgpu::Adapter, wgpu::Device, wgpu::Queue), String> {
+    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
+        backends: wgpu::Backends::VULKAN | wgpu::Backends::GL | wgpu::Backends::METAL,
+        ..wgpu::InstanceDescriptor::new_without_display_handle()
+    });
+    let adapter = instance
+        .request_adapter(&wgpu::RequestAdapterOptions::default())
+        .await
+        .map_err(|e| format!("no GPU adapter ({e}); on Linux install mesa-vulkan-drivers"))?;
+    let (device, queue) = adapter
+        .request_device(&wgpu::DeviceDescriptor {
+            label: Some("blastfield figure device"),
+            required_limits: wgpu::Limits::downlevel_webgl2_defaults()
+                .using_resolution(adapter.limits()),
+            ..Default::default()
+        })
+        .await
+        .map_err(|e| format!("the GPU refused a device: {e}"))?;
+    Ok((adapter, device, queue))
+}
+
+/// The view a scene starts with: the start camera and crack lines sized to the model.
+pub fn start_view(scene: &Scene) -> View {
+    View {
+        camera: scene.start_camera(),
+        crack_width: View::default().crack_width * scene.scale.ratio(),
+        ..View::default()
+    }
+}
+
+/// Runs `scene`'s blast from the start and draws it at each of `times` (simulated seconds)
+/// into `panel_width × panel_height` panels, left to right, 2 px apart.
+///
+/// # Errors
+/// No device, or a failed read-back.
+pub async fn figure(
+    scene: &mut Scene,
+    times: &[f32],
+    panel_width: u32,
+    panel_height: u32,
+) -> Result<Picture, String> {
+    let (adapter, device, queue) = headless_device().await?;
+    let samples = sample_count_for(&adapter, OFFSCREEN_FORMAT);
+    let mut renderer = Renderer::new(&device, &queue, OFFSCREEN_FORMAT, samples);
+    renderer.set_model(&scene.fractured, None);
+    let target = Offscreen::new(&device, panel_width, panel_height);
+    let view = start_view(scene);
+    const GAP: u32 = 2;
+    let n = times.len() as u32;
+    let width = n * panel_width + n.saturating_sub(1) * GAP;
+    let mut rgba = vec![255u8; (width * panel_height * 4) as usize];
+    scene.sim.reset();
+    let tau = scene.sim.params().tau;
+    for (k, &t) in times.iter().enumerate() {
+        let steps = crate::sim::steps_to_reach(t, tau);
+        while scene.sim.steps() < steps {
+            scene.sim.step();
+        }
+        renderer.update(&scene.sim, view.show_slice);
+        renderer.render(&target.view, panel_width, panel_height, &scene.sim, &view);
+        let panel = target.read_rgba(&device, &queue).await?;
+        let x0 = k as u32 * (panel_width + GAP);
+        for y in 0..panel_height {
+            let src = (y * panel_width * 4) as usize;
+            let dst = ((y * width + x0) * 4) as usize;
+            let len = (panel_width * 4) as usize;
+            rgba[dst..dst + len].copy_from_slice(&panel[src..src + len]);
+        }
+    }
+    Ok(Picture {
+        width,
+        height: panel_height,
+        rgba,
+    })
+}

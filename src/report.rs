@@ -1,0 +1,130 @@
+//! What a viewer sees of a blast, as numbers: how far the pieces have gone (in model
+//! diagonals), how much they have turned, how many are still in the start view, how many
+//! have come to rest. The same figures drive the tests of the look (the paper's Fig. 3 at
+//! t = 0.14, 0.28, 0.45 s), `blastfield simulate --report` and the figure strip.
+//!
+//! ```text
+//!   disp      = median over fragments of |x(t) − x_rest| / L        (L: model diagonal)
+//!   disp_p90  = 90th percentile of the same
+//!   rot       = median rotation angle since rest, 2·acos|q.w| (degrees)
+//!   in_view   = share of fragment centres inside the start camera's frustum at 16:9
+//!   resting   = share of fragments at rest on the ground
+//!   max_speed = largest fragment speed (m/s)
+//! ```
+
+use serde::Serialize;
+
+use crate::camera::OrbitCamera;
+use crate::scene::Scene;
+use crate::sim::{FragmentState, Simulation};
+
+/// The aspect ratio `in_view` is measured at.
+pub const VIEW_ASPECT: f32 = 16.0 / 9.0;
+
+/// The figures at one moment.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Moment {
+    /// Simulated time actually reached (s).
+    pub t: f32,
+    /// Median displacement in model diagonals.
+    pub disp: f32,
+    /// 90th-percentile displacement in model diagonals.
+    pub disp_p90: f32,
+    /// Median rotation since rest (degrees).
+    pub rot: f32,
+    /// Share of fragment centres in the start view.
+    pub in_view: f32,
+    /// Share of fragments at rest on the ground.
+    pub resting: f32,
+    /// Largest fragment speed (m/s).
+    pub max_speed: f32,
+}
+
+/// A report over several moments of one blast.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Report {
+    /// The model's name.
+    pub model: String,
+    /// The model's bounding-box diagonal (m).
+    pub diagonal: f32,
+    /// The similarity rule's time scale for the model (√(L / L_ref)).
+    pub time_scale: f32,
+    /// One entry per requested time, in order.
+    pub times: Vec<Moment>,
+}
+
+/// The figures of `sim` now, for a model of diagonal `diagonal` seen by `camera`.
+pub fn moment(sim: &Simulation, diagonal: f32, camera: &OrbitCamera) -> Moment {
+    let f = sim.fragments();
+    let n = f.len();
+    if n == 0 {
+        return Moment {
+            t: sim.time(),
+            disp: 0.0,
+            disp_p90: 0.0,
+            rot: 0.0,
+            in_view: 1.0,
+            resting: 0.0,
+            max_speed: 0.0,
+        };
+    }
+    let mut disp: Vec<f32> = (0..n)
+        .map(|i| (f.position[i] - f.rest_centre[i]).length() / diagonal)
+        .collect();
+    let mut rot: Vec<f32> = f
+        .rotation
+        .iter()
+        .map(|q| 2.0 * q.w.abs().min(1.0).acos().to_degrees())
+        .collect();
+    let vp = camera.view_proj(VIEW_ASPECT);
+    let seen = f
+        .position
+        .iter()
+        .filter(|p| {
+            let c = vp * p.extend(1.0);
+            c.w > 0.0 && c.x.abs() <= c.w && c.y.abs() <= c.w && c.z >= 0.0 && c.z <= c.w
+        })
+        .count();
+    let max_speed = f.velocity.iter().map(|v| v.length()).fold(0.0, f32::max);
+    Moment {
+        t: sim.time(),
+        disp: quantile(&mut disp, 0.5),
+        disp_p90: quantile(&mut disp, 0.9),
+        rot: quantile(&mut rot, 0.5),
+        in_view: seen as f32 / n as f32,
+        resting: f.count(FragmentState::Resting) as f32 / n as f32,
+        max_speed,
+    }
+}
+
+/// The `q`-quantile of `xs` (nearest rank; NaN sorts last).
+fn quantile(xs: &mut [f32], q: f32) -> f32 {
+    xs.sort_by(f32::total_cmp);
+    let i = ((q * xs.len() as f32).ceil() as usize).clamp(1, xs.len()) - 1;
+    xs[i]
+}
+
+/// Runs `scene`'s blast from the start and reports it at each of `times` (s, simulated; each
+/// taken at the first step not before it). The simulation is left at the last time.
+pub fn run(scene: &mut Scene, model: &str, times: &[f32]) -> Report {
+    let camera = scene.start_camera();
+    let diagonal = scene.scale.diagonal;
+    scene.sim.reset();
+    let tau = scene.sim.params().tau;
+    let mut sorted: Vec<(usize, f32)> = times.iter().copied().enumerate().collect();
+    sorted.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let mut out = vec![None; times.len()];
+    for (i, t) in sorted {
+        let steps = crate::sim::steps_to_reach(t, tau);
+        while scene.sim.steps() < steps {
+            scene.sim.step();
+        }
+        out[i] = Some(moment(&scene.sim, diagonal, &camera));
+    }
+    Report {
+        model: model.to_owned(),
+        diagonal,
+        time_scale: scene.scale.time_scale(),
+        times: out.into_iter().flatten().collect(),
+    }
+}
