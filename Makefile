@@ -3,6 +3,8 @@
 #   make test    lint, native tests (incl. lavapipe rendering), wasm tests in headless
 #                Chromium, end-to-end page tests on WebGL2 and WebGPU
 #   make bench   criterion benchmarks + browser benchmark → target/bench-summary.json
+#   make soak    100 000 random parameter sets, 10 s of simulated time each; prints counts
+#   make docs    regenerates docs/parameters.md (from the table) and docs/fig3.png (the strip)
 
 SHELL := /bin/bash
 CARGO ?= cargo
@@ -17,7 +19,7 @@ export PATH := $(HOME)/.cargo/bin:$(PATH)
 
 NPM_DIR := $(TARGET_DIR)/npm/blastfield
 
-.PHONY: all deps rust-deps tools node-deps system-deps test test-native test-wasm test-e2e lint wasm-check web npm demo bench clean
+.PHONY: all deps rust-deps tools node-deps system-deps test test-native test-wasm test-e2e lint wasm-check web npm demo bench soak docs clean
 
 all: test
 
@@ -103,6 +105,19 @@ bench: deps web
 	$(CARGO) bench --benches
 	node tests/e2e/bench.mjs
 	python3 scripts/bench_summary.py
+
+# The parameter property of `make test` at full size: every accepted set must stay finite.
+SOAK_SETS ?= 100000
+SOAK_SECONDS ?= 10
+soak: rust-deps
+	BLASTFIELD_SOAK_SETS=$(SOAK_SETS) BLASTFIELD_SOAK_SECONDS=$(SOAK_SECONDS) \
+	  $(CARGO) test --release --test sim_params_property -- --nocapture
+
+# docs/parameters.md from the parameter table; docs/fig3.png: the teapot at the paper's
+# t = 0.14, 0.28, 0.45 s from the start view (lavapipe draws it without a GPU).
+docs: rust-deps system-deps
+	$(CARGO) run --release --bin blastfield -- params > docs/parameters.md
+	$(CARGO) run --release --bin blastfield -- figure teapot --size 480x270 --out docs/fig3.png
 
 clean:
 	$(CARGO) clean

@@ -438,3 +438,76 @@ fn bad_input_is_an_error_with_a_message() {
     sim.step();
     assert!(sim.field(0).max_speed() > 0.0);
 }
+
+#[test]
+fn the_simulation_integrates_drag_exactly_at_any_step() {
+    // A fragment thrown by nothing but its initial speed: v(t) = v₀ / (1 + (k/m) v₀ t) with
+    // m per unit area = thickness × density. The exact drag factor has no step error at all,
+    // and even a drag that would make an explicit step overshoot (k/m · v₀ · τ = 40) is
+    // stable.
+    for (k, tau) in [(0.5f32, 0.01f32), (0.5, 0.0025), (2000.0, 0.01)] {
+        let params = BlastParams {
+            u: 1e-6,
+            push_alpha: 0.0,
+            torque_b: 0.0,
+            drag_k: k,
+            gravity: Vec3::ZERO,
+            front_speed: 1e4,
+            tau,
+            ..no_ground()
+        };
+        let mut sim = Simulation::new(
+            params.clone(),
+            &[plate(Vec3::new(0.3, 0.0, 0.0), Vec3::Y, 0.05)],
+            &[BlastSpec::at(Vec3::ZERO)],
+        )
+        .unwrap();
+        sim.step(); // wakes it
+        let v0 = 20.0f32;
+        let beta = k / (params.thickness * params.density);
+        // Give it a speed and let it coast.
+        let mut state = with_velocity(sim, Vec3::new(v0, 0.0, 0.0));
+        let t0 = state.time();
+        for _ in 0..(0.5 / tau).round() as u32 {
+            state.step();
+        }
+        let t = state.time() - t0;
+        let exact = v0 / (1.0 + beta * v0 * t);
+        let got = state.fragments().velocity[0].x;
+        assert!(
+            ((got - exact) / exact).abs() < 2e-3,
+            "k {k}, τ {tau}: {got} vs {exact}"
+        );
+    }
+}
+
+/// `sim` with fragment 0 moving at `v` (the public state is read-only: rebuild through a
+/// clone of the fragments).
+fn with_velocity(mut sim: Simulation, v: Vec3) -> Simulation {
+    sim.set_velocity(0, v);
+    sim
+}
+
+#[test]
+fn the_launch_does_not_depend_on_the_step() {
+    // Plates around a blast: their speeds 0.2 s after detonation at τ = 10 ms and 2.5 ms.
+    let shapes: Vec<_> = (0..24)
+        .map(|i| {
+            let dir = Quat::from_rotation_y(i as f32 * 0.7) * Vec3::new(1.0, 0.3, 0.0).normalize();
+            plate(dir * (0.08 + 0.01 * (i % 5) as f32), dir, 0.02)
+        })
+        .collect();
+    let run = |tau: f32| {
+        let params = BlastParams { tau, ..no_ground() };
+        let mut sim = Simulation::new(params, &shapes, &[BlastSpec::at(Vec3::ZERO)]).unwrap();
+        while sim.time() < 0.2 - 1e-4 {
+            sim.step();
+        }
+        sim.fragments().velocity.clone()
+    };
+    let (coarse, fine) = (run(0.01), run(0.0025));
+    for (i, (a, b)) in coarse.iter().zip(&fine).enumerate() {
+        let rel = (*a - *b).length() / b.length().max(1e-3);
+        assert!(rel < 0.05, "fragment {i}: {a} vs {b} ({rel})");
+    }
+}

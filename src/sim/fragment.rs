@@ -141,15 +141,15 @@ impl MotionLaw {
         (push + drag) / m + self.gravity
     }
 
-    /// The push alone as an acceleration, `F_push / m`, for areal mass `m` (kg/m²), from a
-    /// summed field sample `(s, ∇v)`: zero where the gradient vanishes or the sample is not
-    /// finite.
+    /// The push alone as an acceleration, `F_push / m`, for a fragment whose outer area per
+    /// unit mass is `load` (m²/kg), from a summed field sample `(s, ∇v)`: zero where the
+    /// gradient vanishes or the sample is not finite.
     #[inline]
-    pub fn push_accel(&self, m: f32, sample: glam::Vec4) -> Vec3 {
+    pub fn push_accel(&self, load: f32, sample: glam::Vec4) -> Vec3 {
         let (speed, grad) = (sample.x, Vec3::new(sample.y, sample.z, sample.w));
         let g = grad.length();
         let a = if g > 0.0 {
-            -grad * (self.push.magnitude(self.alpha, g, speed) / (g * m))
+            -grad * (self.push.magnitude(self.alpha, g, speed) * load / g)
         } else {
             Vec3::ZERO
         };
@@ -177,8 +177,9 @@ pub struct Fragments {
     pub normal: Vec<Vec3>,
     /// Mass (kg).
     pub mass: Vec<f32>,
-    /// Outer surface area (m²): the forces act on it.
-    pub area: Vec<f32>,
+    /// Outer surface area per unit mass (m²/kg): the forces act per unit area, so this turns
+    /// them into accelerations (1 / (thickness × density) but for degenerate fragments).
+    pub load: Vec<f32>,
     /// Largest distance from the rest centre to a vertex (m).
     pub bound_radius: Vec<f32>,
     /// Current centre (m).

@@ -88,10 +88,9 @@ struct BlastState {
 
 /// Lower bound on a fragment's mass, so that a zero-area fragment cannot divide by zero (kg).
 const MIN_MASS: f32 = 1e-12;
-/// Longest fragment sub-step at the reference size (s; × the model's time scale): within one
-/// field step of τ the push is interpolated in time and integrated in sub-steps no longer
-/// than this, so that the motion does not depend on τ.
-pub const SUBSTEP_REF: f32 = 0.0025;
+/// Largest relative change of speed the drag may make within one fragment sub-step
+/// (k/m)·|v|·dt; steps where it would be larger are split (up to [`MAX_SUBSTEPS`]).
+const DRAG_STEP: f32 = 0.05;
 /// Most sub-steps per step.
 const MAX_SUBSTEPS: u32 = 64;
 /// Speeds (m/s) and spin rates (rad/s) are capped here: hostile parameters give absurd but
@@ -104,8 +103,6 @@ pub struct Simulation {
     params: BlastParams,
     scale: ModelScale,
     law: MotionLaw,
-    /// Longest fragment sub-step (s).
-    substep: f32,
     blasts: Vec<BlastState>,
     fragments: Fragments,
     time: f32,
@@ -212,7 +209,6 @@ impl Simulation {
             tau: params.tau,
         };
         Ok(Self {
-            substep: SUBSTEP_REF * time_unit,
             params,
             scale,
             law,
@@ -290,9 +286,8 @@ impl Simulation {
     ///   P(t)  = push / m along −∇v, linear in t between P₀ (the end of the previous step,
     ///           or P₁ for a fragment woken in this step) and P₁ = the new field sampled at
     ///           the predicted end position
-    ///   sub-steps of ≤ SUBSTEP_REF × time scale from max(start, wake time):
-    ///     v ← drag(v, dt/2);  v' = v + (P(t_mid) + gravity) dt;  x += (v + v')/2 dt;
-    ///     v ← drag(v', dt/2)      drag(v, t) = v / (1 + (k/m)|v| t), exact for F = −k|v|v
+    ///   from max(start, wake time) to now: translate() (push linear in time, gravity,
+    ///   exact drag, sub-steps where the drag is strong)
     ///   rotation q ← exp(ω h) q;  ground contact on the rotated vertices
     /// ```
     fn move_fragments_over(&mut self, start: f32) {
@@ -304,7 +299,8 @@ impl Simulation {
         let (restitution, friction) = (p.restitution, p.friction);
         let (spin_damping, rest_speed) = (p.spin_damping, p.rest_speed);
         let rest_accel = 0.5 * law.gravity.length();
-        let substep = self.substep;
+        let gravity = law.gravity;
+        let inv_tau = 1.0 / tau;
         let f = &mut self.fragments;
         for i in 0..f.len() {
             if f.state[i] != FragmentState::Moving {
@@ -312,28 +308,16 @@ impl Simulation {
             }
             let from = f.wake_time[i].max(start);
             let h = time - from;
-            let pos = f.position[i];
-            let mut v = f.velocity[i];
-            // Mass per unit of the area the forces act on.
-            let m = f.mass[i] / f.area[i].max(f32::MIN_POSITIVE);
+            let load = f.load[i];
             let p0 = f.push[i];
             let guess = if p0.is_finite() { p0 } else { Vec3::ZERO };
-            let predicted = pos + v * h + (0.5 * h * h) * (guess + law.gravity);
-            let p1 = law.push_accel(m, sample_all(&self.blasts, time, predicted));
+            let predicted = f.position[i] + f.velocity[i] * h + (0.5 * h * h) * (guess + gravity);
+            let p1 = law.push_accel(load, sample_all(&self.blasts, time, predicted));
             let p0 = if p0.is_finite() { p0 } else { p1 };
-            let n = ((h / substep).ceil() as u32).clamp(1, MAX_SUBSTEPS);
-            let dt = h / n as f32;
-            let beta = law.drag_k / m;
-            let mut x = pos;
-            for j in 0..n {
-                let t_mid = from + (j as f32 + 0.5) * dt;
-                let w = ((t_mid - start) / tau).clamp(0.0, 1.0);
-                let a = p0.lerp(p1, w) + law.gravity;
-                let v_half = drag(v, beta, 0.5 * dt);
-                let v_new = v_half + a * dt;
-                x += (0.5 * dt) * (v_half + v_new);
-                v = clamp_length(drag(v_new, beta, 0.5 * dt));
-            }
+            // The push at the moment this fragment's part of the step begins.
+            let pa = p0.lerp(p1, ((from - start) * inv_tau).clamp(0.0, 1.0));
+            let (mut x, mut v) = (f.position[i], f.velocity[i]);
+            translate(&mut x, &mut v, h, pa, p1, gravity, law.drag_k * load);
             f.push[i] = p1;
             let w = f.omega[i];
             let mut q = f.rotation[i];
@@ -456,6 +440,23 @@ impl Simulation {
         sample_all(&self.blasts, self.time, p)
     }
 
+    /// Sets the velocity of fragment `i` (m/s; a fragment given a speed while STILL wakes).
+    /// For tests and for throwing pieces by hand.
+    ///
+    /// # Panics
+    /// If `i` is out of range.
+    pub fn set_velocity(&mut self, i: usize, v: Vec3) {
+        let f = &mut self.fragments;
+        f.velocity[i] = clamp_length(v);
+        if f.state[i] == FragmentState::Still {
+            f.state[i] = FragmentState::Moving;
+            f.wake_time[i] = self.time;
+        }
+        if f.state[i] == FragmentState::Resting {
+            f.state[i] = FragmentState::Moving;
+        }
+    }
+
     /// The size the simulation was built for.
     pub fn scale(&self) -> ModelScale {
         self.scale
@@ -512,6 +513,43 @@ fn sample_all(blasts: &[BlastState], time: f32, p: Vec3) -> Vec4 {
     sample
 }
 
+/// Moves a fragment at `x` with velocity `v` through `h` seconds of push rising linearly
+/// from `pa` to `pb` (accelerations), gravity and quadratic drag `beta` = k / (m / A).
+///
+/// ```text
+///   n sub-steps (n = 1 unless the drag changes the speed by more than 5 % in the step),
+///   each a Strang splitting with the push linear across it (exact without drag):
+///     v ← drag(v, dt/2)
+///     x += v dt + dt² (P_a/3 + P_b/6 + gravity/2);   v += dt ((P_a + P_b)/2 + gravity)
+///     v ← drag(v, dt/2)        drag(v, t) = v / (1 + β|v| t), exact for dv/dt = −β|v|v
+/// ```
+#[inline]
+fn translate(x: &mut Vec3, v: &mut Vec3, h: f32, pa: Vec3, pb: Vec3, gravity: Vec3, beta: f32) {
+    let speed = v.length();
+    let drag_step = beta * speed * h;
+    if drag_step <= DRAG_STEP {
+        // One step (the common case): the drag halves share the speed already computed.
+        let half = 0.5 * h;
+        let v0 = *v / (1.0 + beta * speed * half);
+        *x += v0 * h + (h * h) * (pa * (1.0 / 3.0) + pb * (1.0 / 6.0) + 0.5 * gravity);
+        let v1 = v0 + h * (0.5 * (pa + pb) + gravity);
+        *v = clamp_length(drag(v1, beta, half));
+        return;
+    }
+    let n = ((drag_step / DRAG_STEP).ceil() as u32).clamp(1, MAX_SUBSTEPS);
+    let dt = h / n as f32;
+    let slope = (pb - pa) / n as f32;
+    let mut a0 = pa;
+    for _ in 0..n {
+        let a1 = a0 + slope;
+        *v = drag(*v, beta, 0.5 * dt);
+        *x += *v * dt + (dt * dt) * (a0 * (1.0 / 3.0) + a1 * (1.0 / 6.0) + 0.5 * gravity);
+        *v += dt * (0.5 * (a0 + a1) + gravity);
+        *v = clamp_length(drag(*v, beta, 0.5 * dt));
+        a0 = a1;
+    }
+}
+
 /// Quadratic drag over `t`: the exact solution of dv/dt = −β|v|v along v's direction.
 #[inline]
 fn drag(v: Vec3, beta: f32, t: f32) -> Vec3 {
@@ -526,14 +564,14 @@ fn drag(v: Vec3, beta: f32, t: f32) -> Vec3 {
 /// `v` with its length capped at [`MAX_SPEED`]; NaN becomes zero.
 #[inline]
 fn clamp_length(v: Vec3) -> Vec3 {
-    if !v.is_finite() {
-        return Vec3::ZERO;
-    }
-    let l = v.length();
-    if l > MAX_SPEED {
-        v * (MAX_SPEED / l)
-    } else {
+    let l2 = v.length_squared();
+    if l2 <= MAX_SPEED * MAX_SPEED {
         v
+    } else if l2.is_finite() {
+        v * (MAX_SPEED / l2.sqrt())
+    } else {
+        // NaN, or so large that its square overflows.
+        Vec3::ZERO
     }
 }
 
@@ -576,9 +614,9 @@ fn build_fragments(params: &BlastParams, shapes: &[FragmentShape]) -> Fragments 
         let props = s.props();
         f.rest_centre.push(props.centre);
         f.normal.push(props.normal);
-        f.mass
-            .push((props.area * params.thickness * params.density).max(MIN_MASS));
-        f.area.push(props.area);
+        let mass = (props.area * params.thickness * params.density).max(MIN_MASS);
+        f.mass.push(mass);
+        f.load.push(props.area / mass);
         f.bound_radius.push(
             s.vertices
                 .iter()

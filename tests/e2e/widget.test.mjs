@@ -4,7 +4,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { mkdir, writeFile, access } from 'node:fs/promises';
-import { serve, launch } from './browser.mjs';
+import { serve, launch, octahedronGlb } from './browser.mjs';
 
 let srv, ctx;
 before(async () => {
@@ -104,5 +104,49 @@ test('attribute changes take effect and a bad src fires the error event', async 
   assert.equal(r.stillRunning, r.fragments, 'the previous model stays after a failed load');
   // The 404 of the missing model is the only console error allowed.
   assert.deepEqual(problems.filter((x) => !/404/.test(x)), []);
+  await p.close();
+});
+
+test('a widget plays any model at the teapot\'s pace, says so, and time-scale / units / mode work', async () => {
+  const { p, problems } = await page('embed.html');
+  await p.evaluate(() => document.querySelectorAll('blast-view').forEach((w) => w.remove()));
+  const tiny = [...octahedronGlb(0.025)];
+  const r = await p.evaluate(async (bytes) => {
+    const w = document.createElement('blast-view');
+    w.setAttribute('backend', 'webgl');
+    w.setAttribute('controls', '');
+    w.style.height = '200px';
+    document.body.append(w);
+    await w.ready;
+    await w.load(new Uint8Array(bytes));
+    const pace = () => w.shadowRoot.querySelector('.pace').textContent;
+    const out = { model: w.view.model_time_scale(), rate: w.view.time_scale(), label: pace() };
+    w.setAttribute('time-scale', 'real');
+    out.real = [w.view.time_scale(), pace()];
+    w.setAttribute('time-scale', '0.25');
+    out.quarter = w.view.time_scale();
+    w.removeAttribute('time-scale');
+    out.back = w.view.time_scale();
+    w.setAttribute('units', 'cm');
+    out.cm = w.view.stats().diagonal;
+    w.setAttribute('mode', 'absolute');
+    out.mode = w.view.mode();
+    w.detonate();
+    await new Promise((res) => setTimeout(res, 500));
+    out.time = w.view.stats().time;
+    out.finite = [...Array(w.view.stats().fragments).keys()].length > 0;
+    w.remove();
+    return out;
+  }, tiny);
+  assert.ok(r.model > 0.1 && r.model < 0.25, JSON.stringify(r));
+  assert.ok(Math.abs(r.rate - r.model) < 1e-6, JSON.stringify(r));
+  assert.match(r.label, /slow motion × [\d.]+/);
+  assert.deepEqual(r.real, [1, '']);
+  assert.equal(r.quarter, 0.25);
+  assert.ok(Math.abs(r.back - r.model) < 1e-6);
+  assert.ok(r.cm > 0 && r.cm < 0.001, `cm diagonal ${r.cm}`);
+  assert.equal(r.mode, 'absolute');
+  assert.ok(r.time > 0, JSON.stringify(r));
+  assert.deepEqual(problems, []);
   await p.close();
 });

@@ -10,7 +10,7 @@ pub const STEPS: u32 = 200;
 
 /// `Simulation::state_hash` of the default teapot scene after [`STEPS`] steps. Changing the
 /// defaults, the teapot, the fracture or the integrator changes it: update it deliberately.
-pub const GOLDEN_HASH: u64 = 0xce69_5df9_95d5_77e1;
+pub const GOLDEN_HASH: u64 = 0x24df_2b51_1455_697d;
 
 /// Runs the golden scene and returns its state hash.
 pub fn golden_run() -> u64 {
