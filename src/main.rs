@@ -477,6 +477,7 @@ fn bake(o: &Options) -> Result<(), Failure> {
     Ok(())
 }
 
+#[cfg(not(target_arch = "wasm32"))]
 fn figure(o: &Options) -> Result<(), Failure> {
     let (mesh, _) = load(&o.model)?;
     let mut scene = scene(o, &mesh)?;
@@ -493,7 +494,7 @@ fn figure(o: &Options) -> Result<(), Failure> {
     } else {
         &o.out
     };
-    write_png(out, pic.width, pic.height, &pic.rgba)
+    pic.write_png(out)
         .map_err(|e| Failure::Input(format!("{out}: {e}")))?;
     println!(
         "wrote           {out} ({}×{}, t = {})",
@@ -508,11 +509,9 @@ fn figure(o: &Options) -> Result<(), Failure> {
     Ok(())
 }
 
-fn write_png(path: &str, width: u32, height: u32, rgba: &[u8]) -> Result<(), String> {
-    let file = std::fs::File::create(path).map_err(|e| e.to_string())?;
-    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), width, height);
-    enc.set_color(png::ColorType::Rgba);
-    enc.set_depth(png::BitDepth::Eight);
-    let mut w = enc.write_header().map_err(|e| e.to_string())?;
-    w.write_image_data(rgba).map_err(|e| e.to_string())
+#[cfg(target_arch = "wasm32")]
+fn figure(_: &Options) -> Result<(), Failure> {
+    Err(Failure::Input(
+        "figure draws with a native GPU adapter: use a native build".into(),
+    ))
 }
