@@ -147,11 +147,17 @@ impl MotionLaw {
     #[inline]
     pub fn push_accel(&self, load: f32, sample: glam::Vec4) -> Vec3 {
         let (speed, grad) = (sample.x, Vec3::new(sample.y, sample.z, sample.w));
-        let g = grad.length();
-        let a = if g > 0.0 {
-            -grad * (self.push.magnitude(self.alpha, g, speed) * load / g)
-        } else {
-            Vec3::ZERO
+        let a = match self.push {
+            // α g s along −∇v/g: the magnitude of the gradient cancels.
+            PushLaw::Product => grad * (-self.alpha * speed * load),
+            PushLaw::Sum => {
+                let g = grad.length();
+                if g > 0.0 {
+                    -grad * (self.push.magnitude(self.alpha, g, speed) * load / g)
+                } else {
+                    Vec3::ZERO
+                }
+            }
         };
         if a.is_finite() {
             a

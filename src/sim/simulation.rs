@@ -292,66 +292,56 @@ impl Simulation {
     /// ```
     fn move_fragments_over(&mut self, start: f32) {
         let law = self.law;
-        let tau = self.params.tau;
         let time = self.time;
-        let ground = self.params.ground_height();
-        let p = &self.params;
-        let (restitution, friction) = (p.restitution, p.friction);
-        let (spin_damping, rest_speed) = (p.spin_damping, p.rest_speed);
-        let rest_accel = 0.5 * law.gravity.length();
+        let inv_tau = 1.0 / self.params.tau;
+        let contact = Contact::of(&self.params);
         let gravity = law.gravity;
-        let inv_tau = 1.0 / tau;
         let f = &mut self.fragments;
-        for i in 0..f.len() {
-            if f.state[i] != FragmentState::Moving {
+        let n = f.len();
+        // Every array sliced to the same length: the loop runs without bounds checks.
+        let state = &mut f.state[..n];
+        let (wake, load, push) = (&f.wake_time[..n], &f.load[..n], &mut f.push[..n]);
+        let (position, velocity) = (&mut f.position[..n], &mut f.velocity[..n]);
+        let (omega, rotation) = (&mut f.omega[..n], &mut f.rotation[..n]);
+        let (bound, centre) = (&f.bound_radius[..n], &f.rest_centre[..n]);
+        let (points, point_start) = (&f.points, &f.point_start);
+        for i in 0..n {
+            if state[i] != FragmentState::Moving {
                 continue;
             }
-            let from = f.wake_time[i].max(start);
+            let from = wake[i].max(start);
             let h = time - from;
-            let load = f.load[i];
-            let p0 = f.push[i];
+            let p0 = push[i];
             let guess = if p0.is_finite() { p0 } else { Vec3::ZERO };
-            let predicted = f.position[i] + f.velocity[i] * h + (0.5 * h * h) * (guess + gravity);
-            let p1 = law.push_accel(load, sample_all(&self.blasts, time, predicted));
+            let predicted = position[i] + velocity[i] * h + (0.5 * h * h) * (guess + gravity);
+            let p1 = law.push_accel(load[i], sample_all(&self.blasts, time, predicted));
             let p0 = if p0.is_finite() { p0 } else { p1 };
             // The push at the moment this fragment's part of the step begins.
             let pa = p0.lerp(p1, ((from - start) * inv_tau).clamp(0.0, 1.0));
-            let (mut x, mut v) = (f.position[i], f.velocity[i]);
-            translate(&mut x, &mut v, h, pa, p1, gravity, law.drag_k * load);
-            f.push[i] = p1;
-            let w = f.omega[i];
-            let mut q = f.rotation[i];
+            let (mut x, mut v) = (position[i], velocity[i]);
+            translate(&mut x, &mut v, h, pa, p1, gravity, law.drag_k * load[i]);
+            push[i] = p1;
+            let w = omega[i];
+            let mut q = rotation[i];
             if w != Vec3::ZERO {
                 q = (Quat::from_scaled_axis(w * h) * q).normalize();
             }
-
-            if let Some(y0) = ground {
-                if x.y - f.bound_radius[i] < y0 {
-                    let lowest = lowest_point(f, i, x, q);
+            if let Some(y0) = contact.ground {
+                if x.y - bound[i] < y0 {
+                    let pts = &points[point_start[i] as usize..point_start[i + 1] as usize];
+                    let lowest = lowest_point(pts, centre[i], x, q);
                     if lowest < y0 {
                         x.y += y0 - lowest;
-                        let vn = v.y.min(0.0);
-                        v.y -= (1.0 + restitution) * vn;
-                        // Coulomb friction: the tangential impulse is bounded by μ × normal.
-                        let vt = Vec3::new(v.x, 0.0, v.z);
-                        let vt_len = vt.length();
-                        let dv = (friction * (1.0 + restitution) * -vn).min(vt_len);
-                        if vt_len > 0.0 {
-                            v -= vt * (dv / vt_len);
-                        }
-                        // Spin decays with the time spent in contact, not per step.
-                        f.omega[i] = w * libm::expf(-spin_damping * h);
-                        if v.length() < rest_speed && p1.length() < rest_accel {
-                            v = Vec3::ZERO;
-                            f.omega[i] = Vec3::ZERO;
-                            f.state[i] = FragmentState::Resting;
+                        let rests = contact.resolve(&mut v, &mut omega[i], h, p1);
+                        if rests {
+                            state[i] = FragmentState::Resting;
                         }
                     }
                 }
             }
-            f.position[i] = x;
-            f.velocity[i] = v;
-            f.rotation[i] = q;
+            position[i] = x;
+            velocity[i] = v;
+            rotation[i] = q;
         }
     }
 
@@ -517,8 +507,11 @@ fn sample_all(blasts: &[BlastState], time: f32, p: Vec3) -> Vec4 {
 /// from `pa` to `pb` (accelerations), gravity and quadratic drag `beta` = k / (m / A).
 ///
 /// ```text
-///   n sub-steps (n = 1 unless the drag changes the speed by more than 5 % in the step),
-///   each a Strang splitting with the push linear across it (exact without drag):
+///   d = β|v|h ≤ 0.05 (the common case), one step:
+///     x += v h / (1 + d/2) + h² (P_a/3 + P_b/6 + gravity/2)
+///     v  = v / (1 + d) + h ((P_a + P_b)/2 + gravity) / (1 + d/2)
+///   otherwise n = ⌈d / 0.05⌉ sub-steps (at most 64), each a Strang splitting with the push
+///   linear across it:
 ///     v ← drag(v, dt/2)
 ///     x += v dt + dt² (P_a/3 + P_b/6 + gravity/2);   v += dt ((P_a + P_b)/2 + gravity)
 ///     v ← drag(v, dt/2)        drag(v, t) = v / (1 + β|v| t), exact for dv/dt = −β|v|v
@@ -528,12 +521,13 @@ fn translate(x: &mut Vec3, v: &mut Vec3, h: f32, pa: Vec3, pb: Vec3, gravity: Ve
     let speed = v.length();
     let drag_step = beta * speed * h;
     if drag_step <= DRAG_STEP {
-        // One step (the common case): the drag halves share the speed already computed.
-        let half = 0.5 * h;
-        let v0 = *v / (1.0 + beta * speed * half);
-        *x += v0 * h + (h * h) * (pa * (1.0 / 3.0) + pb * (1.0 / 6.0) + 0.5 * gravity);
-        let v1 = v0 + h * (0.5 * (pa + pb) + gravity);
-        *v = clamp_length(drag(v1, beta, half));
+        // One step (the common case; the drag changes the speed by ≤ 5 %): the coasting
+        // speed decays exactly, v / (1 + β|v|h), the kick gained during the step by half as
+        // much, and the position moves at the mid-step speed. Both factors share one |v|.
+        let coast = *v / (1.0 + drag_step);
+        let mid = 1.0 / (1.0 + 0.5 * drag_step);
+        *x += (*v * mid) * h + (h * h) * (pa * (1.0 / 3.0) + pb * (1.0 / 6.0) + 0.5 * gravity);
+        *v = clamp_length(coast + (h * mid) * (0.5 * (pa + pb) + gravity));
         return;
     }
     let n = ((drag_step / DRAG_STEP).ceil() as u32).clamp(1, MAX_SUBSTEPS);
@@ -575,13 +569,60 @@ fn clamp_length(v: Vec3) -> Vec3 {
     }
 }
 
-/// Lowest world y of fragment `i`'s vertices at position `p`, rotation `q`.
-fn lowest_point(f: &Fragments, i: usize, p: Vec3, q: Quat) -> f32 {
-    let c = f.rest_centre[i];
-    f.points_of(i)
+/// Lowest world y of a fragment's rest-pose vertices `points` (rest centre `c`) at position
+/// `p`, rotation `q`.
+fn lowest_point(points: &[Vec3], c: Vec3, p: Vec3, q: Quat) -> f32 {
+    points
         .iter()
         .fold(f32::INFINITY, |lo, &x| lo.min((q * (x - c)).y))
         + p.y
+}
+
+/// Ground contact: the plane, bounce, friction, spin damping and the rest condition.
+#[derive(Clone, Copy)]
+struct Contact {
+    ground: Option<f32>,
+    restitution: f32,
+    friction: f32,
+    spin_damping: f32,
+    rest_speed: f32,
+    /// A push (acceleration) below this lets a slow piece come to rest: half of gravity.
+    rest_accel: f32,
+}
+
+impl Contact {
+    fn of(p: &BlastParams) -> Self {
+        Self {
+            ground: p.ground_height(),
+            restitution: p.restitution,
+            friction: p.friction,
+            spin_damping: p.spin_damping,
+            rest_speed: p.rest_speed,
+            rest_accel: 0.5 * p.gravity.length(),
+        }
+    }
+
+    /// A fragment touching the ground for `h` seconds with velocity `v`, spin `w` and the
+    /// field's push `push` (acceleration): bounce off (restitution), Coulomb friction on the
+    /// tangential speed, spin decay with the contact time. Returns true when it comes to rest.
+    fn resolve(&self, v: &mut Vec3, w: &mut Vec3, h: f32, push: Vec3) -> bool {
+        let vn = v.y.min(0.0);
+        v.y -= (1.0 + self.restitution) * vn;
+        // The tangential impulse is bounded by μ × the normal one.
+        let vt = Vec3::new(v.x, 0.0, v.z);
+        let vt_len = vt.length();
+        let dv = (self.friction * (1.0 + self.restitution) * -vn).min(vt_len);
+        if vt_len > 0.0 {
+            *v -= vt * (dv / vt_len);
+        }
+        *w *= libm::expf(-self.spin_damping * h);
+        if v.length() < self.rest_speed && push.length() < self.rest_accel {
+            *v = Vec3::ZERO;
+            *w = Vec3::ZERO;
+            return true;
+        }
+        false
+    }
 }
 
 /// The default half extent of a blast's grid: 3 × the radius of the fragments' bounding
