@@ -61,7 +61,8 @@ fn fragments(c: &mut Criterion) {
         };
         let mut sim =
             Simulation::new(params, &plates(count), &[BlastSpec::at(Vec3::ZERO)]).unwrap();
-        // Wake everything (front past 0.25 m) while the field is still strong.
+        // Wake everything (front past 0.25 m) while the field is still strong; at the
+        // defaults the plates are still inside the field, so every update samples it.
         for _ in 0..5 {
             sim.step();
         }

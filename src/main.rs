@@ -25,6 +25,17 @@ use blastfield::report;
 use blastfield::scene::{in_metres, Scene, Settings};
 use blastfield::sim::{params, FragmentState, ModelScale, ScaleMode, Units};
 
+/// `println!` that ends the program quietly (status 0) when standard output is closed, as
+/// `cat` and `grep` do under `| head`, instead of panicking with "Broken pipe".
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        if writeln!(std::io::stdout(), $($arg)*).is_err() {
+            std::process::exit(0);
+        }
+    }};
+}
+
 const USAGE: &str = "usage:
   blastfield inspect MODEL
   blastfield fracture MODEL [--pieces N] [--seed S] [--thickness M] [--parts]
@@ -301,7 +312,7 @@ fn run(args: &[String]) -> Result<(), Failure> {
             Ok(())
         }
         "-h" | "--help" | "help" => {
-            println!("{USAGE}");
+            say!("{USAGE}");
             Ok(())
         }
         other => Err(Failure::Usage(format!("unknown command `{other}`"))),
@@ -316,22 +327,22 @@ fn inspect(o: &Options) -> Result<(), Failure> {
     let b = mesh
         .bounds()
         .ok_or_else(|| Failure::Input(format!("{}: no vertices", o.model)))?;
-    println!("model       {}", o.model);
-    println!("triangles   {}", mesh.triangles.len());
-    println!("vertices    {}", mesh.positions.len());
-    println!(
+    say!("model       {}", o.model);
+    say!("triangles   {}", mesh.triangles.len());
+    say!("vertices    {}", mesh.positions.len());
+    say!(
         "parts       {} (mesh nodes; `--parts` uses them as fragments)",
         mesh.part_count.max(1)
     );
-    println!(
+    say!(
         "bounds      min {:.4?}  max {:.4?}  (m)",
         b.min.to_array(),
         b.max.to_array()
     );
-    println!("area        {:.5} m²", mesh.area());
-    println!("uvs/colours {}/{}", mesh.has_uvs, mesh.has_colors);
+    say!("area        {:.5} m²", mesh.area());
+    say!("uvs/colours {}/{}", mesh.has_uvs, mesh.has_colors);
     for (i, m) in mesh.materials.iter().enumerate() {
-        println!(
+        say!(
             "material {i}  {:<16} base colour {:.3?}{}",
             m.name,
             m.base_color.to_array(),
@@ -343,13 +354,13 @@ fn inspect(o: &Options) -> Result<(), Failure> {
         );
     }
     for w in &warnings {
-        println!("warning     {w}");
+        say!("warning     {w}");
     }
-    println!("loaded in   {load_ms:.1} ms");
+    say!("loaded in   {load_ms:.1} ms");
     let t1 = Instant::now();
     let f = fracture(&mesh, &cut_params(o, &mesh)?)
         .map_err(|e| Failure::Input(format!("{}: {e}", o.model)))?;
-    println!(
+    say!(
         "fracture    {} pieces requested → {} fragments ({} islands), {} render triangles, {:.1} ms",
         o.pieces,
         f.fragments.len(),
@@ -373,28 +384,35 @@ fn cut(o: &Options) -> Result<(), Failure> {
         .iter()
         .fold((f32::INFINITY, 0.0f32), |(l, h), &a| (l.min(a), h.max(a)));
     let mean = areas.iter().sum::<f32>() / areas.len().max(1) as f32;
-    println!(
+    say!(
         "fragments       {} (requested {}, non-empty cells {}, islands {}, merged {})",
-        r.produced, r.requested, r.cells_nonempty, r.islands, r.islands_merged
+        r.produced,
+        r.requested,
+        r.cells_nonempty,
+        r.islands,
+        r.islands_merged
     );
-    println!(
+    say!(
         "triangles       {} in, {} split along cracks, {} degenerate dropped",
-        r.triangles_in, r.triangles_split, r.degenerate_dropped
+        r.triangles_in,
+        r.triangles_split,
+        r.degenerate_dropped
     );
-    println!(
+    say!(
         "render mesh     {} vertices, {} triangles",
         f.render.vertex_count(),
         f.render.triangle_count()
     );
-    println!(
+    say!(
         "area            mesh {:.6} m², fragments {:.6} m²",
-        r.mesh_area, r.fragment_area
+        r.mesh_area,
+        r.fragment_area
     );
-    println!(
+    say!(
         "fragment area   min {lo:.3e}  mean {mean:.3e}  max {hi:.3e} m²  (max/min {:.1})",
         hi / lo.max(f32::MIN_POSITIVE)
     );
-    println!("time            {ms:.1} ms");
+    say!("time            {ms:.1} ms");
     Ok(())
 }
 
@@ -410,7 +428,7 @@ fn simulate(o: &Options) -> Result<(), Failure> {
         let times: Vec<f32> = times.iter().map(|t| t * k).collect();
         let r = report::run(&mut scene, &o.model, &times);
         let json = serde_json::to_string(&r).map_err(|e| Failure::Input(e.to_string()))?;
-        println!("{json}");
+        say!("{json}");
         return Ok(());
     }
     let steps = (o.seconds.unwrap_or(2.0) / scene.sim.params().tau).round() as u32;
@@ -424,24 +442,24 @@ fn simulate(o: &Options) -> Result<(), Failure> {
     let spread = (0..f.len())
         .map(|i| (f.position[i] - f.rest_centre[i]).length())
         .fold(0.0f32, f32::max);
-    println!(
+    say!(
         "blast point     {:.4?}",
         scene.sim.blast(0).point.to_array()
     );
-    println!(
+    say!(
         "fragments       {} ({} moving, {} resting, {} still)",
         f.len(),
         f.count(FragmentState::Moving),
         f.count(FragmentState::Resting),
         f.count(FragmentState::Still)
     );
-    println!(
+    say!(
         "simulated       {:.2} s in {steps} steps, {ms:.1} ms ({:.3} ms/step)",
         scene.sim.time(),
         ms / f64::from(steps.max(1))
     );
-    println!("largest speed   {speed_max:.2} m/s, farthest flight {spread:.2} m");
-    println!("state hash      {:#018x}", scene.sim.state_hash());
+    say!("largest speed   {speed_max:.2} m/s, farthest flight {spread:.2} m");
+    say!("state hash      {:#018x}", scene.sim.state_hash());
     Ok(())
 }
 
@@ -460,16 +478,20 @@ fn bake(o: &Options) -> Result<(), Failure> {
         bake_glb_with_stats(&mut scene, &opts).map_err(|e| Failure::Input(e.to_string()))?;
     let bake_ms = t1.elapsed().as_secs_f64() * 1e3;
     std::fs::write(&o.out, &bytes).map_err(|e| Failure::Input(format!("{}: {e}", o.out)))?;
-    println!("wrote           {} ({} bytes)", o.out, bytes.len());
-    println!(
+    say!("wrote           {} ({} bytes)", o.out, bytes.len());
+    say!(
         "nodes           {} fragments, {} vertices, {} triangles",
-        stats.nodes, stats.vertices, stats.triangles
+        stats.nodes,
+        stats.vertices,
+        stats.triangles
     );
-    println!(
+    say!(
         "keys            {} in {} channels ({} samples per channel before collapsing)",
-        stats.keys, stats.channels, stats.samples
+        stats.keys,
+        stats.channels,
+        stats.samples
     );
-    println!(
+    say!(
         "time            cut {cut_ms:.1} ms, bake {bake_ms:.1} ms ({} steps, {:.2} s simulated)",
         stats.steps,
         scene.sim.time()
@@ -496,7 +518,7 @@ fn figure(o: &Options) -> Result<(), Failure> {
     };
     pic.write_png(out)
         .map_err(|e| Failure::Input(format!("{out}: {e}")))?;
-    println!(
+    say!(
         "wrote           {out} ({}×{}, t = {})",
         pic.width,
         pic.height,

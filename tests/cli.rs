@@ -192,3 +192,33 @@ fn figure_draws_the_blast_at_the_paper_times() {
     assert_eq!(u32::from_be_bytes(bytes[20..24].try_into().unwrap()), 54);
     let _ = std::fs::remove_file(&out);
 }
+
+#[test]
+fn a_closed_output_pipe_ends_the_tool_quietly() {
+    use std::io::Read;
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_blastfield"))
+        .args(["params"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Read one byte, then close the pipe, as `| head -c 1` does.
+    let mut out = child.stdout.take().unwrap();
+    let mut byte = [0u8; 1];
+    out.read_exact(&mut byte).unwrap();
+    drop(out);
+    let status = child.wait().unwrap();
+    let mut err = String::new();
+    child
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut err)
+        .unwrap();
+    assert!(
+        !err.contains("panicked") && !err.contains("Broken pipe"),
+        "{err}"
+    );
+    assert!(status.success() || status.code().is_none(), "{status:?}");
+}
