@@ -407,7 +407,8 @@ fn stencil_row(
 #[inline]
 pub fn sample_trilinear(grid: &Grid, values: &[Vec4], p: Vec3) -> Vec4 {
     let n = grid.n;
-    let g = grid.to_grid(p);
+    // × 1/h rather than ÷ h: the reciprocal does not wait for the point.
+    let g = (p - grid.origin) * (1.0 / grid.h);
     let top = (n - 1) as f32;
     // Written so that NaN fails every comparison and lands outside.
     if !(g.x >= 0.0 && g.y >= 0.0 && g.z >= 0.0 && g.x <= top && g.y <= top && g.z <= top) {
