@@ -481,8 +481,7 @@ fn the_simulation_integrates_drag_exactly_at_any_step() {
     }
 }
 
-/// `sim` with fragment 0 moving at `v` (the public state is read-only: rebuild through a
-/// clone of the fragments).
+/// `sim` with fragment 0 moving at `v`.
 fn with_velocity(mut sim: Simulation, v: Vec3) -> Simulation {
     sim.set_velocity(0, v);
     sim
