@@ -253,13 +253,12 @@ mod gltf_uris {
 }
 
 /// The settings with every `--param` applied, each checked against its range: the
-/// reference range in relative mode, the range scaled to the model (`mesh`, in metres) in
-/// absolute mode.
-fn settings(o: &Options, mesh: &Mesh) -> Result<Settings, Failure> {
+/// reference range in relative mode, the range scaled to the model (`scale`) in absolute
+/// mode.
+fn settings(o: &Options, scale: &ModelScale) -> Result<Settings, Failure> {
     let mut s = o.settings.clone();
-    let scale = model_scale(mesh).ratio();
     let at = if s.mode == ScaleMode::Absolute {
-        scale
+        scale.ratio()
     } else {
         1.0
     };
@@ -273,28 +272,34 @@ fn settings(o: &Options, mesh: &Mesh) -> Result<Settings, Failure> {
 
 fn model_scale(mesh: &Mesh) -> ModelScale {
     mesh.bounds()
-        .map(|b| ModelScale::of_points([b.min, b.max].iter()))
+        .map(|b| ModelScale::of_box(b.min, b.max))
         .unwrap_or_default()
 }
 
-/// The cut for `fracture` and `inspect` (which cut without a scene; `mesh` in metres): the
-/// thickness is the parameter's, made effective for the model.
-fn cut_params(o: &Options, mesh: &Mesh) -> Result<FractureParams, Failure> {
-    let s = settings(o, mesh)?;
-    Ok(FractureParams {
+/// The cut (pieces, seed, parts). A scene sets the shell thickness itself; `fracture` and
+/// `inspect`, which cut without one, pass [`effective_thickness`].
+fn cut_params(o: &Options, thickness: f32) -> FractureParams {
+    FractureParams {
         pieces: o.pieces,
         seed: o.seed,
-        thickness: model_scale(mesh).effective(&s.params, s.mode).thickness,
+        thickness,
         use_parts: o.parts,
         ..FractureParams::default()
-    })
+    }
+}
+
+/// The shell thickness the parameters give `mesh` (in metres).
+fn effective_thickness(o: &Options, mesh: &Mesh) -> Result<f32, Failure> {
+    let scale = model_scale(mesh);
+    let s = settings(o, &scale)?;
+    Ok(scale.effective(&s.params, s.mode).thickness)
 }
 
 fn scene(o: &Options, mesh: &Mesh) -> Result<Scene, Failure> {
-    let metres = in_metres(mesh, o.settings.units);
-    let settings = settings(o, &metres)?;
-    Scene::new(mesh, &cut_params(o, &metres)?, &settings, &[])
-        .map_err(|e| Failure::Input(format!("{}: {e}", o.model)))
+    let scale = model_scale(&in_metres(mesh, o.settings.units));
+    let settings = settings(o, &scale)?;
+    let cut = cut_params(o, 0.0); // Scene::new cuts with the effective thickness.
+    Scene::new(mesh, &cut, &settings, &[]).map_err(|e| Failure::Input(format!("{}: {e}", o.model)))
 }
 
 fn run(args: &[String]) -> Result<(), Failure> {
@@ -358,7 +363,7 @@ fn inspect(o: &Options) -> Result<(), Failure> {
     }
     say!("loaded in   {load_ms:.1} ms");
     let t1 = Instant::now();
-    let f = fracture(&mesh, &cut_params(o, &mesh)?)
+    let f = fracture(&mesh, &cut_params(o, effective_thickness(o, &mesh)?))
         .map_err(|e| Failure::Input(format!("{}: {e}", o.model)))?;
     say!(
         "fracture    {} pieces requested → {} fragments ({} islands), {} render triangles, {:.1} ms",
@@ -375,7 +380,7 @@ fn cut(o: &Options) -> Result<(), Failure> {
     let (mesh, _) = load(&o.model)?;
     let mesh = in_metres(&mesh, o.settings.units);
     let t0 = Instant::now();
-    let f = fracture(&mesh, &cut_params(o, &mesh)?)
+    let f = fracture(&mesh, &cut_params(o, effective_thickness(o, &mesh)?))
         .map_err(|e| Failure::Input(format!("{}: {e}", o.model)))?;
     let ms = t0.elapsed().as_secs_f64() * 1e3;
     let r = &f.report;

@@ -110,15 +110,11 @@ pub fn run(scene: &mut Scene, model: &str, times: &[f32]) -> Report {
     let camera = scene.start_camera();
     let diagonal = scene.scale.diagonal;
     scene.sim.reset();
-    let tau = scene.sim.params().tau;
     let mut sorted: Vec<(usize, f32)> = times.iter().copied().enumerate().collect();
     sorted.sort_by(|a, b| a.1.total_cmp(&b.1));
     let mut out = vec![None; times.len()];
     for (i, t) in sorted {
-        let steps = crate::sim::steps_to_reach(t, tau);
-        while scene.sim.steps() < steps {
-            scene.sim.step();
-        }
+        scene.sim.run_to(t);
         out[i] = Some(moment(&scene.sim, diagonal, &camera));
     }
     Report {

@@ -114,7 +114,7 @@ impl Scene {
             .bounds()
             .filter(|_| !mesh.triangles.is_empty())
             .ok_or(SceneError::Empty)?;
-        let scale = ModelScale::of_points([bounds.min, bounds.max].iter());
+        let scale = ModelScale::of_box(bounds.min, bounds.max);
         let params = scale.effective(&settings.params, settings.mode);
         // Check the parameters before the (costly) cut.
         params

@@ -63,60 +63,28 @@ fn without_a_field_a_fragment_is_an_exact_projectile() {
 }
 
 #[test]
-fn drag_only_matches_the_closed_form_at_first_order() {
-    // dv/dt = −k v²/m  ⇒  v(t) = v₀ / (1 + k v₀ t / m). The scheme evaluates the force at the
-    // start of each step (explicit Euler for v), so the error is O(τ): halving τ halves it.
-    let (k, m, v0, t_end) = (0.1f32, 0.2f32, 20.0f32, 0.5f32);
-    let exact = v0 / (1.0 + k * v0 * t_end / m);
-    let mut errors = Vec::new();
-    for tau in [0.01f32, 0.005, 0.0025] {
-        let law = MotionLaw {
-            alpha: 0.0,
-            push: PushLaw::Product,
-            drag_k: k,
-            gravity: Vec3::ZERO,
-            tau,
-        };
-        let (mut p, mut v) = (Vec3::ZERO, Vec3::new(v0, 0.0, 0.0));
-        for _ in 0..(t_end / tau).round() as u32 {
-            let a = law.acceleration(m, v, 0.0, Vec3::ZERO);
-            (p, v) = law.integrate(p, v, a);
-        }
-        assert!(v.y == 0.0 && v.z == 0.0 && p.x > 0.0);
-        errors.push(((v.x - exact) / exact).abs());
-    }
-    println!("drag: relative errors {errors:?}");
-    assert!(errors[0] < 0.05, "{errors:?}");
-    for w in errors.windows(2) {
-        let order = (w[0] / w[1]).log2();
-        assert!((0.8..1.3).contains(&order), "order {order} ({errors:?})");
-    }
-}
-
-#[test]
 fn push_laws_follow_their_formulas() {
     let law = MotionLaw {
         alpha: 2.0,
         push: PushLaw::Product,
         drag_k: 0.0,
         gravity: Vec3::ZERO,
-        tau: 0.01,
     };
-    // ∇v = (−3, 0, 4): g = 5, d = (0.6, 0, −0.8); s = 7; m = 0.5.
-    let grad = Vec3::new(-3.0, 0.0, 4.0);
-    let a = law.acceleration(0.5, Vec3::ZERO, 7.0, grad);
-    assert!((a - Vec3::new(0.6, 0.0, -0.8) * (2.0 * 5.0 * 7.0 / 0.5)).length() < 1e-4);
+    // ∇v = (−3, 0, 4): g = 5, d = (0.6, 0, −0.8); s = 7; area per mass 2 m²/kg.
+    let sample = glam::Vec4::new(7.0, -3.0, 0.0, 4.0);
+    let a = law.push_accel(2.0, sample);
+    assert!((a - Vec3::new(0.6, 0.0, -0.8) * (2.0 * 5.0 * 7.0 * 2.0)).length() < 1e-3);
     let sum = MotionLaw {
         push: PushLaw::Sum,
         ..law
     };
-    let a = sum.acceleration(0.5, Vec3::ZERO, 7.0, grad);
-    assert!((a - Vec3::new(0.6, 0.0, -0.8) * ((2.0 * 5.0 + 7.0) / 0.5)).length() < 1e-4);
-    // No gradient: no push, whatever the speed.
-    assert_eq!(
-        law.acceleration(0.5, Vec3::ZERO, 7.0, Vec3::ZERO),
-        Vec3::ZERO
-    );
+    let a = sum.push_accel(2.0, sample);
+    assert!((a - Vec3::new(0.6, 0.0, -0.8) * ((2.0 * 5.0 + 7.0) * 2.0)).length() < 1e-3);
+    // No gradient: no push, whatever the speed; a sample that is not finite pushes nothing.
+    let flat = glam::Vec4::new(7.0, 0.0, 0.0, 0.0);
+    assert_eq!(law.push_accel(2.0, flat), Vec3::ZERO);
+    assert_eq!(sum.push_accel(2.0, flat), Vec3::ZERO);
+    assert_eq!(law.push_accel(2.0, glam::Vec4::NAN), Vec3::ZERO);
 }
 
 #[test]
@@ -466,7 +434,8 @@ fn the_simulation_integrates_drag_exactly_at_any_step() {
         let v0 = 20.0f32;
         let beta = k / (params.thickness * params.density);
         // Give it a speed and let it coast.
-        let mut state = with_velocity(sim, Vec3::new(v0, 0.0, 0.0));
+        let mut state = sim;
+        state.set_velocity(0, Vec3::new(v0, 0.0, 0.0));
         let t0 = state.time();
         for _ in 0..(0.5 / tau).round() as u32 {
             state.step();
@@ -479,12 +448,6 @@ fn the_simulation_integrates_drag_exactly_at_any_step() {
             "k {k}, τ {tau}: {got} vs {exact}"
         );
     }
-}
-
-/// `sim` with fragment 0 moving at `v`.
-fn with_velocity(mut sim: Simulation, v: Vec3) -> Simulation {
-    sim.set_velocity(0, v);
-    sim
 }
 
 #[test]

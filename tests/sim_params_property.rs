@@ -103,44 +103,18 @@ fn params(rng: &mut Rng, scale: f32, mode: ScaleMode) -> BlastParams {
             ScaleMode::Absolute => blastfield::sim::params::scale_factor(f.unit, scale),
         };
         let v = draw(rng, f.kind, factor);
-        // Numbers go straight into the fields (so that bad ones reach `validate`); switches
-        // through `set`, which refuses anything but 0 and 1.
-        if !raw_set(&mut p, f.name, v) {
-            let _ = p.set(f.name, v);
+        // Straight into the field, so that bad values reach `validate`; gravity's x and z,
+        // which no name reaches, get a share of the same value.
+        f.write_unchecked(&mut p, v);
+        if f.name == "gravity" {
+            p.gravity.x = 0.1 * v;
+            p.gravity.z = -0.05 * v;
         }
     }
     if mode == ScaleMode::Relative && p.grid_nodes > 33 {
         p.grid_nodes = 33;
     }
     p
-}
-
-/// Writes a value no range check would pass straight into the struct.
-fn raw_set(p: &mut BlastParams, name: &str, v: f32) -> bool {
-    match name {
-        "u" => p.u = v,
-        "radius" => p.radius = v,
-        "a" => p.a = v,
-        "c" => p.c = v,
-        "tau" => p.tau = v,
-        "extent" => p.extent = v,
-        "front_speed" => p.front_speed = v,
-        "drag_k" => p.drag_k = v,
-        "push_alpha" => p.push_alpha = v,
-        "torque_b" => p.torque_b = v,
-        "gravity" => p.gravity = Vec3::new(v * 0.1, v, -v * 0.05),
-        "density" => p.density = v,
-        "thickness" => p.thickness = v,
-        "ground" => p.ground = v,
-        "restitution" => p.restitution = v,
-        "friction" => p.friction = v,
-        "spin_damping" => p.spin_damping = v,
-        "rest_speed" => p.rest_speed = v,
-        "grid_nodes" if v.is_finite() && v >= 0.0 => p.grid_nodes = v as u32,
-        "max_steps_per_advance" if v.is_finite() && v >= 0.0 => p.max_steps_per_advance = v as u32,
-        _ => return false,
-    }
-    true
 }
 
 /// A model of `k` times a 0.5 m cloud of plates, resting on y = 0.

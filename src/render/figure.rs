@@ -85,12 +85,8 @@ pub async fn figure(
     let width = n * panel_width + n.saturating_sub(1) * GAP;
     let mut rgba = vec![255u8; (width * panel_height * 4) as usize];
     scene.sim.reset();
-    let tau = scene.sim.params().tau;
     for (k, &t) in times.iter().enumerate() {
-        let steps = crate::sim::steps_to_reach(t, tau);
-        while scene.sim.steps() < steps {
-            scene.sim.step();
-        }
+        scene.sim.run_to(t);
         renderer.update(&scene.sim, view.show_slice);
         renderer.render(&target.view, panel_width, panel_height, &scene.sim, &view);
         let panel = target.read_rgba(&device, &queue).await?;

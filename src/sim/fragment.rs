@@ -121,26 +121,9 @@ pub struct MotionLaw {
     pub drag_k: f32,
     /// Gravity (m/s²).
     pub gravity: Vec3,
-    /// Time step τ (s).
-    pub tau: f32,
 }
 
 impl MotionLaw {
-    /// Acceleration of a fragment of areal mass `m` (mass / outer area, kg/m²) with velocity
-    /// `vel`, given the summed field sample `speed` (s) and `grad` (∇v) at its centre.
-    #[inline]
-    pub fn acceleration(&self, m: f32, vel: Vec3, speed: f32, grad: Vec3) -> Vec3 {
-        let g = grad.length();
-        let push = if g > 0.0 {
-            // d = −∇v/|∇v|
-            -grad * (self.push.magnitude(self.alpha, g, speed) / g)
-        } else {
-            Vec3::ZERO
-        };
-        let drag = -self.drag_k * vel.length() * vel;
-        (push + drag) / m + self.gravity
-    }
-
     /// The push alone as an acceleration, `F_push / m`, for a fragment whose outer area per
     /// unit mass is `load` (m²/kg), from a summed field sample `(s, ∇v)`: zero where the
     /// gradient vanishes or the sample is not finite.
@@ -164,13 +147,6 @@ impl MotionLaw {
         } else {
             Vec3::ZERO
         }
-    }
-
-    /// One step of the method's integrator: returns the new position and velocity.
-    #[inline]
-    pub fn integrate(&self, pos: Vec3, vel: Vec3, acc: Vec3) -> (Vec3, Vec3) {
-        let t = self.tau;
-        (pos + vel * t + acc * (0.5 * t * t), vel + acc * t)
     }
 }
 

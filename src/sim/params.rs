@@ -201,6 +201,12 @@ impl FieldInfo {
         (self.get)(&BlastParams::default())
     }
 
+    /// Writes `v` into `p` as this parameter's number, with no check at all: for tests that
+    /// must hand [`BlastParams::validate`] values no setter would let through.
+    pub fn write_unchecked(&self, p: &mut BlastParams, v: f32) {
+        (self.put)(p, v);
+    }
+
     /// Froude exponent of the unit.
     pub fn exponent(&self) -> f32 {
         self.unit.froude_exponent()
@@ -534,10 +540,7 @@ impl BlastParams {
         for f in FIELDS {
             f.check((f.get)(self), scale)?;
         }
-        let gravity = FIELDS
-            .iter()
-            .find(|f| f.name == "gravity")
-            .expect("gravity is in the table");
+        let gravity = field("gravity").expect("gravity is in the table");
         for (name, g) in [("gravity.x", self.gravity.x), ("gravity.z", self.gravity.z)] {
             gravity
                 .check(g, scale)

@@ -142,6 +142,11 @@ impl ModelScale {
         }
     }
 
+    /// The scale of an axis-aligned box `lo … hi` (a model's bounds).
+    pub fn of_box(lo: Vec3, hi: Vec3) -> Self {
+        Self::of_points([lo, hi].iter())
+    }
+
     /// λ = L / L_ref.
     pub fn ratio(&self) -> f32 {
         self.diagonal / REFERENCE_SIZE

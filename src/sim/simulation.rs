@@ -206,7 +206,6 @@ impl Simulation {
             push: params.push_law,
             drag_k: params.drag_k,
             gravity: params.gravity,
-            tau: params.tau,
         };
         Ok(Self {
             params,
@@ -270,6 +269,15 @@ impl Simulation {
         self.time = end;
         self.move_fragments_over(start);
         self.steps += 1;
+    }
+
+    /// Steps until the simulated time first reaches `t` (s; see [`steps_to_reach`]); nothing
+    /// when it already has.
+    pub fn run_to(&mut self, t: f32) {
+        let steps = steps_to_reach(t, self.params.tau);
+        while self.steps < steps {
+            self.step();
+        }
     }
 
     /// Step 5 of [`Simulation::step`] alone, over the step that ends at the current time:
