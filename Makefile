@@ -19,7 +19,7 @@ export PATH := $(HOME)/.cargo/bin:$(PATH)
 
 NPM_DIR := $(TARGET_DIR)/npm/blastfield
 
-.PHONY: all deps rust-deps tools node-deps system-deps test test-native test-wasm test-e2e lint wasm-check web npm demo bench soak docs clean
+.PHONY: all deps rust-deps tools node-deps system-deps test test-native test-nogpu test-wasm test-e2e lint wasm-check web web-bench npm demo bench soak docs clean
 
 all: test
 
@@ -59,7 +59,7 @@ deps: rust-deps system-deps tools node-deps
 
 web: rust-deps tools node-deps
 	$(CARGO) build --profile $(WASM_PROFILE) --lib --target $(WASM_TARGET)
-	rm -rf www/pkg
+	rm -rf www/pkg www/pkg-bench
 	wasm-bindgen --target web --out-dir www/pkg $(WASM_FILE)
 	node_modules/.bin/wasm-opt -Oz www/pkg/blastfield_bg.wasm -o www/pkg/blastfield_bg.wasm
 	@ls -l www/pkg/blastfield_bg.wasm | awk '{printf "www/pkg/blastfield_bg.wasm: %d bytes\n", $$5}'
@@ -72,22 +72,41 @@ npm: rust-deps tools node-deps
 	node scripts/npm_package.mjs $(NPM_DIR)
 	cd $(NPM_DIR) && npm pack --pack-destination ..
 
+# The same build with the benchmark entry points (`--features bench-exports`), for `make bench`
+# only: the shipped www/pkg leaves them out.
+web-bench: rust-deps tools node-deps
+	$(CARGO) build --profile $(WASM_PROFILE) --lib --target $(WASM_TARGET) --features bench-exports
+	rm -rf www/pkg-bench
+	wasm-bindgen --target web --out-dir www/pkg-bench $(WASM_FILE)
+	node_modules/.bin/wasm-opt -Oz www/pkg-bench/blastfield_bg.wasm -o www/pkg-bench/blastfield_bg.wasm
+
 demo: web
 	@echo "blastfield demo: http://127.0.0.1:$(PORT)/   (Ctrl-C stops the server)"
 	python3 -m http.server $(PORT) --bind 127.0.0.1 --directory www
 
 # ---- tests ------------------------------------------------------------------------------
 
-test: deps lint test-native wasm-check web npm test-wasm test-e2e
+test: deps lint test-native test-nogpu wasm-check web npm test-wasm test-e2e
 
+# No function over 100 lines (clippy.toml), in every build: default, browser, no GPU.
+CLIPPY_DENY := -D warnings -D clippy::too_many_lines
 lint:
 	$(CARGO) fmt --all -- --check
-	$(CARGO) clippy --release --all-targets -- -D warnings
-	$(CARGO) clippy --release --lib --target $(WASM_TARGET) -- -D warnings
+	$(CARGO) clippy --release --all-targets -- $(CLIPPY_DENY)
+	$(CARGO) clippy --release --lib --target $(WASM_TARGET) -- $(CLIPPY_DENY)
+	$(CARGO) clippy --release --all-targets --no-default-features -- $(CLIPPY_DENY)
 
 test-native:
 	$(CARGO) test --release --all-targets
 	$(CARGO) test --release --doc
+
+# The layers below the renderer build and pass their tests without the GPU and web features,
+# and that build's dependency tree holds no wgpu.
+test-nogpu:
+	$(CARGO) test --release --no-default-features
+	@if $(CARGO) tree --no-default-features -e normal --prefix none | grep -q '^wgpu'; then \
+	  echo "wgpu is in the --no-default-features build"; exit 1; fi
+	@echo "no-default-features: no wgpu in the dependency tree"
 
 wasm-check: rust-deps
 	$(CARGO) build --release --lib --target $(WASM_TARGET)
@@ -101,7 +120,7 @@ test-e2e: node-deps system-deps
 
 # ---- benchmarks -------------------------------------------------------------------------
 
-bench: deps web
+bench: deps web web-bench
 	$(CARGO) bench --benches
 	node tests/e2e/bench.mjs
 	python3 scripts/bench_summary.py
@@ -121,4 +140,4 @@ docs: rust-deps system-deps
 
 clean:
 	$(CARGO) clean
-	rm -rf www/pkg
+	rm -rf www/pkg www/pkg-bench

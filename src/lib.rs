@@ -12,14 +12,21 @@
 //! - [`scene`]: mesh → fragments → simulation, with parameters scaled to the model.
 //! - [`report`]: what a viewer sees of a blast, as numbers (displacement, rotation, in view).
 //! - [`camera`]: the orbit camera and the start view that frames the debris.
+//! - [`view`]: the camera and display options a renderer draws with.
+//! - [`session`]: one blast view's state and every user action on it, without GPU or web.
+//! - `render` (feature `gpu`): the wgpu renderer, offscreen pictures.
+//! - `web` (feature `web`, wasm32 only): the browser handle, a thin layer over a session.
 
 pub mod bake;
 pub mod camera;
 pub mod fracture;
 pub mod model;
+#[cfg(feature = "gpu")]
 pub mod render;
 pub mod report;
 pub mod scene;
+pub mod session;
 pub mod sim;
-#[cfg(target_arch = "wasm32")]
+pub mod view;
+#[cfg(all(target_arch = "wasm32", feature = "web"))]
 pub mod web;

@@ -18,11 +18,12 @@ use std::path::Path;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use blastfield::bake::{bake_glb_with_stats, BakeOptions};
+use blastfield::bake::BakeOptions;
 use blastfield::fracture::{fracture, FractureParams};
-use blastfield::model::{load_gltf, teapot_default, Mesh};
+use blastfield::model::Mesh;
 use blastfield::report;
-use blastfield::scene::{in_metres, Scene, Settings};
+use blastfield::scene::{in_metres, Settings};
+use blastfield::session::{monotonic_ms, Model, Session};
 use blastfield::sim::{params, FragmentState, ModelScale, ScaleMode, Units};
 
 /// `println!` that ends the program quietly (status 0) when standard output is closed, as
@@ -208,9 +209,9 @@ fn times(flag: &str, list: &str) -> Result<Vec<f32>, Failure> {
 }
 
 /// Loads a model; a `.gltf`'s external files are read from its folder.
-fn load(model: &str) -> Result<(Mesh, Vec<String>), Failure> {
+fn load(model: &str) -> Result<Model, Failure> {
     if model == "teapot" {
-        return Ok((teapot_default(), Vec::new()));
+        return Ok(Model::teapot());
     }
     let path = Path::new(model);
     let bytes = std::fs::read(path).map_err(|e| Failure::Input(format!("{model}: {e}")))?;
@@ -223,9 +224,7 @@ fn load(model: &str) -> Result<(Mesh, Vec<String>), Failure> {
             }
         }
     }
-    let loaded =
-        load_gltf(&bytes, &resources).map_err(|e| Failure::Input(format!("{model}: {e}")))?;
-    Ok((loaded.mesh, loaded.warnings))
+    Model::from_gltf(model, &bytes, &resources).map_err(|e| Failure::Input(e.to_string()))
 }
 
 /// Just enough JSON scanning to find the relative URIs a `.gltf` names (the loader itself
@@ -257,14 +256,8 @@ mod gltf_uris {
 /// mode.
 fn settings(o: &Options, scale: &ModelScale) -> Result<Settings, Failure> {
     let mut s = o.settings.clone();
-    let at = if s.mode == ScaleMode::Absolute {
-        scale.ratio()
-    } else {
-        1.0
-    };
     for (k, v) in &o.params {
-        s.params
-            .set_at(k, *v, at)
+        s.set(k, *v, scale)
             .map_err(|e| Failure::Input(e.to_string()))?;
     }
     Ok(s)
@@ -295,11 +288,12 @@ fn effective_thickness(o: &Options, mesh: &Mesh) -> Result<f32, Failure> {
     Ok(scale.effective(&s.params, s.mode).thickness)
 }
 
-fn scene(o: &Options, mesh: &Mesh) -> Result<Scene, Failure> {
-    let scale = model_scale(&in_metres(mesh, o.settings.units));
+/// The session the page would have after loading `model` with these options.
+fn session(o: &Options, model: Model) -> Result<Session, Failure> {
+    let scale = model_scale(&in_metres(&model.mesh, o.settings.units));
     let settings = settings(o, &scale)?;
-    let cut = cut_params(o, 0.0); // Scene::new cuts with the effective thickness.
-    Scene::new(mesh, &cut, &settings, &[]).map_err(|e| Failure::Input(format!("{}: {e}", o.model)))
+    let cut = cut_params(o, 0.0); // The scene cuts with the effective thickness.
+    Session::open(model, cut, settings, monotonic_ms).map_err(|e| Failure::Input(e.to_string()))
 }
 
 fn run(args: &[String]) -> Result<(), Failure> {
@@ -326,7 +320,7 @@ fn run(args: &[String]) -> Result<(), Failure> {
 
 fn inspect(o: &Options) -> Result<(), Failure> {
     let t0 = Instant::now();
-    let (mesh, warnings) = load(&o.model)?;
+    let Model { mesh, warnings, .. } = load(&o.model)?;
     let mesh = in_metres(&mesh, o.settings.units);
     let load_ms = t0.elapsed().as_secs_f64() * 1e3;
     let b = mesh
@@ -377,7 +371,7 @@ fn inspect(o: &Options) -> Result<(), Failure> {
 }
 
 fn cut(o: &Options) -> Result<(), Failure> {
-    let (mesh, _) = load(&o.model)?;
+    let mesh = load(&o.model)?.mesh;
     let mesh = in_metres(&mesh, o.settings.units);
     let t0 = Instant::now();
     let f = fracture(&mesh, &cut_params(o, effective_thickness(o, &mesh)?))
@@ -422,8 +416,8 @@ fn cut(o: &Options) -> Result<(), Failure> {
 }
 
 fn simulate(o: &Options) -> Result<(), Failure> {
-    let (mesh, _) = load(&o.model)?;
-    let mut scene = scene(o, &mesh)?;
+    let mut session = session(o, load(&o.model)?)?;
+    let scene = session.scene_mut();
     if let Some((times, scaled)) = &o.report {
         let k = if *scaled {
             scene.scale.time_scale()
@@ -431,7 +425,7 @@ fn simulate(o: &Options) -> Result<(), Failure> {
             1.0
         };
         let times: Vec<f32> = times.iter().map(|t| t * k).collect();
-        let r = report::run(&mut scene, &o.model, &times);
+        let r = report::run(scene, &o.model, &times);
         let json = serde_json::to_string(&r).map_err(|e| Failure::Input(e.to_string()))?;
         say!("{json}");
         return Ok(());
@@ -469,18 +463,19 @@ fn simulate(o: &Options) -> Result<(), Failure> {
 }
 
 fn bake(o: &Options) -> Result<(), Failure> {
-    let (mesh, _) = load(&o.model)?;
+    let model = load(&o.model)?;
     let opts = BakeOptions {
         seconds: o.seconds.unwrap_or(BakeOptions::default().seconds),
         fps: o.fps,
         every_step: o.every_step,
     };
     let t0 = Instant::now();
-    let mut scene = scene(o, &mesh)?;
+    let mut session = session(o, model)?;
     let cut_ms = t0.elapsed().as_secs_f64() * 1e3;
     let t1 = Instant::now();
-    let (bytes, stats) =
-        bake_glb_with_stats(&mut scene, &opts).map_err(|e| Failure::Input(e.to_string()))?;
+    let (bytes, stats) = session
+        .bake(&opts)
+        .map_err(|e| Failure::Input(e.to_string()))?;
     let bake_ms = t1.elapsed().as_secs_f64() * 1e3;
     std::fs::write(&o.out, &bytes).map_err(|e| Failure::Input(format!("{}: {e}", o.out)))?;
     say!("wrote           {} ({} bytes)", o.out, bytes.len());
@@ -499,22 +494,22 @@ fn bake(o: &Options) -> Result<(), Failure> {
     say!(
         "time            cut {cut_ms:.1} ms, bake {bake_ms:.1} ms ({} steps, {:.2} s simulated)",
         stats.steps,
-        scene.sim.time()
+        stats.steps as f32 * session.scene().sim.params().tau
     );
     Ok(())
 }
 
-#[cfg(not(target_arch = "wasm32"))]
+#[cfg(feature = "gpu")]
 fn figure(o: &Options) -> Result<(), Failure> {
-    let (mesh, _) = load(&o.model)?;
-    let mut scene = scene(o, &mesh)?;
+    let mut session = session(o, load(&o.model)?)?;
+    let scene = session.scene_mut();
     let k = scene.scale.time_scale();
     let times = o
         .times
         .clone()
         .unwrap_or_else(|| [0.14, 0.28, 0.45].iter().map(|t| t * k).collect());
     let (w, h) = o.size;
-    let pic = pollster::block_on(blastfield::render::figure::figure(&mut scene, &times, w, h))
+    let pic = pollster::block_on(blastfield::render::figure::figure(scene, &times, w, h))
         .map_err(Failure::Input)?;
     let out = if o.out == "blast.glb" {
         "figure.png"
@@ -536,9 +531,9 @@ fn figure(o: &Options) -> Result<(), Failure> {
     Ok(())
 }
 
-#[cfg(target_arch = "wasm32")]
+#[cfg(not(feature = "gpu"))]
 fn figure(_: &Options) -> Result<(), Failure> {
     Err(Failure::Input(
-        "figure draws with a native GPU adapter: use a native build".into(),
+        "figure draws with the GPU: this build was made without the `gpu` feature".into(),
     ))
 }

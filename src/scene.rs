@@ -14,7 +14,8 @@ use crate::camera::OrbitCamera;
 use crate::fracture::{self, FractureError, FractureParams, Fractured};
 use crate::model::{Aabb, Mesh};
 use crate::sim::{
-    BlastParams, BlastSpec, FragmentShape, ModelScale, ScaleMode, SimError, Simulation, Units,
+    BlastParams, BlastSpec, FragmentShape, ModelScale, ParamError, ScaleMode, SimError, Simulation,
+    Units,
 };
 
 /// Why a scene could not be built.
@@ -53,6 +54,20 @@ pub struct Settings {
 }
 
 impl Settings {
+    /// Sets parameter `name` to `value` as the mode reads it: the reference model's value in
+    /// relative mode (checked against the reference range), SI for a model of `scale` in
+    /// absolute mode (checked against the range scaled to it).
+    ///
+    /// # Errors
+    /// An unknown name or a value out of range; nothing changes then.
+    pub fn set(&mut self, name: &str, value: f32, scale: &ModelScale) -> Result<(), ParamError> {
+        let at = match self.mode {
+            ScaleMode::Relative => 1.0,
+            ScaleMode::Absolute => scale.ratio(),
+        };
+        self.params.set_at(name, value, at)
+    }
+
     /// Default parameters in `mode`.
     pub fn with_mode(mode: ScaleMode) -> Self {
         Self {

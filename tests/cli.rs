@@ -173,6 +173,7 @@ fn bad_parameters_are_one_line_errors_that_name_the_parameter() {
     }
 }
 
+#[cfg(feature = "gpu")]
 #[test]
 fn figure_draws_the_blast_at_the_paper_times() {
     let out = std::env::temp_dir().join(format!("blastfield-figure-{}.png", std::process::id()));
@@ -191,6 +192,15 @@ fn figure_draws_the_blast_at_the_paper_times() {
     );
     assert_eq!(u32::from_be_bytes(bytes[20..24].try_into().unwrap()), 54);
     let _ = std::fs::remove_file(&out);
+}
+
+/// Without the GPU layer the tool still simulates and bakes, and `figure` says why it cannot.
+#[cfg(not(feature = "gpu"))]
+#[test]
+fn figure_without_the_gpu_feature_is_a_clear_error() {
+    let (code, _, err) = run(&["figure", "teapot", "--pieces", "30"]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("without the `gpu` feature"), "{err}");
 }
 
 #[test]

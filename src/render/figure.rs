@@ -54,15 +54,6 @@ pub async fn headless_device() -> Result<(wgpu::Adapter, wgpu::Device, wgpu::Que
     Ok((adapter, device, queue))
 }
 
-/// The view a scene starts with: the start camera and crack lines sized to the model.
-pub fn start_view(scene: &Scene) -> View {
-    View {
-        camera: scene.start_camera(),
-        crack_width: View::default().crack_width * scene.scale.ratio(),
-        ..View::default()
-    }
-}
-
 /// Runs `scene`'s blast from the start and draws it at each of `times` (simulated seconds)
 /// into `panel_width × panel_height` panels, left to right, 2 px apart.
 ///
@@ -79,7 +70,7 @@ pub async fn figure(
     let mut renderer = Renderer::new(&device, &queue, OFFSCREEN_FORMAT, samples);
     renderer.set_model(&scene.fractured, None);
     let target = Offscreen::new(&device, panel_width, panel_height);
-    let view = start_view(scene);
+    let view = View::start(scene, panel_width as f32 / panel_height.max(1) as f32);
     const GAP: u32 = 2;
     let n = times.len() as u32;
     let width = n * panel_width + n.saturating_sub(1) * GAP;

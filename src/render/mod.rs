@@ -12,6 +12,7 @@ use glam::{Vec3, Vec4};
 pub use crate::camera::OrbitCamera;
 use crate::fracture::{Fractured, SurfaceKind};
 use crate::sim::Simulation;
+pub use crate::view::View;
 
 #[cfg(not(target_arch = "wasm32"))]
 pub mod figure;
@@ -58,39 +59,6 @@ struct GlobalsRaw {
     ground: [f32; 4],
     slice: [f32; 4],
     background: [f32; 4],
-}
-
-/// What to draw besides the fragments, and how.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct View {
-    /// The camera.
-    pub camera: OrbitCamera,
-    /// Clear colour, as displayed (0–1 per channel).
-    pub background: Vec3,
-    /// Width of crack lines (m); 0 hides them.
-    pub crack_width: f32,
-    /// Draw the wave front as a translucent shell.
-    pub show_front: bool,
-    /// Draw the speed field on the horizontal plane through the blast point.
-    pub show_slice: bool,
-    /// Draw the ground plane (when the simulation has one).
-    pub show_ground: bool,
-    /// Draw each moving fragment's velocity as a line (0.04 s of flight long).
-    pub show_arrows: bool,
-}
-
-impl Default for View {
-    fn default() -> Self {
-        Self {
-            camera: OrbitCamera::default(),
-            background: Vec3::new(0.11, 0.12, 0.14),
-            crack_width: 0.0015,
-            show_front: false,
-            show_slice: false,
-            show_ground: true,
-            show_arrows: false,
-        }
-    }
 }
 
 /// Converts a fractured model to GPU vertices. Material base colours are multiplied into the
@@ -713,39 +681,6 @@ impl Renderer {
     pub fn queue(&self) -> &wgpu::Queue {
         &self.queue
     }
-}
-
-/// Projection of the scene's fragments for picking: the rest-pose triangle hit first by a ray,
-/// as (distance along the ray, hit point, unit face normal).
-pub fn pick(model: &Fractured, origin: Vec3, dir: Vec3) -> Option<(f32, Vec3, Vec3)> {
-    let r = &model.render;
-    let mut best: Option<(f32, Vec3, Vec3)> = None;
-    for t in r.indices.chunks_exact(3) {
-        let [a, b, c] = [t[0], t[1], t[2]].map(|i| r.positions[i as usize]);
-        // Möller–Trumbore.
-        let (e1, e2) = (b - a, c - a);
-        let p = dir.cross(e2);
-        let det = e1.dot(p);
-        if det.abs() < 1e-12 {
-            continue;
-        }
-        let inv = 1.0 / det;
-        let s = origin - a;
-        let u = s.dot(p) * inv;
-        if !(0.0..=1.0).contains(&u) {
-            continue;
-        }
-        let q = s.cross(e1);
-        let v = dir.dot(q) * inv;
-        if v < 0.0 || u + v > 1.0 {
-            continue;
-        }
-        let dist = e2.dot(q) * inv;
-        if dist > 0.0 && best.is_none_or(|b| dist < b.0) {
-            best = Some((dist, origin + dir * dist, e1.cross(e2).normalize_or_zero()));
-        }
-    }
-    best
 }
 
 fn buffer_init(

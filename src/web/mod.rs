@@ -1,23 +1,27 @@
-//! The browser handle: one `#[wasm_bindgen]` type, [`BlastView`], that owns a canvas's wgpu
-//! surface, the renderer and the scene. Plain scalars, typed arrays and plain objects cross
-//! the boundary; every fallible call returns `Result<_, JsValue>` whose error is a message a
-//! user can read.
+//! The browser handle: one `#[wasm_bindgen]` type, [`BlastView`], that holds a
+//! [`Session`] (everything the user does) and a [`Gpu`] (the canvas's surface and renderer),
+//! and only translates between JavaScript and them. Plain scalars, typed arrays and plain
+//! objects cross the boundary; every fallible call returns `Result<_, JsValue>` whose error is
+//! a message a user can read.
 
+#[cfg(feature = "bench-exports")]
 pub mod bench;
+mod gpu;
 
 use std::collections::HashMap;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::Mutex;
 
 use glam::Vec3;
+use serde::Serialize;
 use wasm_bindgen::prelude::*;
 use web_sys::HtmlCanvasElement;
 
-use crate::fracture::FractureParams;
-use crate::model::{self, Mesh};
-use crate::render::{self, Renderer, View};
-use crate::scene::{default_blast_point, Scene, Settings};
-use crate::sim::{BlastSpec, FragmentState, ScaleMode, Units, FIELDS};
+use gpu::Gpu;
+
+use crate::bake::BakeOptions;
+use crate::session::{Session, SessionError};
+use crate::sim::{ScaleMode, Units, FIELDS};
+use crate::view::Toggle;
 
 /// Installs the panic hook so that a panic, if one ever happens, reaches the console and the
 /// page (through [`last_panic`]) instead of an opaque `unreachable`.
@@ -38,26 +42,38 @@ pub fn last_panic() -> Option<String> {
     PANIC.lock().unwrap_or_else(|e| e.into_inner()).clone()
 }
 
+/// One row of [`parameter_table`].
+#[derive(Serialize)]
+struct ParamRow {
+    name: &'static str,
+    unit: &'static str,
+    min: f32,
+    max: f32,
+    doc: &'static str,
+    default: f32,
+    range: String,
+    exponent: f32,
+}
+
 /// The parameters the page can edit: an array of `{name, unit, min, max, doc, default,
 /// range, exponent}` (slider range, default and accepted range at the reference size;
 /// `exponent`: the value scales as λ^exponent with the model's size in relative mode).
 #[wasm_bindgen]
-pub fn parameter_table() -> js_sys::Array {
-    FIELDS
+pub fn parameter_table() -> JsValue {
+    let rows: Vec<ParamRow> = FIELDS
         .iter()
-        .map(|f| {
-            let o = js_sys::Object::new();
-            set(&o, "name", &f.name.into());
-            set(&o, "unit", &f.unit.symbol().into());
-            set(&o, "min", &f.min.into());
-            set(&o, "max", &f.max.into());
-            set(&o, "doc", &f.doc.trim().into());
-            set(&o, "default", &f.default_value().into());
-            set(&o, "range", &f.range_text(1.0).into());
-            set(&o, "exponent", &f.exponent().into());
-            JsValue::from(o)
+        .map(|f| ParamRow {
+            name: f.name,
+            unit: f.unit.symbol(),
+            min: f.min,
+            max: f.max,
+            doc: f.doc.trim(),
+            default: f.default_value(),
+            range: f.range_text(1.0),
+            exponent: f.exponent(),
         })
-        .collect()
+        .collect();
+    to_js(&rows)
 }
 
 /// The length units a model file may be declared in: `["m", "cm", "mm", "in"]`.
@@ -66,11 +82,15 @@ pub fn unit_names() -> Vec<String> {
     Units::ALL.iter().map(|u| u.symbol().to_owned()).collect()
 }
 
-fn set(o: &js_sys::Object, key: &str, v: &JsValue) {
-    // Setting a property on a fresh plain object cannot fail.
-    let _ = js_sys::Reflect::set(o, &key.into(), v);
+/// A plain JavaScript object (or array) of `value`'s fields.
+fn to_js<T: Serialize>(value: &T) -> JsValue {
+    serde_json::to_string(value)
+        .ok()
+        .and_then(|text| js_sys::JSON::parse(&text).ok())
+        .unwrap_or(JsValue::NULL)
 }
 
+/// A JavaScript `Error` with `msg`.
 fn err(msg: impl std::fmt::Display) -> JsValue {
     js_sys::Error::new(&msg.to_string()).into()
 }
@@ -81,43 +101,11 @@ fn now_ms() -> f64 {
         .map_or(0.0, |p| p.now())
 }
 
-/// Largest glTF file the page accepts (bytes); bigger files are refused before parsing.
-pub const MAX_FILE_BYTES: usize = 256 * 1024 * 1024;
-
-struct Gpu {
-    surface: wgpu::Surface<'static>,
-    config: wgpu::SurfaceConfiguration,
-    device: wgpu::Device,
-    renderer: Renderer,
-    backend: String,
-    adapter: String,
-    max_dim: u32,
-    lost: Arc<AtomicBool>,
-}
-
 /// One blast view on one canvas.
 #[wasm_bindgen]
 pub struct BlastView {
     gpu: Gpu,
-    mesh: Mesh,
-    model_name: String,
-    texture: Option<model::Texture>,
-    textured_material: Option<u32>,
-    cut: FractureParams,
-    settings: Settings,
-    blast: Option<Vec3>,
-    scene: Scene,
-    view: View,
-    detonated: bool,
-    paused: bool,
-    /// Simulated seconds per real second; `None`: the model's own time scale.
-    playback: Option<f32>,
-    last_frame: Option<f64>,
-    fps: f64,
-    frame_ms: f64,
-    step_ms: f64,
-    cut_ms: f64,
-    warnings: Vec<String>,
+    session: Session,
 }
 
 #[wasm_bindgen]
@@ -128,35 +116,10 @@ impl BlastView {
     /// The promise rejects with a readable message when no adapter or device can be had.
     pub async fn create(canvas: HtmlCanvasElement, backend: String) -> Result<BlastView, JsValue> {
         let gpu = Gpu::new(canvas, &backend).await?;
-        let mesh = model::teapot_default();
-        let cut = FractureParams::default();
-        let settings = Settings::default();
-        let t0 = now_ms();
-        let scene = Scene::new(&mesh, &cut, &settings, &[]).map_err(err)?;
-        let cut_ms = now_ms() - t0;
-        let mut v = BlastView {
-            gpu,
-            mesh,
-            model_name: "Utah teapot (built in)".into(),
-            texture: None,
-            textured_material: None,
-            cut,
-            settings,
-            blast: None,
-            scene,
-            view: View::default(),
-            detonated: false,
-            paused: false,
-            playback: None,
-            last_frame: None,
-            fps: 0.0,
-            frame_ms: 0.0,
-            step_ms: 0.0,
-            cut_ms,
-            warnings: Vec::new(),
-        };
-        v.install_scene(true);
-        Ok(v)
+        let mut session = Session::new(now_ms).map_err(err)?;
+        session.set_aspect(gpu.aspect());
+        session.frame_model();
+        Ok(BlastView { gpu, session })
     }
 
     /// `"webgpu"` or `"webgl"`.
@@ -172,28 +135,15 @@ impl BlastView {
     /// Resizes the drawing buffer to `width × height` device pixels, clamped to the device's
     /// largest texture; returns the size used as `[width, height]`.
     pub fn resize(&mut self, width: u32, height: u32) -> Vec<u32> {
-        let (w, h) = (
-            width.clamp(1, self.gpu.max_dim),
-            height.clamp(1, self.gpu.max_dim),
-        );
-        if (w, h) != (self.gpu.config.width, self.gpu.config.height) {
-            self.gpu.config.width = w;
-            self.gpu.config.height = h;
-            self.gpu
-                .surface
-                .configure(&self.gpu.device, &self.gpu.config);
-        }
+        let (w, h) = self.gpu.resize(width, height);
+        self.session.set_aspect(self.gpu.aspect());
         vec![w, h]
     }
 
     /// Loads the built-in teapot and cuts it with the current fragment settings.
     pub fn load_teapot(&mut self) -> Result<JsValue, JsValue> {
-        self.replace_model(
-            model::teapot_default(),
-            "Utah teapot (built in)".into(),
-            None,
-            Vec::new(),
-        )
+        let info = self.session.load_teapot().map_err(err)?;
+        Ok(to_js(&info))
     }
 
     /// Loads a `.glb` or `.gltf` from `bytes`; `names`/`files` are the other dropped files
@@ -208,26 +158,16 @@ impl BlastView {
         names: Vec<String>,
         files: js_sys::Array,
     ) -> Result<JsValue, JsValue> {
-        if bytes.len() > MAX_FILE_BYTES {
-            return Err(err(format!(
-                "{name} is {} MB; the page accepts files up to {} MB",
-                bytes.len() >> 20,
-                MAX_FILE_BYTES >> 20
-            )));
-        }
-        let mut resources: HashMap<String, Vec<u8>> = HashMap::new();
-        for (n, f) in names.into_iter().zip(files.iter()) {
-            resources.insert(n, js_sys::Uint8Array::new(&f).to_vec());
-        }
-        let loaded =
-            model::load_gltf(bytes, &resources).map_err(|e| err(format!("{name}: {e}")))?;
-        let texture = loaded
-            .mesh
-            .materials
-            .iter()
-            .find_map(|m| m.base_color_texture)
-            .and_then(|i| loaded.mesh.textures.get(i).cloned());
-        self.replace_model(loaded.mesh, name, texture, loaded.warnings)
+        let resources: HashMap<String, Vec<u8>> = names
+            .into_iter()
+            .zip(files.iter())
+            .map(|(n, f)| (n, js_sys::Uint8Array::new(&f).to_vec()))
+            .collect();
+        let info = self
+            .session
+            .load_gltf(&name, bytes, &resources)
+            .map_err(err)?;
+        Ok(to_js(&info))
     }
 
     /// Re-cuts the model into `pieces` fragments with `seed` (or one fragment per part of the
@@ -238,13 +178,9 @@ impl BlastView {
         seed: u32,
         use_parts: bool,
     ) -> Result<JsValue, JsValue> {
-        let cut = FractureParams {
-            pieces,
-            seed: u64::from(seed),
-            use_parts,
-            ..self.cut.clone()
-        };
-        self.rebuild(cut, self.settings.clone())?;
+        self.session
+            .set_cut(pieces, seed, use_parts, true)
+            .map_err(err)?;
         Ok(self.model_info())
     }
 
@@ -256,16 +192,9 @@ impl BlastView {
         seed: u32,
         use_parts: bool,
     ) -> Result<(), JsValue> {
-        if pieces == 0 {
-            return Err(err("the number of fragments must be at least 1"));
-        }
-        self.cut = FractureParams {
-            pieces,
-            seed: u64::from(seed),
-            use_parts,
-            ..self.cut.clone()
-        };
-        Ok(())
+        self.session
+            .set_cut(pieces, seed, use_parts, false)
+            .map_err(err)
     }
 
     /// Sets simulation parameter `name` (see `parameter_table()`), in the unit the mode
@@ -273,203 +202,152 @@ impl BlastView {
     /// mode. An invalid value is rejected with the validation message and nothing changes.
     /// Resets the blast; re-cuts when the shell thickness changes.
     pub fn set_param(&mut self, name: &str, value: f64) -> Result<(), JsValue> {
-        let mut next = self.settings.clone();
-        let at = match next.mode {
-            ScaleMode::Relative => 1.0,
-            ScaleMode::Absolute => self.scene.scale.ratio(),
-        };
-        next.params.set_at(name, value as f32, at).map_err(err)?;
-        self.apply(next)
+        self.session.set_param(name, value as f32).map_err(err)
     }
 
     /// The value of parameter `name` as set (see [`BlastView::set_param`]).
     pub fn param(&self, name: &str) -> Option<f64> {
-        self.settings.params.get(name).map(f64::from)
+        self.session.param(name).map(f64::from)
     }
 
     /// The value of parameter `name` the simulation uses for this model (SI; the ground as
     /// world y).
     pub fn effective_param(&self, name: &str) -> Option<f64> {
-        self.scene.sim.params().get(name).map(f64::from)
+        self.session.effective_param(name).map(f64::from)
     }
 
     /// `"relative"` (parameters for the reference-size teapot, scaled to the model) or
     /// `"absolute"` (SI values used as they are). Switching keeps the blast the same: the
     /// values are converted.
     pub fn set_mode(&mut self, mode: &str) -> Result<(), JsValue> {
-        let to = ScaleMode::parse(mode)
-            .ok_or_else(|| err(format!("mode `{mode}`: use relative or absolute")))?;
-        let params = self
-            .scene
-            .scale
-            .convert(&self.settings.params, self.settings.mode, to);
-        self.apply(Settings {
-            params,
-            mode: to,
-            ..self.settings.clone()
-        })
+        let mode = ScaleMode::parse(mode)
+            .ok_or_else(|| err(SessionError::unknown("mode", mode, "relative or absolute")))?;
+        self.session.set_mode(mode).map_err(err)
     }
 
     /// The current mode, `"relative"` or `"absolute"`.
     pub fn mode(&self) -> String {
-        self.settings.mode.name().into()
+        self.session.settings().mode.name().into()
     }
 
     /// Declares the unit the model file was authored in (`m`, `cm`, `mm`, `in`) and re-cuts.
     pub fn set_units(&mut self, units: &str) -> Result<(), JsValue> {
-        let units = Units::parse(units)
-            .ok_or_else(|| err(format!("units `{units}`: use one of m, cm, mm, in")))?;
-        let next = Settings {
-            units,
-            ..self.settings.clone()
-        };
-        // A model in other units is another size: the default blast point and start view.
-        let blast = self.blast.take();
-        if let Err(e) = self.rebuild(self.cut.clone(), next) {
-            self.blast = blast;
-            return Err(e);
-        }
-        self.install_scene(true);
-        Ok(())
+        let units = Units::parse(units).ok_or_else(|| {
+            err(SessionError::unknown(
+                "units",
+                units,
+                "one of m, cm, mm, in",
+            ))
+        })?;
+        self.session.set_units(units).map_err(err)
     }
 
     /// The declared unit of the model file.
     pub fn units(&self) -> String {
-        self.settings.units.symbol().into()
+        self.session.settings().units.symbol().into()
     }
 
     /// How much slower than the teapot's this model's blast unfolds (√(L / L_ref)).
     pub fn model_time_scale(&self) -> f32 {
-        self.scene.scale.time_scale()
+        self.session.scene().scale.time_scale()
     }
 
     /// Places the blast at a world point and resets.
     pub fn set_blast(&mut self, x: f32, y: f32, z: f32) -> Result<(), JsValue> {
-        let p = Vec3::new(x, y, z);
-        if !p.is_finite() {
-            return Err(err("the blast point must be three finite numbers"));
-        }
-        self.scene
-            .resimulate(&self.settings, &[BlastSpec::at(p)])
-            .map_err(err)?;
-        self.blast = Some(p);
-        self.after_resimulate();
-        Ok(())
+        self.session.set_blast(Vec3::new(x, y, z)).map_err(err)
     }
 
     /// The blast point `[x, y, z]`.
     pub fn blast_point(&self) -> Vec<f32> {
-        self.scene.sim.blast(0).point.to_array().to_vec()
+        self.session.blast_point().to_array().to_vec()
     }
 
     /// Casts a ray through the canvas point (`x`, `y` in CSS pixels of a `w × h` canvas);
     /// when it hits the model, places the blast a little inside the surface and returns the
     /// point, else returns `undefined`.
     pub fn pick(&mut self, x: f32, y: f32, w: f32, h: f32) -> Option<Vec<f32>> {
-        if !(w > 0.0 && h > 0.0) {
-            return None;
-        }
-        let (ndc_x, ndc_y) = (2.0 * x / w - 1.0, 1.0 - 2.0 * y / h);
-        let (o, d) = self.view.camera.ray(ndc_x, ndc_y, w / h);
-        let (_, hit, _) = render::pick(&self.scene.fractured, o, d)?;
-        // Just behind the surface seen: inside a shell model, near its wall, as in the paper.
-        let inside = hit + d * 0.08 * self.scene.bounds.radius();
-        self.set_blast(inside.x, inside.y, inside.z).ok()?;
-        Some(inside.to_array().to_vec())
+        let p = self.session.pick(x, y, w, h)?;
+        Some(p.to_array().to_vec())
     }
 
     /// Starts the blast (from the beginning if it already ran).
     pub fn detonate(&mut self) {
-        if self.detonated {
-            self.scene.sim.reset();
-        }
-        self.detonated = true;
-        self.paused = false;
+        self.session.detonate();
     }
 
     /// Puts every fragment back and waits for the next detonation.
     pub fn reset(&mut self) {
-        self.scene.sim.reset();
-        self.detonated = false;
+        self.session.reset();
     }
 
     /// Pauses or resumes the simulation (rendering goes on).
     pub fn set_paused(&mut self, paused: bool) {
-        self.paused = paused;
+        self.session.set_paused(paused);
     }
 
     /// Whether the simulation is paused.
     pub fn paused(&self) -> bool {
-        self.paused
+        self.session.run().paused
     }
 
     /// Whether the blast has been set off.
     pub fn detonated(&self) -> bool {
-        self.detonated
+        self.session.run().detonated
     }
 
     /// One fixed step (τ), e.g. while paused.
     pub fn step_once(&mut self) {
-        self.detonated = true;
-        let t0 = now_ms();
-        self.scene.sim.step();
-        self.step_ms = now_ms() - t0;
+        self.session.step_once();
     }
 
     /// Playback rate: simulated seconds per real second, in (0, 10⁴]; 1 is real time.
     /// Until set, the view plays at the model's own time scale, so that any model's blast
     /// unfolds on screen as the teapot's does ([`BlastView::model_time_scale`]).
     pub fn set_time_scale(&mut self, scale: f32) -> Result<(), JsValue> {
-        if !(scale > 0.0 && scale <= 1e4) {
-            return Err(err(format!("time scale {scale} must be in (0, 10000]")));
-        }
-        self.playback = Some(scale);
-        Ok(())
+        self.session.set_time_scale(scale).map_err(err)
     }
 
     /// Plays at the model's own time scale again (the default).
     pub fn follow_model_time(&mut self) {
-        self.playback = None;
+        self.session.follow_model_time();
     }
 
     /// The playback rate in force (simulated seconds per real second).
     pub fn time_scale(&self) -> f32 {
-        self.playback
-            .unwrap_or_else(|| self.scene.scale.time_scale())
+        self.session.time_scale()
     }
 
     /// Rotates the camera by a pointer drag of (`dx`, `dy`) CSS pixels.
     pub fn orbit(&mut self, dx: f32, dy: f32) {
-        self.view.camera.orbit(dx, dy, 0.008);
+        self.session.orbit(dx, dy);
     }
 
     /// Zooms by `factor` (> 1 moves away).
     pub fn zoom(&mut self, factor: f32) {
-        self.view.camera.zoom(factor);
+        self.session.zoom(factor);
     }
 
     /// Pans by a fraction of the view height.
     pub fn pan(&mut self, dx: f32, dy: f32) {
-        self.view.camera.pan(dx, dy);
+        self.session.pan(dx, dy);
     }
 
     /// Goes back to the start view: the model at about a third of the height, room around it
     /// for the debris.
     pub fn frame_model(&mut self) {
-        let aspect = self.gpu.config.width as f32 / self.gpu.config.height.max(1) as f32;
-        self.view.camera = self.scene.start_camera().widened_for(aspect);
+        self.session.frame_model();
     }
 
     /// Switches a display option: `"front"`, `"slice"`, `"arrows"`, `"cracks"` or `"ground"`.
     pub fn set_toggle(&mut self, name: &str, on: bool) -> Result<(), JsValue> {
-        match name {
-            "front" => self.view.show_front = on,
-            "slice" => self.view.show_slice = on,
-            "ground" => self.view.show_ground = on,
-            "arrows" => self.view.show_arrows = on,
-            "cracks" => self.view.crack_width = if on { self.crack_width() } else { 0.0 },
-            _ => return Err(err(format!("unknown display option `{name}`"))),
-        }
+        let toggle = Toggle::parse(name).ok_or_else(|| {
+            err(SessionError::unknown(
+                "display option",
+                name,
+                "front, slice, arrows, cracks or ground",
+            ))
+        })?;
+        self.session.set_toggle(toggle, on);
         Ok(())
     }
 
@@ -479,375 +357,85 @@ impl BlastView {
     /// # Errors
     /// When the GPU device was lost: the message asks to reload.
     pub fn frame(&mut self, now: f64) -> Result<(), JsValue> {
-        if self.gpu.lost.load(Ordering::Relaxed) {
+        if self.gpu.is_lost() {
             return Err(err("the GPU device was lost (driver reset or tab in the background too long); reload the page"));
         }
         let t0 = now_ms();
-        let dt = self
-            .last_frame
-            .map_or(0.0, |l| ((now - l) / 1000.0).clamp(0.0, 0.1));
-        if let Some(l) = self.last_frame {
-            let inst = 1000.0 / (now - l).max(1e-3);
-            self.fps = if self.fps == 0.0 {
-                inst
-            } else {
-                0.9 * self.fps + 0.1 * inst
-            };
-        }
-        self.last_frame = Some(now);
-        if self.detonated && !self.paused {
-            let s0 = now_ms();
-            let steps = self.scene.sim.advance(dt as f32 * self.time_scale());
-            if steps > 0 {
-                let per = (now_ms() - s0) / f64::from(steps);
-                self.step_ms = if self.step_ms == 0.0 {
-                    per
-                } else {
-                    0.9 * self.step_ms + 0.1 * per
-                };
-            }
-        }
-        self.draw()?;
-        let spent = now_ms() - t0;
-        self.frame_ms = if self.frame_ms == 0.0 {
-            spent
-        } else {
-            0.9 * self.frame_ms + 0.1 * spent
-        };
+        self.session.tick(now);
+        self.gpu.draw(&self.session)?;
+        self.session.frame_took(now_ms() - t0);
         Ok(())
     }
 
     /// Statistics for the page: fps, ms per simulation step, ms per frame (CPU), moving /
     /// resting / total fragments, triangles, grid nodes, backend, adapter, time (s).
     pub fn stats(&self) -> JsValue {
-        let f = self.scene.sim.fragments();
-        let o = js_sys::Object::new();
-        set(&o, "fps", &self.fps.into());
-        set(&o, "stepMs", &self.step_ms.into());
-        set(&o, "frameMs", &self.frame_ms.into());
-        set(&o, "cutMs", &self.cut_ms.into());
-        set(
-            &o,
-            "moving",
-            &(f.count(FragmentState::Moving) as u32).into(),
-        );
-        set(
-            &o,
-            "resting",
-            &(f.count(FragmentState::Resting) as u32).into(),
-        );
-        set(&o, "fragments", &(f.len() as u32).into());
-        set(
-            &o,
-            "triangles",
-            &(self.scene.fractured.render.indices.len() as u32 / 3).into(),
-        );
-        set(&o, "grid", &self.settings.params.grid_nodes.into());
-        set(&o, "timeScale", &self.time_scale().into());
-        set(&o, "modelTimeScale", &self.scene.scale.time_scale().into());
-        set(&o, "diagonal", &self.scene.scale.diagonal.into());
-        set(&o, "mode", &self.settings.mode.name().into());
-        set(&o, "units", &self.settings.units.symbol().into());
-        set(&o, "backend", &self.gpu.backend.clone().into());
-        set(&o, "adapter", &self.gpu.adapter.clone().into());
-        set(&o, "time", &self.scene.sim.time().into());
-        set(&o, "detonated", &self.detonated.into());
-        set(&o, "settled", &self.settled().into());
-        o.into()
+        #[derive(Serialize)]
+        struct WithGpu<'a> {
+            #[serde(flatten)]
+            stats: crate::session::Stats,
+            backend: &'a str,
+            adapter: &'a str,
+        }
+        to_js(&WithGpu {
+            stats: self.session.stats(),
+            backend: &self.gpu.backend,
+            adapter: &self.gpu.adapter,
+        })
     }
 
     /// True once a detonated blast has come to rest: every fragment still or resting, or
     /// fallen 100 model diagonals below the model (out of view). Cheap enough to poll every
     /// frame.
     pub fn settled(&self) -> bool {
-        let floor = self.scene.bounds.min.y - 100.0 * self.scene.scale.diagonal;
-        self.detonated && self.scene.sim.settled(floor)
+        self.session.settled()
     }
 
     /// The speed v(r) along +x from the blast point to the grid's edge, `samples` values
     /// (m/s), for the page's live plot.
     pub fn speed_profile(&self, samples: u32) -> Vec<f32> {
-        let sim = &self.scene.sim;
-        let extent = sim.field(0).grid().half_extent();
-        let c = sim.blast(0).point;
-        let n = samples.clamp(2, 1024);
-        (0..n)
-            .map(|i| {
-                sim.sample(c + Vec3::X * (extent * i as f32 / (n - 1) as f32))
-                    .x
-            })
-            .collect()
+        self.session.speed_profile(samples)
     }
 
     /// Grid half extent (m): the x range of [`BlastView::speed_profile`].
     pub fn grid_extent(&self) -> f32 {
-        self.scene.sim.field(0).grid().half_extent()
+        self.session.grid_extent()
     }
 
     /// The encoded base-colour image of the model (PNG/JPEG), if it has one.
     pub fn texture_bytes(&self) -> Option<Vec<u8>> {
-        self.texture.as_ref().map(|t| t.bytes.clone())
+        let t = self.session.model().texture.as_ref()?;
+        Some(t.image.bytes.clone())
     }
 
     /// The MIME type of [`BlastView::texture_bytes`].
     pub fn texture_mime(&self) -> Option<String> {
-        self.texture.as_ref().map(|t| t.mime_type.clone())
+        let t = self.session.model().texture.as_ref()?;
+        Some(t.image.mime_type.clone())
     }
 
     /// Hands over the decoded base-colour image (RGBA8, `width × height`). Returns false
     /// when the device cannot hold it.
     pub fn set_texture(&mut self, width: u32, height: u32, rgba: &[u8]) -> bool {
-        let ok = self.gpu.renderer.set_base_texture(width, height, rgba);
-        if ok {
-            self.gpu
-                .renderer
-                .set_model(&self.scene.fractured, self.textured_material);
-        }
-        ok
+        self.gpu.set_texture(&self.session, width, height, rgba)
     }
 
     /// Bakes the current scene into a `.glb` with one node per fragment and one animation
     /// (`seconds` long, `fps` samples per second), running the blast from the start; the view
     /// is reset afterwards.
     pub fn bake_glb(&mut self, seconds: f32, fps: f32) -> Result<Vec<u8>, JsValue> {
-        let opts = crate::bake::BakeOptions {
+        let opts = BakeOptions {
             seconds,
             fps,
             ..Default::default()
         };
-        let bytes = crate::bake::bake_glb(&mut self.scene, &opts).map_err(err)?;
-        self.scene.sim.reset();
-        self.detonated = false;
+        let (bytes, _) = self.session.bake(&opts).map_err(err)?;
         Ok(bytes)
     }
 
-    /// `{name, triangles, fragments, requested, islands, warnings, texture}` of the scene.
+    /// `{name, diagonal, timeScale, triangles, parts, fragments, requested, islands,
+    /// warnings, texture}` of the scene.
     pub fn model_info(&self) -> JsValue {
-        let r = &self.scene.fractured.report;
-        let o = js_sys::Object::new();
-        set(&o, "name", &self.model_name.clone().into());
-        set(&o, "diagonal", &self.scene.scale.diagonal.into());
-        set(&o, "timeScale", &self.scene.scale.time_scale().into());
-        set(&o, "triangles", &(self.mesh.triangles.len() as u32).into());
-        set(&o, "parts", &self.mesh.part_count.into());
-        set(
-            &o,
-            "fragments",
-            &(self.scene.fractured.fragments.len() as u32).into(),
-        );
-        set(&o, "requested", &r.requested.into());
-        set(&o, "islands", &r.islands.into());
-        set(&o, "texture", &self.texture.is_some().into());
-        let warnings: js_sys::Array = self.warnings.iter().map(|w| JsValue::from_str(w)).collect();
-        set(&o, "warnings", &warnings.into());
-        o.into()
-    }
-}
-
-impl BlastView {
-    fn blasts(&self) -> Vec<BlastSpec> {
-        self.blast.map(BlastSpec::at).into_iter().collect()
-    }
-
-    fn replace_model(
-        &mut self,
-        mesh: Mesh,
-        name: String,
-        texture: Option<model::Texture>,
-        warnings: Vec<String>,
-    ) -> Result<JsValue, JsValue> {
-        let t0 = now_ms();
-        // A new model gets the default blast point for its own bounds.
-        let scene = Scene::new(&mesh, &self.cut, &self.settings, &[])
-            .map_err(|e| err(format!("{name}: {e}")))?;
-        self.cut_ms = now_ms() - t0;
-        self.textured_material = mesh
-            .materials
-            .iter()
-            .position(|m| m.base_color_texture.is_some())
-            .map(|i| i as u32);
-        self.mesh = mesh;
-        self.model_name = name;
-        self.texture = texture;
-        self.warnings = warnings;
-        self.blast = None;
-        self.scene = scene;
-        self.gpu.renderer.clear_base_texture();
-        self.install_scene(true);
-        Ok(self.model_info())
-    }
-
-    fn rebuild(&mut self, cut: FractureParams, settings: Settings) -> Result<(), JsValue> {
-        let t0 = now_ms();
-        let scene = Scene::new(&self.mesh, &cut, &settings, &self.blasts()).map_err(err)?;
-        self.cut_ms = now_ms() - t0;
-        self.cut = cut;
-        self.settings = settings;
-        self.scene = scene;
-        self.install_scene(false);
-        Ok(())
-    }
-
-    /// Rebuilds the simulation for `next` (re-cutting when the units or the thickness
-    /// change); nothing changes when it fails.
-    fn apply(&mut self, next: Settings) -> Result<(), JsValue> {
-        if self.scene.needs_recut(&next) {
-            return self.rebuild(self.cut.clone(), next);
-        }
-        self.scene.resimulate(&next, &self.blasts()).map_err(err)?;
-        self.settings = next;
-        self.after_resimulate();
-        Ok(())
-    }
-
-    /// Crack lines about 1.5 mm wide on the teapot, in proportion on any model.
-    fn crack_width(&self) -> f32 {
-        View::default().crack_width * self.scene.scale.ratio()
-    }
-
-    fn after_resimulate(&mut self) {
-        self.detonated = false;
-    }
-
-    fn install_scene(&mut self, frame: bool) {
-        self.gpu
-            .renderer
-            .set_model(&self.scene.fractured, self.textured_material);
-        if frame {
-            self.frame_model();
-            self.view.crack_width = self.crack_width();
-        }
-        self.detonated = false;
-        if self.blast.is_none() {
-            self.blast = Some(default_blast_point(&self.scene.bounds));
-        }
-    }
-
-    fn draw(&mut self) -> Result<(), JsValue> {
-        let frame = match self.gpu.surface.get_current_texture() {
-            wgpu::CurrentSurfaceTexture::Success(t)
-            | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
-            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
-                self.gpu
-                    .surface
-                    .configure(&self.gpu.device, &self.gpu.config);
-                return Ok(());
-            }
-            wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => {
-                return Ok(())
-            }
-            wgpu::CurrentSurfaceTexture::Validation => {
-                return Err(err(
-                    "the canvas could not provide a frame (GPU validation error)",
-                ))
-            }
-        };
-        let target = frame.texture.create_view(&Default::default());
-        let (w, h) = (self.gpu.config.width, self.gpu.config.height);
-        self.gpu
-            .renderer
-            .update(&self.scene.sim, self.view.show_slice);
-        self.gpu
-            .renderer
-            .render(&target, w, h, &self.scene.sim, &self.view);
-        self.gpu.renderer.queue().present(frame);
-        Ok(())
-    }
-}
-
-impl Gpu {
-    async fn new(canvas: HtmlCanvasElement, backend: &str) -> Result<Self, JsValue> {
-        let backends = match backend {
-            "webgpu" => wgpu::Backends::BROWSER_WEBGPU,
-            "webgl" => wgpu::Backends::GL,
-            "auto" | "" => wgpu::Backends::BROWSER_WEBGPU | wgpu::Backends::GL,
-            other => {
-                return Err(err(format!(
-                    "unknown backend `{other}`: use auto, webgpu or webgl"
-                )))
-            }
-        };
-        let desc = wgpu::InstanceDescriptor {
-            backends,
-            ..wgpu::InstanceDescriptor::new_without_display_handle()
-        };
-        let instance = wgpu::util::new_instance_with_webgpu_detection(desc).await;
-        let (width, height) = (canvas.width().max(1), canvas.height().max(1));
-        let surface = instance
-            .create_surface(wgpu::SurfaceTarget::Canvas(canvas))
-            .map_err(|e| {
-                err(format!(
-                    "the canvas cannot be drawn into with {backend}: {e}"
-                ))
-            })?;
-        let adapter = instance
-            .request_adapter(&wgpu::RequestAdapterOptions {
-                power_preference: wgpu::PowerPreference::HighPerformance,
-                force_fallback_adapter: false,
-                compatible_surface: Some(&surface),
-                apply_limit_buckets: false,
-            })
-            .await
-            .map_err(|e| {
-                err(format!(
-                    "no GPU adapter for {backend} ({e}); this browser may lack WebGPU and WebGL2, or have them disabled"
-                ))
-            })?;
-        let info = adapter.get_info();
-        let web_backend = if info.backend == wgpu::Backend::BrowserWebGpu {
-            "webgpu"
-        } else {
-            "webgl"
-        };
-        let limits = wgpu::Limits::downlevel_webgl2_defaults().using_resolution(adapter.limits());
-        let max_dim = limits.max_texture_dimension_2d;
-        let (device, queue) = adapter
-            .request_device(&wgpu::DeviceDescriptor {
-                label: Some("blastfield device"),
-                required_limits: limits,
-                ..Default::default()
-            })
-            .await
-            .map_err(|e| err(format!("the GPU refused a device: {e}")))?;
-        let lost = Arc::new(AtomicBool::new(false));
-        let flag = lost.clone();
-        device.set_device_lost_callback(move |_reason, _msg| flag.store(true, Ordering::Relaxed));
-        let caps = surface.get_capabilities(&adapter);
-        // A non-sRGB format: the shader encodes gamma itself, the same on both backends.
-        let format = caps
-            .formats
-            .iter()
-            .copied()
-            .find(|f| !f.is_srgb())
-            .or_else(|| caps.formats.first().copied())
-            .ok_or_else(|| err("the canvas offers no colour format"))?;
-        let config = wgpu::SurfaceConfiguration {
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-            format,
-            width: width.min(max_dim),
-            height: height.min(max_dim),
-            present_mode: wgpu::PresentMode::Fifo,
-            desired_maximum_frame_latency: 2,
-            alpha_mode: caps
-                .alpha_modes
-                .first()
-                .copied()
-                .unwrap_or(wgpu::CompositeAlphaMode::Auto),
-            view_formats: vec![],
-            color_space: wgpu::SurfaceColorSpace::Auto,
-        };
-        surface.configure(&device, &config);
-        let samples = render::sample_count_for(&adapter, format);
-        let renderer = Renderer::new(&device, &queue, format, samples);
-        Ok(Self {
-            surface,
-            config,
-            device,
-            renderer,
-            backend: web_backend.into(),
-            adapter: format!("{} {}", info.name, info.driver).trim().to_owned(),
-            max_dim,
-            lost,
-        })
+        to_js(&self.session.model_info())
     }
 }

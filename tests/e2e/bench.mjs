@@ -15,7 +15,9 @@ try {
   await page.waitForFunction(() => window.blastfield.ready, null, { timeout: 90_000 });
   out.first_frame_ms = Math.round(await page.evaluate(() => window.blastfield.firstFrameMs));
   const r = await page.evaluate(async () => {
-    const m = await import('./pkg/blastfield.js');
+    // The benchmark build (`make web-bench`): the shipped one exports no benchmarks.
+    const m = await import('./pkg-bench/blastfield.js');
+    await m.default();
     const res = {};
     res.wasm_douglas_step_ms_21 = m.bench_douglas(21, 200);
     res.wasm_douglas_step_ms_65 = m.bench_douglas(65, 20);

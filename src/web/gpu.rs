@@ -1,0 +1,210 @@
+//! The canvas's GPU side: instance, adapter, device, surface and renderer, and drawing one
+//! frame of a session into the surface.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use wasm_bindgen::JsValue;
+use web_sys::HtmlCanvasElement;
+
+use super::err;
+use crate::render::{self, Renderer};
+use crate::session::{Revision, Session};
+
+/// A canvas's surface, device and renderer.
+pub struct Gpu {
+    surface: wgpu::Surface<'static>,
+    config: wgpu::SurfaceConfiguration,
+    device: wgpu::Device,
+    /// The renderer.
+    pub renderer: Renderer,
+    /// `"webgpu"` or `"webgl"`.
+    pub backend: String,
+    /// The adapter's name and driver.
+    pub adapter: String,
+    max_dim: u32,
+    lost: Arc<AtomicBool>,
+    /// What the renderer holds of the session.
+    uploaded: Option<Revision>,
+}
+
+impl Gpu {
+    /// Opens `canvas` with `backend` (`auto`, `webgpu` or `webgl`).
+    ///
+    /// # Errors
+    /// No adapter, no device, or a canvas that cannot be drawn into.
+    pub async fn new(canvas: HtmlCanvasElement, backend: &str) -> Result<Self, JsValue> {
+        let backends = match backend {
+            "webgpu" => wgpu::Backends::BROWSER_WEBGPU,
+            "webgl" => wgpu::Backends::GL,
+            "auto" | "" => wgpu::Backends::BROWSER_WEBGPU | wgpu::Backends::GL,
+            other => {
+                return Err(err(format!(
+                    "unknown backend `{other}`: use auto, webgpu or webgl"
+                )))
+            }
+        };
+        let desc = wgpu::InstanceDescriptor {
+            backends,
+            ..wgpu::InstanceDescriptor::new_without_display_handle()
+        };
+        let instance = wgpu::util::new_instance_with_webgpu_detection(desc).await;
+        let (width, height) = (canvas.width().max(1), canvas.height().max(1));
+        let surface = instance
+            .create_surface(wgpu::SurfaceTarget::Canvas(canvas))
+            .map_err(|e| {
+                err(format!(
+                    "the canvas cannot be drawn into with {backend}: {e}"
+                ))
+            })?;
+        let adapter = instance
+            .request_adapter(&wgpu::RequestAdapterOptions {
+                power_preference: wgpu::PowerPreference::HighPerformance,
+                force_fallback_adapter: false,
+                compatible_surface: Some(&surface),
+                apply_limit_buckets: false,
+            })
+            .await
+            .map_err(|e| {
+                err(format!(
+                    "no GPU adapter for {backend} ({e}); this browser may lack WebGPU and WebGL2, or have them disabled"
+                ))
+            })?;
+        let info = adapter.get_info();
+        let web_backend = if info.backend == wgpu::Backend::BrowserWebGpu {
+            "webgpu"
+        } else {
+            "webgl"
+        };
+        let limits = wgpu::Limits::downlevel_webgl2_defaults().using_resolution(adapter.limits());
+        let max_dim = limits.max_texture_dimension_2d;
+        let (device, queue) = adapter
+            .request_device(&wgpu::DeviceDescriptor {
+                label: Some("blastfield device"),
+                required_limits: limits,
+                ..Default::default()
+            })
+            .await
+            .map_err(|e| err(format!("the GPU refused a device: {e}")))?;
+        let lost = Arc::new(AtomicBool::new(false));
+        let flag = lost.clone();
+        device.set_device_lost_callback(move |_reason, _msg| flag.store(true, Ordering::Relaxed));
+        let caps = surface.get_capabilities(&adapter);
+        // A non-sRGB format: the shader encodes gamma itself, the same on both backends.
+        let format = caps
+            .formats
+            .iter()
+            .copied()
+            .find(|f| !f.is_srgb())
+            .or_else(|| caps.formats.first().copied())
+            .ok_or_else(|| err("the canvas offers no colour format"))?;
+        let config = wgpu::SurfaceConfiguration {
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            format,
+            width: width.min(max_dim),
+            height: height.min(max_dim),
+            present_mode: wgpu::PresentMode::Fifo,
+            desired_maximum_frame_latency: 2,
+            alpha_mode: caps
+                .alpha_modes
+                .first()
+                .copied()
+                .unwrap_or(wgpu::CompositeAlphaMode::Auto),
+            view_formats: vec![],
+            color_space: wgpu::SurfaceColorSpace::Auto,
+        };
+        surface.configure(&device, &config);
+        let samples = render::sample_count_for(&adapter, format);
+        let renderer = Renderer::new(&device, &queue, format, samples);
+        Ok(Self {
+            surface,
+            config,
+            device,
+            renderer,
+            backend: web_backend.into(),
+            adapter: format!("{} {}", info.name, info.driver).trim().to_owned(),
+            max_dim,
+            lost,
+            uploaded: None,
+        })
+    }
+
+    /// Resizes the drawing buffer to `width × height` device pixels, clamped to the device's
+    /// largest texture; returns the size used.
+    pub fn resize(&mut self, width: u32, height: u32) -> (u32, u32) {
+        let (w, h) = (width.clamp(1, self.max_dim), height.clamp(1, self.max_dim));
+        if (w, h) != (self.config.width, self.config.height) {
+            self.config.width = w;
+            self.config.height = h;
+            self.surface.configure(&self.device, &self.config);
+        }
+        (w, h)
+    }
+
+    /// Width / height of the drawing buffer.
+    pub fn aspect(&self) -> f32 {
+        self.config.width as f32 / self.config.height.max(1) as f32
+    }
+
+    /// Whether the device was lost (driver reset, tab in the background too long).
+    pub fn is_lost(&self) -> bool {
+        self.lost.load(Ordering::Relaxed)
+    }
+
+    /// Brings the renderer up to date with `session`'s model and cut: a new model drops the
+    /// base texture, a new cut re-uploads the mesh.
+    pub fn sync(&mut self, session: &Session) {
+        let now = session.revision();
+        let before = self.uploaded.replace(now);
+        if before.is_some_and(|b| b.model != now.model) {
+            self.renderer.clear_base_texture();
+        }
+        if before != Some(now) {
+            self.renderer
+                .set_model(session.fractured(), session.textured_material());
+        }
+    }
+
+    /// Hands the decoded base-colour image (RGBA8) to the renderer; false when the device
+    /// cannot hold it.
+    pub fn set_texture(&mut self, session: &Session, width: u32, height: u32, rgba: &[u8]) -> bool {
+        self.sync(session);
+        let ok = self.renderer.set_base_texture(width, height, rgba);
+        if ok {
+            self.renderer
+                .set_model(session.fractured(), session.textured_material());
+        }
+        ok
+    }
+
+    /// Draws `session` into the canvas.
+    ///
+    /// # Errors
+    /// The canvas cannot provide a frame.
+    pub fn draw(&mut self, session: &Session) -> Result<(), JsValue> {
+        self.sync(session);
+        let frame = match self.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(t)
+            | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
+            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
+                self.surface.configure(&self.device, &self.config);
+                return Ok(());
+            }
+            wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => {
+                return Ok(())
+            }
+            wgpu::CurrentSurfaceTexture::Validation => {
+                return Err(err(
+                    "the canvas could not provide a frame (GPU validation error)",
+                ))
+            }
+        };
+        let target = frame.texture.create_view(&Default::default());
+        let (w, h) = (self.config.width, self.config.height);
+        let (sim, view) = (&session.scene().sim, session.view());
+        self.renderer.update(sim, view.show_slice);
+        self.renderer.render(&target, w, h, sim, view);
+        self.renderer.queue().present(frame);
+        Ok(())
+    }
+}
