@@ -1,10 +1,13 @@
 //! Simulation-core benchmarks: the Douglas step over grid sizes against the explicit
-//! reference sweep, the fragment update, and the paper's scene.
+//! reference sweep, the fragment update, and the paper's scene (the teapot, as the browser
+//! benchmark measures it).
 //!
 //! Ids map to the keys of `target/bench-summary.json` (`group/param` → `group_param`).
 
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
+use blastfield::model::teapot_default;
+use blastfield::scene::Scene;
 use blastfield::sim::{BlastParams, BlastSpec, Field, FragmentShape, Grid, Simulation};
 use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
 use glam::Vec3;
@@ -78,19 +81,47 @@ fn fragments(c: &mut Criterion) {
     g.finish();
 }
 
+/// Warm-up steps before the paper scene is timed: `bench_paper_scene` in `src/web/bench.rs`
+/// takes the same three.
+const PAPER_WARM_UP_STEPS: usize = 3;
+/// The run whose mean step time is measured: `tests/e2e/bench.mjs` calls
+/// `bench_paper_scene(200)`, 200 consecutive steps after the warm-up.
+const PAPER_RUN_STEPS: u64 = 200;
+
 fn paper_scene(c: &mut Criterion) {
-    // The paper's scale: a 21³ grid (20 cells) and 86 fragments, one full step().
-    let mut sim = Simulation::new(
-        BlastParams::default(),
-        &plates(86),
-        &[BlastSpec::at(Vec3::ZERO)],
-    )
-    .unwrap();
-    for _ in 0..3 {
-        sim.step();
+    // The scene the wasm key of the same name measures: the built-in teapot cut into 86
+    // pieces, 21³ grid, default settings and blast point.
+    let scene = Scene::with_defaults(&teapot_default()).expect("teapot scene");
+    let mut warm = scene.sim;
+    for _ in 0..PAPER_WARM_UP_STEPS {
+        warm.step();
     }
+    // One iteration is one step() of that 200-step run (the pieces fly out, fall and come to
+    // rest); the steps taken follow each other through the run, which starts again from the
+    // warm state (copied off the clock) when it ends, so every step of it is timed equally
+    // often and the mean is the run's mean step, as in the browser.
+    let mut sim = warm.clone();
+    let mut taken = 0u64;
     c.bench_function("paper_scene_step_ms", |b| {
-        b.iter_batched_ref(|| sim.clone(), |s| s.step(), BatchSize::SmallInput)
+        b.iter_custom(|iters| {
+            let mut total = Duration::ZERO;
+            let mut left = iters;
+            while left > 0 {
+                if taken == PAPER_RUN_STEPS {
+                    sim.clone_from(&warm);
+                    taken = 0;
+                }
+                let n = left.min(PAPER_RUN_STEPS - taken);
+                let t0 = Instant::now();
+                for _ in 0..n {
+                    sim.step();
+                }
+                total += t0.elapsed();
+                taken += n;
+                left -= n;
+            }
+            total
+        })
     });
 }
 
