@@ -1,27 +1,43 @@
-//! Fracture of the built-in teapot (123,552 triangles) at 86 and 1000 pieces, default shell.
+//! Fracture of the built-in teapot (123,552 triangles, open, several parts) and of a generated
+//! closed unit sphere of about the same size (124,002 triangles), at 86 and 1000 pieces,
+//! default shell: the sphere shows what the cut costs without the teapot's open rims and
+//! islands.
+//!
+//! Ids: `fracture_teapot_{86,1000}_ms`, `fracture_sphere124k_{86,1000}_ms`.
 
 use std::hint::black_box;
 
 use blastfield::fracture::{fracture, FractureParams};
 use blastfield::model::teapot::teapot_default;
+use blastfield::model::Mesh;
 use criterion::{criterion_group, criterion_main, Criterion};
 
-fn bench(c: &mut Criterion) {
-    let teapot = teapot_default();
+#[path = "../tests/fracture_meshes.rs"]
+mod meshes;
+
+fn cut(c: &mut Criterion, name: &str, mesh: &Mesh) {
     for pieces in [86, 1000] {
         let p = FractureParams {
             pieces,
             ..FractureParams::default()
         };
-        c.bench_function(&format!("fracture_teapot_{pieces}_ms"), |b| {
-            b.iter(|| fracture(black_box(&teapot), black_box(&p)).unwrap())
+        c.bench_function(&format!("fracture_{name}_{pieces}_ms"), |b| {
+            b.iter(|| fracture(black_box(mesh), black_box(&p)).unwrap())
         });
     }
+}
+
+fn teapot(c: &mut Criterion) {
+    cut(c, "teapot", &teapot_default());
+}
+
+fn sphere(c: &mut Criterion) {
+    cut(c, "sphere124k", &meshes::sphere_with_triangles(124_000));
 }
 
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(20);
-    targets = bench
+    targets = teapot, sphere
 }
 criterion_main!(benches);
