@@ -1,7 +1,7 @@
-//! Fracture of the built-in teapot (123,552 triangles, open, several parts) and of a generated
-//! closed unit sphere of about the same size (124,002 triangles), at 86 and 1000 pieces,
-//! default shell: the sphere shows what the cut costs without the teapot's open rims and
-//! islands.
+//! Fracture of the built-in teapot (123,552 triangles, open, handle and spout piercing the
+//! body) and of a generated closed unit sphere with about as many triangles (124,002), at 86
+//! and 1000 pieces, default shell: the sphere shows what the cut costs without the teapot's
+//! open borders and islands.
 //!
 //! Ids: `fracture_teapot_{86,1000}_ms`, `fracture_sphere124k_{86,1000}_ms`.
 
