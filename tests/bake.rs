@@ -7,7 +7,7 @@ use blastfield::fracture::{FractureParams, FractureReport, Fractured, RenderMesh
 use blastfield::model::teapot_default;
 use blastfield::scene::{Scene, Settings};
 use blastfield::sim::{BlastParams, BlastSpec, FragmentState, Simulation};
-use glam::{Quat, Vec3};
+use glam::{Quat, Vec3, Vec4};
 use gltf::animation::util::ReadOutputs;
 use gltf::animation::Property;
 
@@ -367,4 +367,80 @@ fn bad_options_and_empty_scenes_are_errors() {
     let e = bake_glb(&mut empty, &BakeOptions::default()).unwrap_err();
     assert_eq!(e, BakeError::EmptyScene);
     assert!(!e.to_string().is_empty());
+}
+
+#[test]
+fn the_file_holds_what_the_stats_count() {
+    let mut scene = teapot_scene(20, &[]);
+    // A name that JSON must escape survives the trip.
+    let name = "outer \"shell\" \\ \n\t\u{1} é";
+    scene.fractured.materials[0].name = name.to_owned();
+    let opts = BakeOptions {
+        seconds: 0.5,
+        fps: 20.0,
+        every_step: false,
+    };
+    let (bytes, stats) = bake_glb_with_stats(&mut scene, &opts).unwrap();
+    let file = gltf::Gltf::from_slice(&bytes).expect("gltf crate parses and validates the bake");
+    let doc = &file.document;
+    let fr = &scene.fractured;
+
+    // Nodes, the scene, meshes.
+    assert_eq!(stats.nodes, fr.fragments.len());
+    assert_eq!(doc.nodes().count(), stats.nodes);
+    let blast = doc.default_scene().expect("a default scene");
+    assert_eq!(blast.name(), Some("blast"));
+    assert_eq!(blast.nodes().count(), stats.nodes);
+    let with_mesh: Vec<_> = doc
+        .nodes()
+        .filter_map(|n| Some((n.name()?, n.mesh()?)))
+        .collect();
+    assert_eq!(with_mesh.len(), doc.meshes().count());
+    assert!(with_mesh
+        .iter()
+        .all(|(node, mesh)| mesh.name() == Some(node)));
+
+    // Materials: one per fracture material, as the module docs describe them.
+    assert_eq!(doc.materials().count(), fr.materials.len());
+    for (m, src) in doc.materials().zip(&fr.materials) {
+        assert_eq!(m.name(), Some(src.name.as_str()));
+        let pbr = m.pbr_metallic_roughness();
+        let base = src.base_color.clamp(Vec4::ZERO, Vec4::ONE).to_array();
+        assert_eq!(pbr.base_color_factor(), base);
+        assert_eq!((pbr.metallic_factor(), pbr.roughness_factor()), (0.0, 0.8));
+        assert_eq!(m.double_sided(), src.double_sided);
+    }
+    assert_eq!(doc.materials().next().unwrap().name(), Some(name));
+
+    // Primitives: the vertices and triangles the stats count.
+    let (mut vertices, mut triangles) = (0, 0);
+    for p in doc.meshes().flat_map(|m| m.primitives()) {
+        assert_eq!(p.mode(), gltf::mesh::Mode::Triangles);
+        assert!(p.material().index().is_some());
+        vertices += p.get(&gltf::Semantic::Positions).unwrap().count();
+        triangles += p.indices().expect("indexed").count() / 3;
+    }
+    assert_eq!((vertices, triangles), (stats.vertices, stats.triangles));
+
+    // One animation with the channels and keys the stats count.
+    assert_eq!(doc.animations().count(), 1);
+    let anim = doc.animations().next().unwrap();
+    assert_eq!(anim.name(), Some("blast"));
+    assert_eq!(anim.channels().count(), stats.channels);
+    assert!(stats.channels > 0);
+    let keys: usize = anim.channels().map(|c| c.sampler().input().count()).sum();
+    assert_eq!(keys, stats.keys);
+    for c in anim.channels() {
+        assert_eq!(c.sampler().output().count(), c.sampler().input().count());
+    }
+
+    // One buffer: the BIN chunk; views 4-byte aligned inside it; every accessor on a view.
+    let blob = file.blob.as_deref().expect("BIN chunk");
+    assert_eq!(doc.buffers().count(), 1);
+    assert_eq!(doc.buffers().next().unwrap().length(), blob.len());
+    for v in doc.views() {
+        assert_eq!(v.offset() % 4, 0);
+        assert!(v.length() > 0 && v.offset() + v.length() <= blob.len());
+    }
+    assert!(doc.accessors().all(|a| a.view().is_some()));
 }
