@@ -24,16 +24,29 @@
 //!   reproduces exactly. Each rotation key is negated when its dot product with the previous
 //!   key is negative, so interpolation takes the short way round.
 //!
-//! Metres and +Y up, as the simulation already uses; `asset.generator` is `blastfield`. Buffer
-//! views and both GLB chunks are 4-byte aligned. The output depends only on the scene and the
-//! options: the same inputs give the same bytes.
+//! Metres and +Y up, as the simulation already uses; `asset.generator` is `blastfield`. The JSON
+//! chunk is a typed [`gltf::json::Root`] serialised by serde (accessor bounds are the f32 values
+//! widened exactly to f64), built in named steps: materials, meshes (with their accessors),
+//! nodes and the scene, the animation, then the buffer and its views. Buffer views and both
+//! GLB chunks are 4-byte aligned. The output depends only on the scene and the options: the
+//! same inputs give the same bytes.
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::fmt;
-use std::fmt::Write as _;
 
 use glam::{Quat, Vec3, Vec4};
+use gltf::json;
+use json::accessor::{ComponentType, GenericComponentType, Type};
+use json::animation::{Interpolation, Property};
+use json::buffer::{Stride, Target};
+use json::material::{PbrBaseColorFactor, StrengthFactor};
+use json::mesh::{Mode, Semantic};
+use json::scene::UnitQuaternion;
+use json::validation::{Checked, USize64};
+use json::{Extras, Index};
 
+use crate::fracture::RenderMesh;
+use crate::model::Material;
 use crate::scene::Scene;
 
 /// Longest bake (s).
@@ -275,12 +288,6 @@ impl<const N: usize> Track<N> {
 /// Vertex colours within this of white in every channel count as white (no COLOR_0).
 const COLOR_TOLERANCE: f32 = 1.0 / 512.0;
 
-const ARRAY_BUFFER: u32 = 34962;
-const ELEMENT_ARRAY_BUFFER: u32 = 34963;
-const FLOAT: u32 = 5126;
-const UNSIGNED_SHORT: u32 = 5123;
-const UNSIGNED_INT: u32 = 5125;
-
 /// Binary data of one buffer view, grown 4 bytes at a time.
 #[derive(Default)]
 struct View {
@@ -311,36 +318,25 @@ const V_INDEX: usize = 3;
 const V_ANIM: usize = 4;
 const VIEW_COUNT: usize = 5;
 
+/// One primitive's vertices (xyz, xyz, rgba per vertex) and triangle list.
+struct Geometry {
+    positions: Vec<f32>,
+    normals: Vec<f32>,
+    colors: Vec<f32>,
+    indices: Vec<u32>,
+}
+
+/// The file being built: the typed glTF root and the binary data of each view.
 #[derive(Default)]
 struct Writer {
+    root: json::Root,
     views: [View; VIEW_COUNT],
-    /// The accessors, in order: their view slot and the JSON after `"bufferView"`.
-    accessors: Vec<(usize, String)>,
-    json: String,
+    /// Each accessor's view; its `bufferView` index is set once the written views are known.
+    accessor_views: Vec<usize>,
 }
 
 impl Writer {
-    fn accessor(
-        &mut self,
-        view: usize,
-        offset: usize,
-        component: u32,
-        count: usize,
-        kind: &str,
-        bounds: Option<(&[f32], &[f32])>,
-    ) -> usize {
-        let mut a = format!(
-            r#""byteOffset":{offset},"componentType":{component},"count":{count},"type":"{kind}""#
-        );
-        if let Some((lo, hi)) = bounds {
-            let _ = write!(a, r#","min":{},"max":{}"#, floats(lo), floats(hi));
-        }
-        a.push('}');
-        self.accessors.push((view, a));
-        self.accessors.len() - 1
-    }
-
-    /// Writes every section but the buffer itself; returns the counts.
+    /// Writes every section; returns the counts.
     fn write(
         &mut self,
         scene: &Scene,
@@ -348,6 +344,108 @@ impl Writer {
         translation: &[Track<3>],
         rotation: &[Track<4>],
     ) -> BakeStats {
+        let fr = &scene.fractured;
+        let mut stats = BakeStats {
+            nodes: fr.fragments.len(),
+            ..BakeStats::default()
+        };
+        self.root.asset.generator = Some("blastfield".to_owned());
+        self.materials(&fr.materials);
+        let meshes = self.meshes(scene, &mut stats);
+        self.nodes(&scene.sim.fragments().rest_centre, &meshes);
+        self.animation(times, translation, rotation, &mut stats);
+        self.buffer_views();
+        stats
+    }
+
+    /// An accessor into `view` at byte `offset`; its `bufferView` is filled in by
+    /// [`Writer::buffer_views`].
+    fn accessor(
+        &mut self,
+        view: usize,
+        offset: usize,
+        component: ComponentType,
+        count: usize,
+        kind: Type,
+        bounds: Option<(&[f32], &[f32])>,
+    ) -> Index<json::Accessor> {
+        self.accessor_views.push(view);
+        self.root.push(json::Accessor {
+            buffer_view: None,
+            byte_offset: Some(USize64::from(offset)),
+            count: USize64::from(count),
+            component_type: Checked::Valid(GenericComponentType(component)),
+            extensions: None,
+            extras: Extras::default(),
+            type_: Checked::Valid(kind),
+            min: bounds.map(|(lo, _)| json::Value::from(lo)),
+            max: bounds.map(|(_, hi)| json::Value::from(hi)),
+            name: None,
+            normalized: false,
+            sparse: None,
+        })
+    }
+
+    /// Appends `xs` to `view` and returns a float accessor over them.
+    fn floats(
+        &mut self,
+        view: usize,
+        xs: &[f32],
+        kind: Type,
+        bounds: Option<(&[f32], &[f32])>,
+    ) -> Index<json::Accessor> {
+        let offset = self.views[view].floats(xs);
+        let count = xs.len() / kind.multiplicity();
+        self.accessor(view, offset, ComponentType::F32, count, kind, bounds)
+    }
+
+    /// Appends a triangle list, 16-bit when `vertices` allow it, and returns its accessor.
+    fn indices(&mut self, indices: &[u32], vertices: usize) -> Index<json::Accessor> {
+        let view = &mut self.views[V_INDEX];
+        let offset = view.bytes.len();
+        let component = if vertices <= usize::from(u16::MAX) {
+            for &x in indices {
+                view.bytes.extend_from_slice(&(x as u16).to_le_bytes());
+            }
+            ComponentType::U16
+        } else {
+            for &x in indices {
+                view.bytes.extend_from_slice(&x.to_le_bytes());
+            }
+            ComponentType::U32
+        };
+        view.pad();
+        self.accessor(
+            V_INDEX,
+            offset,
+            component,
+            indices.len(),
+            Type::Scalar,
+            None,
+        )
+    }
+
+    /// The source materials and the interior one, in the fracture's order: base colour factor,
+    /// no metal, roughness 0.8, double-sidedness.
+    fn materials(&mut self, materials: &[Material]) {
+        for m in materials {
+            let b = m.base_color.clamp(Vec4::ZERO, Vec4::ONE);
+            self.root.push(json::Material {
+                name: Some(m.name.clone()),
+                pbr_metallic_roughness: json::material::PbrMetallicRoughness {
+                    base_color_factor: PbrBaseColorFactor(b.to_array()),
+                    metallic_factor: StrengthFactor(0.0),
+                    roughness_factor: StrengthFactor(0.8),
+                    ..Default::default()
+                },
+                double_sided: m.double_sided,
+                ..Default::default()
+            });
+        }
+    }
+
+    /// One mesh per fragment that keeps a triangle, named after it; `None` for the others.
+    fn meshes(&mut self, scene: &Scene, stats: &mut BakeStats) -> Vec<Option<Index<json::Mesh>>> {
         let fr = &scene.fractured;
         let rm = &fr.render;
         let centres = &scene.sim.fragments().rest_centre;
@@ -357,279 +455,294 @@ impl Writer {
             .colors
             .iter()
             .any(|c| (*c - Vec4::ONE).abs().max_element() > COLOR_TOLERANCE);
-        let mut stats = BakeStats {
-            nodes: fr.fragments.len(),
-            ..BakeStats::default()
-        };
-
-        // Meshes: per fragment, one primitive per material, vertices merged on the attributes
-        // written.
+        let mut merged = HashMap::new();
         let mut meshes = Vec::with_capacity(fr.fragments.len());
-        let mut key_of: HashMap<[u32; 10], u32> = HashMap::new();
         for (i, frag) in fr.fragments.iter().enumerate() {
-            let c = centres[i];
-            let mut by_material: Vec<(u32, Vec<u32>)> = Vec::new();
-            let tris =
-                rm.indices[frag.indices.start as usize..frag.indices.end as usize].chunks_exact(3);
-            for t in tris {
-                let m = rm.material[t[0] as usize];
-                match by_material.iter_mut().find(|(mm, _)| *mm == m) {
-                    Some((_, list)) => list.extend_from_slice(t),
-                    None => by_material.push((m, t.to_vec())),
-                }
-            }
-            by_material.sort_by_key(|(m, _)| *m);
-            let mut prims = Vec::new();
-            for (material, corners) in by_material {
-                key_of.clear();
-                let mut pos: Vec<f32> = Vec::new();
-                let mut nrm: Vec<f32> = Vec::new();
-                let mut col: Vec<f32> = Vec::new();
-                let mut local: Vec<u32> = Vec::with_capacity(corners.len());
-                for &v in &corners {
-                    let v = v as usize;
-                    let p = rm.positions[v] - c;
-                    let nn = rm.normals[v].try_normalize().unwrap_or(Vec3::Y);
-                    let cc = if with_colors {
-                        rm.colors[v].clamp(Vec4::ZERO, Vec4::ONE)
-                    } else {
-                        Vec4::ONE
-                    };
-                    let mut key = [0u32; 10];
-                    for (dst, x) in key.iter_mut().zip(
-                        p.to_array()
-                            .into_iter()
-                            .chain(nn.to_array())
-                            .chain(cc.to_array()),
-                    ) {
-                        *dst = x.to_bits();
-                    }
-                    let next = (pos.len() / 3) as u32;
-                    let id = *key_of.entry(key).or_insert_with(|| {
-                        pos.extend_from_slice(&p.to_array());
-                        nrm.extend_from_slice(&nn.to_array());
-                        if with_colors {
-                            col.extend_from_slice(&cc.to_array());
-                        }
-                        next
-                    });
-                    local.push(id);
-                }
-                // Corners merged into one vertex leave zero-area triangles: drop them.
-                let mut index: Vec<u32> = Vec::with_capacity(local.len());
-                for t in local.chunks_exact(3) {
-                    if t[0] != t[1] && t[1] != t[2] && t[0] != t[2] {
-                        index.extend_from_slice(t);
-                    }
-                }
-                if index.is_empty() {
+            let triangles = &rm.indices[frag.indices.start as usize..frag.indices.end as usize];
+            let mut primitives = Vec::new();
+            for (material, corners) in by_material(rm, triangles) {
+                let Some(g) = merge(rm, &corners, centres[i], with_colors, &mut merged) else {
                     continue;
-                }
-                // Only referenced vertices are kept: every merged vertex came from a corner,
-                // but a dropped triangle may have been a vertex's only user.
-                let (pos, nrm, col, index) = compact(pos, nrm, col, index, with_colors);
-                let count = pos.len() / 3;
-                stats.vertices += count;
-                stats.triangles += index.len() / 3;
-                let (lo, hi) = bounds3(&pos);
-                let off = self.views[V_POSITION].floats(&pos);
-                let a_pos = self.accessor(
-                    V_POSITION,
-                    off,
-                    FLOAT,
-                    count,
-                    "VEC3",
-                    Some((&lo[..], &hi[..])),
-                );
-                let off = self.views[V_NORMAL].floats(&nrm);
-                let a_nrm = self.accessor(V_NORMAL, off, FLOAT, count, "VEC3", None);
-                let a_col = with_colors.then(|| {
-                    let off = self.views[V_COLOR].floats(&col);
-                    self.accessor(V_COLOR, off, FLOAT, count, "VEC4", None)
-                });
-                let idx = &mut self.views[V_INDEX];
-                let off = idx.bytes.len();
-                let component = if count <= usize::from(u16::MAX) {
-                    for &x in &index {
-                        idx.bytes.extend_from_slice(&(x as u16).to_le_bytes());
-                    }
-                    UNSIGNED_SHORT
-                } else {
-                    for &x in &index {
-                        idx.bytes.extend_from_slice(&x.to_le_bytes());
-                    }
-                    UNSIGNED_INT
                 };
-                idx.pad();
-                let a_idx = self.accessor(V_INDEX, off, component, index.len(), "SCALAR", None);
-                let mut attrs = format!(r#""POSITION":{a_pos},"NORMAL":{a_nrm}"#);
-                if let Some(a) = a_col {
-                    let _ = write!(attrs, r#","COLOR_0":{a}"#);
-                }
-                prims.push(format!(
-                    r#"{{"attributes":{{{attrs}}},"indices":{a_idx},"material":{material},"mode":4}}"#
-                ));
+                stats.vertices += g.positions.len() / 3;
+                stats.triangles += g.indices.len() / 3;
+                primitives.push(self.primitive(material, &g, with_colors));
             }
-            meshes.push(prims);
+            meshes.push((!primitives.is_empty()).then(|| {
+                self.root.push(json::Mesh {
+                    extensions: None,
+                    extras: Extras::default(),
+                    name: Some(format!("fragment_{i}")),
+                    primitives,
+                    weights: None,
+                })
+            }));
         }
+        meshes
+    }
 
-        // Animation: one input accessor per distinct key list, shared by channels.
-        let mut inputs: HashMap<Vec<u32>, usize> = HashMap::new();
-        let mut samplers: Vec<String> = Vec::new();
-        let mut channels: Vec<String> = Vec::new();
-        for i in 0..fr.fragments.len() {
-            // (keys, values, path, accessor type, constant)
-            type Channel<'a> = (&'a [u32], Vec<f32>, &'static str, &'static str, bool);
-            let tracks: [Channel; 2] = [
+    /// A triangle primitive: POSITION (with min/max), NORMAL, COLOR_0 if `with_colors`, indices.
+    fn primitive(
+        &mut self,
+        material: u32,
+        g: &Geometry,
+        with_colors: bool,
+    ) -> json::mesh::Primitive {
+        let (lo, hi) = bounds3(&g.positions);
+        let position = self.floats(V_POSITION, &g.positions, Type::Vec3, Some((&lo, &hi)));
+        let normal = self.floats(V_NORMAL, &g.normals, Type::Vec3, None);
+        let mut attributes = BTreeMap::from([
+            (Checked::Valid(Semantic::Positions), position),
+            (Checked::Valid(Semantic::Normals), normal),
+        ]);
+        if with_colors {
+            let color = self.floats(V_COLOR, &g.colors, Type::Vec4, None);
+            attributes.insert(Checked::Valid(Semantic::Colors(0)), color);
+        }
+        json::mesh::Primitive {
+            attributes,
+            extensions: None,
+            extras: Extras::default(),
+            indices: Some(self.indices(&g.indices, g.positions.len() / 3)),
+            material: Some(Index::new(material)),
+            mode: Checked::Valid(Mode::Triangles),
+            targets: None,
+        }
+    }
+
+    /// One node per fragment at its rest pose (translation: the rest centre, identity
+    /// rotation), named `fragment_N`, and the scene `blast` holding them all.
+    fn nodes(&mut self, centres: &[Vec3], meshes: &[Option<Index<json::Mesh>>]) {
+        let nodes = meshes
+            .iter()
+            .enumerate()
+            .map(|(i, &mesh)| {
+                self.root.push(json::Node {
+                    name: Some(format!("fragment_{i}")),
+                    translation: Some(centres[i].to_array()),
+                    rotation: Some(UnitQuaternion::default()),
+                    mesh,
+                    ..Default::default()
+                })
+            })
+            .collect();
+        let scene = self.root.push(json::Scene {
+            extensions: None,
+            extras: Extras::default(),
+            name: Some("blast".to_owned()),
+            nodes,
+        });
+        self.root.scene = Some(scene);
+    }
+
+    /// The animation `blast`: per fragment, a LINEAR translation and rotation channel unless
+    /// the value never changes; none at all when nothing moves.
+    fn animation(
+        &mut self,
+        times: &[f32],
+        translation: &[Track<3>],
+        rotation: &[Track<4>],
+        stats: &mut BakeStats,
+    ) {
+        // One input accessor per distinct key list, shared by the channels that use it.
+        let mut inputs = HashMap::new();
+        let mut channels = Vec::new();
+        let mut samplers = Vec::new();
+        for (i, (moves, turns)) in translation.iter().zip(rotation).enumerate() {
+            let node = Index::new(i as u32);
+            let tracks = [
                 (
-                    &translation[i].keys,
-                    translation[i].values.concat(),
-                    "translation",
-                    "VEC3",
-                    translation[i].constant(),
+                    &moves.keys,
+                    moves.values.concat(),
+                    Property::Translation,
+                    Type::Vec3,
                 ),
                 (
-                    &rotation[i].keys,
-                    rotation[i].values.concat(),
-                    "rotation",
-                    "VEC4",
-                    rotation[i].constant(),
+                    &turns.keys,
+                    turns.values.concat(),
+                    Property::Rotation,
+                    Type::Vec4,
                 ),
             ];
-            if tracks.iter().all(|t| t.4) {
-                continue;
-            }
-            for (keys, values, path, kind, constant) in tracks {
+            let constant = [moves.constant(), turns.constant()];
+            for ((keys, values, path, kind), constant) in tracks.into_iter().zip(constant) {
                 if constant {
                     continue;
                 }
-                let input = match inputs.get(keys) {
-                    Some(&a) => a,
-                    None => {
-                        let t: Vec<f32> = keys.iter().map(|&k| times[k as usize]).collect();
-                        let off = self.views[V_ANIM].floats(&t);
-                        let (lo, hi) = (t[0], t[t.len() - 1]);
-                        let a = self.accessor(
-                            V_ANIM,
-                            off,
-                            FLOAT,
-                            t.len(),
-                            "SCALAR",
-                            Some((&[lo], &[hi])),
-                        );
-                        inputs.insert(keys.to_vec(), a);
-                        a
-                    }
-                };
-                let off = self.views[V_ANIM].floats(&values);
-                let output = self.accessor(V_ANIM, off, FLOAT, keys.len(), kind, None);
+                let input = *inputs.entry(keys.clone()).or_insert_with(|| {
+                    let t: Vec<f32> = keys.iter().map(|&k| times[k as usize]).collect();
+                    let bounds = ([t[0]], [t[t.len() - 1]]);
+                    self.floats(V_ANIM, &t, Type::Scalar, Some((&bounds.0, &bounds.1)))
+                });
+                let output = self.floats(V_ANIM, &values, kind, None);
                 stats.keys += keys.len();
                 stats.channels += 1;
-                channels.push(format!(
-                    r#"{{"sampler":{},"target":{{"node":{i},"path":"{path}"}}}}"#,
-                    samplers.len()
-                ));
-                samplers.push(format!(
-                    r#"{{"input":{input},"output":{output},"interpolation":"LINEAR"}}"#
-                ));
+                let sampler = Index::push(
+                    &mut samplers,
+                    json::animation::Sampler {
+                        extensions: None,
+                        extras: Extras::default(),
+                        input,
+                        interpolation: Checked::Valid(Interpolation::Linear),
+                        output,
+                    },
+                );
+                channels.push(json::animation::Channel {
+                    sampler,
+                    target: json::animation::Target {
+                        extensions: None,
+                        extras: Extras::default(),
+                        node,
+                        path: Checked::Valid(path),
+                    },
+                    extensions: None,
+                    extras: Extras::default(),
+                });
             }
         }
-
-        // JSON.
-        let j = &mut self.json;
-        j.push_str(r#"{"asset":{"version":"2.0","generator":"blastfield"},"#);
-        j.push_str(r#""scene":0,"scenes":[{"name":"blast","nodes":["#);
-        j.push_str(&join((0..fr.fragments.len()).map(|i| i.to_string())));
-        j.push_str("]}],\"nodes\":[");
-        let mut mesh_index = 0usize;
-        let nodes = meshes.iter().enumerate().map(|(i, prims)| {
-            let c = centres[i];
-            let mut node = format!(
-                r#"{{"name":"fragment_{i}","translation":{},"rotation":[0,0,0,1]"#,
-                floats(&c.to_array())
-            );
-            if !prims.is_empty() {
-                let _ = write!(node, r#","mesh":{mesh_index}"#);
-                mesh_index += 1;
-            }
-            node.push('}');
-            node
-        });
-        let nodes = join(nodes);
-        j.push_str(&nodes);
-        j.push_str("],\"meshes\":[");
-        let mesh_json = meshes
-            .iter()
-            .enumerate()
-            .filter(|(_, p)| !p.is_empty())
-            .map(|(i, p)| {
-                format!(
-                    r#"{{"name":"fragment_{i}","primitives":[{}]}}"#,
-                    join(p.iter().cloned())
-                )
-            });
-        j.push_str(&join(mesh_json));
-        j.push_str("],\"materials\":[");
-        let materials = fr.materials.iter().map(|m| {
-            let b = m.base_color.clamp(Vec4::ZERO, Vec4::ONE);
-            format!(
-                r#"{{"name":{},"pbrMetallicRoughness":{{"baseColorFactor":{},"metallicFactor":0,"roughnessFactor":0.8}},"doubleSided":{}}}"#,
-                json_string(&m.name),
-                floats(&b.to_array()),
-                m.double_sided
-            )
-        });
-        j.push_str(&join(materials));
-        j.push(']');
         if !channels.is_empty() {
-            let _ = write!(
-                j,
-                r#","animations":[{{"name":"blast","channels":[{}],"samplers":[{}]}}]"#,
-                channels.join(","),
-                samplers.join(",")
-            );
+            self.root.push(json::Animation {
+                extensions: None,
+                extras: Extras::default(),
+                channels,
+                name: Some("blast".to_owned()),
+                samplers,
+            });
         }
-        // Empty views are not written (a view needs ≥ 1 byte): accessors name their view by
-        // its position among the written ones.
+    }
+
+    /// The one buffer and a view per non-empty slot, in slot order (a view needs ≥ 1 byte);
+    /// points each accessor at its view.
+    fn buffer_views(&mut self) {
+        let buffer = Index::push(
+            &mut self.root.buffers,
+            json::Buffer {
+                byte_length: USize64(0),
+                name: None,
+                uri: None,
+                extensions: None,
+                extras: Extras::default(),
+            },
+        );
         let mut offset = 0usize;
-        let mut views = Vec::new();
-        let mut view_index = [usize::MAX; VIEW_COUNT];
+        let mut index = [None; VIEW_COUNT];
         for (slot, view) in self.views.iter_mut().enumerate() {
             view.pad();
             let len = view.bytes.len();
             if len == 0 {
                 continue;
             }
-            let target = match slot {
-                V_POSITION | V_NORMAL => format!(r#","byteStride":12,"target":{ARRAY_BUFFER}"#),
-                V_COLOR => format!(r#","byteStride":16,"target":{ARRAY_BUFFER}"#),
-                V_INDEX => format!(r#","target":{ELEMENT_ARRAY_BUFFER}"#),
-                _ => String::new(),
+            let (stride, target) = match slot {
+                V_POSITION | V_NORMAL => (Some(12), Some(Target::ArrayBuffer)),
+                V_COLOR => (Some(16), Some(Target::ArrayBuffer)),
+                V_INDEX => (None, Some(Target::ElementArrayBuffer)),
+                _ => (None, None),
             };
-            view_index[slot] = views.len();
-            views.push(format!(
-                r#"{{"buffer":0,"byteOffset":{offset},"byteLength":{len}{target}}}"#
-            ));
+            index[slot] = Some(self.root.push(json::buffer::View {
+                buffer,
+                byte_length: USize64::from(len),
+                byte_offset: Some(USize64::from(offset)),
+                byte_stride: stride.map(Stride),
+                name: None,
+                target: target.map(Checked::Valid),
+                extensions: None,
+                extras: Extras::default(),
+            }));
             offset += len;
         }
-        let accessors = self
-            .accessors
-            .iter()
-            .map(|(slot, rest)| format!(r#"{{"bufferView":{},{rest}"#, view_index[*slot]));
-        let _ = write!(j, r#","accessors":[{}]"#, join(accessors));
-        let _ = write!(
-            j,
-            r#","bufferViews":[{}],"buffers":[{{"byteLength":{offset}}}]}}"#,
-            views.join(",")
-        );
-        stats
+        self.root.buffers[buffer.value()].byte_length = USize64::from(offset);
+        for (accessor, &slot) in self.root.accessors.iter_mut().zip(&self.accessor_views) {
+            accessor.buffer_view = index[slot];
+        }
     }
 
-    /// The GLB container around the JSON and the buffer views.
+    /// The GLB container around the serialised root and the buffer views.
     fn glb(self) -> Vec<u8> {
+        let json = json::serialize::to_vec(&self.root)
+            .expect("a root holding only valid enumerations serialises");
         let parts: Vec<&[u8]> = self.views.iter().map(|v| v.bytes.as_slice()).collect();
-        crate::model::glb::write(self.json.as_bytes(), &parts)
+        crate::model::glb::write(&json, &parts)
     }
+}
+
+/// A fragment's triangles grouped by the material of their first corner, in material order.
+fn by_material(rm: &RenderMesh, triangles: &[u32]) -> Vec<(u32, Vec<u32>)> {
+    let mut groups: Vec<(u32, Vec<u32>)> = Vec::new();
+    for t in triangles.chunks_exact(3) {
+        let m = rm.material[t[0] as usize];
+        match groups.iter_mut().find(|(mm, _)| *mm == m) {
+            Some((_, list)) => list.extend_from_slice(t),
+            None => groups.push((m, t.to_vec())),
+        }
+    }
+    groups.sort_by_key(|(m, _)| *m);
+    groups
+}
+
+/// One primitive's vertices relative to the fragment centre `c`, corners merged on the
+/// attributes the file carries (position, unit normal, colour when `with_colors`); triangles
+/// that merging made degenerate are dropped. `None` when no triangle is left. `merged` is
+/// scratch space, reused between calls.
+fn merge(
+    rm: &RenderMesh,
+    corners: &[u32],
+    c: Vec3,
+    with_colors: bool,
+    merged: &mut HashMap<[u32; 10], u32>,
+) -> Option<Geometry> {
+    merged.clear();
+    let mut pos: Vec<f32> = Vec::new();
+    let mut nrm: Vec<f32> = Vec::new();
+    let mut col: Vec<f32> = Vec::new();
+    let mut local: Vec<u32> = Vec::with_capacity(corners.len());
+    for &v in corners {
+        let v = v as usize;
+        let p = rm.positions[v] - c;
+        let nn = rm.normals[v].try_normalize().unwrap_or(Vec3::Y);
+        let cc = if with_colors {
+            rm.colors[v].clamp(Vec4::ZERO, Vec4::ONE)
+        } else {
+            Vec4::ONE
+        };
+        let mut key = [0u32; 10];
+        let values = p
+            .to_array()
+            .into_iter()
+            .chain(nn.to_array())
+            .chain(cc.to_array());
+        for (dst, x) in key.iter_mut().zip(values) {
+            *dst = x.to_bits();
+        }
+        let next = (pos.len() / 3) as u32;
+        let id = *merged.entry(key).or_insert_with(|| {
+            pos.extend_from_slice(&p.to_array());
+            nrm.extend_from_slice(&nn.to_array());
+            if with_colors {
+                col.extend_from_slice(&cc.to_array());
+            }
+            next
+        });
+        local.push(id);
+    }
+    // Corners merged into one vertex leave zero-area triangles: drop them.
+    let mut index: Vec<u32> = Vec::with_capacity(local.len());
+    for t in local.chunks_exact(3) {
+        if t[0] != t[1] && t[1] != t[2] && t[0] != t[2] {
+            index.extend_from_slice(t);
+        }
+    }
+    if index.is_empty() {
+        return None;
+    }
+    // Only referenced vertices are kept: every merged vertex came from a corner, but a
+    // dropped triangle may have been a vertex's only user.
+    let (positions, normals, colors, indices) = compact(pos, nrm, col, index, with_colors);
+    Some(Geometry {
+        positions,
+        normals,
+        colors,
+        indices,
+    })
 }
 
 /// Drops vertices no index refers to, renumbering in first-use order.
@@ -675,46 +788,6 @@ fn bounds3(xyz: &[f32]) -> ([f32; 3], [f32; 3]) {
     (lo, hi)
 }
 
-fn join(items: impl Iterator<Item = String>) -> String {
-    let v: Vec<String> = items.collect();
-    v.join(",")
-}
-
-/// A JSON array of finite floats (Rust's shortest round-trip form, never exponents; −0 as 0).
-fn floats(xs: &[f32]) -> String {
-    let mut s = String::from("[");
-    for (i, x) in xs.iter().enumerate() {
-        if i > 0 {
-            s.push(',');
-        }
-        let x = if *x == 0.0 { 0.0 } else { *x };
-        let _ = write!(s, "{x}");
-    }
-    s.push(']');
-    s
-}
-
-/// A JSON string literal.
-fn json_string(s: &str) -> String {
-    let mut out = String::with_capacity(s.len() + 2);
-    out.push('"');
-    for ch in s.chars() {
-        match ch {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            '\n' => out.push_str("\\n"),
-            '\r' => out.push_str("\\r"),
-            '\t' => out.push_str("\\t"),
-            c if (c as u32) < 0x20 => {
-                let _ = write!(out, "\\u{:04x}", c as u32);
-            }
-            c => out.push(c),
-        }
-    }
-    out.push('"');
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -737,11 +810,5 @@ mod tests {
         }
         assert_eq!(still.keys, [0, 4]);
         assert!(still.constant());
-    }
-
-    #[test]
-    fn json_strings_are_escaped() {
-        assert_eq!(json_string("a\"b\\c\n\u{1}é"), r#""a\"b\\c\n\u0001é""#);
-        assert_eq!(floats(&[1.0, -0.0, 0.25, 1e-7]), "[1,0,0.25,0.0000001]");
     }
 }
