@@ -1,4 +1,4 @@
-//! The speed field against analytic solutions of ∂v/∂t = a∇²v + c (METHOD §2–§3).
+//! The speed field against analytic solutions of ∂v/∂t = a∇²v + c (docs/method.md §2–§3).
 
 use std::f64::consts::PI;
 

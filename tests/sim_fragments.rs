@@ -1,4 +1,4 @@
-//! Fragment kinematics, wake-up, tumbling and whole-simulation behaviour (METHOD §4).
+//! Fragment kinematics, wake-up, tumbling and whole-simulation behaviour (docs/method.md §4).
 
 use blastfield::sim::fragment::{tumble, MotionLaw};
 use blastfield::sim::{BlastParams, BlastSpec, FragmentShape, FragmentState, PushLaw, Simulation};

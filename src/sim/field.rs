@@ -1,4 +1,4 @@
-//! The air-speed field behind the blast front and its Douglas ADI time step (METHOD §2–§3).
+//! The air-speed field behind the blast front and its Douglas ADI time step (docs/method.md §2–§3).
 //!
 //! ```text
 //!   ∂v/∂t = a (∂²v/∂x² + ∂²v/∂y² + ∂²v/∂z²) + c                                   (4)
@@ -15,7 +15,7 @@
 //!   v = 0 on all six faces
 //! ```
 //!
-//! The delta form is algebraically identical to METHOD's three-line form: O(τ² + h²),
+//! The delta form is algebraically identical to the §3 three-line form: O(τ² + h²),
 //! unconditionally stable. Each fractional step is a set of independent tridiagonal solves,
 //! one per grid line, all sharing one [`ThomasFactors`].
 //!
@@ -136,7 +136,7 @@ impl Field {
         self.update_gradient();
     }
 
-    /// Whether speeds are clamped at 0 after each step (default true, METHOD's reading).
+    /// Whether speeds are clamped at 0 after each step (default true, docs/method.md §2).
     pub fn set_clamp(&mut self, clamp: bool) {
         self.clamp = clamp;
     }

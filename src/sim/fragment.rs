@@ -1,4 +1,4 @@
-//! Fragment state and motion under the field (METHOD §4).
+//! Fragment state and motion under the field (docs/method.md §4).
 //!
 //! ```text
 //! Translation of a MOVING fragment at x with velocity v_c:

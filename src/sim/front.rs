@@ -1,4 +1,4 @@
-//! The spherical blast wave front (METHOD §4, Step 4, a reading).
+//! The spherical blast wave front (docs/method.md §4.1, a reading).
 //!
 //! ```text
 //!   Constant:     r(t) = R + s·t

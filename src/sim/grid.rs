@@ -1,4 +1,4 @@
-//! The regular cubic grid the speed field lives on (METHOD §3).
+//! The regular cubic grid the speed field lives on (docs/method.md §3).
 //!
 //! ```text
 //!   node (i, j, k)  at  origin + h·(i, j, k),      0 ≤ i, j, k < n,   n odd

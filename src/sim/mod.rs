@@ -1,4 +1,4 @@
-//! The simulation core: flow field, wave front, fragments (METHOD §2–§4).
+//! The simulation core: flow field, wave front, fragments (docs/method.md §2–§4).
 //!
 //! ```text
 //!   params ──validate──▶ Simulation::new ──▶ per blast: Grid + Field (Douglas ADI) + Front

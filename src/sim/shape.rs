@@ -1,4 +1,4 @@
-//! The geometry of one fragment as the simulation sees it (METHOD §4, Step 1).
+//! The geometry of one fragment as the simulation sees it (docs/method.md §4, Step 1).
 //!
 //! ```text
 //! area-weighted centre   c = Σ Aᵢ gᵢ / Σ Aᵢ          (gᵢ: centroid of triangle i)

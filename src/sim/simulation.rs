@@ -1,4 +1,4 @@
-//! The per-step loop of METHOD §4 (Step 4), for one or several blasts.
+//! The per-step loop of docs/method.md §4 (Step 4), for one or several blasts.
 
 use std::fmt;
 
