@@ -29,9 +29,24 @@ struct Globals {
 @group(0) @binding(3) var base_sampler: sampler;
 @group(0) @binding(4) var field_slice: texture_2d<f32>;
 
-// Four texels per fragment, 256 fragments per texture row: translation, rotation,
-// (centre, 1 while moving), (velocity, 0).
+// The fragment-transform texture: PER_ROW fragments per row, TEXELS_PER_FRAGMENT texels each
+// (`FragmentRaw` in src/render/uploads.rs; a test there checks these constants against it).
 const PER_ROW: u32 = 256u;
+const TEXELS_PER_FRAGMENT: u32 = 4u;
+// xyz: translation from the rest pose.
+const TEXEL_TRANSLATION: u32 = 0u;
+// The rotation quaternion.
+const TEXEL_ROTATION: u32 = 1u;
+// xyz: current centre; w: 1 while moving.
+const TEXEL_CENTRE: u32 = 2u;
+// xyz: velocity.
+const TEXEL_VELOCITY: u32 = 3u;
+
+fn fragment_texel(fragment: u32, texel: u32) -> vec4<f32> {
+    let col = i32((fragment % PER_ROW) * TEXELS_PER_FRAGMENT + texel);
+    let row = i32(fragment / PER_ROW);
+    return textureLoad(transforms, vec2<i32>(col, row), 0);
+}
 
 fn rotate(q: vec4<f32>, v: vec3<f32>) -> vec3<f32> {
     let t = 2.0 * cross(q.xyz, v);
@@ -62,10 +77,8 @@ struct VertexOut {
 
 @vertex
 fn vs_main(v: VertexIn) -> VertexOut {
-    let col = i32((v.fragment % PER_ROW) * 4u);
-    let row = i32(v.fragment / PER_ROW);
-    let translation = textureLoad(transforms, vec2<i32>(col, row), 0).xyz;
-    let rotation = textureLoad(transforms, vec2<i32>(col + 1, row), 0);
+    let translation = fragment_texel(v.fragment, TEXEL_TRANSLATION).xyz;
+    let rotation = fragment_texel(v.fragment, TEXEL_ROTATION);
     let world = rotate(rotation, v.position) + translation;
     var out: VertexOut;
     out.clip = globals.view_proj * vec4<f32>(world, 1.0);
@@ -240,10 +253,8 @@ struct ArrowOut {
 
 @vertex
 fn vs_arrow(@builtin(vertex_index) i: u32, @builtin(instance_index) fragment: u32) -> ArrowOut {
-    let col = i32((fragment % PER_ROW) * 4u);
-    let row = i32(fragment / PER_ROW);
-    let centre = textureLoad(transforms, vec2<i32>(col + 2, row), 0);
-    let velocity = textureLoad(transforms, vec2<i32>(col + 3, row), 0).xyz;
+    let centre = fragment_texel(fragment, TEXEL_CENTRE);
+    let velocity = fragment_texel(fragment, TEXEL_VELOCITY).xyz;
     // 0.04 s of flight: 10 m/s draws 0.4 m; still fragments collapse to a point (not drawn).
     let along = f32(i) * 0.04 * centre.w;
     var out: ArrowOut;

@@ -1,0 +1,181 @@
+//! The render pipelines: one shader module (`shaders/mesh.wgsl`), one bind-group layout, and
+//! a pipeline per thing drawn (fragments, ground, wave front, field slice, velocity lines).
+
+use super::{VertexRaw, DEPTH_FORMAT, MESH_WGSL};
+
+/// The bind-group layout and the pipelines built on it.
+pub(super) struct Pipelines {
+    pub layout: wgpu::BindGroupLayout,
+    pub mesh: wgpu::RenderPipeline,
+    pub ground: wgpu::RenderPipeline,
+    pub front: wgpu::RenderPipeline,
+    pub slice: wgpu::RenderPipeline,
+    pub arrows: wgpu::RenderPipeline,
+}
+
+/// One pipeline's shader entry points and fixed-function state.
+struct Stage<'a> {
+    label: &'a str,
+    topology: wgpu::PrimitiveTopology,
+    vs: &'a str,
+    fs: &'a str,
+    buffers: &'a [Option<wgpu::VertexBufferLayout<'a>>],
+    /// Premultiplied-alpha blending (translucent overlays) instead of opaque.
+    translucent: bool,
+}
+
+/// What every pipeline shares.
+struct Common<'a> {
+    device: &'a wgpu::Device,
+    shader: wgpu::ShaderModule,
+    layout: wgpu::PipelineLayout,
+    format: wgpu::TextureFormat,
+    samples: u32,
+}
+
+impl Pipelines {
+    /// The pipelines for colour `format` with `samples` samples per pixel.
+    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat, samples: u32) -> Self {
+        let layout = bind_group_layout(device);
+        let common = Common {
+            device,
+            shader: device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("blastfield mesh.wgsl"),
+                source: wgpu::ShaderSource::Wgsl(MESH_WGSL.into()),
+            }),
+            layout: device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("blastfield pipeline layout"),
+                bind_group_layouts: &[Some(&layout)],
+                immediate_size: 0,
+            }),
+            format,
+            samples,
+        };
+        let vertex_attributes = VertexRaw::ATTRIBUTES;
+        let vertex_layout = wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<VertexRaw>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &vertex_attributes,
+        };
+        let triangles = wgpu::PrimitiveTopology::TriangleList;
+        let stage = |label, vs, fs, translucent| Stage {
+            label,
+            topology: triangles,
+            vs,
+            fs,
+            buffers: &[],
+            translucent,
+        };
+        Self {
+            mesh: common.build(&Stage {
+                buffers: &[Some(vertex_layout)],
+                ..stage("blastfield fragments", "vs_main", "fs_main", false)
+            }),
+            ground: common.build(&stage("blastfield ground", "vs_ground", "fs_ground", false)),
+            front: common.build(&stage(
+                "blastfield wave front",
+                "vs_front",
+                "fs_front",
+                true,
+            )),
+            slice: common.build(&stage(
+                "blastfield field slice",
+                "vs_slice",
+                "fs_slice",
+                true,
+            )),
+            arrows: common.build(&Stage {
+                topology: wgpu::PrimitiveTopology::LineList,
+                ..stage("blastfield velocity arrows", "vs_arrow", "fs_arrow", false)
+            }),
+            layout,
+        }
+    }
+}
+
+impl Common<'_> {
+    fn build(&self, stage: &Stage<'_>) -> wgpu::RenderPipeline {
+        let blend = stage
+            .translucent
+            .then_some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING);
+        self.device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(stage.label),
+                layout: Some(&self.layout),
+                vertex: wgpu::VertexState {
+                    module: &self.shader,
+                    entry_point: Some(stage.vs),
+                    compilation_options: Default::default(),
+                    buffers: stage.buffers,
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology: stage.topology,
+                    cull_mode: None,
+                    ..Default::default()
+                },
+                // Translucent overlays test depth but do not write it.
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(!stage.translucent),
+                    depth_compare: Some(wgpu::CompareFunction::LessEqual),
+                    stencil: wgpu::StencilState::default(),
+                    bias: wgpu::DepthBiasState::default(),
+                }),
+                multisample: wgpu::MultisampleState {
+                    count: self.samples,
+                    ..Default::default()
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module: &self.shader,
+                    entry_point: Some(stage.fs),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: self.format,
+                        blend,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+    }
+}
+
+/// Group 0 of `shaders/mesh.wgsl`: 0 the globals, 1 the fragment transforms, 2 the base
+/// colour, 3 its sampler, 4 the field slice.
+fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
+    let texture = |binding, filterable| wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable },
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
+        count: None,
+    };
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("blastfield globals layout"),
+        entries: &[
+            wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            },
+            texture(1, false),
+            texture(2, true),
+            wgpu::BindGroupLayoutEntry {
+                binding: 3,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                count: None,
+            },
+            texture(4, false),
+        ],
+    })
+}

@@ -1,0 +1,316 @@
+//! What changes every frame: the fragments' transforms (a float texture, which WebGL2 can read
+//! too), the field slice, and the globals uniform. The layouts here are the shader's
+//! (`shaders/mesh.wgsl`); the tests below check them against its source.
+
+use bytemuck::{Pod, Zeroable};
+use glam::Vec3;
+
+use super::{View, MAX_SLICE, TRANSFORMS_PER_ROW};
+use crate::sim::{FragmentState, Simulation};
+
+/// One fragment's block of the transform texture: four RGBA32F texels, read by the shader's
+/// `fragment_texel(i, TEXEL_*)`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct FragmentRaw {
+    /// Texel `TEXEL_TRANSLATION`: xyz translation from the rest pose (m), w unused.
+    pub translation: [f32; 4],
+    /// Texel `TEXEL_ROTATION`: the rotation quaternion (x, y, z, w).
+    pub rotation: [f32; 4],
+    /// Texel `TEXEL_CENTRE`: xyz the current centre (m), w 1 while moving.
+    pub centre: [f32; 4],
+    /// Texel `TEXEL_VELOCITY`: xyz velocity (m/s), w unused.
+    pub velocity: [f32; 4],
+}
+
+/// RGBA32F texels per fragment.
+pub const TEXELS_PER_FRAGMENT: u32 = (std::mem::size_of::<FragmentRaw>() / 16) as u32;
+/// Width of the transform texture (texels).
+pub const TRANSFORM_TEX_WIDTH: u32 = TRANSFORMS_PER_ROW * TEXELS_PER_FRAGMENT;
+
+impl FragmentRaw {
+    /// Fragment `i` of `sim` now.
+    pub fn of(sim: &Simulation, i: usize) -> Self {
+        let f = sim.fragments();
+        let (t, q) = f.transform(i);
+        let moving = f.state[i] == FragmentState::Moving;
+        Self {
+            translation: t.extend(0.0).to_array(),
+            rotation: q.to_array(),
+            centre: f.position[i]
+                .extend(if moving { 1.0 } else { 0.0 })
+                .to_array(),
+            velocity: f.velocity[i].extend(0.0).to_array(),
+        }
+    }
+
+    /// The identity transform of a fragment at rest.
+    pub const IDENTITY: Self = Self {
+        translation: [0.0; 4],
+        rotation: [0.0, 0.0, 0.0, 1.0],
+        centre: [0.0; 4],
+        velocity: [0.0; 4],
+    };
+}
+
+/// The uniform block (`Globals` in `shaders/mesh.wgsl`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub(super) struct GlobalsRaw {
+    pub view_proj: [[f32; 4]; 4],
+    pub eye: [f32; 4],
+    pub light: [f32; 4],
+    pub blast: [f32; 4],
+    pub misc: [f32; 4],
+    pub interior: [f32; 4],
+    pub ground: [f32; 4],
+    pub slice: [f32; 4],
+    pub background: [f32; 4],
+}
+
+/// What the renderer knows of the field slice it uploaded.
+#[derive(Clone, Debug)]
+pub(super) struct Slice {
+    data: Vec<f32>,
+    /// Nodes per side (0: none uploaded).
+    pub n: u32,
+    /// Colour scale, 1 / (a slowly decaying maximum speed).
+    pub scale: f32,
+}
+
+impl Default for Slice {
+    fn default() -> Self {
+        Self {
+            data: Vec::new(),
+            n: 0,
+            scale: 1.0,
+        }
+    }
+}
+
+/// Writes the transforms of `sim`'s first `capacity` fragments into `texture` (whole rows),
+/// through `staging`.
+pub(super) fn upload_transforms(
+    queue: &wgpu::Queue,
+    texture: &wgpu::Texture,
+    capacity: u32,
+    staging: &mut Vec<FragmentRaw>,
+    sim: &Simulation,
+) {
+    let n = sim.fragments().len().min(capacity as usize);
+    let rows = (n as u32).div_ceil(TRANSFORMS_PER_ROW).max(1);
+    staging.clear();
+    staging.extend((0..n).map(|i| FragmentRaw::of(sim, i)));
+    staging.resize((rows * TRANSFORMS_PER_ROW) as usize, FragmentRaw::IDENTITY);
+    queue.write_texture(
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        bytemuck::cast_slice(staging),
+        wgpu::TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some(TRANSFORM_TEX_WIDTH * 16),
+            rows_per_image: Some(rows),
+        },
+        wgpu::Extent3d {
+            width: TRANSFORM_TEX_WIDTH,
+            height: rows,
+            depth_or_array_layers: 1,
+        },
+    );
+}
+
+impl Slice {
+    /// Uploads the speed on the horizontal plane through blast 0 into `texture`.
+    pub fn upload(&mut self, queue: &wgpu::Queue, texture: &wgpu::Texture, sim: &Simulation) {
+        let field = sim.field(0);
+        let g = *field.grid();
+        let n = g.n.min(MAX_SLICE as usize);
+        let mid = (g.n - 1) / 2;
+        self.data.clear();
+        let mut max = 0.0f32;
+        for k in 0..n {
+            for i in 0..n {
+                let v = field.speed()[g.index(i, mid, k)];
+                max = max.max(v);
+                self.data.push(v);
+            }
+        }
+        // A slowly decaying scale keeps the colours readable as the field weakens.
+        self.scale = 1.0 / max.max(1e-3).max(0.2 / self.scale.max(1e-6));
+        self.n = n as u32;
+        queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            bytemuck::cast_slice(&self.data),
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(n as u32 * 4),
+                rows_per_image: Some(n as u32),
+            },
+            wgpu::Extent3d {
+                width: n as u32,
+                height: n as u32,
+                depth_or_array_layers: 1,
+            },
+        );
+    }
+}
+
+/// What the frame's globals depend on besides the view.
+pub(super) struct FrameInputs {
+    pub aspect: f32,
+    pub has_texture: bool,
+    pub slice: (f32, u32),
+    pub srgb_target: bool,
+}
+
+/// Where the blast is and how far its front has gone (0 before the first step).
+pub(super) fn front_of(sim: &Simulation) -> (Vec3, f32, f32) {
+    if sim.blast_count() == 0 {
+        return (Vec3::ZERO, 0.0, 1.0);
+    }
+    let radius = if sim.steps() > 0 {
+        sim.front_radius(0)
+    } else {
+        0.0
+    };
+    (
+        sim.blast(0).point,
+        radius,
+        sim.field(0).grid().half_extent(),
+    )
+}
+
+impl GlobalsRaw {
+    /// The uniform block for drawing `sim` as `view` shows it.
+    pub fn new(sim: &Simulation, view: &View, frame: &FrameInputs) -> Self {
+        let cam = &view.camera;
+        let (blast, front_radius, extent) = front_of(sim);
+        let ground_y = sim.params().ground_height().unwrap_or(0.0);
+        let light = Vec3::new(0.4, 0.9, 0.3).normalize();
+        Self {
+            view_proj: cam.view_proj(frame.aspect).to_cols_array_2d(),
+            eye: cam.eye().extend(1.0).to_array(),
+            light: light.extend(0.28).to_array(),
+            blast: blast.extend(front_radius).to_array(),
+            misc: [
+                view.crack_width,
+                f32::from(u8::from(frame.has_texture)),
+                ground_y,
+                (cam.distance * 4.0).max(extent * 4.0),
+            ],
+            interior: [0.62, 0.58, 0.52, 1.0],
+            ground: [cam.target.x, ground_y, cam.target.z, extent],
+            slice: [
+                frame.slice.0,
+                0.75,
+                frame.slice.1 as f32,
+                if frame.srgb_target { 0.0 } else { 1.0 },
+            ],
+            background: view.background.extend(1.0).to_array(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The Rust layouts against `shaders/mesh.wgsl`, read with naga (wgpu's own front end).
+    use super::*;
+    use crate::render::{VertexRaw, MESH_WGSL};
+
+    fn module() -> naga::Module {
+        naga::front::wgsl::parse_str(MESH_WGSL).expect("mesh.wgsl parses")
+    }
+
+    /// The value of the shader's `const name: u32`.
+    fn constant(m: &naga::Module, name: &str) -> u32 {
+        let (_, c) = m
+            .constants
+            .iter()
+            .find(|(_, c)| c.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("mesh.wgsl has no const {name}"));
+        match m.global_expressions[c.init] {
+            naga::Expression::Literal(naga::Literal::U32(v)) => v,
+            naga::Expression::Literal(naga::Literal::I32(v)) => v as u32,
+            ref e => panic!("const {name} is not a literal: {e:?}"),
+        }
+    }
+
+    fn struct_size(m: &naga::Module, name: &str) -> u32 {
+        let mut layouter = naga::proc::Layouter::default();
+        layouter.update(m.to_ctx()).unwrap();
+        let (handle, _) = m
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("mesh.wgsl has no struct {name}"));
+        layouter[handle].size
+    }
+
+    #[test]
+    fn the_transform_texture_layout_is_the_shaders() {
+        let m = module();
+        assert_eq!(constant(&m, "PER_ROW"), TRANSFORMS_PER_ROW);
+        assert_eq!(constant(&m, "TEXELS_PER_FRAGMENT"), TEXELS_PER_FRAGMENT);
+        let texel = |field: usize| (field / 16) as u32;
+        assert_eq!(
+            constant(&m, "TEXEL_TRANSLATION"),
+            texel(std::mem::offset_of!(FragmentRaw, translation))
+        );
+        assert_eq!(
+            constant(&m, "TEXEL_ROTATION"),
+            texel(std::mem::offset_of!(FragmentRaw, rotation))
+        );
+        assert_eq!(
+            constant(&m, "TEXEL_CENTRE"),
+            texel(std::mem::offset_of!(FragmentRaw, centre))
+        );
+        assert_eq!(
+            constant(&m, "TEXEL_VELOCITY"),
+            texel(std::mem::offset_of!(FragmentRaw, velocity))
+        );
+        assert_eq!(std::mem::size_of::<FragmentRaw>(), 64);
+    }
+
+    #[test]
+    fn the_globals_block_is_the_shaders() {
+        let m = module();
+        assert_eq!(
+            struct_size(&m, "Globals") as usize,
+            std::mem::size_of::<GlobalsRaw>()
+        );
+    }
+
+    #[test]
+    fn the_vertex_layout_is_the_shaders() {
+        let m = module();
+        let (_, vertex_in) = m
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some("VertexIn"))
+            .expect("mesh.wgsl has struct VertexIn");
+        let naga::TypeInner::Struct { members, .. } = &vertex_in.inner else {
+            panic!("VertexIn is not a struct");
+        };
+        let locations: Vec<u32> = members
+            .iter()
+            .filter_map(|mem| match mem.binding {
+                Some(naga::Binding::Location { location, .. }) => Some(location),
+                _ => None,
+            })
+            .collect();
+        let ours: Vec<u32> = VertexRaw::ATTRIBUTES
+            .iter()
+            .map(|a| a.shader_location)
+            .collect();
+        assert_eq!(locations, ours);
+    }
+}
