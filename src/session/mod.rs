@@ -8,6 +8,23 @@
 //!
 //! Every action that fails leaves the session as it was: a new model, cut or parameter set is
 //! built completely before it replaces the old one.
+//!
+//! ```
+//! use blastfield::{session::{monotonic_ms, Session}, view::Toggle};
+//!
+//! let mut s = Session::new(monotonic_ms)?; // the teapot, 86 pieces, default parameters
+//! s.set_param("u", 150.0)?;                // rejected with a message when out of range
+//! assert!(s.set_param("u", -1.0).is_err());
+//! s.set_toggle(Toggle::Front, true);
+//! s.detonate();
+//! for frame in 0..60 {
+//!     s.tick(frame as f64 * 1000.0 / 60.0); // real ms → fixed steps at the model's time scale
+//! }
+//! assert!(s.stats().moving > 0);
+//! let (glb, _) = s.bake(&Default::default())?; // 3 s at 30 fps, animated glTF
+//! assert_eq!(&glb[..4], b"glTF");
+//! # Ok::<(), blastfield::session::SessionError>(())
+//! ```
 
 mod model;
 mod pick;
