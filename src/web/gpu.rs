@@ -34,22 +34,12 @@ impl Gpu {
     /// # Errors
     /// No adapter, no device, or a canvas that cannot be drawn into.
     pub async fn new(canvas: HtmlCanvasElement, backend: &str) -> Result<Self, JsValue> {
-        let backends = match backend {
-            "webgpu" => wgpu::Backends::BROWSER_WEBGPU,
-            "webgl" => wgpu::Backends::GL,
-            "auto" | "" => wgpu::Backends::BROWSER_WEBGPU | wgpu::Backends::GL,
-            other => {
-                return Err(err(format!(
-                    "unknown backend `{other}`: use auto, webgpu or webgl"
-                )))
-            }
-        };
         let desc = wgpu::InstanceDescriptor {
-            backends,
+            backends: backends(backend)?,
             ..wgpu::InstanceDescriptor::new_without_display_handle()
         };
         let instance = wgpu::util::new_instance_with_webgpu_detection(desc).await;
-        let (width, height) = (canvas.width().max(1), canvas.height().max(1));
+        let size = (canvas.width().max(1), canvas.height().max(1));
         let surface = instance
             .create_surface(wgpu::SurfaceTarget::Canvas(canvas))
             .map_err(|e| {
@@ -71,11 +61,6 @@ impl Gpu {
                 ))
             })?;
         let info = adapter.get_info();
-        let web_backend = if info.backend == wgpu::Backend::BrowserWebGpu {
-            "webgpu"
-        } else {
-            "webgl"
-        };
         let limits = wgpu::Limits::downlevel_webgl2_defaults().using_resolution(adapter.limits());
         let max_dim = limits.max_texture_dimension_2d;
         let (device, queue) = adapter
@@ -89,39 +74,19 @@ impl Gpu {
         let lost = Arc::new(AtomicBool::new(false));
         let flag = lost.clone();
         device.set_device_lost_callback(move |_reason, _msg| flag.store(true, Ordering::Relaxed));
-        let caps = surface.get_capabilities(&adapter);
-        // A non-sRGB format: the shader encodes gamma itself, the same on both backends.
-        let format = caps
-            .formats
-            .iter()
-            .copied()
-            .find(|f| !f.is_srgb())
-            .or_else(|| caps.formats.first().copied())
-            .ok_or_else(|| err("the canvas offers no colour format"))?;
-        let config = wgpu::SurfaceConfiguration {
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-            format,
-            width: width.min(max_dim),
-            height: height.min(max_dim),
-            present_mode: wgpu::PresentMode::Fifo,
-            desired_maximum_frame_latency: 2,
-            alpha_mode: caps
-                .alpha_modes
-                .first()
-                .copied()
-                .unwrap_or(wgpu::CompositeAlphaMode::Auto),
-            view_formats: vec![],
-            color_space: wgpu::SurfaceColorSpace::Auto,
-        };
+        let config = surface_config(&surface.get_capabilities(&adapter), size, max_dim)?;
         surface.configure(&device, &config);
-        let samples = render::sample_count_for(&adapter, format);
-        let renderer = Renderer::new(&device, &queue, format, samples);
+        let samples = render::sample_count_for(&adapter, config.format);
         Ok(Self {
+            renderer: Renderer::new(&device, &queue, config.format, samples),
             surface,
             config,
             device,
-            renderer,
-            backend: web_backend.into(),
+            backend: if info.backend == wgpu::Backend::BrowserWebGpu {
+                "webgpu".into()
+            } else {
+                "webgl".into()
+            },
             adapter: format!("{} {}", info.name, info.driver).trim().to_owned(),
             max_dim,
             lost,
@@ -207,4 +172,47 @@ impl Gpu {
         self.renderer.queue().present(frame);
         Ok(())
     }
+}
+
+/// The wgpu backends a `backend` name asks for.
+fn backends(backend: &str) -> Result<wgpu::Backends, JsValue> {
+    match backend {
+        "webgpu" => Ok(wgpu::Backends::BROWSER_WEBGPU),
+        "webgl" => Ok(wgpu::Backends::GL),
+        "auto" | "" => Ok(wgpu::Backends::BROWSER_WEBGPU | wgpu::Backends::GL),
+        other => Err(err(format!(
+            "unknown backend `{other}`: use auto, webgpu or webgl"
+        ))),
+    }
+}
+
+/// The canvas's configuration: a non-sRGB format (the shader encodes gamma itself, the same
+/// on both backends), `size` clamped to the device, vsync.
+fn surface_config(
+    caps: &wgpu::SurfaceCapabilities,
+    (width, height): (u32, u32),
+    max_dim: u32,
+) -> Result<wgpu::SurfaceConfiguration, JsValue> {
+    let format = caps
+        .formats
+        .iter()
+        .copied()
+        .find(|f| !f.is_srgb())
+        .or_else(|| caps.formats.first().copied())
+        .ok_or_else(|| err("the canvas offers no colour format"))?;
+    Ok(wgpu::SurfaceConfiguration {
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+        format,
+        width: width.min(max_dim),
+        height: height.min(max_dim),
+        present_mode: wgpu::PresentMode::Fifo,
+        desired_maximum_frame_latency: 2,
+        alpha_mode: caps
+            .alpha_modes
+            .first()
+            .copied()
+            .unwrap_or(wgpu::CompositeAlphaMode::Auto),
+        view_formats: vec![],
+        color_space: wgpu::SurfaceColorSpace::Auto,
+    })
 }
