@@ -4,6 +4,7 @@
 #                Chromium, end-to-end page tests on WebGL2 and WebGPU
 #   make bench   criterion benchmarks + browser benchmark → target/bench-summary.json
 #   make soak    100 000 random parameter sets, 10 s of simulated time each; prints counts
+#   make fuzz    cargo-fuzz on random user-action scripts and on the glTF loader
 #   make docs    regenerates docs/parameters.md (from the table) and docs/fig3.png (the strip)
 
 SHELL := /bin/bash
@@ -19,7 +20,7 @@ export PATH := $(HOME)/.cargo/bin:$(PATH)
 
 NPM_DIR := $(TARGET_DIR)/npm/blastfield
 
-.PHONY: all deps rust-deps tools node-deps system-deps test test-native test-nogpu test-wasm test-e2e lint wasm-check web web-bench npm demo bench soak docs clean
+.PHONY: all deps rust-deps tools node-deps system-deps test test-native test-nogpu test-wasm test-e2e lint wasm-check web web-bench npm demo bench soak fuzz docs clean
 
 all: test
 
@@ -131,6 +132,14 @@ SOAK_SECONDS ?= 10
 soak: rust-deps
 	BLASTFIELD_SOAK_SETS=$(SOAK_SETS) BLASTFIELD_SOAK_SECONDS=$(SOAK_SECONDS) \
 	  $(CARGO) test --release --test sim_params_property -- --nocapture
+
+# cargo-fuzz (nightly) on the session's action scripts and on the glTF loader, FUZZ_SECONDS each.
+FUZZ_SECONDS ?= 600
+fuzz: rust-deps
+	@command -v cargo-fuzz >/dev/null || $(CARGO) install cargo-fuzz --locked
+	@rustup toolchain list | grep -q '^nightly' || rustup toolchain install nightly --profile minimal
+	cd fuzz && $(CARGO) +nightly fuzz run session_actions -- -max_total_time=$(FUZZ_SECONDS)
+	cd fuzz && $(CARGO) +nightly fuzz run load_gltf -- -max_total_time=$(FUZZ_SECONDS)
 
 # docs/parameters.md from the parameter table; docs/fig3.png: the teapot at the paper's
 # t = 0.14, 0.28, 0.45 s from the start view (lavapipe draws it without a GPU).

@@ -31,6 +31,10 @@ impl Default for OrbitCamera {
 }
 
 const MAX_PITCH: f32 = 1.55;
+/// The most view heights one pan moves.
+pub const MAX_PAN: f32 = 10.0;
+/// How far from the origin the camera target may be panned (m).
+pub const MAX_TARGET: f32 = 1e6;
 /// Share of the view's height the intact model spans in [`OrbitCamera::start_view`].
 pub const START_VIEW_HEIGHT: f32 = 0.37;
 /// Elevation of [`OrbitCamera::start_view`] (rad).
@@ -138,9 +142,11 @@ impl OrbitCamera {
 
     /// Rotates by pixel deltas (`dx`, `dy`) scaled by `speed` rad per pixel.
     pub fn orbit(&mut self, dx: f32, dy: f32, speed: f32) {
-        if dx.is_finite() && dy.is_finite() {
-            self.yaw -= dx * speed;
-            self.pitch = (self.pitch + dy * speed).clamp(-MAX_PITCH, MAX_PITCH);
+        let (yaw, pitch) = (dx * speed, dy * speed);
+        if yaw.is_finite() && pitch.is_finite() {
+            // Kept in [0, 2π) so that a long spin never loses precision.
+            self.yaw = (self.yaw - yaw).rem_euclid(std::f32::consts::TAU);
+            self.pitch = (self.pitch + pitch).clamp(-MAX_PITCH, MAX_PITCH);
         }
     }
 
@@ -151,16 +157,21 @@ impl OrbitCamera {
         }
     }
 
-    /// Moves the target in the view plane by a fraction (`dx`, `dy`) of the view height.
+    /// Moves the target in the view plane by a fraction (`dx`, `dy`) of the view height, at
+    /// most [`MAX_PAN`] view heights per call and never beyond [`MAX_TARGET`] from the origin.
     pub fn pan(&mut self, dx: f32, dy: f32) {
         if !(dx.is_finite() && dy.is_finite()) {
             return;
         }
-        let forward = (self.target - self.eye()).normalize();
+        let (dx, dy) = (dx.clamp(-MAX_PAN, MAX_PAN), dy.clamp(-MAX_PAN, MAX_PAN));
+        let forward = (self.target - self.eye()).normalize_or(Vec3::NEG_Z);
         let right = forward.cross(Vec3::Y).normalize_or(Vec3::X);
         let up = right.cross(forward);
         let h = 2.0 * self.distance * (0.5 * self.fov_y).tan();
-        self.target += (-dx * right + dy * up) * h;
+        let target = self.target + (-dx * right + dy * up) * h;
+        if target.is_finite() {
+            self.target = target.clamp(Vec3::splat(-MAX_TARGET), Vec3::splat(MAX_TARGET));
+        }
     }
 
     /// World-space ray (origin, unit direction) through normalised device coordinates

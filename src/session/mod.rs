@@ -26,6 +26,7 @@
 //! # Ok::<(), blastfield::session::SessionError>(())
 //! ```
 
+pub mod actions;
 mod model;
 mod pick;
 mod stats;

@@ -1,0 +1,316 @@
+//! User actions as data: a script of what the page can do to a session, decoded from any
+//! bytes, performed in order, with the invariants every state must keep. The fuzz target
+//! (`fuzz/fuzz_targets/session_actions.rs`) and the property test (`tests/session_actions.rs`)
+//! drive sessions with these: no action, with any argument in any order, may panic, and every
+//! refusal is an `Err` with a message.
+//!
+//! Sizes that would only make a run slow (grids above [`MAX_SCRIPT_GRID`] nodes, cuts above
+//! [`MAX_SCRIPT_PIECES`] pieces, long bakes) are skipped rather than run: the session accepts
+//! them, and they are tested elsewhere at full size.
+
+use glam::Vec3;
+
+use super::{Model, Session, SessionError};
+use crate::bake::BakeOptions;
+use crate::model::{self, NoResources};
+use crate::sim::{ScaleMode, Units, FIELDS};
+use crate::view::Toggle;
+
+/// The largest grid (nodes per axis) a script runs.
+pub const MAX_SCRIPT_GRID: f32 = 33.0;
+/// The largest cut a script runs.
+pub const MAX_SCRIPT_PIECES: u32 = 64;
+/// The most actions decoded from one input.
+pub const MAX_SCRIPT_ACTIONS: usize = 64;
+
+/// Numbers a script likes to try.
+const HOSTILE: [f32; 12] = [
+    0.0,
+    -0.0,
+    1.0,
+    -1.0,
+    f32::NAN,
+    f32::INFINITY,
+    f32::NEG_INFINITY,
+    1e30,
+    -1e30,
+    1e-30,
+    f32::MAX,
+    f32::MIN_POSITIVE,
+];
+
+/// One thing a user can do.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Action {
+    /// Load a small teapot with this many segments per patch (1–3).
+    LoadSmallTeapot(u32),
+    /// Load these bytes as a glTF file.
+    LoadBytes(Vec<u8>),
+    /// Set the cut (pieces, seed, use parts, re-cut now).
+    SetCut(u32, u32, bool, bool),
+    /// Set parameter `FIELDS[i]` to a value.
+    SetParam(usize, f32),
+    /// Relative or absolute values.
+    SetMode(ScaleMode),
+    /// The file's unit.
+    SetUnits(Units),
+    /// Place the blast.
+    SetBlast(Vec3),
+    /// Pick at (x, y) on a w × h canvas.
+    Pick(f32, f32, f32, f32),
+    /// Detonate.
+    Detonate,
+    /// Reset.
+    Reset,
+    /// Pause or resume.
+    SetPaused(bool),
+    /// One step.
+    Step,
+    /// Playback rate (`None`: follow the model).
+    TimeScale(Option<f32>),
+    /// A frame at this time (ms).
+    Tick(f64),
+    /// Camera moves: orbit (dx, dy), zoom, pan, frame, aspect.
+    Orbit(f32, f32),
+    /// Zoom by a factor.
+    Zoom(f32),
+    /// Pan by fractions of the view.
+    Pan(f32, f32),
+    /// Back to the start view.
+    Frame,
+    /// The drawing's aspect ratio.
+    Aspect(f32),
+    /// A display option.
+    Toggle(Toggle, bool),
+    /// Read everything the page reads.
+    Read(u32),
+    /// Bake (seconds, fps).
+    Bake(f32, f32),
+}
+
+/// Reads actions from bytes; any bytes give a script (at most [`MAX_SCRIPT_ACTIONS`]).
+pub fn decode(bytes: &[u8]) -> Vec<Action> {
+    let mut r = Reader { bytes, at: 0 };
+    let mut out = Vec::new();
+    while r.at < bytes.len() && out.len() < MAX_SCRIPT_ACTIONS {
+        out.push(r.action());
+    }
+    out
+}
+
+struct Reader<'a> {
+    bytes: &'a [u8],
+    at: usize,
+}
+
+impl Reader<'_> {
+    fn byte(&mut self) -> u8 {
+        let b = self.bytes.get(self.at).copied().unwrap_or(0);
+        self.at += 1;
+        b
+    }
+
+    fn u32(&mut self) -> u32 {
+        u32::from_le_bytes([self.byte(), self.byte(), self.byte(), self.byte()])
+    }
+
+    /// A hostile number, a raw bit pattern, or a small ordinary value, by the next byte.
+    fn f32(&mut self) -> f32 {
+        match self.byte() % 4 {
+            0 => HOSTILE[self.byte() as usize % HOSTILE.len()],
+            1 => f32::from_bits(self.u32()),
+            _ => f32::from(self.byte() as i8) / 16.0,
+        }
+    }
+
+    fn flag(&mut self) -> bool {
+        self.byte() & 1 == 1
+    }
+
+    fn action(&mut self) -> Action {
+        match self.byte() % 22 {
+            0 => Action::LoadSmallTeapot(1 + u32::from(self.byte()) % 3),
+            1 => {
+                let n = usize::from(self.byte());
+                let end = (self.at + n).min(self.bytes.len());
+                let taken = self.bytes.get(self.at..end).unwrap_or_default().to_vec();
+                self.at = end;
+                Action::LoadBytes(taken)
+            }
+            2 => Action::SetCut(self.u32() % 80, self.u32(), self.flag(), self.flag()),
+            3 | 4 => Action::SetParam(usize::from(self.byte()) % FIELDS.len(), self.f32()),
+            5 => Action::SetMode(if self.flag() {
+                ScaleMode::Absolute
+            } else {
+                ScaleMode::Relative
+            }),
+            6 => Action::SetUnits(Units::ALL[usize::from(self.byte()) % Units::ALL.len()]),
+            7 => Action::SetBlast(Vec3::new(self.f32(), self.f32(), self.f32())),
+            8 => Action::Pick(
+                self.f32() * 64.0,
+                self.f32() * 64.0,
+                self.f32() * 64.0,
+                480.0,
+            ),
+            9 => Action::Detonate,
+            10 => Action::Reset,
+            11 => Action::SetPaused(self.flag()),
+            12 => Action::Step,
+            13 => Action::TimeScale(self.flag().then(|| self.f32())),
+            14 | 15 => Action::Tick(f64::from(self.f32()) * 100.0),
+            16 => Action::Orbit(self.f32() * 100.0, self.f32() * 100.0),
+            17 => Action::Zoom(self.f32()),
+            18 => Action::Pan(self.f32(), self.f32()),
+            19 => {
+                if self.flag() {
+                    Action::Frame
+                } else {
+                    Action::Aspect(self.f32())
+                }
+            }
+            20 => Action::Toggle(Toggle::ALL[usize::from(self.byte()) % 5], self.flag()),
+            _ => {
+                if self.byte() % 8 == 0 {
+                    Action::Bake(self.f32(), self.f32())
+                } else {
+                    Action::Read(self.u32())
+                }
+            }
+        }
+    }
+}
+
+/// Performs `action` on `s`. Returns whether it ran (false: skipped as too large for a
+/// script) or the session's refusal.
+///
+/// # Errors
+/// Whatever the session refuses, with its message.
+pub fn perform(s: &mut Session, action: &Action) -> Result<bool, SessionError> {
+    match *action {
+        Action::LoadSmallTeapot(segments) => {
+            let mesh = model::teapot(segments.clamp(1, 3));
+            s.load(Model::new(mesh, "small teapot", Vec::new()))?;
+        }
+        Action::LoadBytes(ref bytes) => {
+            s.load_gltf("input.glb", bytes, &NoResources)?;
+        }
+        Action::SetCut(pieces, seed, parts, recut) => {
+            if pieces > MAX_SCRIPT_PIECES {
+                return Ok(false);
+            }
+            s.set_cut(pieces, seed, parts, recut)?;
+        }
+        Action::SetParam(i, value) => {
+            let name = FIELDS[i % FIELDS.len()].name;
+            if name == "grid_nodes" && value > MAX_SCRIPT_GRID {
+                return Ok(false);
+            }
+            s.set_param(name, value)?;
+        }
+        Action::SetMode(mode) => s.set_mode(mode)?,
+        Action::SetUnits(units) => s.set_units(units)?,
+        Action::SetBlast(p) => s.set_blast(p)?,
+        Action::Pick(x, y, w, h) => {
+            s.pick(x, y, w, h);
+        }
+        Action::Bake(seconds, fps) => {
+            if seconds * fps > 60.0 {
+                return Ok(false);
+            }
+            s.bake(&BakeOptions {
+                seconds,
+                fps,
+                ..Default::default()
+            })?;
+        }
+        ref other => perform_view(s, other),
+    }
+    Ok(true)
+}
+
+/// The actions that cannot be refused.
+fn perform_view(s: &mut Session, action: &Action) {
+    match *action {
+        Action::Detonate => s.detonate(),
+        Action::Reset => s.reset(),
+        Action::SetPaused(p) => s.set_paused(p),
+        Action::Step => s.step_once(),
+        Action::TimeScale(Some(r)) => {
+            // A refused rate is an Err like any other; nothing to check here.
+            let _ = s.set_time_scale(r);
+        }
+        Action::TimeScale(None) => s.follow_model_time(),
+        Action::Tick(now) => {
+            s.tick(now);
+        }
+        Action::Orbit(dx, dy) => s.orbit(dx, dy),
+        Action::Zoom(f) => s.zoom(f),
+        Action::Pan(dx, dy) => s.pan(dx, dy),
+        Action::Frame => s.frame_model(),
+        Action::Aspect(a) => s.set_aspect(a),
+        Action::Toggle(t, on) => s.set_toggle(t, on),
+        Action::Read(n) => {
+            let _ = (s.stats(), s.model_info(), s.settled());
+            let _ = s.speed_profile(n % 2048);
+        }
+        _ => {}
+    }
+}
+
+/// What must hold after any action: the simulation's state, the blast point, the camera and
+/// the statistics are finite; the run's clock never goes back.
+///
+/// # Errors
+/// The first broken invariant, in words.
+pub fn check(s: &Session) -> Result<(), String> {
+    let sim = &s.scene().sim;
+    let f = sim.fragments();
+    for i in 0..f.len() {
+        let (t, q) = f.transform(i);
+        if !(t.is_finite() && q.is_finite() && f.velocity[i].is_finite()) {
+            return Err(format!(
+                "fragment {i} is not finite: {t} {q} {}",
+                f.velocity[i]
+            ));
+        }
+    }
+    if !s.blast_point().is_finite() {
+        return Err(format!("blast point {}", s.blast_point()));
+    }
+    let cam = &s.view().camera;
+    if !(cam.eye().is_finite() && cam.target.is_finite() && cam.distance.is_finite()) {
+        return Err(format!("camera {cam:?}"));
+    }
+    let st = s.stats();
+    let numbers = [st.fps, st.step_ms, st.frame_ms, st.cut_ms];
+    if !numbers.iter().all(|x| x.is_finite()) || !st.time.is_finite() || st.time < 0.0 {
+        return Err(format!("stats {st:?}"));
+    }
+    if !(s.time_scale() > 0.0 && s.time_scale().is_finite()) {
+        return Err(format!("time scale {}", s.time_scale()));
+    }
+    Ok(())
+}
+
+/// Runs `bytes` as a script on a session of the smallest teapot; the first broken invariant.
+///
+/// # Errors
+/// A broken invariant after some action, with the action.
+pub fn run_script(bytes: &[u8], clock: super::Clock) -> Result<usize, String> {
+    let model = Model::new(model::teapot(1), "small teapot", Vec::new());
+    let cut = crate::fracture::FractureParams {
+        pieces: 12,
+        ..Default::default()
+    };
+    let mut s = Session::open(model, cut, Default::default(), clock).map_err(|e| e.to_string())?;
+    let actions = decode(bytes);
+    for (k, a) in actions.iter().enumerate() {
+        if let Err(e) = perform(&mut s, a) {
+            if e.to_string().trim().is_empty() {
+                return Err(format!("action {k} {a:?} was refused without a message"));
+            }
+        }
+        check(&s).map_err(|e| format!("after action {k} {a:?}: {e}"))?;
+    }
+    Ok(actions.len())
+}

@@ -1,0 +1,73 @@
+//! Any sequence of user actions with any arguments, on the platform-independent session: no
+//! panic, every refusal a message, every state finite (`blastfield::session::actions`). The
+//! fuzz target `session_actions` runs the same scripts unbounded; this is its fixed-seed share
+//! in `make test` (`BLASTFIELD_ACTION_SCRIPTS` sets how many).
+
+use blastfield::session::actions::{decode, run_script, Action};
+use blastfield::session::monotonic_ms;
+
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+
+    fn bytes(&mut self, n: usize) -> Vec<u8> {
+        (0..n).map(|_| self.next() as u8).collect()
+    }
+}
+
+#[test]
+fn random_action_scripts_never_panic_and_keep_the_state_finite() {
+    let scripts: usize = std::env::var("BLASTFIELD_ACTION_SCRIPTS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(400);
+    let mut rng = Rng(0x5eed_b1a5_7f1e_1d00);
+    let mut actions = 0;
+    for k in 0..scripts {
+        let len = 8 + (rng.next() % 120) as usize;
+        let bytes = rng.bytes(len);
+        match run_script(&bytes, monotonic_ms) {
+            Ok(n) => actions += n,
+            Err(e) => panic!("script {k} ({bytes:02x?}): {e}"),
+        }
+    }
+    assert!(
+        actions > scripts * 4,
+        "{actions} actions in {scripts} scripts"
+    );
+}
+
+#[test]
+fn the_awkward_orders_are_fine() {
+    // Frames before a detonation, detonate twice, reset mid-run, a 0 × 0 canvas, a frame at
+    // a time before the last, a step while paused, a bake of nothing.
+    let scripts: [&[u8]; 6] = [
+        &[14, 2, 0, 9, 9, 14, 0, 5, 10, 12],
+        &[
+            19, 0, 0, 0, 19, 0, 3, 8, 0, 0, 0, 0, 0, 0, 8, 0, 0, 0, 0, 0, 0,
+        ],
+        &[9, 14, 2, 90, 14, 2, 10, 11, 1, 12, 12, 10],
+        &[21, 0, 0, 0, 0, 0, 0, 0, 0, 0, 21, 8, 0, 0],
+        &[0, 0, 2, 0, 0, 0, 0, 1, 0, 0, 0, 1, 1, 9, 12],
+        &[1, 4, b'g', b'l', b'T', b'F', 9, 12],
+    ];
+    for bytes in scripts {
+        let n = run_script(bytes, monotonic_ms).unwrap_or_else(|e| panic!("{bytes:?}: {e}"));
+        assert!(n > 0);
+    }
+}
+
+#[test]
+fn every_byte_string_decodes_to_a_bounded_script() {
+    assert!(decode(&[]).is_empty());
+    let long = vec![9u8; 10_000];
+    let script = decode(&long);
+    assert_eq!(script.len(), 64);
+    assert!(script.iter().all(|a| *a == Action::Detonate));
+}
