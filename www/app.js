@@ -1,16 +1,18 @@
-// The demo page: loads the wasm module, creates a BlastView on the canvas, and wires the UI.
-import init, { BlastView, parameter_table, unit_names, last_panic } from './pkg/blastfield.js';
-
+// The demo page: a control panel around one <blast-view> element (blast-view.js). The element
+// loads models, decodes their textures, runs the frame loop and handles the pointer; this file
+// only turns the panel's inputs and the URL into the element's attributes and method calls,
+// and shows what the element reports (its events, `stats`, `speedProfile()`).
 const $ = (id) => document.getElementById(id);
-const canvas = $('view');
+const el = $('view');
 const url = new URL(location.href);
 const q = url.searchParams;
-let view = null;
-let running = true;
 
-function showError(msg) {
-  const panic = typeof last_panic === 'function' ? last_panic() : null;
-  const text = panic ? `${msg}\n(internal error: ${panic})` : String(msg);
+// For the tests and the benchmark: the live view and what the page saw.
+window.blastfield = { errors: [], ready: false, frames: 0, get view() { return el.view; } };
+
+let panelReady = false; // the parameter form is built once the element has started
+let inlineError = false; // a parameter's own message shows the error: not the alert as well
+function showError(text) {
   $('error').textContent = text;
   $('error').hidden = false;
   window.blastfield.errors.push(text);
@@ -19,21 +21,18 @@ function clearError() { $('error').hidden = true; $('error').textContent = ''; }
 function status(text) { $('status').textContent = text; }
 const message = (e) => (e && e.message) ? e.message : String(e);
 const nextFrame = () => new Promise((r) => requestAnimationFrame(() => r()));
+// Lets a status line paint before a long synchronous cut or bake.
+const paint = async (text) => { status(text); await nextFrame(); await nextFrame(); };
 
-window.blastfield = { errors: [], ready: false, frames: 0 };
-
-function resize() {
-  const dpr = window.devicePixelRatio || 1;
-  const w = Math.max(1, Math.round(canvas.clientWidth * dpr));
-  const h = Math.max(1, Math.round(canvas.clientHeight * dpr));
-  const [cw, ch] = view ? view.resize(w, h) : [w, h];
-  canvas.width = cw;
-  canvas.height = ch;
+function statusLine() {
+  const s = el.stats;
+  if (s) status(`${s.backend.toUpperCase()} · ${s.adapter || 'adapter name not disclosed by the browser'}`);
 }
 
 function syncBlastInputs() {
-  const [x, y, z] = view.blast_point();
-  $('bx').value = x.toFixed(3); $('by').value = y.toFixed(3); $('bz').value = z.toFixed(3);
+  const p = el.blastPoint;
+  if (!p) return;
+  $('bx').value = p[0].toFixed(3); $('by').value = p[1].toFixed(3); $('bz').value = p[2].toFixed(3);
 }
 
 function showModelInfo(info) {
@@ -42,91 +41,22 @@ function showModelInfo(info) {
     (info.islands ? ` (${info.islands} islands)` : '') + warn;
 }
 
-async function applyTexture() {
-  const bytes = view.texture_bytes();
-  if (!bytes) return;
-  try {
-    const bitmap = await createImageBitmap(new Blob([bytes], { type: view.texture_mime() }));
-    const c = new OffscreenCanvas(bitmap.width, bitmap.height);
-    const g = c.getContext('2d');
-    g.drawImage(bitmap, 0, 0);
-    const img = g.getImageData(0, 0, bitmap.width, bitmap.height);
-    if (!view.set_texture(img.width, img.height, new Uint8Array(img.data.buffer))) {
-      showError(`the model's texture (${img.width}×${img.height}) is too large for this GPU; drawn without it`);
-    }
-  } catch (e) {
-    showError(`the model's texture could not be decoded (${message(e)}); drawn without it`);
-  }
-}
+// ---- Loading models (the element does the reading, fetching and texture decoding) ---------
 
-// ---- Loading models -------------------------------------------------------------------
-
-async function loadFiles(files) {
-  files = [...files];
-  const main = files.find((f) => /\.(glb|gltf)$/i.test(f.name));
-  if (!main) { showError('choose a .glb or .gltf file (with its .bin and images for a .gltf)'); return; }
-  const others = files.filter((f) => f !== main);
-  status(`Loading ${main.name} (${(main.size / 1048576).toFixed(1)} MB)…`);
-  try {
-    const bytes = new Uint8Array(await main.arrayBuffer());
-    const extra = await Promise.all(others.map(async (f) => new Uint8Array(await f.arrayBuffer())));
-    await loadBytes(main.name, bytes, others.map((f) => f.name), extra);
-  } catch (e) { showError(message(e)); }
-}
-
-async function loadBytes(name, bytes, names = [], extra = []) {
-  status(`Cutting ${name}…`);
-  await nextFrame(); await nextFrame(); // let the status paint before the (synchronous) cut
-  try {
-    const info = view.load_gltf(name, bytes, names, extra);
-    clearError();
-    showModelInfo(info);
-    refreshParams();
-    applyPlayback();
-    syncBlastInputs();
-    if (info.texture) await applyTexture();
-    window.blastfield.model = info;
-  } catch (e) {
-    showError(message(e));
-  } finally {
-    statusLine();
-  }
-}
-
-async function loadUrl(modelUrl) {
-  status(`Fetching ${modelUrl}…`);
-  try {
-    const res = await fetch(modelUrl);
-    if (!res.ok) throw new Error(`${modelUrl}: HTTP ${res.status} ${res.statusText}`);
-    const bytes = new Uint8Array(await res.arrayBuffer());
-    const name = decodeURIComponent(new URL(modelUrl, location.href).pathname.split('/').pop() || 'model.glb');
-    if (/\.gltf$/i.test(name)) {
-      // Fetch the files a .gltf refers to, relative to it.
-      const json = JSON.parse(new TextDecoder().decode(bytes));
-      const uris = [...(json.buffers || []), ...(json.images || [])].map((b) => b.uri).filter((u) => u && !u.startsWith('data:'));
-      const base = new URL(modelUrl, location.href);
-      const extra = await Promise.all(uris.map(async (u) => {
-        const r = await fetch(new URL(u, base));
-        if (!r.ok) throw new Error(`${u}: HTTP ${r.status}`);
-        return new Uint8Array(await r.arrayBuffer());
-      }));
-      await loadBytes(name, bytes, uris, extra);
-    } else {
-      await loadBytes(name, bytes);
-    }
-  } catch (e) {
-    showError(`could not load ${modelUrl}: ${message(e)}`);
-    statusLine();
-  }
+async function loadModel(source, label) {
+  clearError();
+  await paint(`Loading ${label}…`);
+  el.removeAttribute('blast'); // a new model starts from its own default blast point
+  try { await el.load(source); } catch { /* shown through the error event */ }
+  statusLine();
+  syncUrl();
 }
 
 // ---- Parameters -----------------------------------------------------------------------
 
-const table = [];
 function buildParams() {
   const form = $('params');
-  for (const p of parameter_table()) {
-    table.push(p);
+  for (const p of el.parameterTable) {
     const row = document.createElement('div');
     row.className = 'param';
     row.title = p.doc;
@@ -138,31 +68,30 @@ function buildParams() {
     input.id = `p-${p.name}`;
     input.name = p.name;
     input.step = 'any';
-    input.value = +view.param(p.name).toPrecision(6);
     const eff = document.createElement('span');
     eff.className = 'effective';
     eff.id = `e-${p.name}`;
     const msg = document.createElement('div');
     msg.className = 'msg';
-    input.addEventListener('change', () => setParam(p.name, input, row, msg));
+    input.addEventListener('change', () => { setParam(p.name, input.value, row, msg); syncUrl(); });
     row.append(label, input, eff, msg);
     form.append(row);
   }
-  refreshParams();
 }
 
 // The inputs show the values as set; beside each, in relative mode, the value this model
 // actually uses (SI), when it differs.
 function refreshParams() {
-  const relative = view.mode() === 'relative';
-  for (const p of table) {
+  const s = el.stats;
+  if (!s || !panelReady) return;
+  const relative = s.mode === 'relative';
+  const values = el.params, effective = el.effectiveParams;
+  for (const p of el.parameterTable) {
     const input = $(`p-${p.name}`);
-    if (document.activeElement !== input) input.value = +view.param(p.name).toPrecision(6);
-    const eff = view.effective_param(p.name);
+    if (document.activeElement !== input && !input.closest('.param').classList.contains('invalid')) input.value = +values[p.name].toPrecision(6);
     const shown = relative && p.exponent !== 0 && p.name !== 'extent';
-    $(`e-${p.name}`).textContent = shown || (relative && p.name === 'ground') ? `→ ${+eff.toPrecision(4)} ${p.unit}` : '';
+    $(`e-${p.name}`).textContent = shown || (relative && p.name === 'ground') ? `→ ${+effective[p.name].toPrecision(4)} ${p.unit}` : '';
   }
-  const s = view.stats();
   $('mode').value = s.mode;
   $('units').value = s.units;
   $('mode-hint').textContent = relative
@@ -170,74 +99,86 @@ function refreshParams() {
     : `SI values used as they are for this ${s.diagonal.toPrecision(3)} m model.`;
 }
 
-// ---- Playback -------------------------------------------------------------------------
-
-// The view plays at the model's own time scale × the speed slider (so any model's blast
-// unfolds like the teapot's), or at real time × the slider.
-function applyPlayback() {
-  const speed = Number($('time-scale').value);
-  const real = $('real-time').checked;
-  const base = real ? 1 : view.model_time_scale();
-  view.set_time_scale(base * speed);
-  const rate = base * speed;
-  const word = Math.abs(rate - 1) < 1e-3 ? 'real time' : rate < 1 ? `slow motion × ${(1 / rate).toPrecision(3)}` : `fast forward × ${rate.toPrecision(3)}`;
-  const ts = view.model_time_scale();
-  const d = view.stats().diagonal;
-  $('time-scale-out').textContent = real || Math.abs(ts - 1) < 1e-3 ? word
-    : `${word}: this ${d.toPrecision(3)} m model's blast at the teapot's pace`;
-  window.blastfield.playback = { rate, word };
-}
-
-function setParam(name, input, row, msg) {
-  const value = input.value.trim() === '' ? NaN : Number(input.value);
+function setParam(name, text, row, msg) {
+  const value = text.trim() === '' ? NaN : Number(text);
+  inlineError = true;
   try {
-    view.set_param(name, value);
+    el.params = { [name]: value };
     row.classList.remove('invalid');
     msg.textContent = '';
     refreshParams();
-    syncUrl();
   } catch (e) {
     row.classList.add('invalid');
     msg.textContent = message(e);
+  } finally {
+    inlineError = false;
   }
 }
 
-function applyUrlParams() {
-  for (const p of table) {
-    const v = q.get(`p.${p.name}`);
-    if (v === null) continue;
-    const input = $(`p-${p.name}`);
-    input.value = v;
-    setParam(p.name, input, input.parentElement, input.parentElement.querySelector('.msg'));
-  }
+// ---- Playback -------------------------------------------------------------------------
+
+// The element plays at the model's own time scale (so any model's blast unfolds like the
+// teapot's) or at real time, × the speed slider.
+function applyPlayback() {
+  el.timeScale = $('real-time').checked ? 'real' : 'model';
+  el.speed = Number($('time-scale').value);
+  showPlayback();
+}
+
+function showPlayback() {
+  const s = el.stats;
+  if (!s) return;
+  const rate = s.timeScale;
+  const word = Math.abs(rate - 1) < 1e-3 ? 'real time' : rate < 1 ? `slow motion × ${(1 / rate).toPrecision(3)}` : `fast forward × ${rate.toPrecision(3)}`;
+  $('time-scale-out').textContent = $('real-time').checked || Math.abs(s.modelTimeScale - 1) < 1e-3 ? word
+    : `${word}: this ${s.diagonal.toPrecision(3)} m model's blast at the teapot's pace`;
+  window.blastfield.playback = { rate, word };
+}
+
+// ---- The URL: the element's attributes at start, the panel's state after each change ------
+
+function applyUrl() {
+  if (q.has('backend')) el.backend = q.get('backend');
+  if (q.has('pieces')) { $('pieces').value = q.get('pieces'); el.pieces = q.get('pieces'); }
+  if (q.has('seed')) { $('seed').value = q.get('seed'); el.seed = q.get('seed'); }
+  if (q.get('parts') === '1') { $('use-parts').checked = true; el.parts = true; }
+  if (q.get('realtime') === '1') { $('real-time').checked = true; el.timeScale = 'real'; }
+  if (q.has('units')) el.units = q.get('units');
+  if (q.has('mode')) el.mode = q.get('mode');
+  const params = [...q.keys()].filter((k) => k.startsWith('p.')).map((k) => `${k.slice(2)}=${q.get(k)}`);
+  if (params.length) el.params = params.join('; ');
+  if (q.has('model')) el.src = q.get('model');
+  if (q.has('blast')) el.blast = q.get('blast');
+  if (q.get('autoplay') === '1') el.autoplay = true;
 }
 
 function syncUrl() {
+  const s = el.stats;
+  if (!s) return;
   const u = new URL(location.href);
   for (const key of [...u.searchParams.keys()]) if (key.startsWith('p.')) u.searchParams.delete(key);
-  for (const p of table) {
-    const v = view.param(p.name);
+  const values = el.params;
+  for (const p of el.parameterTable) {
+    const v = values[p.name];
     if (v !== undefined && Math.abs(v - p.default) > 1e-9 * Math.max(1, Math.abs(p.default))) u.searchParams.set(`p.${p.name}`, String(+v.toPrecision(6)));
   }
-  if (view.mode() !== 'relative') u.searchParams.set('mode', view.mode()); else u.searchParams.delete('mode');
-  if (view.units() !== 'm') u.searchParams.set('units', view.units()); else u.searchParams.delete('units');
+  if (s.mode !== 'relative') u.searchParams.set('mode', s.mode); else u.searchParams.delete('mode');
+  if (s.units !== 'm') u.searchParams.set('units', s.units); else u.searchParams.delete('units');
   if ($('real-time').checked) u.searchParams.set('realtime', '1'); else u.searchParams.delete('realtime');
+  if (el.src) u.searchParams.set('model', el.src); else u.searchParams.delete('model');
   u.searchParams.set('pieces', $('pieces').value);
   u.searchParams.set('seed', $('seed').value);
   if ($('use-parts').checked) u.searchParams.set('parts', '1'); else u.searchParams.delete('parts');
-  const [x, y, z] = view.blast_point();
+  const [x, y, z] = el.blastPoint;
   u.searchParams.set('blast', [x, y, z].map((c) => c.toFixed(4)).join(','));
   history.replaceState(null, '', u);
 }
 
 // ---- Stats and the v(r) plot ----------------------------------------------------------
 
-function statusLine() {
-  status(`${view.backend().toUpperCase()} · ${view.adapter() || 'adapter name not disclosed by the browser'}`);
-}
-
 function updateStats() {
-  const s = view.stats();
+  const s = el.stats;
+  if (!s) return;
   window.blastfield.stats = s;
   const rows = [
     ['fps', s.fps.toFixed(0)], ['sim / step', `${s.stepMs.toFixed(2)} ms`], ['frame (CPU)', `${s.frameMs.toFixed(2)} ms`],
@@ -245,13 +186,14 @@ function updateStats() {
     ['grid', `${s.grid}³`], ['time', `${s.time.toFixed(3)} s (model ${s.diagonal.toPrecision(3)} m, time scale ${s.modelTimeScale.toPrecision(3)})`], ['last cut', `${s.cutMs.toFixed(0)} ms`], ['backend', `${s.backend}`],
   ];
   $('stats').innerHTML = rows.map(([k, v]) => `<dt>${k}</dt><dd>${v}</dd>`).join('');
-  $('pause').textContent = view.paused() ? 'Resume' : 'Pause';
 }
 
 function drawProfile() {
+  const profile = el.speedProfile(96);
+  if (!profile) return;
   const c = $('profile');
   const g = c.getContext('2d');
-  const v = view.speed_profile(96);
+  const v = profile.speeds;
   const max = Math.max(1e-3, ...v);
   g.clearRect(0, 0, c.width, c.height);
   g.strokeStyle = '#555'; g.beginPath(); g.moveTo(0, c.height - 12.5); g.lineTo(c.width, c.height - 12.5); g.stroke();
@@ -264,175 +206,137 @@ function drawProfile() {
   g.stroke();
   g.fillStyle = '#9aa0a8'; g.font = '10px system-ui';
   g.fillText(`v(r) max ${max.toFixed(1)} m/s`, 4, 11);
-  g.fillText(`r → ${view.grid_extent().toFixed(2)} m`, c.width - 64, c.height - 2);
+  g.fillText(`r → ${profile.extent.toFixed(2)} m`, c.width - 64, c.height - 2);
 }
 
-// ---- Input ----------------------------------------------------------------------------
+// ---- The element's events ---------------------------------------------------------------
 
-function wireInput() {
-  let drag = null;
-  canvas.addEventListener('contextmenu', (e) => e.preventDefault());
-  canvas.addEventListener('pointerdown', (e) => {
-    canvas.setPointerCapture(e.pointerId);
-    drag = { x: e.clientX, y: e.clientY, moved: 0, pan: e.button === 2 || e.shiftKey };
+function wireElement() {
+  el.addEventListener('error', (e) => {
+    e.preventDefault(); // the page's own alert shows it
+    if (!inlineError) showError(e.detail.message);
   });
-  canvas.addEventListener('pointermove', (e) => {
-    if (!drag) return;
-    const dx = e.clientX - drag.x, dy = e.clientY - drag.y;
-    drag.moved += Math.abs(dx) + Math.abs(dy);
-    drag.x = e.clientX; drag.y = e.clientY;
-    if (drag.pan) view.pan(dx / canvas.clientHeight, dy / canvas.clientHeight); else view.orbit(dx, dy);
+  el.addEventListener('load', (e) => {
+    window.blastfield.model = e.detail;
+    showModelInfo(e.detail);
+    refreshParams();
+    showPlayback();
   });
-  canvas.addEventListener('pointerup', (e) => {
-    if (drag && drag.moved < 4 && !drag.pan) {
-      const r = canvas.getBoundingClientRect();
-      if (view.pick(e.clientX - r.left, e.clientY - r.top, r.width, r.height)) { syncBlastInputs(); syncUrl(); }
-    }
-    drag = null;
+  el.addEventListener('blast-change', (e) => {
+    syncBlastInputs();
+    if (e.detail.reason === 'pick') syncUrl();
   });
-  canvas.addEventListener('wheel', (e) => { e.preventDefault(); view.zoom(Math.exp(e.deltaY * 0.001)); }, { passive: false });
+  const pauseLabel = () => { $('pause').textContent = el.paused ? 'Resume' : 'Pause'; };
+  el.addEventListener('pause', pauseLabel);
+  el.addEventListener('play', pauseLabel);
+  el.addEventListener('frame', () => { window.blastfield.frames += 1; });
+}
 
+// ---- The panel ----------------------------------------------------------------------------
+
+function wirePanel() {
+  const togglePause = () => (el.paused ? el.play() : el.pause());
   document.addEventListener('keydown', (e) => {
     if (e.target instanceof HTMLInputElement && e.target.type !== 'checkbox' && e.target.type !== 'range') return;
-    if (e.code === 'Space') { e.preventDefault(); view.detonate(); }
-    else if (e.key === 'r' || e.key === 'R') view.reset();
-    else if (e.key === 'p' || e.key === 'P') view.set_paused(!view.paused());
-    else if (e.key === 's' || e.key === 'S') view.step_once();
+    if (e.target instanceof HTMLSelectElement) return;
+    if (e.code === 'Space') { e.preventDefault(); el.detonate(); }
+    else if (e.key === 'r' || e.key === 'R') el.reset();
+    else if (e.key === 'p' || e.key === 'P') togglePause();
+    else if (e.key === 's' || e.key === 'S') el.step();
+    else if (e.key === 'f' || e.key === 'F') el.frameModel();
   });
-  $('detonate').onclick = () => view.detonate();
-  $('reset').onclick = () => view.reset();
-  $('pause').onclick = () => view.set_paused(!view.paused());
-  $('step').onclick = () => { view.set_paused(true); view.step_once(); };
+  $('detonate').onclick = () => el.detonate();
+  $('reset').onclick = () => el.reset();
+  $('pause').onclick = togglePause;
+  $('step').onclick = () => el.step();
+  $('frame').onclick = () => el.frameModel();
   $('time-scale').oninput = applyPlayback;
   $('real-time').onchange = () => { applyPlayback(); syncUrl(); };
-  for (const u of unit_names()) $('units').add(new Option(u, u));
+  for (const u of el.unitNames) $('units').add(new Option(u, u));
   $('mode').onchange = () => {
-    try { view.set_mode($('mode').value); clearError(); } catch (e) { showError(message(e)); }
+    clearError();
+    el.mode = $('mode').value;
     refreshParams(); syncUrl();
   };
   $('units').onchange = async () => {
-    status('Cutting…'); await nextFrame(); await nextFrame();
-    try { view.set_units($('units').value); clearError(); syncBlastInputs(); } catch (e) { showError(message(e)); }
-    refreshParams(); applyPlayback(); syncUrl(); statusLine();
+    clearError();
+    await paint('Cutting…');
+    el.removeAttribute('blast'); // a model in other units is another size: its own default point
+    el.units = $('units').value;
+    refreshParams(); showPlayback(); syncUrl(); statusLine();
   };
   $('place').onclick = () => {
-    try { view.set_blast(Number($('bx').value), Number($('by').value), Number($('bz').value)); clearError(); syncUrl(); }
-    catch (e) { showError(message(e)); }
+    clearError();
+    el.blast = [$('bx').value, $('by').value, $('bz').value].map(Number).join(',');
+    syncUrl();
   };
-  $('teapot').onclick = async () => {
-    status('Cutting the teapot…'); await nextFrame(); await nextFrame();
-    try { showModelInfo(view.load_teapot()); syncBlastInputs(); clearError(); refreshParams(); applyPlayback(); } catch (e) { showError(message(e)); }
-    url.searchParams.delete('model'); history.replaceState(null, '', url); statusLine();
-  };
-  $('file').onchange = (e) => loadFiles(e.target.files);
+  $('teapot').onclick = () => loadModel(null, 'the teapot');
+  $('file').onchange = (e) => { const files = [...e.target.files]; e.target.value = ''; loadModel(files, files.map((f) => f.name).join(', ')); };
   $('bake').onclick = async () => {
-    status('Baking 3 s at 30 fps…'); await nextFrame(); await nextFrame();
+    await paint('Baking 3 s at 30 fps…');
     try {
-      const bytes = view.bake_glb(3, 30);
+      const blob = await el.bake(3, 30);
       const a = document.createElement('a');
-      a.href = URL.createObjectURL(new Blob([bytes], { type: 'model/gltf-binary' }));
+      a.href = URL.createObjectURL(blob);
       a.download = 'blast.glb';
       a.click();
       setTimeout(() => URL.revokeObjectURL(a.href), 10_000);
-      window.blastfield.bakedBytes = bytes.length;
-    } catch (e) { showError(message(e)); }
+      window.blastfield.bakedBytes = blob.size;
+    } catch { /* shown through the error event */ }
     statusLine();
   };
   $('recut').onclick = async () => {
-    status('Cutting…'); await nextFrame(); await nextFrame();
+    clearError();
+    await paint('Cutting…');
     try {
-      showModelInfo(view.set_pieces(Number($('pieces').value), Number($('seed').value) >>> 0, $('use-parts').checked));
-      clearError(); refreshParams(); syncUrl();
-    } catch (e) { showError(message(e)); }
-    statusLine();
+      el.recut({ pieces: Number($('pieces').value), seed: Number($('seed').value) >>> 0, parts: $('use-parts').checked });
+    } catch { /* shown through the error event */ }
+    syncUrl(); statusLine();
   };
-  for (const box of document.querySelectorAll('[data-toggle]')) {
-    box.onchange = () => view.set_toggle(box.dataset.toggle, box.checked);
+  const toggles = [...document.querySelectorAll('[data-toggle]')];
+  for (const box of toggles) {
+    box.onchange = () => { el.show = toggles.filter((b) => b.checked).map((b) => b.dataset.toggle).join(' '); };
   }
   $('defaults').onclick = () => {
-    if (view.mode() !== 'relative') { view.set_mode('relative'); }
-    for (const p of table) {
+    el.mode = 'relative';
+    for (const p of el.parameterTable) {
       const input = $(`p-${p.name}`);
-      input.value = +p.default.toPrecision(6);
-      setParam(p.name, input, input.parentElement, input.parentElement.querySelector('.msg'));
+      setParam(p.name, String(p.default), input.parentElement, input.parentElement.querySelector('.msg'));
     }
+    refreshParams(); syncUrl();
   };
   $('share').onclick = () => { syncUrl(); navigator.clipboard?.writeText(location.href).catch(() => {}); };
-
-  const stage = $('stage');
-  stage.addEventListener('dragover', (e) => { e.preventDefault(); $('drop-hint').hidden = false; });
-  stage.addEventListener('dragleave', () => { $('drop-hint').hidden = true; });
-  stage.addEventListener('drop', (e) => { e.preventDefault(); $('drop-hint').hidden = true; loadFiles(e.dataTransfer.files); });
 }
 
 // ---- Start ----------------------------------------------------------------------------
 
-function loop(t) {
-  if (!running) return;
-  try {
-    view.frame(t);
-    window.blastfield.frames += 1;
-  } catch (e) {
-    showError(message(e));
-    running = false;
-    return;
-  }
-  requestAnimationFrame(loop);
-}
-
 async function main() {
+  wireElement();
+  applyUrl();
+  status(`Starting (${q.get('backend') || 'auto'})…`);
   try {
-    await init();
+    await import('./blast-view.js'); // defines <blast-view>: the element starts with the attributes above
   } catch (e) {
-    showError(`the WebAssembly module failed to load: ${message(e)}`);
+    showError(`the widget failed to load: ${message(e)}`);
     return;
   }
-  resize();
-  const backend = q.get('backend') || 'auto';
-  status(`Starting (${backend})…`);
-  try {
-    view = await BlastView.create(canvas, backend);
-  } catch (e) {
-    showError(`could not start the renderer: ${message(e)}`);
-    status('No renderer');
-    return;
-  }
-  window.blastfield.view = view;
-  resize();
-  new ResizeObserver(resize).observe(canvas);
+  try { await el.ready; } catch { /* a model that failed leaves the teapot; reported already */ }
+  if (!el.view) { status('No renderer'); return; }
   statusLine();
   buildParams();
-  wireInput();
-  if (q.has('pieces')) $('pieces').value = q.get('pieces');
-  if (q.has('seed')) $('seed').value = q.get('seed');
-  if (q.get('parts') === '1') $('use-parts').checked = true;
-  if (q.get('realtime') === '1') $('real-time').checked = true;
-  if (q.has('units')) { try { view.set_units(q.get('units')); } catch (e) { showError(message(e)); } }
-  if (q.has('mode')) { try { view.set_mode(q.get('mode')); } catch (e) { showError(message(e)); } }
-  applyUrlParams();
+  wirePanel();
+  panelReady = true;
   refreshParams();
-  applyPlayback();
-  if (q.has('pieces') || q.has('seed') || q.has('parts')) {
-    try { showModelInfo(view.set_pieces(Number($('pieces').value), Number($('seed').value) >>> 0, $('use-parts').checked)); }
-    catch (e) { showError(message(e)); }
-  } else {
-    showModelInfo(view.model_info());
-  }
-  if (q.has('model')) await loadUrl(q.get('model'));
-  if (q.has('blast')) {
-    const [x, y, z] = q.get('blast').split(',').map(Number);
-    try { view.set_blast(x, y, z); } catch (e) { showError(message(e)); }
-  }
+  showPlayback();
+  showModelInfo(el.modelInfo);
   syncBlastInputs();
   setInterval(updateStats, 250);
   setInterval(drawProfile, 100);
   updateStats();
-  requestAnimationFrame((t) => {
-    loop(t);
+  el.addEventListener('frame', () => {
     window.blastfield.firstFrameMs = performance.now();
     window.blastfield.ready = true;
-    if (q.get('autoplay') === '1') view.detonate();
-  });
+  }, { once: true });
 }
 
 main();

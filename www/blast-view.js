@@ -1,20 +1,70 @@
 // <blast-view>: an embeddable blast widget. One ES module; each element owns its canvas, its
-// GPU context and its animation loop, and releases them when removed from the document.
+// GPU context and its animation loop, and releases them when removed from the document. The
+// demo page (index.html) is a control panel around one of these; blast-view.d.ts types it.
 //
 //   <script type="module" src="blast-view.js"></script>
-//   <blast-view src="model.glb" pieces="86" autoplay controls></blast-view>
+//   <blast-view src="model.glb" pieces="86" autoplay controls alt="A teapot"></blast-view>
 //
-// Attributes: src (URL of a .glb/.gltf; the built-in teapot when absent), pieces, seed,
-// blast ("x,y,z" in metres), params ("u=120; a=0.3", names as in parameter_table(); in
-// relative mode values are the teapot's and scale with the model), mode ("relative" |
-// "absolute"), units (the file's unit: "m" | "cm" | "mm" | "in"), time-scale ("model", the
-// default: any model's blast plays at the teapot's pace; "real"; or simulated seconds per
-// real second), backend ("auto" | "webgpu" | "webgl"), autoplay, controls.
-// Methods: detonate(), reset(), load(urlOrBytesOrFile). Properties: params (object), view
-// (the underlying BlastView, once ready), ready (a promise).
-// Events: load (detail: model info), detonate, settled (all fragments at rest or out of
-// view), error (detail.message).
-import init, { BlastView, last_panic } from './pkg/blastfield.js';
+// As with <model-viewer>, every attribute reflects to a property and back (`el.pieces = 20`
+// writes pieces="20"; setAttribute('pieces', '20') makes `el.pieces` 20). An attribute change
+// takes effect at once on a running view; set before the view starts, it is read at start.
+// Properties set on the element before this module defined it are taken over on connection.
+//
+// Attributes (property in brackets where the name differs):
+//   src            URL of a .glb or a .gltf (its external .bin and images are fetched relative to
+//                  it); absent: the built-in teapot. load() keeps it in step with what is shown.
+//   pieces, seed   the cut: number of fragments (default 86) and seed (default 1).
+//   parts          boolean: one fragment per part of the model instead of a Voronoi cut.
+//   blast          "x,y,z" in metres: the blast point, applied on every load (absent: the model's
+//                  own default point). A click with place-on-click moves the point, not this.
+//   params         "u=120; a=0.3": simulation parameters, names as in parameter_table(); in
+//                  relative mode the values are the teapot's and scale with the model. The
+//                  attribute lists the values set through the element; the `params` property
+//                  reads every parameter's current value as an object and, when set (an object
+//                  or such a string), applies the values and merges them into the attribute.
+//   mode           "relative" (default) | "absolute" (SI values as they are). Switching converts
+//                  the values, and the params attribute is rewritten in the new mode's terms.
+//   units          the unit the file was authored in: "m" (default) | "cm" | "mm" | "in".
+//   time-scale     [timeScale] "model" (default: any model's blast plays at the teapot's pace),
+//                  "real", or simulated seconds per real second.
+//   speed          a playback multiplier on top of time-scale (default 1; 0.5 is half speed).
+//   show           the overlays drawn, space-separated, of cracks front slice arrows ground
+//                  (default "cracks ground"; "" draws none).
+//   backend        "auto" (default) | "webgpu" | "webgl"; a change restarts the view.
+//   alt            the accessible description: the element has role="img" (unless the page
+//                  gives it another role) and alt as its aria-label.
+//   autoplay       boolean: detonate as soon as a model is loaded, unless the user's system asks
+//                  for reduced motion (prefers-reduced-motion: reduce). A detonation is sudden,
+//                  large motion across the whole view, the kind that setting exists to avoid, so
+//                  then the model waits, whole, for detonate() or the Detonate button.
+//   controls       boolean: the widget's own Detonate / Reset buttons and pace label.
+//   place-on-click [placeOnClick] boolean: a click (not a drag) on the model places the blast
+//                  just inside the surface hit (fires blast-change).
+//   drop-files     [dropFiles] boolean: files dropped on the element are loaded as by load().
+//
+// Read-only properties: view (the underlying BlastView once started, else null; escape hatch),
+//   ready (a promise: resolves when the current model is loaded, rejects on failure), stats
+//   (view.stats(): fps, ms per step/frame, fragments moving/resting, time, timeScale,
+//   modelTimeScale, diagonal, mode, units, backend, adapter, detonated, settled; null before
+//   start), modelInfo ({name, triangles, fragments, requested, islands, warnings, texture}),
+//   blastPoint ([x, y, z] in use), paused, effectiveParams (the SI values this model uses),
+//   parameterTable (parameter_table(): name, unit, min, max, doc, default, range, exponent),
+//   unitNames (["m", "cm", "mm", "in"]). Static: BlastViewElement.live (views alive).
+// Methods: detonate(); reset(); pause(); play(); step() (pauses, one fixed step);
+//   load(source) (a URL, bytes, a File, or several Files: a .gltf with its .bin and images;
+//   null: the teapot) → Promise of the model info; recut({pieces, seed, parts}) (sets those
+//   attributes and cuts once) → model info; bake(seconds = 3, fps = 30) → Promise of a Blob
+//   (a .glb with one node per fragment and the blast as an animation; the view is reset);
+//   frameModel() (camera back to the start view); speedProfile(samples = 96) → {speeds, extent}
+//   (air speed v(r) in m/s along +x from the blast point out to `extent` m).
+// Events (CustomEvent, not bubbling): load (detail: model info; also after a re-cut),
+//   error (detail.message; cancelable: preventDefault() keeps the widget's own error box
+//   hidden, for a page that shows errors itself), detonate, reset, play, pause, settled (all
+//   fragments at rest or out of view), blast-change (the point in use moved; detail: {point,
+//   reason: "load" (a model loaded or re-cut) | "pick" | "attribute" | "units"}), frame
+//   (after each drawn frame; detail.time: the frame timestamp).
+// Pointer: drag orbits, right- or shift-drag pans, the wheel zooms; pointercancel ends a drag.
+import init, { BlastView, last_panic, parameter_table, unit_names } from './pkg/blastfield.js';
 
 let wasmReady = null;
 const ensureWasm = () => (wasmReady ??= init());
@@ -24,15 +74,29 @@ const STYLE = `
 canvas { display: block; width: 100%; height: 100%; touch-action: none; outline: none; }
 .bar { position: absolute; left: 8px; bottom: 8px; display: flex; gap: 6px; align-items: center; }
 .pace { font: 11px system-ui, sans-serif; color: #ddd; text-shadow: 0 0 2px #000; }
-.bar[hidden], .err[hidden] { display: none; }
+.bar[hidden], .err[hidden], .drop[hidden] { display: none; }
 button { font: 12px system-ui, sans-serif; padding: 3px 9px; border-radius: 4px; border: 1px solid #888; background: #2b2f36cc; color: #eee; cursor: pointer; }
 .err { position: absolute; inset: auto 8px 8px 8px; padding: 6px 8px; font: 12px system-ui, sans-serif; color: #fff; background: #6b1f24e6; border-radius: 4px; white-space: pre-wrap; }
+.drop { position: absolute; inset: 0; display: grid; place-items: center; background: #0009; color: #eee; font: 16px system-ui, sans-serif; pointer-events: none; }
 `;
 
+const DEFAULT_ALT = 'A 3-D model that can be blown apart: drag to orbit, wheel to zoom';
+const TOGGLES = ['cracks', 'front', 'slice', 'arrows', 'ground'];
+// property → [attribute, default]
+const STRINGS = {
+  src: ['src', null], blast: ['blast', null], mode: ['mode', 'relative'], units: ['units', 'm'],
+  timeScale: ['time-scale', 'model'], show: ['show', 'cracks ground'], backend: ['backend', 'auto'], alt: ['alt', null],
+};
+const NUMBERS = { pieces: ['pieces', 86], seed: ['seed', 1], speed: ['speed', 1] };
+const BOOLEANS = { parts: 'parts', autoplay: 'autoplay', controls: 'controls', placeOnClick: 'place-on-click', dropFiles: 'drop-files' };
+
 const message = (e) => (e && e.message) ? e.message : String(e);
+const reducedMotion = () => typeof matchMedia === 'function' && matchMedia('(prefers-reduced-motion: reduce)').matches;
 
 export class BlastViewElement extends HTMLElement {
-  static observedAttributes = ['src', 'pieces', 'seed', 'blast', 'params', 'mode', 'units', 'time-scale', 'backend', 'controls', 'autoplay'];
+  static observedAttributes = [
+    ...Object.values(STRINGS).map(([a]) => a), ...Object.values(NUMBERS).map(([a]) => a), ...Object.values(BOOLEANS), 'params',
+  ];
   /** Elements currently holding a live view (for leak checks). */
   static live = 0;
 
@@ -41,19 +105,25 @@ export class BlastViewElement extends HTMLElement {
     const root = this.attachShadow({ mode: 'open' });
     root.innerHTML = `<style>${STYLE}</style><canvas part="canvas"></canvas>
       <div class="bar" part="controls" hidden><button data-act="detonate">Detonate</button><button data-act="reset">Reset</button><span class="pace" part="pace"></span></div>
-      <div class="err" part="error" hidden></div>`;
+      <div class="drop" part="drop-hint" hidden>Drop a .glb, or a .gltf with its .bin and images</div>
+      <div class="err" part="error" role="alert" hidden></div>`;
     this._bar = root.querySelector('.bar');
     this._err = root.querySelector('.err');
     this._pace = root.querySelector('.pace');
+    this._drop = root.querySelector('.drop');
     this._bar.addEventListener('click', (e) => {
       const act = e.target?.dataset?.act;
       if (act === 'detonate') this.detonate();
       else if (act === 'reset') this.reset();
     });
+    this._wireDrop();
     this._view = null;
     this._raf = 0;
     this._generation = 0;
     this._settled = false;
+    this._quiet = null; // the attribute being written by the element itself (not to be applied)
+    this._batch = false;
+    this._point = null;
   }
 
   /** The BlastView once the element is ready, else null. */
@@ -62,94 +132,172 @@ export class BlastViewElement extends HTMLElement {
   /** Resolves when the current model is loaded (rejects on failure). */
   get ready() { return this._ready ?? Promise.reject(new Error('not connected')); }
 
+  get stats() { return this._view ? this._view.stats() : null; }
+  get modelInfo() { return this._view ? this._view.model_info() : null; }
+  get blastPoint() { return this._view ? [...this._view.blast_point()] : null; }
+  get paused() { return this._view ? this._view.paused() : false; }
+  get parameterTable() { return this._table ?? []; }
+  get unitNames() { return wasmReady && this._table ? unit_names() : []; }
+
+  get effectiveParams() {
+    const out = {};
+    if (!this._view) return out;
+    for (const p of this._table) out[p.name] = this._view.effective_param(p.name);
+    return out;
+  }
+
+  /** Every parameter's current value (before start: the params attribute's values). */
+  get params() {
+    if (!this._view) return Object.fromEntries(safeParse(this.getAttribute('params')).map(([k, v]) => [k, Number(v)]));
+    const out = {};
+    for (const p of this._table) out[p.name] = this._view.param(p.name);
+    return out;
+  }
+
+  /** Applies parameters (object or "name=value; ..."), all or none; throws (and fires `error`)
+   *  on an invalid value. The values are merged into the params attribute. */
+  set params(value) {
+    const entries = typeof value === 'string' ? parseParams(value) : Object.entries(value ?? {}).map(([k, v]) => [k, String(v)]);
+    if (this._view) this._guard(() => this._applyParams(entries));
+    const merged = new Map(safeParse(this.getAttribute('params')));
+    for (const [k, v] of entries) merged.set(k, v);
+    this._write('params', merged.size ? formatParams(merged) : null);
+  }
+
   connectedCallback() {
+    for (const name of [...Object.keys(STRINGS), ...Object.keys(NUMBERS), ...Object.keys(BOOLEANS), 'params']) {
+      if (Object.prototype.hasOwnProperty.call(this, name)) { const v = this[name]; delete this[name]; this[name] = v; }
+    }
+    if (!this.hasAttribute('role')) this.setAttribute('role', 'img');
+    this._label();
     this._bar.hidden = !this.hasAttribute('controls');
-    this._ready = this._start();
-    this._ready.catch(() => {}); // reported through the error event
+    this._connected = true;
+    this._restart();
   }
 
   disconnectedCallback() {
+    this._connected = false;
     this._stop();
   }
 
   attributeChangedCallback(name, oldValue, value) {
-    if (!this._view || oldValue === value) return;
-    if (name === 'controls') this._bar.hidden = value === null;
-    else if (name === 'backend') { this._stop(); this._ready = this._start(); this._ready.catch(() => {}); }
-    else if (name === 'src') this._ready = this.load(value ?? null);
-    else if (name === 'pieces' || name === 'seed') this._guard(() => this._recut());
-    else if (name === 'blast') this._guard(() => this._applyBlast());
-    else if (name === 'params') this._guard(() => this._applyParams(parseParams(value ?? '')));
-    else if (name === 'mode') this._guard(() => { this._view.set_mode(value || 'relative'); });
-    else if (name === 'units') this._guard(() => { this._view.set_units(value || 'm'); this._applyBlast(); this._applyPace(); });
-    else if (name === 'time-scale') this._guard(() => this._applyPace());
+    if (oldValue === value || this._quiet === name) return;
+    if (name === 'controls') { this._bar.hidden = value === null; return; }
+    if (name === 'alt') { this._label(); return; }
+    if (name === 'backend') { if (this._connected) { this._stop(); this._restart(); } return; }
+    if (!this._view) return; // read when the view starts
+    else if (name === 'src') { this._ready = this.load(value ?? null); this._ready.catch(() => {}); }
+    else if (name === 'pieces' || name === 'seed' || name === 'parts') { if (!this._batch) this._attempt(() => this._recut()); }
+    else if (name === 'blast') this._attempt(() => { this._applyBlast(); this._blastMoved('attribute'); });
+    else if (name === 'params') this._attempt(() => this._applyParams(parseParams(value ?? '')));
+    else if (name === 'mode') this._attempt(() => { this._view.set_mode(value || 'relative'); this._reflectParams(); });
+    else if (name === 'units') {
+      this._attempt(() => { this._view.set_units(value || 'm'); this._applyBlast(); this._applyPace(); this._blastMoved('units'); });
+    } else if (name === 'time-scale' || name === 'speed') this._attempt(() => this._applyPace());
+    else if (name === 'show') this._attempt(() => this._applyShow());
   }
 
   /** Sets off the blast (from the start if it already ran). */
   detonate() {
     if (!this._view) return;
+    const wasPaused = this._view.paused();
     this._view.detonate();
     this._settled = false;
     this.dispatchEvent(new CustomEvent('detonate'));
+    if (wasPaused) this.dispatchEvent(new CustomEvent('play'));
   }
 
   /** Puts the fragments back. */
-  reset() { this._view?.reset(); this._settled = false; }
-
-  /** The current simulation parameters as an object. */
-  get params() {
-    const out = {};
-    if (!this._view) return out;
-    for (const p of this._table) out[p.name] = this._view.param(p.name);
-    return out;
+  reset() {
+    if (!this._view) return;
+    this._view.reset();
+    this._settled = false;
+    this.dispatchEvent(new CustomEvent('reset'));
   }
 
-  /** Applies parameters from an object; throws (and fires `error`) on an invalid value. */
-  set params(obj) { this._guard(() => this._applyParams(Object.entries(obj ?? {}))); }
+  /** Stops the simulation clock (the view still renders and can be orbited). */
+  pause() {
+    if (!this._view || this._view.paused()) return;
+    this._view.set_paused(true);
+    this.dispatchEvent(new CustomEvent('pause'));
+  }
 
-  /** Loads a model from a URL, bytes (ArrayBuffer / typed array) or a File; null → teapot. */
+  /** Lets the simulation clock run again. */
+  play() {
+    if (!this._view || !this._view.paused()) return;
+    this._view.set_paused(false);
+    this.dispatchEvent(new CustomEvent('play'));
+  }
+
+  /** Pauses and advances the simulation by one fixed step (τ). */
+  step() {
+    if (!this._view) return;
+    this.pause();
+    this._settled = false;
+    this._view.step_once();
+  }
+
+  /** Camera back to the start view of the model. */
+  frameModel() { this._view?.frame_model(); }
+
+  /** v(r) along +x from the blast point: {speeds (m/s), extent (m)}; null before start. */
+  speedProfile(samples = 96) {
+    if (!this._view) return null;
+    return { speeds: this._view.speed_profile(samples), extent: this._view.grid_extent() };
+  }
+
+  /** Sets the cut's attributes that are given and re-cuts once; returns the model info. */
+  recut({ pieces, seed, parts } = {}) {
+    this._batch = true;
+    try {
+      if (pieces !== undefined) this.pieces = pieces;
+      if (seed !== undefined) this.seed = seed;
+      if (parts !== undefined) this.parts = parts;
+    } finally { this._batch = false; }
+    if (!this._view) return null;
+    return this._guard(() => this._recut());
+  }
+
+  /** Bakes `seconds` of the blast at `fps` into a .glb Blob (the view is reset afterwards). */
+  async bake(seconds = 3, fps = 30) {
+    if (!this._view) throw new Error('the widget is not started');
+    const bytes = this._guard(() => this._view.bake_glb(seconds, fps));
+    this._settled = false;
+    return new Blob([bytes], { type: 'model/gltf-binary' });
+  }
+
+  /** Loads a model from a URL, bytes (ArrayBuffer / typed array), a File, or several Files (a
+   *  .gltf with its .bin and images); null → teapot. Resolves to the model info. */
   async load(source) {
     try {
       if (!this._view) throw new Error('the widget is not connected');
-      let info;
+      const generation = this._generation;
+      const file = await readSource(source);
+      const view = this._view;
+      if (generation !== this._generation || !view) throw new Error('the widget was restarted while loading');
       this._configureCut();
-      if (source === null || source === undefined || source === '') {
-        info = this._view.load_teapot();
-      } else {
-        let name = 'model.glb', bytes, names = [], extra = [];
-        if (typeof source === 'string') {
-          const url = new URL(source, document.baseURI);
-          const res = await fetch(url);
-          if (!res.ok) throw new Error(`${source}: HTTP ${res.status}`);
-          bytes = new Uint8Array(await res.arrayBuffer());
-          name = decodeURIComponent(url.pathname.split('/').pop() || name);
-          if (/\.gltf$/i.test(name)) {
-            const json = JSON.parse(new TextDecoder().decode(bytes));
-            names = [...(json.buffers || []), ...(json.images || [])].map((b) => b.uri).filter((u) => u && !u.startsWith('data:'));
-            extra = await Promise.all(names.map(async (u) => {
-              const r = await fetch(new URL(u, url));
-              if (!r.ok) throw new Error(`${u}: HTTP ${r.status}`);
-              return new Uint8Array(await r.arrayBuffer());
-            }));
-          }
-        } else if (typeof File !== 'undefined' && source instanceof File) {
-          name = source.name;
-          bytes = new Uint8Array(await source.arrayBuffer());
-        } else {
-          bytes = source instanceof Uint8Array ? source : new Uint8Array(source.buffer ?? source);
-        }
-        info = this._view.load_gltf(name, bytes, names, extra);
-      }
+      const info = file ? view.load_gltf(file.name, file.bytes, file.names, file.extra) : view.load_teapot();
       this._err.hidden = true;
+      const textureProblem = info.texture ? await this._applyTexture(view) : null;
+      if (this._view !== view) throw new Error('the widget was restarted while loading');
       this._applyBlast();
       this._applyPace();
+      this._applyShow();
+      this._write('src', typeof source === 'string' && source !== '' ? source : null);
       this.dispatchEvent(new CustomEvent('load', { detail: info }));
-      if (this.hasAttribute('autoplay')) this.detonate();
+      this._blastMoved('load');
+      if (textureProblem) this._fail(textureProblem);
+      if (this.hasAttribute('autoplay') && !reducedMotion()) this.detonate();
       return info;
     } catch (e) {
       this._fail(e);
       throw e;
     }
+  }
+
+  _restart() {
+    this._ready = this._start();
+    this._ready.catch(() => {}); // reported through the error event
   }
 
   async _start() {
@@ -162,27 +310,32 @@ export class BlastViewElement extends HTMLElement {
       if (generation !== this._generation || !this.isConnected) { view.free(); return; }
       this._view = view;
       BlastViewElement.live++;
-      this._table = (await import('./pkg/blastfield.js')).parameter_table();
+      this._table = parameter_table();
       this._observer = new ResizeObserver(() => this._resize(canvas));
       this._observer.observe(this);
       this._wirePointer(canvas);
       if (this.hasAttribute('units')) view.set_units(this.getAttribute('units'));
       if (this.hasAttribute('mode')) view.set_mode(this.getAttribute('mode'));
       this._applyParams(parseParams(this.getAttribute('params') ?? ''));
-      const loop = (t) => {
-        if (!this._view) return;
-        try {
-          this._view.frame(t);
-        } catch (e) { this._fail(e); return; }
-        if (this._view.settled() && !this._settled) { this._settled = true; this.dispatchEvent(new CustomEvent('settled')); }
-        this._raf = requestAnimationFrame(loop);
-      };
-      this._raf = requestAnimationFrame(loop);
-      await this.load(this.getAttribute('src'));
+      this._loop(generation);
     } catch (e) {
       this._fail(e);
       throw e;
     }
+    await this.load(this.getAttribute('src')); // reports its own failure
+  }
+
+  _loop(generation) {
+    const loop = (t) => {
+      if (!this._view || generation !== this._generation) return;
+      try {
+        this._view.frame(t);
+      } catch (e) { this._fail(e); return; }
+      this._raf = requestAnimationFrame(loop);
+      this.dispatchEvent(new CustomEvent('frame', { detail: { time: t } }));
+      if (!this._settled && this._view?.settled()) { this._settled = true; this.dispatchEvent(new CustomEvent('settled')); }
+    };
+    this._raf = requestAnimationFrame(loop);
   }
 
   _stop() {
@@ -216,43 +369,95 @@ export class BlastViewElement extends HTMLElement {
 
   _wirePointer(canvas) {
     let drag = null;
-    const down = (e) => { canvas.setPointerCapture(e.pointerId); drag = { x: e.clientX, y: e.clientY, pan: e.button === 2 || e.shiftKey }; };
+    const down = (e) => {
+      canvas.setPointerCapture(e.pointerId);
+      drag = { id: e.pointerId, x: e.clientX, y: e.clientY, moved: 0, pan: e.button === 2 || e.shiftKey };
+    };
     const move = (e) => {
-      if (!drag || !this._view) return;
+      if (!drag || e.pointerId !== drag.id || !this._view) return;
       const dx = e.clientX - drag.x, dy = e.clientY - drag.y;
+      drag.moved += Math.abs(dx) + Math.abs(dy);
       drag.x = e.clientX; drag.y = e.clientY;
       if (drag.pan) this._view.pan(dx / canvas.clientHeight, dy / canvas.clientHeight); else this._view.orbit(dx, dy);
     };
-    const up = () => { drag = null; };
+    const up = (e) => {
+      const click = drag && e.pointerId === drag.id && drag.moved < 4 && !drag.pan;
+      drag = null;
+      if (click && this.hasAttribute('place-on-click') && this._view) {
+        const r = canvas.getBoundingClientRect();
+        if (this._view.pick(e.clientX - r.left, e.clientY - r.top, r.width, r.height)) this._blastMoved('pick');
+      }
+    };
+    // The browser took the pointer (a touch turned into a scroll, the window lost focus…):
+    // the drag is over, and no click follows.
+    const cancel = () => { drag = null; };
     const wheel = (e) => { e.preventDefault(); this._view?.zoom(Math.exp(e.deltaY * 0.001)); };
     const menu = (e) => e.preventDefault();
-    canvas.addEventListener('pointerdown', down);
-    canvas.addEventListener('pointermove', move);
-    canvas.addEventListener('pointerup', up);
+    const handlers = { pointerdown: down, pointermove: move, pointerup: up, pointercancel: cancel, contextmenu: menu };
+    for (const [type, f] of Object.entries(handlers)) canvas.addEventListener(type, f);
     canvas.addEventListener('wheel', wheel, { passive: false });
-    canvas.addEventListener('contextmenu', menu);
     this._unwire = () => {
-      canvas.removeEventListener('pointerdown', down);
-      canvas.removeEventListener('pointermove', move);
-      canvas.removeEventListener('pointerup', up);
+      for (const [type, f] of Object.entries(handlers)) canvas.removeEventListener(type, f);
       canvas.removeEventListener('wheel', wheel);
-      canvas.removeEventListener('contextmenu', menu);
     };
   }
 
+  _wireDrop() {
+    const inside = (node) => node && (node === this || this.contains(node));
+    this.addEventListener('dragover', (e) => {
+      if (!this.hasAttribute('drop-files')) return;
+      e.preventDefault();
+      this._drop.hidden = false;
+    });
+    this.addEventListener('dragleave', (e) => { if (!inside(e.relatedTarget)) this._drop.hidden = true; });
+    this.addEventListener('drop', (e) => {
+      this._drop.hidden = true;
+      if (!this.hasAttribute('drop-files')) return;
+      e.preventDefault();
+      this.load(e.dataTransfer?.files ?? []).catch(() => {}); // reported through the error event
+    });
+  }
+
+  /** aria-label from alt; without alt, a default one unless the page labelled the element. */
+  _label() {
+    const alt = this.getAttribute('alt');
+    if (alt === null && this.hasAttribute('aria-label') && !this._ownLabel) return;
+    this._ownLabel = true;
+    this.setAttribute('aria-label', alt ?? DEFAULT_ALT);
+  }
+
+  /** Decodes the model's base-colour image and hands it to the view; a problem → its text. */
+  async _applyTexture(view) {
+    try {
+      const bitmap = await createImageBitmap(new Blob([view.texture_bytes()], { type: view.texture_mime() }));
+      const c = new OffscreenCanvas(bitmap.width, bitmap.height);
+      const g = c.getContext('2d');
+      g.drawImage(bitmap, 0, 0);
+      bitmap.close();
+      const img = g.getImageData(0, 0, c.width, c.height);
+      if (this._view !== view) return null;
+      if (!view.set_texture(img.width, img.height, new Uint8Array(img.data.buffer))) {
+        return `the model's texture (${img.width}×${img.height}) is too large for this GPU; drawn without it`;
+      }
+      return null;
+    } catch (e) {
+      return `the model's texture could not be decoded (${message(e)}); drawn without it`;
+    }
+  }
+
   _cut() {
-    return [Number(this.getAttribute('pieces') ?? 86), Number(this.getAttribute('seed') ?? 1) >>> 0];
+    return [Number(this.getAttribute('pieces') ?? 86), Number(this.getAttribute('seed') ?? 1) >>> 0, this.hasAttribute('parts')];
   }
 
   _configureCut() {
-    const [pieces, seed] = this._cut();
-    this._view.configure_cut(pieces, seed, false);
+    this._view.configure_cut(...this._cut());
   }
 
   _recut() {
-    const [pieces, seed] = this._cut();
-    const info = this._view.set_pieces(pieces, seed, false);
+    const info = this._view.set_pieces(...this._cut());
     this.dispatchEvent(new CustomEvent('load', { detail: info }));
+    this._blastMoved('load');
+    return info;
   }
 
   _applyBlast() {
@@ -262,31 +467,145 @@ export class BlastViewElement extends HTMLElement {
     this._view.set_blast(x, y, z);
   }
 
-  /** Plays at the model's pace (default), real time, or a given rate; shows the factor. */
+  /** Fires blast-change when the point in use is not the one last reported. */
+  _blastMoved(reason) {
+    const point = this.blastPoint;
+    if (!point || (this._point && point.every((v, i) => v === this._point[i]))) return;
+    this._point = point;
+    this.dispatchEvent(new CustomEvent('blast-change', { detail: { point, reason } }));
+  }
+
+  /** Plays at the model's pace (default), real time, or a given rate, × speed; shows the factor. */
   _applyPace() {
     const a = (this.getAttribute('time-scale') ?? 'model').trim();
-    if (a === 'model' || a === '') this._view.follow_model_time();
-    else if (a === 'real') this._view.set_time_scale(1);
-    else this._view.set_time_scale(Number(a));
+    const speed = Number(this.getAttribute('speed') ?? 1);
+    if (!(speed > 0)) throw new Error(`speed "${this.getAttribute('speed')}" must be a positive number`);
+    if ((a === 'model' || a === '') && speed === 1) this._view.follow_model_time();
+    else if (a === 'model' || a === '') this._view.set_time_scale(this._view.model_time_scale() * speed);
+    else if (a === 'real') this._view.set_time_scale(speed);
+    else this._view.set_time_scale(Number(a) * speed);
     const rate = this._view.time_scale();
     this._pace.textContent = Math.abs(rate - 1) < 1e-3 ? '' : rate < 1 ? `slow motion × ${(1 / rate).toPrecision(3)}` : `fast forward × ${rate.toPrecision(3)}`;
   }
 
+  _applyShow() {
+    const on = (this.getAttribute('show') ?? 'cracks ground').split(/[\s,]+/).filter(Boolean);
+    const unknown = on.filter((t) => !TOGGLES.includes(t));
+    if (unknown.length) throw new Error(`show: unknown overlay "${unknown[0]}" (use ${TOGGLES.join(', ')})`);
+    for (const t of TOGGLES) this._view.set_toggle(t, on.includes(t));
+  }
+
+  /** Sets each value; when one is rejected, puts back those already set and throws. */
   _applyParams(entries) {
-    for (const [name, value] of entries) this._view.set_param(name, Number(value));
+    const done = [];
+    try {
+      for (const [name, value] of entries) {
+        const before = this._view.param(name);
+        this._view.set_param(name, value.trim() === '' ? NaN : Number(value));
+        done.push([name, before]);
+      }
+    } catch (e) {
+      for (const [name, before] of done.reverse()) this._view.set_param(name, before);
+      throw e;
+    }
+  }
+
+  /** Rewrites the params attribute's values as the view now holds them (after a mode switch). */
+  _reflectParams() {
+    const listed = safeParse(this.getAttribute('params'));
+    if (!listed.length) return;
+    this._write('params', formatParams(new Map(listed.map(([k, v]) => [k, String(+(this._view.param(k) ?? Number(v)).toPrecision(7))]))));
+  }
+
+  /** Sets (or removes, for null) an attribute without acting on the change. */
+  _write(name, value) {
+    this._quiet = name;
+    try {
+      if (value === null) this.removeAttribute(name); else this.setAttribute(name, value);
+    } finally { this._quiet = null; }
   }
 
   _guard(f) {
-    try { f(); } catch (e) { this._fail(e); throw e; }
+    try { return f(); } catch (e) { this._fail(e); throw e; }
+  }
+
+  /** For attribute changes: a failure is reported (error event, error box), not thrown. */
+  _attempt(f) {
+    try { f(); } catch (e) { this._fail(e); }
   }
 
   _fail(e) {
-    const panic = typeof last_panic === 'function' ? last_panic() : null;
+    const panic = typeof last_panic === 'function' && wasmReady ? last_panic() : null;
     const text = panic ? `${message(e)} (internal error: ${panic})` : message(e);
+    const shown = this.dispatchEvent(new CustomEvent('error', { detail: { message: text }, cancelable: true }));
     this._err.textContent = text;
-    this._err.hidden = false;
-    this.dispatchEvent(new CustomEvent('error', { detail: { message: text } }));
+    this._err.hidden = !shown;
   }
+}
+
+for (const [prop, [attr, fallback]] of Object.entries(STRINGS)) {
+  Object.defineProperty(BlastViewElement.prototype, prop, {
+    get() { return this.getAttribute(attr) ?? fallback; },
+    set(v) { if (v === null || v === undefined) this.removeAttribute(attr); else this.setAttribute(attr, String(v)); },
+    configurable: true, enumerable: true,
+  });
+}
+for (const [prop, [attr, fallback]] of Object.entries(NUMBERS)) {
+  Object.defineProperty(BlastViewElement.prototype, prop, {
+    get() { const a = this.getAttribute(attr); return a === null ? fallback : Number(a); },
+    set(v) { if (v === null || v === undefined) this.removeAttribute(attr); else this.setAttribute(attr, String(v)); },
+    configurable: true, enumerable: true,
+  });
+}
+for (const [prop, attr] of Object.entries(BOOLEANS)) {
+  Object.defineProperty(BlastViewElement.prototype, prop, {
+    get() { return this.hasAttribute(attr); },
+    set(v) { this.toggleAttribute(attr, Boolean(v)); },
+    configurable: true, enumerable: true,
+  });
+}
+
+/** Reads a load() source: null for the teapot, else {name, bytes, names, extra}. */
+async function readSource(source) {
+  if (source === null || source === undefined || source === '') return null;
+  if (typeof source === 'string') return fetchModel(source);
+  if (typeof File !== 'undefined' && source instanceof File) return readFiles([source]);
+  if (typeof source[Symbol.iterator] === 'function' && !ArrayBuffer.isView(source)) return readFiles([...source]);
+  if (typeof FileList !== 'undefined' && source instanceof FileList) return readFiles([...source]);
+  const bytes = source instanceof Uint8Array ? source : new Uint8Array(source.buffer ?? source);
+  return { name: 'model.glb', bytes, names: [], extra: [] };
+}
+
+async function fetchModel(source) {
+  const url = new URL(source, document.baseURI);
+  const res = await fetch(url);
+  if (!res.ok) throw new Error(`${source}: HTTP ${res.status}`);
+  const bytes = new Uint8Array(await res.arrayBuffer());
+  const name = decodeURIComponent(url.pathname.split('/').pop() || 'model.glb');
+  let names = [], extra = [];
+  if (/\.gltf$/i.test(name)) {
+    // The files a .gltf refers to, relative to it.
+    const json = JSON.parse(new TextDecoder().decode(bytes));
+    names = [...(json.buffers || []), ...(json.images || [])].map((b) => b.uri).filter((u) => u && !u.startsWith('data:'));
+    extra = await Promise.all(names.map(async (u) => {
+      const r = await fetch(new URL(u, url));
+      if (!r.ok) throw new Error(`${u}: HTTP ${r.status}`);
+      return new Uint8Array(await r.arrayBuffer());
+    }));
+  }
+  return { name, bytes, names, extra };
+}
+
+async function readFiles(files) {
+  const main = files.find((f) => /\.(glb|gltf)$/i.test(f.name)) ?? (files.length === 1 ? files[0] : null);
+  if (!main) throw new Error('choose a .glb or .gltf file (with its .bin and images for a .gltf)');
+  const others = files.filter((f) => f !== main);
+  return {
+    name: main.name,
+    bytes: new Uint8Array(await main.arrayBuffer()),
+    names: others.map((f) => f.name),
+    extra: await Promise.all(others.map(async (f) => new Uint8Array(await f.arrayBuffer()))),
+  };
 }
 
 /** "u=120; a=0.3" → [["u", "120"], ["a", "0.3"]] */
@@ -297,5 +616,11 @@ function parseParams(text) {
     return [s.slice(0, i).trim(), s.slice(i + 1).trim()];
   });
 }
+
+function safeParse(text) {
+  try { return parseParams(text ?? ''); } catch { return []; }
+}
+
+const formatParams = (map) => [...map].map(([k, v]) => `${k}=${v}`).join('; ');
 
 if (!customElements.get('blast-view')) customElements.define('blast-view', BlastViewElement);
