@@ -1,6 +1,7 @@
 // Completes the npm package that `wasm-pack build --target web` wrote into DIR: adds the
-// <blast-view> widget module (importing the generated bindings beside it), and the
-// package.json fields a consumer needs. Usage: node scripts/npm_package.mjs DIR
+// <blast-view> widget module and its TypeScript declarations (both importing the generated
+// bindings beside them), and the package.json fields a consumer needs.
+// Usage: node scripts/npm_package.mjs DIR
 import { readFile, writeFile } from 'node:fs/promises';
 import { join } from 'node:path';
 
@@ -9,6 +10,9 @@ if (!dir) throw new Error('usage: node scripts/npm_package.mjs DIR');
 const widget = await readFile('www/blast-view.js', 'utf8');
 if (!widget.includes("'./pkg/blastfield.js'")) throw new Error('www/blast-view.js no longer imports ./pkg/blastfield.js');
 await writeFile(join(dir, 'blast-view.js'), widget.replaceAll("'./pkg/blastfield.js'", "'./blastfield.js'"));
+const types = await readFile('www/blast-view.d.ts', 'utf8');
+if (!types.includes("'./pkg/blastfield.js'")) throw new Error('www/blast-view.d.ts no longer imports ./pkg/blastfield.js');
+await writeFile(join(dir, 'blast-view.d.ts'), types.replaceAll("'./pkg/blastfield.js'", "'./blastfield.js'"));
 
 const pkgPath = join(dir, 'package.json');
 const pkg = JSON.parse(await readFile(pkgPath, 'utf8'));
@@ -17,10 +21,10 @@ pkg.license = 'MIT OR Apache-2.0';
 pkg.type = 'module';
 pkg.module = 'blastfield.js';
 pkg.types = 'blastfield.d.ts';
-pkg.files = [...new Set([...(pkg.files || []), 'blastfield.js', 'blastfield_bg.wasm', 'blastfield.d.ts', 'blastfield_bg.wasm.d.ts', 'blast-view.js', 'README.md'])];
+pkg.files = [...new Set([...(pkg.files || []), 'blastfield.js', 'blastfield_bg.wasm', 'blastfield.d.ts', 'blastfield_bg.wasm.d.ts', 'blast-view.js', 'blast-view.d.ts', 'README.md'])];
 pkg.exports = {
   '.': { types: './blastfield.d.ts', default: './blastfield.js' },
-  './blast-view.js': './blast-view.js',
+  './blast-view.js': { types: './blast-view.d.ts', default: './blast-view.js' },
   './blastfield_bg.wasm': './blastfield_bg.wasm',
 };
 pkg.sideEffects = ['./blast-view.js', './snippets/*'];

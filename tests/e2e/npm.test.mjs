@@ -1,12 +1,20 @@
 // The npm package (`make npm`): its package.json fields and files, then the packed tarball
 // installed into a scratch page outside the repository, where the widget renders and detonates.
+// The widget's declarations (blast-view.d.ts) are compared with the element the browser
+// defines, and type-checked with a small consumer when the TypeScript compiler can be
+// required (a devDependency or NODE_PATH); without it that one test is skipped, saying so.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFile, writeFile, mkdtemp, readdir } from 'node:fs/promises';
 import { execFileSync } from 'node:child_process';
+import { createRequire } from 'node:module';
 import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
 import { serve, launch } from './browser.mjs';
+
+const typescript = (() => {
+  try { return createRequire(import.meta.url)('typescript'); } catch { return null; }
+})();
 
 const NPM = resolve(process.env.BLASTFIELD_NPM_DIR || join(process.env.CARGO_TARGET_DIR || 'target', 'npm'));
 let scratch, srv, ctx;
@@ -33,13 +41,79 @@ test('package.json points at the module, the types and the widget', async () => 
   assert.equal(pkg.module, 'blastfield.js');
   assert.equal(pkg.types, 'blastfield.d.ts');
   assert.equal(pkg.license, 'MIT OR Apache-2.0');
-  for (const f of ['blastfield.js', 'blastfield_bg.wasm', 'blastfield.d.ts', 'blast-view.js', 'README.md']) {
+  for (const f of ['blastfield.js', 'blastfield_bg.wasm', 'blastfield.d.ts', 'blast-view.js', 'blast-view.d.ts', 'README.md']) {
     assert.ok(pkg.files.includes(f), `files lacks ${f}`);
     await readFile(join(dir, f));
   }
   const dts = await readFile(join(dir, 'blastfield.d.ts'), 'utf8');
   assert.match(dts, /export class BlastView/);
   assert.match(dts, /detonate\(\): void/);
+  assert.deepEqual(pkg.exports['./blast-view.js'], { types: './blast-view.d.ts', default: './blast-view.js' });
+  const widgetDts = await readFile(join(dir, 'blast-view.d.ts'), 'utf8');
+  assert.match(widgetDts, /from '\.\/blastfield\.js'/, 'the declarations import the bindings beside them');
+  assert.match(widgetDts, /export declare class BlastViewElement extends HTMLElement/);
+  assert.match(widgetDts, /declare global \{\s*interface HTMLElementTagNameMap \{\s*'blast-view': BlastViewElement;/);
+});
+
+// The consumer a TypeScript user writes; every `@ts-expect-error` must meet an error, so the
+// check fails if the declarations became too loose as well as when they do not compile.
+const CONSUMER = `import 'blastfield/blast-view.js';
+import type { BlastViewElement, BlastViewModelInfo, BlastViewStats } from 'blastfield/blast-view.js';
+import type { BlastView } from 'blastfield';
+const el = document.createElement('blast-view');
+const same: BlastViewElement = el;
+const found: BlastViewElement | null = document.querySelector('blast-view');
+el.pieces = 20; el.seed = 7; el.parts = false; el.mode = 'absolute'; el.units = 'cm'; el.timeScale = 'real';
+el.speed = 0.5; el.show = 'cracks front'; el.backend = 'webgl'; el.alt = 'A teapot'; el.src = null; el.blast = '0,0.2,0';
+el.autoplay = true; el.controls = true; el.placeOnClick = true; el.dropFiles = true;
+el.params = { u: 120, a: '0.3' }; el.params = 'u=120; a=0.3';
+const u: number = el.params.u;
+el.addEventListener('load', (e) => { const n: number = e.detail.fragments; const w: string[] = e.detail.warnings; });
+el.addEventListener('error', (e) => { e.preventDefault(); const m: string = e.detail.message; });
+el.addEventListener('blast-change', (e) => { const [x, y, z]: number[] = e.detail.point; const r: 'load' | 'pick' | 'attribute' | 'units' = e.detail.reason; });
+el.addEventListener('frame', (e) => { const t: number = e.detail.time; });
+el.addEventListener('click', (e) => { const b: number = e.button; });
+const s: BlastViewStats | null = el.stats;
+const v: BlastView | null = el.view;
+const p: [number, number, number] | null = el.blastPoint;
+async function run(file: File, files: FileList): Promise<void> {
+  const info: BlastViewModelInfo = await el.load('model.glb');
+  await el.load(file); await el.load(files); await el.load(new Uint8Array(4)); await el.load(null);
+  const blob: Blob = await el.bake(3, 30);
+  el.recut({ pieces: 40, seed: 1 });
+  el.detonate(); el.pause(); el.play(); el.step(); el.reset(); el.frameModel();
+  const profile = el.speedProfile(96);
+  const speeds: Float32Array | undefined = profile?.speeds;
+  found?.detonate();
+}
+// @ts-expect-error pieces is a number
+el.pieces = 'many';
+// @ts-expect-error not a mode
+el.mode = 'sideways';
+// @ts-expect-error read-only
+el.stats = null;
+// @ts-expect-error no such method
+el.explode();
+// @ts-expect-error the load event carries model info, not a message
+el.addEventListener('load', (e) => { const m: string = e.detail.message; });
+export { same, u, s, v, p, run };
+`;
+
+test('blast-view.d.ts type-checks for a consumer of the installed package', { skip: typescript ? false : 'typescript is not installed (add it as a devDependency or set NODE_PATH)' }, async () => {
+  const file = join(scratch, 'consumer.ts');
+  await writeFile(file, CONSUMER);
+  const ts = typescript;
+  const program = ts.createProgram([file], {
+    strict: true, noEmit: true, target: ts.ScriptTarget.ES2022, module: ts.ModuleKind.ESNext,
+    moduleResolution: ts.ModuleResolutionKind.Bundler, lib: ['lib.es2022.d.ts', 'lib.dom.d.ts', 'lib.esnext.disposable.d.ts'],
+    types: [], skipLibCheck: false,
+  });
+  const diagnostics = ts.getPreEmitDiagnostics(program).map((d) => {
+    const where = d.file ? `${d.file.fileName.replace(scratch, '')}:${d.file.getLineAndCharacterOfPosition(d.start).line + 1}: ` : '';
+    return where + ts.flattenDiagnosticMessageText(d.messageText, '\n');
+  });
+  assert.deepEqual(diagnostics, [], `TypeScript ${ts.version}`);
+  assert.ok(program.getSourceFiles().some((f) => f.fileName.endsWith('blastfield/blast-view.d.ts')), 'the declarations were not resolved from the package');
 });
 
 test('the installed widget renders and detonates in a page outside the repository', async () => {
@@ -55,4 +129,34 @@ test('the installed widget renders and detonates in a page outside the repositor
   assert.ok(s.moving + s.resting > 0, JSON.stringify(s));
   assert.deepEqual(problems, []);
   await p.close();
+});
+
+test('blast-view.d.ts declares what the installed element has: attributes, properties, methods, events', async () => {
+  const p = await ctx.newPage();
+  await p.goto(srv.url);
+  const api = await p.evaluate(async () => {
+    await customElements.whenDefined('blast-view');
+    const El = customElements.get('blast-view');
+    const proto = El.prototype;
+    const members = Object.getOwnPropertyNames(proto).filter((n) => n !== 'constructor' && !n.startsWith('_') && !/Callback$/.test(n));
+    const source = await (await fetch('./node_modules/blastfield/blast-view.js')).text();
+    const events = [...new Set([...source.matchAll(/new CustomEvent\('([^']+)'/g)].map((m) => m[1]))];
+    const el = document.getElementById('w');
+    const reflected = El.observedAttributes.map((a) => {
+      const prop = a.replace(/-([a-z])/g, (_, c) => c.toUpperCase());
+      return [a, prop, prop in el];
+    });
+    return { attributes: El.observedAttributes, members, events, reflected, statics: ['live', 'observedAttributes'].filter((n) => n in El) };
+  });
+  await p.close();
+  const dts = await readFile(join(scratch, 'node_modules', 'blastfield', 'blast-view.d.ts'), 'utf8');
+  const declared = (name) => new RegExp(`^\\s*(?:readonly |static |static readonly |get |set )?${name}\\??[(:]`, 'm').test(dts);
+  for (const [attr, prop, present] of api.reflected) {
+    assert.ok(present, `the element has no property for attribute ${attr}`);
+    assert.ok(declared(prop), `blast-view.d.ts does not declare ${prop} (attribute ${attr})`);
+  }
+  for (const m of [...api.members, ...api.statics]) assert.ok(declared(m), `blast-view.d.ts does not declare ${m}`);
+  const map = dts.slice(dts.indexOf('interface BlastViewEventMap'), dts.indexOf('export declare class'));
+  for (const e of api.events) assert.match(map, new RegExp(`^\\s*'?${e}'?: CustomEvent<`, 'm'), `BlastViewEventMap lacks ${e}`);
+  assert.ok(api.events.length >= 9, api.events.join(' '));
 });

@@ -1,0 +1,182 @@
+// Types of the <blast-view> custom element (blast-view.js). Importing the module defines the
+// element; `document.querySelector('blast-view')` and `document.createElement('blast-view')`
+// are then typed as BlastViewElement.
+import type { BlastView } from './pkg/blastfield.js';
+
+/** What a load (or re-cut) produced: the `load` event's detail and `modelInfo`. */
+export interface BlastViewModelInfo {
+  name: string;
+  triangles: number;
+  fragments: number;
+  requested?: number;
+  islands?: number;
+  warnings: string[];
+  /** The model has a base-colour image (the element decodes it). */
+  texture: boolean;
+}
+
+/** `stats`: a snapshot of the running view. */
+export interface BlastViewStats {
+  fps: number;
+  stepMs: number;
+  frameMs: number;
+  cutMs: number;
+  moving: number;
+  resting: number;
+  fragments: number;
+  triangles: number;
+  grid: number;
+  /** Simulated seconds per real second in force. */
+  timeScale: number;
+  /** How much slower than the teapot's this model's blast unfolds. */
+  modelTimeScale: number;
+  /** The model's diagonal (m). */
+  diagonal: number;
+  mode: BlastViewMode;
+  units: BlastViewUnits;
+  backend: 'webgpu' | 'webgl';
+  adapter: string;
+  /** Simulated time since the detonation (s). */
+  time: number;
+  detonated: boolean;
+  settled: boolean;
+}
+
+/** One entry of `parameterTable`. */
+export interface BlastViewParameter {
+  name: string;
+  unit: string;
+  min: number;
+  max: number;
+  doc: string;
+  default: number;
+  range: [number, number];
+  /** The value scales as λ^exponent with the model's size in relative mode. */
+  exponent: number;
+}
+
+export type BlastViewMode = 'relative' | 'absolute';
+export type BlastViewUnits = 'm' | 'cm' | 'mm' | 'in';
+export type BlastViewBackend = 'auto' | 'webgpu' | 'webgl';
+export type BlastViewOverlay = 'cracks' | 'front' | 'slice' | 'arrows' | 'ground';
+/** What `load()` accepts: a URL, bytes, a File, or several Files (a .gltf with its .bin and
+ *  images); null, undefined or '' load the built-in teapot. */
+export type BlastViewSource = string | ArrayBuffer | ArrayBufferView | Blob | File | FileList | Iterable<File> | null | undefined;
+
+export interface BlastChangeDetail {
+  /** The blast point now in use (m). */
+  point: [number, number, number];
+  reason: 'load' | 'pick' | 'attribute' | 'units';
+}
+
+/** The element's events; each is a CustomEvent that does not bubble. */
+export interface BlastViewEventMap {
+  /** A model was loaded or re-cut. */
+  load: CustomEvent<BlastViewModelInfo>;
+  /** Cancelable: preventDefault() keeps the element's own error box hidden. */
+  error: CustomEvent<{ message: string }>;
+  detonate: CustomEvent<null>;
+  reset: CustomEvent<null>;
+  play: CustomEvent<null>;
+  pause: CustomEvent<null>;
+  /** Every fragment at rest or out of view after a detonation. */
+  settled: CustomEvent<null>;
+  'blast-change': CustomEvent<BlastChangeDetail>;
+  /** After each drawn frame; `time` is the frame's timestamp (ms). */
+  frame: CustomEvent<{ time: number }>;
+}
+
+export declare class BlastViewElement extends HTMLElement {
+  static readonly observedAttributes: string[];
+  /** Elements currently holding a live view (for leak checks). */
+  static live: number;
+
+  // ---- Properties reflecting attributes ------------------------------------------------
+  /** `src`: URL of a .glb/.gltf; null: the built-in teapot. */
+  src: string | null;
+  /** `pieces` (default 86). */
+  pieces: number;
+  /** `seed` (default 1). */
+  seed: number;
+  /** `parts`: one fragment per part of the model. */
+  parts: boolean;
+  /** `blast`: "x,y,z" in metres, applied on every load; null: the model's default point. */
+  blast: string | null;
+  /** `mode` (default "relative"). */
+  mode: BlastViewMode;
+  /** `units` (default "m"). */
+  units: BlastViewUnits;
+  /** `time-scale`: "model" (default), "real" or simulated seconds per real second. */
+  timeScale: string;
+  /** `speed`: playback multiplier on top of time-scale (default 1). */
+  speed: number;
+  /** `show`: the overlays drawn, space-separated (default "cracks ground"). */
+  show: string;
+  /** `backend` (default "auto"); a change restarts the view. */
+  backend: BlastViewBackend;
+  /** `alt`: the accessible description (the element's aria-label). */
+  alt: string | null;
+  /** `autoplay`: detonate on load, unless the user prefers reduced motion. */
+  autoplay: boolean;
+  /** `controls`: the element's own Detonate / Reset buttons. */
+  controls: boolean;
+  /** `place-on-click`: a click on the model places the blast there. */
+  placeOnClick: boolean;
+  /** `drop-files`: files dropped on the element are loaded. */
+  dropFiles: boolean;
+  /** Reads every parameter's current value; setting (an object or "name=value; ...") applies
+   *  the values, all or none, throws on an invalid one, and merges them into `params`. */
+  get params(): Record<string, number>;
+  set params(value: Record<string, number | string> | string | null | undefined);
+
+  // ---- Read-only state -----------------------------------------------------------------
+  /** The underlying BlastView once started, else null. */
+  readonly view: BlastView | null;
+  /** Resolves to the model info when the current model is loaded; rejects on failure. A src
+   *  or backend change renews it. */
+  readonly ready: Promise<BlastViewModelInfo | undefined>;
+  readonly stats: BlastViewStats | null;
+  readonly modelInfo: BlastViewModelInfo | null;
+  /** The blast point in use [x, y, z] (m). */
+  readonly blastPoint: [number, number, number] | null;
+  readonly paused: boolean;
+  /** The SI value of each parameter this model uses. */
+  readonly effectiveParams: Record<string, number>;
+  readonly parameterTable: BlastViewParameter[];
+  readonly unitNames: string[];
+
+  // ---- Methods -------------------------------------------------------------------------
+  /** Sets off the blast (from the start if it already ran). */
+  detonate(): void;
+  /** Puts the fragments back. */
+  reset(): void;
+  /** Stops the simulation clock (rendering and the camera go on). */
+  pause(): void;
+  /** Lets the simulation clock run again. */
+  play(): void;
+  /** Pauses and advances one fixed step (τ). */
+  step(): void;
+  /** Loads a model; resolves to its info, rejects (and fires `error`) on failure. */
+  load(source: BlastViewSource): Promise<BlastViewModelInfo>;
+  /** Sets the given cut attributes and re-cuts once. */
+  recut(options?: { pieces?: number; seed?: number; parts?: boolean }): BlastViewModelInfo | null;
+  /** Bakes the blast into a .glb (one node per fragment, one animation); resets the view. */
+  bake(seconds?: number, fps?: number): Promise<Blob>;
+  /** Camera back to the start view of the model. */
+  frameModel(): void;
+  /** Air speed v(r) (m/s) along +x from the blast point out to `extent` (m). */
+  speedProfile(samples?: number): { speeds: Float32Array; extent: number } | null;
+
+  addEventListener<K extends keyof BlastViewEventMap>(type: K, listener: (this: BlastViewElement, ev: BlastViewEventMap[K]) => any, options?: boolean | AddEventListenerOptions): void;
+  addEventListener<K extends Exclude<keyof HTMLElementEventMap, keyof BlastViewEventMap>>(type: K, listener: (this: BlastViewElement, ev: HTMLElementEventMap[K]) => any, options?: boolean | AddEventListenerOptions): void;
+  addEventListener(type: string, listener: EventListenerOrEventListenerObject, options?: boolean | AddEventListenerOptions): void;
+  removeEventListener<K extends keyof BlastViewEventMap>(type: K, listener: (this: BlastViewElement, ev: BlastViewEventMap[K]) => any, options?: boolean | EventListenerOptions): void;
+  removeEventListener<K extends Exclude<keyof HTMLElementEventMap, keyof BlastViewEventMap>>(type: K, listener: (this: BlastViewElement, ev: HTMLElementEventMap[K]) => any, options?: boolean | EventListenerOptions): void;
+  removeEventListener(type: string, listener: EventListenerOrEventListenerObject, options?: boolean | EventListenerOptions): void;
+}
+
+declare global {
+  interface HTMLElementTagNameMap {
+    'blast-view': BlastViewElement;
+  }
+}
