@@ -4,7 +4,8 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { mkdir, writeFile, access } from 'node:fs/promises';
-import { serve, launch, octahedronGlb } from './browser.mjs';
+import zlib from 'node:zlib';
+import { serve, launch, octahedronGlb, decodePng, changedFraction } from './browser.mjs';
 
 let srv, ctx;
 before(async () => {
@@ -147,6 +148,394 @@ test('a widget plays any model at the teapot\'s pace, says so, and time-scale / 
   assert.ok(r.cm > 0 && r.cm < 0.001, `cm diagonal ${r.cm}`);
   assert.equal(r.mode, 'absolute');
   assert.ok(r.time > 0, JSON.stringify(r));
+  assert.deepEqual(problems, []);
+  await p.close();
+});
+
+// ---- The element's conventions and its public API ---------------------------------------
+
+/** embed.html without its two widgets: a page holding only the widget's module. */
+async function bare() {
+  const { p, problems } = await page('embed.html');
+  await p.evaluate(() => document.querySelectorAll('blast-view').forEach((w) => w.remove()));
+  await p.evaluate(() => {
+    // A started widget (WebGL2, 20 pieces) with the given attributes.
+    window.makeWidget = async (attrs = {}) => {
+      const w = document.createElement('blast-view');
+      w.setAttribute('backend', 'webgl');
+      w.setAttribute('pieces', '20');
+      for (const [k, v] of Object.entries(attrs)) w.setAttribute(k, v);
+      w.style.width = '400px'; w.style.height = '300px';
+      document.body.prepend(w);
+      await w.ready;
+      return w;
+    };
+    window.frames = (w, n) => new Promise((res) => {
+      let k = 0;
+      const f = () => { if (++k >= n) { w.removeEventListener('frame', f); res(); } };
+      w.addEventListener('frame', f);
+    });
+    window.pointer = (w, type, fx, fy, extra = {}) => {
+      const c = w.shadowRoot.querySelector('canvas'), b = c.getBoundingClientRect();
+      c.dispatchEvent(new PointerEvent(type, { clientX: b.left + fx * b.width, clientY: b.top + fy * b.height, pointerId: 1, bubbles: true, button: 0, ...extra }));
+    };
+  });
+  return { p, problems };
+}
+
+test('every attribute reflects to its property and back, params included, and properties set before the upgrade are kept', async () => {
+  const { p, problems } = await bare();
+  const r = await p.evaluate(async () => {
+    const out = {};
+    const w = document.createElement('blast-view');
+    // Property → attribute.
+    w.src = 'model.glb'; w.pieces = 12; w.seed = 5; w.parts = true; w.blast = '0,0.2,0'; w.mode = 'absolute';
+    w.units = 'cm'; w.timeScale = 'real'; w.speed = 0.5; w.show = 'front'; w.backend = 'webgl'; w.alt = 'A pot';
+    w.autoplay = true; w.controls = true; w.placeOnClick = true; w.dropFiles = true; w.params = { u: 150 };
+    out.attrs = Object.fromEntries([...w.attributes].map((a) => [a.name, a.value]));
+    // Attribute → property.
+    const v = document.createElement('blast-view');
+    for (const [k, val] of Object.entries(out.attrs)) v.setAttribute(k, val);
+    out.props = {
+      src: v.src, pieces: v.pieces, seed: v.seed, parts: v.parts, blast: v.blast, mode: v.mode, units: v.units, timeScale: v.timeScale,
+      speed: v.speed, show: v.show, backend: v.backend, alt: v.alt, autoplay: v.autoplay, controls: v.controls,
+      placeOnClick: v.placeOnClick, dropFiles: v.dropFiles, params: v.params,
+    };
+    w.controls = false; w.src = null;
+    out.removed = [w.hasAttribute('controls'), w.hasAttribute('src')];
+    const d = document.createElement('blast-view');
+    out.defaults = [d.src, d.pieces, d.seed, d.parts, d.mode, d.units, d.timeScale, d.speed, d.show, d.backend, d.alt];
+    // An element made where <blast-view> is not defined keeps the properties set on it then.
+    const inert = document.implementation.createHTMLDocument('').createElement('blast-view');
+    inert.pieces = 14; inert.params = 'a=0.3';
+    document.body.append(inert);
+    out.upgraded = [inert instanceof customElements.get('blast-view'), inert.getAttribute('pieces'), inert.getAttribute('params')];
+    inert.remove();
+    // On a running widget the params attribute and the params property follow each other.
+    const x = await makeWidget({ params: 'u=150' });
+    out.u = x.params.u;
+    x.setAttribute('params', 'u=160');
+    out.u2 = [x.params.u, x.view.param('u')];
+    x.params = { a: 0.4 };
+    out.merged = [x.getAttribute('params'), x.view.param('a')];
+    x.params = 'u=170';
+    out.merged2 = x.getAttribute('params');
+    let threw = '';
+    try { x.params = { u: 180, tau: -1 }; } catch (e) { threw = e.message; }
+    out.rejected = [threw, x.view.param('u'), x.getAttribute('params')];
+    x.mode = 'absolute';
+    out.absolute = [x.getAttribute('params'), x.view.param('u')];
+    await x.load(null);
+    out.srcAfterTeapot = x.hasAttribute('src');
+    x.remove();
+    return out;
+  });
+  assert.deepEqual(r.attrs, {
+    src: 'model.glb', pieces: '12', seed: '5', parts: '', blast: '0,0.2,0', mode: 'absolute', units: 'cm', 'time-scale': 'real',
+    speed: '0.5', show: 'front', backend: 'webgl', alt: 'A pot', 'aria-label': 'A pot', autoplay: '', controls: '', 'place-on-click': '', 'drop-files': '', params: 'u=150',
+  });
+  assert.deepEqual(r.props, {
+    src: 'model.glb', pieces: 12, seed: 5, parts: true, blast: '0,0.2,0', mode: 'absolute', units: 'cm', timeScale: 'real',
+    speed: 0.5, show: 'front', backend: 'webgl', alt: 'A pot', autoplay: true, controls: true, placeOnClick: true, dropFiles: true, params: { u: 150 },
+  });
+  assert.deepEqual(r.removed, [false, false]);
+  assert.deepEqual(r.defaults, [null, 86, 1, false, 'relative', 'm', 'model', 1, 'cracks ground', 'auto', null]);
+  assert.deepEqual(r.upgraded, [true, '14', 'a=0.3']);
+  assert.equal(r.u, 150);
+  assert.deepEqual(r.u2, [160, 160]);
+  assert.equal(r.merged[0], 'u=160; a=0.4');
+  assert.ok(Math.abs(r.merged[1] - 0.4) < 1e-6, `a = ${r.merged[1]}`);
+  assert.equal(r.merged2, 'u=170; a=0.4');
+  assert.match(r.rejected[0], /tau/);
+  assert.equal(r.rejected[1], 170, 'a rejected set leaves the earlier values of the same set unapplied');
+  assert.equal(r.rejected[2], 'u=170; a=0.4');
+  assert.match(r.absolute[0], /^u=[\d.]+; a=[\d.]+$/);
+  assert.ok(Math.abs(Number(r.absolute[0].match(/u=([\d.]+)/)[1]) - r.absolute[1]) < 1e-4 * r.absolute[1], 'the attribute holds the converted value');
+  assert.equal(r.srcAfterTeapot, false);
+  assert.deepEqual(problems, []);
+  await p.close();
+});
+
+test('controls set before the view starts show at once; role="img", alt as the label, the error box an alert', async () => {
+  const { p, problems } = await bare();
+  const r = await p.evaluate(async () => {
+    const w = document.createElement('blast-view');
+    w.setAttribute('backend', 'webgl');
+    document.body.prepend(w);
+    const bar = () => !w.shadowRoot.querySelector('[part=controls]').hidden;
+    const out = { startedEarly: w.view !== null, before: bar() };
+    w.controls = true;
+    out.set = bar();
+    await w.ready;
+    out.afterStart = bar();
+    w.controls = false;
+    out.cleared = bar();
+    out.role = w.getAttribute('role');
+    out.defaultLabel = w.getAttribute('aria-label');
+    w.alt = 'A teapot on a table';
+    out.label = w.getAttribute('aria-label');
+    out.alert = w.shadowRoot.querySelector('[part=error]').getAttribute('role');
+    const own = document.createElement('blast-view');
+    own.setAttribute('role', 'group'); own.setAttribute('aria-label', 'Mine'); own.setAttribute('backend', 'webgl');
+    document.body.append(own);
+    out.own = [own.getAttribute('role'), own.getAttribute('aria-label')];
+    own.remove();
+    // The error box: shown by default, kept hidden by a listener's preventDefault().
+    const shownAfter = async (prevent) => {
+      const h = (e) => { if (prevent) e.preventDefault(); };
+      w.addEventListener('error', h);
+      w.setAttribute('show', 'nonsense');
+      w.removeEventListener('error', h);
+      w.removeAttribute('show');
+      const box = w.shadowRoot.querySelector('[part=error]');
+      const shown = !box.hidden;
+      box.hidden = true;
+      return shown;
+    };
+    out.errorBox = [await shownAfter(false), await shownAfter(true)];
+    w.remove();
+    return out;
+  });
+  assert.equal(r.startedEarly, false, 'the view was already there: the check is not before the start');
+  assert.deepEqual([r.before, r.set, r.afterStart, r.cleared], [false, true, true, false]);
+  assert.equal(r.role, 'img');
+  assert.match(r.defaultLabel, /3-D/);
+  assert.equal(r.label, 'A teapot on a table');
+  assert.equal(r.alert, 'alert');
+  assert.deepEqual(r.own, ['group', 'Mine']);
+  assert.deepEqual(r.errorBox, [true, false]);
+  assert.deepEqual(problems, []);
+  await p.close();
+});
+
+test('pointercancel ends a drag; a click with place-on-click places the blast and fires blast-change', async () => {
+  const { p, problems } = await bare();
+  const r = await p.evaluate(async () => {
+    const w = await makeWidget();
+    let orbits = 0;
+    const orbit = w.view.orbit.bind(w.view);
+    w.view.orbit = (dx, dy) => { orbits++; orbit(dx, dy); };
+    const moves = [];
+    w.addEventListener('blast-change', (e) => moves.push(e.detail));
+    const out = {};
+    pointer(w, 'pointerdown', 0.5, 0.4);
+    pointer(w, 'pointermove', 0.6, 0.4);
+    out.dragged = orbits;
+    pointer(w, 'pointercancel', 0.6, 0.4);
+    pointer(w, 'pointermove', 0.7, 0.4);
+    pointer(w, 'pointerup', 0.7, 0.4);
+    out.afterCancel = orbits;
+    const start = w.blastPoint;
+    // Without place-on-click a click only orbits nothing.
+    pointer(w, 'pointerdown', 0.5, 0.4); pointer(w, 'pointerup', 0.5, 0.4);
+    out.plainClick = moves.length;
+    w.placeOnClick = true;
+    // A drag is not a click.
+    pointer(w, 'pointerdown', 0.5, 0.4); pointer(w, 'pointermove', 0.55, 0.4); pointer(w, 'pointerup', 0.55, 0.4);
+    out.dragClick = moves.length;
+    w.frameModel();
+    pointer(w, 'pointerdown', 0.5, 0.4); pointer(w, 'pointerup', 0.5, 0.4);
+    out.moves = moves;
+    out.start = start;
+    out.now = w.blastPoint;
+    w.remove();
+    return out;
+  });
+  assert.equal(r.dragged, 1);
+  assert.equal(r.afterCancel, 1, 'the pointer still orbited after pointercancel');
+  assert.equal(r.plainClick, 0);
+  assert.equal(r.dragClick, 0);
+  assert.equal(r.moves.length, 1, JSON.stringify(r.moves));
+  assert.equal(r.moves[0].reason, 'pick');
+  assert.deepEqual(r.moves[0].point, r.now);
+  assert.notDeepEqual(r.now, r.start);
+  assert.deepEqual(problems, []);
+  await p.close();
+});
+
+test('autoplay waits for the user when the system asks for reduced motion', async () => {
+  const { p, problems } = await bare();
+  await p.emulateMedia({ reducedMotion: 'reduce' });
+  const reduced = await p.evaluate(async () => {
+    let detonations = 0;
+    const w = document.createElement('blast-view');
+    w.addEventListener('detonate', () => detonations++);
+    w.setAttribute('backend', 'webgl'); w.setAttribute('pieces', '20'); w.setAttribute('autoplay', '');
+    document.body.prepend(w);
+    await w.ready;
+    await frames(w, 5);
+    const out = { matches: matchMedia('(prefers-reduced-motion: reduce)').matches, detonations, detonated: w.stats.detonated };
+    w.detonate();
+    out.byHand = w.stats.detonated;
+    w.remove();
+    return out;
+  });
+  assert.deepEqual(reduced, { matches: true, detonations: 0, detonated: false, byHand: true });
+  await p.emulateMedia({ reducedMotion: 'no-preference' });
+  const normal = await p.evaluate(async () => {
+    const w = await makeWidget({ autoplay: '' });
+    const out = w.stats.detonated;
+    w.remove();
+    return out;
+  });
+  assert.equal(normal, true);
+  assert.deepEqual(problems, []);
+  await p.close();
+});
+
+test('methods and events: frame, detonate, pause / play / step, reset, recut, speedProfile, bake, frameModel', async () => {
+  const { p, problems } = await bare();
+  const r = await p.evaluate(async () => {
+    const w = await makeWidget({ id: 'w' });
+    const seen = [];
+    for (const type of ['detonate', 'reset', 'play', 'pause', 'load', 'settled']) w.addEventListener(type, () => seen.push(type));
+    const out = {};
+    let frameCount = 0, lastTime = 0;
+    w.addEventListener('frame', (e) => { frameCount++; lastTime = e.detail.time; });
+    await frames(w, 3);
+    out.frames = [frameCount >= 3, lastTime > 0];
+    out.stats = Object.keys(w.stats).sort();
+    out.info = w.modelInfo.fragments;
+    w.detonate();
+    await frames(w, 2);
+    w.pause();
+    out.paused = w.paused;
+    const t0 = w.stats.time;
+    await frames(w, 3);
+    out.frozen = w.stats.time === t0;
+    w.step();
+    out.stepped = w.stats.time > t0;
+    const profile = w.speedProfile(32);
+    out.profile = [profile.speeds.length, profile.extent > 0, Math.max(...profile.speeds) > 0];
+    w.play();
+    out.playing = !w.paused;
+    w.pause();
+    w.detonate(); // from the start, and the clock runs again
+    out.detonatedPlaying = !w.paused;
+    w.reset();
+    out.reset = w.stats.detonated;
+    out.sequence = seen.filter((x) => x !== 'settled');
+    seen.length = 0;
+    const info = w.recut({ pieces: 30, seed: 3 });
+    out.recut = [info.fragments, w.getAttribute('pieces'), w.getAttribute('seed'), seen.filter((x) => x === 'load').length];
+    const blob = await w.bake(0.5, 10);
+    const bytes = new Uint8Array(await blob.arrayBuffer());
+    out.bake = [blob.type, String.fromCharCode(...bytes.slice(0, 4)), new DataView(bytes.buffer).getUint32(8, true) === bytes.length];
+    return out;
+  });
+  assert.deepEqual(r.frames, [true, true]);
+  for (const k of ['adapter', 'backend', 'detonated', 'diagonal', 'fps', 'fragments', 'modelTimeScale', 'moving', 'resting', 'settled', 'time', 'timeScale']) {
+    assert.ok(r.stats.includes(k), `stats lacks ${k}`);
+  }
+  assert.ok(r.info >= 20, `fragments ${r.info}`);
+  assert.equal(r.paused, true);
+  assert.equal(r.frozen, true, 'the simulation ran while paused');
+  assert.equal(r.stepped, true, 'step() did not advance');
+  assert.deepEqual(r.profile, [32, true, true]);
+  assert.equal(r.playing, true);
+  assert.equal(r.detonatedPlaying, true);
+  assert.equal(r.reset, false);
+  assert.deepEqual(r.sequence, ['detonate', 'pause', 'play', 'pause', 'detonate', 'play', 'reset']);
+  assert.ok(r.recut[0] >= 30 && r.recut[0] < 60, `recut fragments ${r.recut[0]}`);
+  assert.deepEqual(r.recut.slice(1), ['30', '3', 1], 'recut() sets the attributes and cuts once');
+  assert.deepEqual(r.bake, ['model/gltf-binary', 'glTF', true]);
+
+  // frameModel(): after an orbit, the camera comes back to the start view.
+  const w = p.locator('#w');
+  const still = async () => { await p.evaluate(() => frames(document.getElementById('w'), 3)); return decodePng(await w.screenshot()); };
+  const start = await still();
+  await p.evaluate(() => { const x = document.getElementById('w'); pointer(x, 'pointerdown', 0.5, 0.5); pointer(x, 'pointermove', 0.9, 0.6); pointer(x, 'pointerup', 0.9, 0.6); });
+  const orbited = await still();
+  await p.evaluate(() => document.getElementById('w').frameModel());
+  const framed = await still();
+  assert.ok(changedFraction(start, orbited) > 0.01, 'the drag did not move the camera');
+  assert.ok(changedFraction(start, framed) < 0.005, `frameModel left ${(changedFraction(start, framed) * 100).toFixed(2)}% changed`);
+  assert.deepEqual(problems, []);
+  await p.close();
+});
+
+/** A 2 × 2 RGBA PNG (red, green / blue, white). */
+function tinyPng() {
+  const chunk = (type, body) => {
+    const len = Buffer.alloc(4); len.writeUInt32BE(body.length);
+    const crc = Buffer.alloc(4); crc.writeUInt32BE(zlib.crc32(Buffer.concat([Buffer.from(type), body])));
+    return Buffer.concat([len, Buffer.from(type), body, crc]);
+  };
+  const ihdr = Buffer.alloc(13);
+  ihdr.writeUInt32BE(2, 0); ihdr.writeUInt32BE(2, 4); ihdr[8] = 8; ihdr[9] = 6;
+  const rows = Buffer.from([0, 255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 0, 255, 255, 255, 255, 255, 255]);
+  return Buffer.concat([Buffer.from([137, 80, 78, 71, 13, 10, 26, 10]), chunk('IHDR', ihdr), chunk('IDAT', zlib.deflateSync(rows)), chunk('IEND', Buffer.alloc(0))]);
+}
+
+/** The octahedron with UVs and `image` as its base-colour texture, as a .glb. */
+function texturedGlb(image) {
+  const p = [1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1].map((v, i) => (i % 3 === 1 ? v * 0.2 + 0.25 : v * 0.2));
+  const uv = [1, 0.5, 0, 0.5, 0.5, 0, 0.5, 1, 0.5, 0.5, 0.5, 0.5];
+  const idx = [0, 2, 4, 4, 2, 1, 1, 2, 5, 5, 2, 0, 4, 3, 0, 1, 3, 4, 5, 3, 1, 0, 3, 5];
+  const pad = (b) => Buffer.concat([b, Buffer.alloc((4 - (b.length % 4)) % 4)]);
+  const parts = [Buffer.from(Float32Array.from(p).buffer), Buffer.from(Float32Array.from(uv).buffer), Buffer.from(Uint16Array.from(idx).buffer), pad(image)];
+  let off = 0;
+  const views = parts.map((b, i) => { const v = { buffer: 0, byteOffset: off, byteLength: i === 3 ? image.length : b.length }; off += b.length; return v; });
+  const bin = Buffer.concat(parts);
+  const json = {
+    asset: { version: '2.0' }, scene: 0, scenes: [{ nodes: [0] }], nodes: [{ mesh: 0 }],
+    meshes: [{ primitives: [{ attributes: { POSITION: 0, TEXCOORD_0: 1 }, indices: 2, material: 0 }] }],
+    materials: [{ pbrMetallicRoughness: { baseColorTexture: { index: 0 } } }],
+    textures: [{ source: 0 }], images: [{ bufferView: 3, mimeType: 'image/png' }],
+    buffers: [{ byteLength: bin.length }], bufferViews: views,
+    accessors: [
+      { bufferView: 0, componentType: 5126, count: 6, type: 'VEC3', min: [-0.2, 0.05, -0.2], max: [0.2, 0.45, 0.2] },
+      { bufferView: 1, componentType: 5126, count: 6, type: 'VEC2' },
+      { bufferView: 2, componentType: 5123, count: 24, type: 'SCALAR' },
+    ],
+  };
+  const js = Buffer.from(JSON.stringify(json).padEnd(Math.ceil(JSON.stringify(json).length / 4) * 4, ' '));
+  const header = Buffer.alloc(12), jh = Buffer.alloc(8), bh = Buffer.alloc(8);
+  header.write('glTF', 0); header.writeUInt32LE(2, 4); header.writeUInt32LE(12 + 8 + js.length + 8 + bin.length, 8);
+  jh.writeUInt32LE(js.length, 0); jh.write('JSON', 4); bh.writeUInt32LE(bin.length, 0); bh.write('BIN\0', 4);
+  return Buffer.concat([header, jh, js, bh, bin]);
+}
+
+test('drop-files loads dropped files; the widget decodes a model\'s texture and reports a broken one without failing the load', async () => {
+  const { p, problems } = await bare();
+  const glb = [...octahedronGlb()], textured = [...texturedGlb(tinyPng())], broken = [...texturedGlb(Buffer.concat([tinyPng().subarray(0, 8), Buffer.from('a PNG signature, then garbage')]))];
+  const r = await p.evaluate(async ([glb, textured, broken]) => {
+    const w = await makeWidget();
+    const drop = (type, files) => {
+      const dt = new DataTransfer();
+      for (const [name, bytes] of files) dt.items.add(new File([new Uint8Array(bytes)], name));
+      const e = new DragEvent(type, { dataTransfer: dt, bubbles: true, cancelable: true });
+      w.dispatchEvent(e);
+      return e.defaultPrevented;
+    };
+    const loaded = () => new Promise((res) => w.addEventListener('load', (e) => res(e.detail), { once: true }));
+    const out = {};
+    out.ignored = drop('drop', [['octahedron.glb', glb]]);
+    w.dropFiles = true;
+    out.over = [drop('dragover', [['octahedron.glb', glb]]), !w.shadowRoot.querySelector('[part=drop-hint]').hidden];
+    const next = loaded();
+    out.accepted = drop('drop', [['octahedron.glb', glb]]);
+    out.hintAfter = w.shadowRoot.querySelector('[part=drop-hint]').hidden;
+    out.dropped = (await next).name;
+    const errors = [];
+    w.addEventListener('error', (e) => errors.push(e.detail.message));
+    out.textured = (await w.load(new Uint8Array(textured))).texture;
+    out.texturedErrors = errors.length;
+    const info = await w.load(new File([new Uint8Array(broken)], 'broken-texture.glb'));
+    out.broken = [info.name, errors.join(' | '), w.modelInfo.name];
+    w.remove();
+    return out;
+  }, [glb, textured, broken]);
+  assert.equal(r.ignored, false, 'a drop was taken without drop-files');
+  assert.deepEqual(r.over, [true, true]);
+  assert.equal(r.accepted, true);
+  assert.equal(r.hintAfter, true);
+  assert.equal(r.dropped, 'octahedron.glb');
+  assert.equal(r.textured, true);
+  assert.equal(r.texturedErrors, 0);
+  assert.equal(r.broken[0], 'broken-texture.glb');
+  assert.match(r.broken[1], /texture could not be decoded/);
+  assert.equal(r.broken[2], 'broken-texture.glb');
   assert.deepEqual(problems, []);
   await p.close();
 });
