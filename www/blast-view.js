@@ -9,19 +9,24 @@
 // writes pieces="20"; setAttribute('pieces', '20') makes `el.pieces` 20). An attribute change
 // takes effect at once on a running view; set before the view starts, it is read at start.
 // Properties set on the element before this module defined it are taken over on connection.
+// A rejected value set through a property or a method throws (and fires `error`); one set
+// through an attribute only fires `error` and shows the error box.
 //
 // Attributes (property in brackets where the name differs):
 //   src            URL of a .glb or a .gltf (its external .bin and images are fetched relative to
-//                  it); absent: the built-in teapot. load() keeps it in step with what is shown.
+//                  it); absent: the built-in teapot. A successful load() keeps it in step
+//                  without loading twice: load(url) writes it; bytes, files or the teapot remove
+//                  it.
 //   pieces, seed   the cut: number of fragments (default 86) and seed (default 1).
-//   parts          boolean: one fragment per part of the model instead of a Voronoi cut.
+//   parts          boolean: one fragment per part of the model instead of cutting it into pieces.
 //   blast          "x,y,z" in metres: the blast point, applied on every load (absent: the model's
 //                  own default point). A click with place-on-click moves the point, not this.
 //   params         "u=120; a=0.3": simulation parameters, names as in parameter_table(); in
-//                  relative mode the values are the teapot's and scale with the model. The
-//                  attribute lists the values set through the element; the `params` property
-//                  reads every parameter's current value as an object and, when set (an object
-//                  or such a string), applies the values and merges them into the attribute.
+//                  relative mode the values are the teapot's and scale with the model. Setting
+//                  the attribute applies the values it lists (the others keep theirs). The
+//                  `params` property reads every parameter's current value as an object; set
+//                  (an object or such a string), it applies the values, all or none, and merges
+//                  them into the attribute.
 //   mode           "relative" (default) | "absolute" (SI values as they are). Switching converts
 //                  the values, and the params attribute is rewritten in the new mode's terms.
 //   units          the unit the file was authored in: "m" (default) | "cm" | "mm" | "in".
@@ -32,7 +37,8 @@
 //                  (default "cracks ground"; "" draws none).
 //   backend        "auto" (default) | "webgpu" | "webgl"; a change restarts the view.
 //   alt            the accessible description: the element has role="img" (unless the page
-//                  gives it another role) and alt as its aria-label.
+//                  gives it another role) and alt as its aria-label (a default one without alt,
+//                  unless the page set its own aria-label).
 //   autoplay       boolean: detonate as soon as a model is loaded, unless the user's system asks
 //                  for reduced motion (prefers-reduced-motion: reduce). A detonation is sudden,
 //                  large motion across the whole view, the kind that setting exists to avoid, so
@@ -42,28 +48,41 @@
 //                  just inside the surface hit (fires blast-change).
 //   drop-files     [dropFiles] boolean: files dropped on the element are loaded as by load().
 //
-// Read-only properties: view (the underlying BlastView once started, else null; escape hatch),
-//   ready (a promise: resolves when the current model is loaded, rejects on failure), stats
-//   (view.stats(): fps, ms per step/frame, fragments moving/resting, time, timeScale,
-//   modelTimeScale, diagonal, mode, units, backend, adapter, detonated, settled; null before
-//   start), modelInfo ({name, triangles, fragments, requested, islands, warnings, texture}),
-//   blastPoint ([x, y, z] in use), paused, effectiveParams (the SI values this model uses),
-//   parameterTable (parameter_table(): name, unit, min, max, doc, default, range, exponent),
-//   unitNames (["m", "cm", "mm", "in"]). Static: BlastViewElement.live (views alive).
-// Methods: detonate(); reset(); pause(); play(); step() (pauses, one fixed step);
-//   load(source) (a URL, bytes, a File, or several Files: a .gltf with its .bin and images;
-//   null: the teapot) → Promise of the model info; recut({pieces, seed, parts}) (sets those
-//   attributes and cuts once) → model info; bake(seconds = 3, fps = 30) → Promise of a Blob
-//   (a .glb with one node per fragment and the blast as an animation; the view is reset);
-//   frameModel() (camera back to the start view); speedProfile(samples = 96) → {speeds, extent}
-//   (air speed v(r) in m/s along +x from the blast point out to `extent` m).
-// Events (CustomEvent, not bubbling): load (detail: model info; also after a re-cut),
-//   error (detail.message; cancelable: preventDefault() keeps the widget's own error box
-//   hidden, for a page that shows errors itself), detonate, reset, play, pause, settled (all
-//   fragments at rest or out of view), blast-change (the point in use moved; detail: {point,
-//   reason: "load" (a model loaded or re-cut) | "pick" | "attribute" | "units"}), frame
-//   (after each drawn frame; detail.time: the frame timestamp).
-// Pointer: drag orbits, right- or shift-drag pans, the wheel zooms; pointercancel ends a drag.
+// Read-only properties:
+//   view           the underlying BlastView once started, else null (an escape hatch).
+//   ready          a promise: resolves to the model info when the current model is loaded,
+//                  rejects on failure; a src or backend change renews it.
+//   stats          view.stats(): fps, stepMs, frameMs, cutMs, moving, resting, fragments,
+//                  triangles, grid, time, timeScale, modelTimeScale, diagonal, mode, units,
+//                  backend, adapter, detonated, settled; null before the start.
+//   modelInfo      {name, triangles, fragments, requested, islands, warnings, texture}.
+//   blastPoint     the blast point in use, [x, y, z].
+//   paused, effectiveParams (the SI value of each parameter this model uses), parameterTable
+//   (parameter_table(): name, unit, min, max, doc, default, range, exponent), unitNames.
+//   Static: BlastViewElement.live (views alive, for leak checks).
+// Methods:
+//   detonate(), reset()        set off the blast (from the start if it ran) / put it back.
+//   pause(), play(), step()    stop / run the simulation clock; step() pauses and advances
+//                              one fixed step (τ). Rendering and the camera go on.
+//   load(source)               a URL, bytes, a Blob or File, or several Files (a .gltf with its
+//                              .bin and images); null: the teapot. → Promise of the model info.
+//   recut({pieces, seed, parts})  sets the attributes given and cuts once → the model info.
+//   bake(seconds = 3, fps = 30)   → Promise of a Blob: a .glb with one node per fragment and
+//                              the blast as an animation (the view is reset).
+//   frameModel()               the camera back to the start view.
+//   speedProfile(samples = 96) → {speeds, extent}: the air speed v(r) (m/s) along +x from the
+//                              blast point out to `extent` (m); null before the start.
+// Events (CustomEvent, not bubbling):
+//   load           detail: the model info; also after a re-cut.
+//   error          detail.message; cancelable: preventDefault() keeps the widget's own error
+//                  box hidden, for a page that shows errors itself.
+//   detonate, reset, play, pause   as the methods (and the buttons) change the state.
+//   settled        every fragment at rest or out of view after a detonation.
+//   blast-change   the point in use moved; detail: {point, reason: "load" (a model loaded or
+//                  re-cut) | "pick" | "attribute" | "units"}.
+//   frame          after each drawn frame; detail.time: the frame's timestamp.
+// Pointer: drag orbits, right- or shift-drag pans, the wheel zooms; pointercancel (the browser
+// took the pointer) ends a drag without a click.
 import init, { BlastView, last_panic, parameter_table, unit_names } from './pkg/blastfield.js';
 
 let wasmReady = null;
@@ -307,7 +326,7 @@ export class BlastViewElement extends HTMLElement {
       await ensureWasm();
       this._resize(canvas);
       const view = await BlastView.create(canvas, this.getAttribute('backend') || 'auto');
-      if (generation !== this._generation || !this.isConnected) { view.free(); return; }
+      if (generation !== this._generation || !this.isConnected) { view.free(); return undefined; }
       this._view = view;
       BlastViewElement.live++;
       this._table = parameter_table();
@@ -322,7 +341,7 @@ export class BlastViewElement extends HTMLElement {
       this._fail(e);
       throw e;
     }
-    await this.load(this.getAttribute('src')); // reports its own failure
+    return this.load(this.getAttribute('src')); // reports its own failure
   }
 
   _loop(generation) {
@@ -571,7 +590,7 @@ async function readSource(source) {
   if (typeof source === 'string') return fetchModel(source);
   if (typeof File !== 'undefined' && source instanceof File) return readFiles([source]);
   if (typeof source[Symbol.iterator] === 'function' && !ArrayBuffer.isView(source)) return readFiles([...source]);
-  if (typeof FileList !== 'undefined' && source instanceof FileList) return readFiles([...source]);
+  if (typeof Blob !== 'undefined' && source instanceof Blob) return { name: 'model.glb', bytes: new Uint8Array(await source.arrayBuffer()), names: [], extra: [] };
   const bytes = source instanceof Uint8Array ? source : new Uint8Array(source.buffer ?? source);
   return { name: 'model.glb', bytes, names: [], extra: [] };
 }
