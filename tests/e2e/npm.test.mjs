@@ -2,7 +2,7 @@
 // installed into a scratch page outside the repository, where the widget renders and detonates.
 // The widget's declarations (blast-view.d.ts) are compared with the element the browser
 // defines, and type-checked with a small consumer when the TypeScript compiler can be
-// required (a devDependency or NODE_PATH); without it that one test is skipped, saying so.
+// required (a devDependency, installed by `make node-deps`).
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFile, writeFile, mkdtemp, readdir } from 'node:fs/promises';
@@ -99,7 +99,8 @@ el.addEventListener('load', (e) => { const m: string = e.detail.message; });
 export { same, u, s, v, p, run };
 `;
 
-test('blast-view.d.ts type-checks for a consumer of the installed package', { skip: typescript ? false : 'typescript is not installed (add it as a devDependency or set NODE_PATH)' }, async () => {
+test('blast-view.d.ts type-checks for a consumer of the installed package', async () => {
+  assert.ok(typescript, 'typescript is a devDependency (package.json): run npm install');
   const file = join(scratch, 'consumer.ts');
   await writeFile(file, CONSUMER);
   const ts = typescript;
