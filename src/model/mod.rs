@@ -4,12 +4,13 @@
 //! has no file system.
 
 pub mod glb;
-mod gltf_data;
-pub mod gltf_load;
+pub mod gltf;
+/// The glTF loader under its earlier name.
+pub use self::gltf as gltf_load;
 pub mod mesh;
 pub mod teapot;
 mod teapot_data;
 
-pub use gltf_load::{load_gltf, LoadError, LoadStats, LoadedModel, NoResources, Resources};
+pub use self::gltf::{load_gltf, LoadError, LoadStats, LoadedModel, NoResources, Resources};
 pub use mesh::{Aabb, Material, Mesh, Texture};
 pub use teapot::{teapot, teapot_default};
