@@ -59,287 +59,451 @@ struct Corner {
     offset: Vec3,
 }
 
-impl Assembly<'_> {
-    pub fn run(&self) -> Assembled {
-        let cut = self.cut;
-        let tris = &cut.tris;
-        let ngeo = cut.geo_pos.len();
-        // Incidence: geometric vertex → triangles.
-        let mut inc_start = vec![0u32; ngeo + 1];
+/// Geometric vertex → the triangles around it, so that the triangles across an edge are
+/// found without a hash map.
+struct Incidence<'t> {
+    tris: &'t [OutTri],
+    /// Entries of vertex g: `entries[start[g]..start[g + 1]]`.
+    start: Vec<u32>,
+    /// (triangle, next corner, previous corner): edge lookups stay in this array.
+    entries: Vec<[u32; 3]>,
+}
+
+impl<'t> Incidence<'t> {
+    fn new(tris: &'t [OutTri], ngeo: usize) -> Self {
+        let mut start = vec![0u32; ngeo + 1];
         for t in tris {
             for &g in &t.geo {
-                inc_start[g as usize + 1] += 1;
+                start[g as usize + 1] += 1;
             }
         }
         for k in 0..ngeo {
-            inc_start[k + 1] += inc_start[k];
+            start[k + 1] += start[k];
         }
-        let mut fill = inc_start.clone();
-        // Entries (triangle, next corner, previous corner): edge lookups stay in this array.
-        let mut inc = vec![[0u32; 3]; tris.len() * 3];
+        let mut fill = start.clone();
+        let mut entries = vec![[0u32; 3]; tris.len() * 3];
         for (i, t) in tris.iter().enumerate() {
             for k in 0..3 {
                 let g = t.geo[k] as usize;
-                inc[fill[g] as usize] = [i as u32, t.geo[(k + 1) % 3], t.geo[(k + 2) % 3]];
+                entries[fill[g] as usize] = [i as u32, t.geo[(k + 1) % 3], t.geo[(k + 2) % 3]];
                 fill[g] += 1;
             }
         }
-        drop(fill);
-        let neighbours = |t: usize, k: usize| {
-            let (a, b) = (tris[t].geo[k], tris[t].geo[(k + 1) % 3]);
-            inc[inc_start[a as usize] as usize..inc_start[a as usize + 1] as usize]
-                .iter()
-                .filter(move |e| (e[1] == b || e[2] == b) && e[0] as usize != t)
-                .map(|e| e[0])
-        };
+        Self {
+            tris,
+            start,
+            entries,
+        }
+    }
 
-        // Edge flags: bit k boundary edge k, bit 3 + k crack edge k. A neighbour in the same
-        // cell is in the same fragment (fragments are the cells' edge-connected components),
-        // so one pass over the edges serves both the flags and the components.
-        let ncells = tris.iter().map(|t| t.cell + 1).max().unwrap_or(0) as usize;
-        let mut comp_of_tri = vec![0u32; tris.len()];
-        let mut comp_cell: Vec<u32> = Vec::new();
-        let mut parent: Vec<u32> = (0..tris.len() as u32).collect();
-        let mut flags = vec![0u8; tris.len()];
-        for t in 0..tris.len() {
-            let mut fl = 0u8;
-            for k in 0..3 {
-                let (mut same, mut other) = (false, false);
-                for u in neighbours(t, k) {
-                    if tris[u as usize].cell != tris[t].cell {
-                        other = true;
-                        continue;
-                    }
-                    same = true;
-                    if (u as usize) > t {
-                        let (ra, rb) = (find(&mut parent, t as u32), find(&mut parent, u));
-                        if ra != rb {
-                            parent[ra.max(rb) as usize] = ra.min(rb);
-                        }
-                    }
+    /// The other triangles sharing edge k (corner k → corner k+1) of triangle `t`.
+    fn neighbours(&self, t: usize, k: usize) -> impl Iterator<Item = u32> + '_ {
+        let (a, b) = (self.tris[t].geo[k], self.tris[t].geo[(k + 1) % 3]);
+        self.entries[self.start[a as usize] as usize..self.start[a as usize + 1] as usize]
+            .iter()
+            .filter(move |e| (e[1] == b || e[2] == b) && e[0] as usize != t)
+            .map(|e| e[0])
+    }
+}
+
+/// Edge flags of every triangle (bit k: edge k is a boundary edge, bit 3 + k: a crack edge)
+/// and the union-find forest joining triangles across edges inside one cell.
+///
+/// A neighbour in the same cell is in the same fragment (fragments are the cells'
+/// edge-connected components), so one pass over the edges serves both the flags and the
+/// components.
+fn edge_flags(incidence: &Incidence<'_>) -> (Vec<u8>, Vec<u32>) {
+    let tris = incidence.tris;
+    let mut parent: Vec<u32> = (0..tris.len() as u32).collect();
+    let mut flags = vec![0u8; tris.len()];
+    for t in 0..tris.len() {
+        let mut fl = 0u8;
+        for k in 0..3 {
+            let (mut same, mut other) = (false, false);
+            for u in incidence.neighbours(t, k) {
+                if tris[u as usize].cell != tris[t].cell {
+                    other = true;
+                    continue;
                 }
-                if !same {
-                    fl |= 1 << k;
-                    if other {
-                        fl |= 1 << (3 + k);
+                same = true;
+                if (u as usize) > t {
+                    let (ra, rb) = (find(&mut parent, t as u32), find(&mut parent, u));
+                    if ra != rb {
+                        parent[ra.max(rb) as usize] = ra.min(rb);
                     }
                 }
             }
-            flags[t] = fl;
+            if !same {
+                fl |= 1 << k;
+                if other {
+                    fl |= 1 << (3 + k);
+                }
+            }
         }
+        flags[t] = fl;
+    }
+    (flags, parent)
+}
 
-        // Components.
+/// The pieces of the cells, before small islands merge.
+struct Components {
+    /// Component of each triangle.
+    of_tri: Vec<u32>,
+    /// Cell of each component.
+    cell: Vec<u32>,
+    /// Outer area of each component (m²).
+    area: Vec<f64>,
+    /// Each cell's largest component, its main piece (`u32::MAX` for an empty cell).
+    main_of_cell: Vec<u32>,
+}
+
+impl Components {
+    fn len(&self) -> usize {
+        self.cell.len()
+    }
+
+    fn is_main(&self, c: usize) -> bool {
+        self.main_of_cell[self.cell[c] as usize] == c as u32
+    }
+}
+
+/// Fragment numbers: the surviving components ordered by (cell, main piece first, first
+/// appearance).
+struct Numbering {
+    /// Component of each fragment.
+    order: Vec<u32>,
+    /// Fragment of each triangle.
+    of_tri: Vec<u32>,
+    /// 0 for the first fragment of its cell, then 1, 2, …
+    island: Vec<u32>,
+    /// Cells with at least one fragment.
+    cells_nonempty: usize,
+}
+
+impl Numbering {
+    /// Numbers the components that are their own root in `comp_root` (those no island was
+    /// merged away from).
+    fn new(comps: &Components, comp_root: &[u32]) -> Self {
+        let ncomp = comps.len();
+        let mut order: Vec<u32> = (0..ncomp as u32)
+            .filter(|&c| comp_root[c as usize] == c)
+            .collect();
+        order.sort_by_key(|&c| (comps.cell[c as usize], !comps.is_main(c as usize), c));
+        let mut frag_of_comp = vec![0u32; ncomp];
+        let mut island = Vec::with_capacity(order.len());
+        let mut cells_nonempty = 0;
+        for (f, &c) in order.iter().enumerate() {
+            frag_of_comp[c as usize] = f as u32;
+            let first = f == 0 || comps.cell[order[f - 1] as usize] != comps.cell[c as usize];
+            if first {
+                cells_nonempty += 1;
+                island.push(0);
+            } else {
+                island.push(island[f - 1] + 1);
+            }
+        }
+        let of_tri = comps
+            .of_tri
+            .iter()
+            .map(|&c| frag_of_comp[comp_root[c as usize] as usize])
+            .collect();
+        Self {
+            order,
+            of_tri,
+            island,
+            cells_nonempty,
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.order.len()
+    }
+}
+
+/// Recomputes the edge flags from the final fragments: borders between a merged island and
+/// its new fragment are no longer cracks.
+fn reflag_merged_borders(incidence: &Incidence<'_>, frag: &[u32], flags: &mut [u8]) {
+    for t in 0..flags.len() {
+        if flags[t] == 0 {
+            continue;
+        }
+        let mut fl = 0u8;
+        for k in 0..3 {
+            let (mut same, mut other) = (false, false);
+            for u in incidence.neighbours(t, k) {
+                if frag[u as usize] == frag[t] {
+                    same = true;
+                } else {
+                    other = true;
+                }
+            }
+            if !same {
+                fl |= 1 << k;
+                if other {
+                    fl |= 1 << (3 + k);
+                }
+            }
+        }
+        flags[t] = fl;
+    }
+}
+
+/// Triangles grouped by fragment, input order kept: fragment f's are
+/// `by_frag[start[f]..start[f + 1]]`.
+fn group_by_fragment(frag: &[u32], nfrag: usize) -> (Vec<u32>, Vec<u32>) {
+    let mut start = vec![0u32; nfrag + 1];
+    for &f in frag {
+        start[f as usize + 1] += 1;
+    }
+    for k in 0..nfrag {
+        start[k + 1] += start[k];
+    }
+    let mut fill = start.clone();
+    let mut by_frag = vec![0u32; frag.len()];
+    for (t, &f) in frag.iter().enumerate() {
+        by_frag[fill[f as usize] as usize] = t as u32;
+        fill[f as usize] += 1;
+    }
+    (start, by_frag)
+}
+
+impl Assembly<'_> {
+    /// Islands, fragments, crack edges, shell offsets, then the render mesh.
+    pub fn run(&self) -> Assembled {
+        let cut = self.cut;
+        let tris = &cut.tris;
+        let incidence = Incidence::new(tris, cut.geo_pos.len());
+        let (mut flags, mut parent) = edge_flags(&incidence);
+        let comps = self.components(&mut parent);
+        let (comp_root, merged) = self.merge_small_islands(&comps, &incidence, &flags);
+        let numbering = Numbering::new(&comps, &comp_root);
+        if merged > 0 {
+            reflag_merged_borders(&incidence, &numbering.of_tri, &mut flags);
+        }
+        let offset = if self.thickness > 0.0 {
+            self.shell_offsets()
+        } else {
+            Vec::new()
+        };
+        let (render, fragments) = self.emit(&comps, &numbering, &flags, offset);
+        Assembled {
+            render,
+            fragments,
+            islands: numbering.len() - numbering.cells_nonempty,
+            islands_merged: merged,
+            cells_nonempty: numbering.cells_nonempty,
+        }
+    }
+
+    /// The components: with `split_islands` the roots of the same-cell forest `parent`,
+    /// else one per cell; numbered in order of first triangle, with their areas and each
+    /// cell's main piece.
+    fn components(&self, parent: &mut [u32]) -> Components {
+        let cut = self.cut;
+        let tris = &cut.tris;
+        let ncells = tris.iter().map(|t| t.cell + 1).max().unwrap_or(0) as usize;
+        let mut of_tri = vec![0u32; tris.len()];
+        let mut cell: Vec<u32> = Vec::new();
         if self.split_islands {
             let mut comp_of_root = vec![u32::MAX; tris.len()];
             for t in 0..tris.len() {
-                let r = find(&mut parent, t as u32) as usize;
+                let r = find(parent, t as u32) as usize;
                 if comp_of_root[r] == u32::MAX {
-                    comp_of_root[r] = comp_cell.len() as u32;
-                    comp_cell.push(tris[t].cell);
+                    comp_of_root[r] = cell.len() as u32;
+                    cell.push(tris[t].cell);
                 }
-                comp_of_tri[t] = comp_of_root[r];
+                of_tri[t] = comp_of_root[r];
             }
         } else {
             let mut comp_of_cell = vec![u32::MAX; ncells];
             for (t, tri) in tris.iter().enumerate() {
                 let c = &mut comp_of_cell[tri.cell as usize];
                 if *c == u32::MAX {
-                    *c = comp_cell.len() as u32;
-                    comp_cell.push(tri.cell);
+                    *c = cell.len() as u32;
+                    cell.push(tri.cell);
                 }
-                comp_of_tri[t] = *c;
+                of_tri[t] = *c;
             }
         }
-        // Component areas; each cell's largest component is its main piece.
-        let ncomp = comp_cell.len();
-        let mut comp_area = vec![0.0f64; ncomp];
+        let mut area = vec![0.0f64; cell.len()];
         for (t, tri) in tris.iter().enumerate() {
             let [p0, p1, p2] = tri.geo.map(|g| cut.geo_pos[g as usize]);
-            comp_area[comp_of_tri[t] as usize] +=
-                0.5 * f64::from((p1 - p0).cross(p2 - p0).length());
+            area[of_tri[t] as usize] += 0.5 * f64::from((p1 - p0).cross(p2 - p0).length());
         }
         let mut main_of_cell = vec![u32::MAX; ncells];
-        for c in 0..ncomp {
-            let m = &mut main_of_cell[comp_cell[c] as usize];
-            if *m == u32::MAX || comp_area[c] > comp_area[*m as usize] {
+        for c in 0..cell.len() {
+            let m = &mut main_of_cell[cell[c] as usize];
+            if *m == u32::MAX || area[c] > area[*m as usize] {
                 *m = c as u32;
             }
         }
-        let is_main = |c: usize| main_of_cell[comp_cell[c] as usize] == c as u32;
+        Components {
+            of_tri,
+            cell,
+            area,
+            main_of_cell,
+        }
+    }
 
-        // Small islands merge into the neighbour they share the longest crack with.
+    /// Merges each island smaller than `min_island_area`, smallest first, into the
+    /// neighbour it shares the longest crack with; the root component of every component
+    /// and the number merged.
+    fn merge_small_islands(
+        &self,
+        comps: &Components,
+        incidence: &Incidence<'_>,
+        flags: &[u8],
+    ) -> (Vec<u32>, usize) {
+        let ncomp = comps.len();
         let mut comp_parent: Vec<u32> = (0..ncomp as u32).collect();
         let mut merged = 0;
         if self.split_islands && self.min_island_area > 0.0 {
             let mut small: Vec<u32> = (0..ncomp as u32)
-                .filter(|&c| !is_main(c as usize) && comp_area[c as usize] < self.min_island_area)
+                .filter(|&c| {
+                    !comps.is_main(c as usize) && comps.area[c as usize] < self.min_island_area
+                })
                 .collect();
             small.sort_by(|&x, &y| {
-                comp_area[x as usize]
-                    .total_cmp(&comp_area[y as usize])
+                comps.area[x as usize]
+                    .total_cmp(&comps.area[y as usize])
                     .then(x.cmp(&y))
             });
             if !small.is_empty() {
                 let mut members: Vec<Vec<u32>> = vec![Vec::new(); ncomp];
-                for &c in &small {
-                    members[c as usize] = Vec::new();
-                }
                 let mut wanted = vec![false; ncomp];
                 small.iter().for_each(|&c| wanted[c as usize] = true);
-                for (t, &c) in comp_of_tri.iter().enumerate() {
+                for (t, &c) in comps.of_tri.iter().enumerate() {
                     if wanted[c as usize] {
                         members[c as usize].push(t as u32);
                     }
                 }
-                let mut shared: Vec<(u32, f32)> = Vec::new();
                 for &c in &small {
                     let own = find(&mut comp_parent, c);
-                    shared.clear();
-                    for &t in &members[c as usize] {
-                        let t = t as usize;
-                        for k in (0..3).filter(|&k| flags[t] & (1 << (3 + k)) != 0) {
-                            let (a, b) = (tris[t].geo[k], tris[t].geo[(k + 1) % 3]);
-                            let len = cut.geo_pos[a as usize].distance(cut.geo_pos[b as usize]);
-                            for u in neighbours(t, k) {
-                                let r = find(&mut comp_parent, comp_of_tri[u as usize]);
-                                if r == own {
-                                    continue;
-                                }
-                                match shared.iter_mut().find(|s| s.0 == r) {
-                                    Some(s) => s.1 += len,
-                                    None => shared.push((r, len)),
-                                }
-                            }
-                        }
-                    }
-                    let best = shared
-                        .iter()
-                        .copied()
-                        .max_by(|x, y| x.1.total_cmp(&y.1).then(y.0.cmp(&x.0)));
-                    if let Some((target, _)) = best {
+                    let best = self.longest_shared_crack(
+                        own,
+                        &members[c as usize],
+                        comps,
+                        incidence,
+                        flags,
+                        &mut comp_parent,
+                    );
+                    if let Some(target) = best {
                         comp_parent[own as usize] = target;
                         merged += 1;
                     }
                 }
             }
         }
-        let comp_root: Vec<u32> = (0..ncomp as u32)
+        let comp_root = (0..ncomp as u32)
             .map(|c| find(&mut comp_parent, c))
             .collect();
+        (comp_root, merged)
+    }
 
-        // Fragments: surviving components ordered by (cell, main piece first, first appearance).
-        let mut order: Vec<u32> = (0..ncomp as u32)
-            .filter(|&c| comp_root[c as usize] == c)
-            .collect();
-        order.sort_by_key(|&c| (comp_cell[c as usize], !is_main(c as usize), c));
-        let mut frag_of_comp = vec![0u32; ncomp];
-        let mut island_of_frag = Vec::with_capacity(order.len());
-        let mut cells_nonempty = 0;
-        for (f, &c) in order.iter().enumerate() {
-            frag_of_comp[c as usize] = f as u32;
-            let first = f == 0 || comp_cell[order[f - 1] as usize] != comp_cell[c as usize];
-            if first {
-                cells_nonempty += 1;
-                island_of_frag.push(0);
-            } else {
-                island_of_frag.push(island_of_frag[f - 1] + 1);
+    /// The (merged) component other than `own` that shares the most crack length with the
+    /// triangles `members`, ties to the lowest root; `None` when they touch no other.
+    fn longest_shared_crack(
+        &self,
+        own: u32,
+        members: &[u32],
+        comps: &Components,
+        incidence: &Incidence<'_>,
+        flags: &[u8],
+        comp_parent: &mut [u32],
+    ) -> Option<u32> {
+        let cut = self.cut;
+        // (root component, crack length shared with it), in order of first contact.
+        let mut shared: Vec<(u32, f32)> = Vec::new();
+        for &t in members {
+            let t = t as usize;
+            for k in (0..3).filter(|&k| flags[t] & (1 << (3 + k)) != 0) {
+                let (a, b) = (cut.tris[t].geo[k], cut.tris[t].geo[(k + 1) % 3]);
+                let len = cut.geo_pos[a as usize].distance(cut.geo_pos[b as usize]);
+                for u in incidence.neighbours(t, k) {
+                    let r = find(comp_parent, comps.of_tri[u as usize]);
+                    if r == own {
+                        continue;
+                    }
+                    match shared.iter_mut().find(|s| s.0 == r) {
+                        Some(s) => s.1 += len,
+                        None => shared.push((r, len)),
+                    }
+                }
             }
         }
-        let nfrag = order.len();
-        let frag: Vec<u32> = comp_of_tri
+        shared
             .iter()
-            .map(|&c| frag_of_comp[comp_root[c as usize] as usize])
-            .collect();
-        if merged > 0 {
-            // Borders between a merged island and its new fragment are no longer cracks.
-            for t in 0..tris.len() {
-                if flags[t] == 0 {
-                    continue;
-                }
-                let mut fl = 0u8;
-                for k in 0..3 {
-                    let (mut same, mut other) = (false, false);
-                    for u in neighbours(t, k) {
-                        if frag[u as usize] == frag[t] {
-                            same = true;
-                        } else {
-                            other = true;
-                        }
-                    }
-                    if !same {
-                        fl |= 1 << k;
-                        if other {
-                            fl |= 1 << (3 + k);
-                        }
-                    }
-                }
-                flags[t] = fl;
+            .copied()
+            .max_by(|x, y| x.1.total_cmp(&y.1).then(y.0.cmp(&x.0)))
+            .map(|(target, _)| target)
+    }
+
+    /// Offsets of the welded input vertices: direction = area-weighted face normal, length
+    /// = the thickness, clamped to half the local radius of curvature |Δx| / |Δn| over the
+    /// vertex's edges (an offset beyond the radius folds the inner surface over).
+    ///
+    /// Crack points interpolate the offset vectors linearly inside their source triangle, so
+    /// the inner surface of each source triangle is one affine image of it: its pieces,
+    /// however thin, never flip.
+    fn shell_offsets(&self) -> Vec<Vec3> {
+        let cut = self.cut;
+        let n_orig = cut.n_orig as usize;
+        let mut acc = vec![Vec3::ZERO; n_orig];
+        for t in &cut.tris {
+            let [a, b, c] = t.geo.map(|g| cut.geo_pos[g as usize]);
+            let n = (b - a).cross(c - a);
+            for &g in t.geo.iter().filter(|&&g| g < cut.n_orig) {
+                acc[g as usize] += n;
             }
         }
+        let dir: Vec<Vec3> = acc.into_iter().map(|n| n.normalize_or_zero()).collect();
+        let len = self.offset_lengths(&dir);
+        dir.iter().zip(&len).map(|(&d, &l)| d * l).collect()
+    }
 
-        // Offsets of the welded input vertices: direction = area-weighted face normal, length
-        // = the thickness, clamped to half the local radius of curvature |Δx| / |Δn| over the
-        // vertex's edges (an offset beyond the radius folds the inner surface over). Crack
-        // points interpolate the offset vectors linearly inside their source triangle, so the
-        // inner surface of each source triangle is one affine image of it: its pieces, however
-        // thin, never flip.
-        let offset: Vec<Vec3> = if self.thickness > 0.0 {
-            let n_orig = cut.n_orig as usize;
-            let mut acc = vec![Vec3::ZERO; n_orig];
-            for t in tris {
-                let [a, b, c] = t.geo.map(|g| cut.geo_pos[g as usize]);
-                let n = (b - a).cross(c - a);
-                for &g in t.geo.iter().filter(|&&g| g < cut.n_orig) {
-                    acc[g as usize] += n;
+    /// The offset length of each welded vertex with unit offset directions `dir`.
+    fn offset_lengths(&self, dir: &[Vec3]) -> Vec<f32> {
+        let pos = &self.cut.geo_pos;
+        let mut len = vec![self.thickness; dir.len()];
+        for t in &self.mesh.triangles {
+            let r = t.map(|v| self.rep[v as usize] as usize);
+            for k in 0..3 {
+                let (a, b) = (r[k], r[(k + 1) % 3]);
+                let dn = dir[a].distance(dir[b]);
+                if dn > 0.0 {
+                    let lim = 0.5 * pos[a].distance(pos[b]) / dn;
+                    len[a] = len[a].min(lim);
+                    len[b] = len[b].min(lim);
                 }
             }
-            let dir: Vec<Vec3> = acc.into_iter().map(|n| n.normalize_or_zero()).collect();
-            let mut len = vec![self.thickness; n_orig];
+        }
+        // Lengths may change at most half as fast as position along an edge, or neighbours
+        // of a clamped vertex could still fold (two relaxation sweeps).
+        for _ in 0..2 {
             for t in &self.mesh.triangles {
                 let r = t.map(|v| self.rep[v as usize] as usize);
                 for k in 0..3 {
                     let (a, b) = (r[k], r[(k + 1) % 3]);
-                    let dn = dir[a].distance(dir[b]);
-                    if dn > 0.0 {
-                        let lim = 0.5 * cut.geo_pos[a].distance(cut.geo_pos[b]) / dn;
-                        len[a] = len[a].min(lim);
-                        len[b] = len[b].min(lim);
-                    }
+                    let half = 0.5 * pos[a].distance(pos[b]);
+                    len[a] = len[a].min(len[b] + half);
+                    len[b] = len[b].min(len[a] + half);
                 }
             }
-            // Lengths may change at most half as fast as position along an edge, or neighbours
-            // of a clamped vertex could still fold (two relaxation sweeps).
-            for _ in 0..2 {
-                for t in &self.mesh.triangles {
-                    let r = t.map(|v| self.rep[v as usize] as usize);
-                    for k in 0..3 {
-                        let (a, b) = (r[k], r[(k + 1) % 3]);
-                        let half = 0.5 * cut.geo_pos[a].distance(cut.geo_pos[b]);
-                        len[a] = len[a].min(len[b] + half);
-                        len[b] = len[b].min(len[a] + half);
-                    }
-                }
-            }
-            dir.iter().zip(&len).map(|(&d, &l)| d * l).collect()
-        } else {
-            Vec::new()
-        };
+        }
+        len
+    }
 
-        // Triangles grouped by fragment, input order kept.
-        let mut fstart = vec![0u32; nfrag + 1];
-        for &f in &frag {
-            fstart[f as usize + 1] += 1;
-        }
-        for k in 0..nfrag {
-            fstart[k + 1] += fstart[k];
-        }
-        let mut fill = fstart.clone();
-        let mut by_frag = vec![0u32; tris.len()];
-        for (t, &f) in frag.iter().enumerate() {
-            by_frag[fill[f as usize] as usize] = t as u32;
-            fill[f as usize] += 1;
-        }
-
+    /// The render mesh and the fragments, fragment by fragment in `numbering` order.
+    fn emit(
+        &self,
+        comps: &Components,
+        numbering: &Numbering,
+        flags: &[u8],
+        offset: Vec<Vec3>,
+    ) -> (RenderMesh, Vec<Fragment>) {
+        let tris = &self.cut.tris;
+        let nfrag = numbering.len();
+        let (start, by_frag) = group_by_fragment(&numbering.of_tri, nfrag);
         let shell = self.thickness > 0.0;
         let walls: usize = if shell {
             flags
@@ -349,24 +513,17 @@ impl Assembly<'_> {
         } else {
             0
         };
-        let mut e = Emitter::new(self, ngeo, tris.len(), walls, shell);
+        let mut e = Emitter::new(self, self.cut.geo_pos.len(), tris.len(), walls, shell);
         e.offset = offset;
         let mut fragments = Vec::with_capacity(nfrag);
         for f in 0..nfrag {
-            let list = &by_frag[fstart[f] as usize..fstart[f + 1] as usize];
-            let cell = comp_cell[order[f] as usize];
-            let mut frag = e.fragment(f as u32, list, &flags);
-            frag.cell = cell;
-            frag.island = island_of_frag[f];
+            let list = &by_frag[start[f] as usize..start[f + 1] as usize];
+            let mut frag = e.fragment(f as u32, list, flags);
+            frag.cell = comps.cell[numbering.order[f] as usize];
+            frag.island = numbering.island[f];
             fragments.push(frag);
         }
-        Assembled {
-            render: e.render,
-            fragments,
-            islands: nfrag - cells_nonempty,
-            islands_merged: merged,
-            cells_nonempty,
-        }
+        (e.render, fragments)
     }
 
     fn corner(&self, t: &OutTri, k: usize, offset: &[Vec3]) -> Corner {

@@ -39,7 +39,7 @@ use std::ops::Range;
 
 use glam::{Vec2, Vec3, Vec4};
 
-use crate::model::{Material, Mesh};
+use crate::model::{Aabb, Material, Mesh};
 use crate::sim::FragmentShape;
 
 /// Most pieces one call may ask for.
@@ -330,6 +330,66 @@ pub struct Fractured {
 /// [`FractureError`] for an empty or all-degenerate mesh, non-finite positions, and parameters
 /// out of range.
 pub fn fracture(mesh: &Mesh, params: &FractureParams) -> Result<Fractured, FractureError> {
+    validate(mesh, params)?;
+    let bounds = mesh.bounds().ok_or(FractureError::EmptyMesh)?;
+    let diag = 2.0 * bounds.radius();
+    let rep = weld::weld(&mesh.positions, (diag * WELD_REL).max(f32::MIN_POSITIVE));
+    let min_area = DEGENERATE_AREA_REL * f64::from(diag) * f64::from(diag);
+    let usable = Usable::select(mesh, &rep, min_area);
+    if usable.tris.is_empty() {
+        return Err(FractureError::NoArea);
+    }
+    check_pieces(params, usable.tris.len())?;
+    let (cut, seeds) = if params.use_parts {
+        (cut_by_parts(mesh, &usable), Vec::new())
+    } else {
+        cut_into_cells(mesh, &rep, &usable, params, bounds, min_area)
+    };
+
+    let interior_material = mesh.materials.len() as u32;
+    let mesh_area: f64 = usable.areas.iter().sum();
+    let asm = assemble::Assembly {
+        mesh,
+        cut: &cut,
+        thickness: params.thickness,
+        split_islands: !params.use_parts,
+        min_island_area: f64::from(params.min_island) * mesh_area / f64::from(params.pieces.max(1)),
+        interior_material,
+        rep: &rep,
+    }
+    .run();
+    let report = FractureReport {
+        requested: if params.use_parts {
+            mesh.part_count.max(1)
+        } else {
+            params.pieces
+        },
+        produced: asm.fragments.len() as u32,
+        seeds: seeds.len() as u32,
+        cells_nonempty: asm.cells_nonempty as u32,
+        islands: asm.islands as u32,
+        islands_merged: asm.islands_merged as u32,
+        triangles_in: usable.tris.len() as u32,
+        degenerate_dropped: (mesh.triangles.len() - usable.tris.len()) as u32,
+        triangles_split: cut.triangles_split as u32,
+        slivers_dropped: cut.slivers_dropped as u32,
+        sliver_area: cut.sliver_area,
+        mesh_area,
+        fragment_area: asm.fragments.iter().map(|f| f64::from(f.area)).sum(),
+    };
+    Ok(Fractured {
+        render: asm.render,
+        fragments: asm.fragments,
+        materials: with_interior_material(&mesh.materials),
+        interior_material,
+        seeds,
+        report,
+    })
+}
+
+/// Refuses an empty mesh, non-finite positions and parameters out of range (all but
+/// `pieces`, whose limit depends on the usable triangles).
+fn validate(mesh: &Mesh, params: &FractureParams) -> Result<(), FractureError> {
     if mesh.triangles.is_empty() {
         return Err(FractureError::EmptyMesh);
     }
@@ -347,141 +407,151 @@ pub fn fracture(mesh: &Mesh, params: &FractureParams) -> Result<Fractured, Fract
             return Err(FractureError::Focus);
         }
     }
-    let bounds = mesh.bounds().ok_or(FractureError::EmptyMesh)?;
-    let diag = 2.0 * bounds.radius();
-    let rep = weld::weld(&mesh.positions, (diag * WELD_REL).max(f32::MIN_POSITIVE));
-    let min_area = DEGENERATE_AREA_REL * f64::from(diag) * f64::from(diag);
+    Ok(())
+}
 
-    // Usable triangles (in welded positions).
-    let mut tris = Vec::with_capacity(mesh.triangles.len());
-    let mut src = Vec::with_capacity(mesh.triangles.len());
-    let mut areas = Vec::with_capacity(mesh.triangles.len());
-    let mut rep_tris = Vec::with_capacity(mesh.triangles.len());
-    for (i, t) in mesh.triangles.iter().enumerate() {
-        let r = t.map(|v| rep[v as usize]);
-        let [a, b, c] = r.map(|v| mesh.positions[v as usize].as_dvec3());
-        let area = 0.5 * (b - a).cross(c - a).length();
-        if r[0] == r[1] || r[1] == r[2] || r[0] == r[2] || area <= min_area {
-            continue;
-        }
-        tris.push(*t);
-        src.push(i as u32);
-        areas.push(area);
-        rep_tris.push(r);
-    }
-    if tris.is_empty() {
-        return Err(FractureError::NoArea);
-    }
-    let max_pieces = MAX_PIECES.min((tris.len() as u32).saturating_mul(MAX_PIECES_PER_TRIANGLE));
+/// Refuses a piece count outside 1..=[`MAX_PIECES`] and [`MAX_PIECES_PER_TRIANGLE`] ×
+/// `triangles` (unless the parts are used as they are).
+fn check_pieces(params: &FractureParams, triangles: usize) -> Result<(), FractureError> {
+    let max_pieces = MAX_PIECES.min((triangles as u32).saturating_mul(MAX_PIECES_PER_TRIANGLE));
     if !params.use_parts && !(1..=max_pieces).contains(&params.pieces) {
         return Err(FractureError::Pieces {
             requested: params.pieces,
             max: max_pieces,
         });
     }
+    Ok(())
+}
 
-    let (cut, seeds) = if params.use_parts {
-        let tris_out = tris
-            .iter()
-            .zip(&src)
-            .zip(&rep_tris)
-            .map(|((&t, &s), &r)| cut::OutTri {
-                geo: r,
-                attr: t,
-                src: s,
-                cell: mesh.triangle_part[s as usize],
-            })
-            .collect();
-        let c = cut::Cut {
-            geo_pos: mesh.positions.clone(),
-            n_orig: mesh.positions.len() as u32,
-            tris: tris_out,
-            triangles_split: 0,
-            slivers_dropped: 0,
-            sliver_area: 0.0,
+/// The input triangles the fracture uses: three distinct welded corners and an area above
+/// the degenerate limit (in welded positions).
+struct Usable {
+    /// Corners as in the mesh (they carry the attributes).
+    tris: Vec<[u32; 3]>,
+    /// Index of each in the mesh.
+    src: Vec<u32>,
+    /// Areas (m²).
+    areas: Vec<f64>,
+    /// Welded corners.
+    rep_tris: Vec<[u32; 3]>,
+}
+
+impl Usable {
+    /// The triangles of `mesh` with welded representatives `rep` whose area exceeds
+    /// `min_area`.
+    fn select(mesh: &Mesh, rep: &[u32], min_area: f64) -> Self {
+        let n = mesh.triangles.len();
+        let mut usable = Self {
+            tris: Vec::with_capacity(n),
+            src: Vec::with_capacity(n),
+            areas: Vec::with_capacity(n),
+            rep_tris: Vec::with_capacity(n),
         };
-        (c, Vec::new())
-    } else {
-        let density = params.focus.map(|(focus, strength)| seeds::Density {
-            focus,
-            strength,
-            radius: bounds.radius().max(f32::MIN_POSITIVE),
-        });
-        let seeds = seeds::place(
-            &mesh.positions,
-            &rep_tris,
-            &areas,
-            params.pieces as usize,
-            params.seed,
-            density,
-        );
-        let tree = kdtree::KdTree::new(&seeds);
-        // Nearest seed of every representative vertex; mesh order is spatially coherent, so
-        // the previous answer is a good start.
-        let mut cell = vec![(u32::MAX, f32::INFINITY); mesh.positions.len()];
-        let mut last = 0u32;
-        for (v, &p) in mesh.positions.iter().enumerate() {
-            if rep[v] as usize == v {
-                let start = (last, seeds[last as usize].distance_squared(p));
-                cell[v] = tree.nearest_from(p, start);
-                last = cell[v].0;
+        for (i, t) in mesh.triangles.iter().enumerate() {
+            let r = t.map(|v| rep[v as usize]);
+            let [a, b, c] = r.map(|v| mesh.positions[v as usize].as_dvec3());
+            let area = 0.5 * (b - a).cross(c - a).length();
+            if r[0] == r[1] || r[1] == r[2] || r[0] == r[2] || area <= min_area {
+                continue;
             }
+            usable.tris.push(*t);
+            usable.src.push(i as u32);
+            usable.areas.push(area);
+            usable.rep_tris.push(r);
         }
-        let cutter = cut::Cutter {
-            positions: &mesh.positions,
-            rep: &rep,
-            seeds: &seeds,
-            tree: &tree,
-            cell: &cell,
-            min_double_area: 2.0 * min_area,
-        };
-        (cutter.run(&tris, &src), seeds)
-    };
-
-    let interior_material = mesh.materials.len() as u32;
-    let mesh_area: f64 = areas.iter().sum();
-    let asm = assemble::Assembly {
-        mesh,
-        cut: &cut,
-        thickness: params.thickness,
-        split_islands: !params.use_parts,
-        min_island_area: f64::from(params.min_island) * mesh_area / f64::from(params.pieces.max(1)),
-        interior_material,
-        rep: &rep,
+        usable
     }
-    .run();
-    let mut materials = mesh.materials.clone();
+}
+
+/// One cell per source part (`Mesh::triangle_part`), nothing cut.
+fn cut_by_parts(mesh: &Mesh, usable: &Usable) -> cut::Cut {
+    let tris_out = usable
+        .tris
+        .iter()
+        .zip(&usable.src)
+        .zip(&usable.rep_tris)
+        .map(|((&t, &s), &r)| cut::OutTri {
+            geo: r,
+            attr: t,
+            src: s,
+            cell: mesh.triangle_part[s as usize],
+        })
+        .collect();
+    cut::Cut {
+        geo_pos: mesh.positions.clone(),
+        n_orig: mesh.positions.len() as u32,
+        tris: tris_out,
+        triangles_split: 0,
+        slivers_dropped: 0,
+        sliver_area: 0.0,
+    }
+}
+
+/// Places the seeds and cuts the usable triangles along the cells' borders: the cut and
+/// the seeds.
+fn cut_into_cells(
+    mesh: &Mesh,
+    rep: &[u32],
+    usable: &Usable,
+    params: &FractureParams,
+    bounds: Aabb,
+    min_area: f64,
+) -> (cut::Cut, Vec<Vec3>) {
+    let density = params.focus.map(|(focus, strength)| seeds::Density {
+        focus,
+        strength,
+        radius: bounds.radius().max(f32::MIN_POSITIVE),
+    });
+    let seeds = seeds::place(
+        &mesh.positions,
+        &usable.rep_tris,
+        &usable.areas,
+        params.pieces as usize,
+        params.seed,
+        density,
+    );
+    let tree = kdtree::KdTree::new(&seeds);
+    let cell = nearest_seeds(&mesh.positions, rep, &seeds, &tree);
+    let cutter = cut::Cutter {
+        positions: &mesh.positions,
+        rep,
+        seeds: &seeds,
+        tree: &tree,
+        cell: &cell,
+        min_double_area: 2.0 * min_area,
+    };
+    (cutter.run(&usable.tris, &usable.src), seeds)
+}
+
+/// The nearest seed (index, squared distance) of every representative vertex; other
+/// vertices get `(u32::MAX, ∞)`. Mesh order is spatially coherent, so the previous answer
+/// is a good start.
+fn nearest_seeds(
+    positions: &[Vec3],
+    rep: &[u32],
+    seeds: &[Vec3],
+    tree: &kdtree::KdTree,
+) -> Vec<(u32, f32)> {
+    let mut cell = vec![(u32::MAX, f32::INFINITY); positions.len()];
+    let mut last = 0u32;
+    for (v, &p) in positions.iter().enumerate() {
+        if rep[v] as usize == v {
+            let start = (last, seeds[last as usize].distance_squared(p));
+            cell[v] = tree.nearest_from(p, start);
+            last = cell[v].0;
+        }
+    }
+    cell
+}
+
+/// The input materials followed by the interior material of inner and side faces.
+fn with_interior_material(materials: &[Material]) -> Vec<Material> {
+    let mut materials = materials.to_vec();
     materials.push(Material {
         name: "fracture interior".to_owned(),
         base_color: Vec4::new(0.55, 0.52, 0.48, 1.0),
         base_color_texture: None,
         double_sided: false,
     });
-    let report = FractureReport {
-        requested: if params.use_parts {
-            mesh.part_count.max(1)
-        } else {
-            params.pieces
-        },
-        produced: asm.fragments.len() as u32,
-        seeds: seeds.len() as u32,
-        cells_nonempty: asm.cells_nonempty as u32,
-        islands: asm.islands as u32,
-        islands_merged: asm.islands_merged as u32,
-        triangles_in: tris.len() as u32,
-        degenerate_dropped: (mesh.triangles.len() - tris.len()) as u32,
-        triangles_split: cut.triangles_split as u32,
-        slivers_dropped: cut.slivers_dropped as u32,
-        sliver_area: cut.sliver_area,
-        mesh_area,
-        fragment_area: asm.fragments.iter().map(|f| f64::from(f.area)).sum(),
-    };
-    Ok(Fractured {
-        render: asm.render,
-        fragments: asm.fragments,
-        materials,
-        interior_material,
-        seeds,
-        report,
-    })
+    materials
 }
