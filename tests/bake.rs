@@ -91,39 +91,6 @@ fn read_back(bytes: &[u8]) -> Vec<Node> {
         .nodes()
         .map(|n| {
             let (t, r, s) = n.transform().decomposed();
-            let mut positions = Vec::new();
-            if let Some(mesh) = n.mesh() {
-                for p in mesh.primitives() {
-                    let pos = p.get(&gltf::Semantic::Positions).expect("POSITION");
-                    let (lo, hi) = (pos.min().expect("min"), pos.max().expect("max"));
-                    let reader = p.reader(buffers);
-                    let pts: Vec<Vec3> = reader
-                        .read_positions()
-                        .expect("positions")
-                        .map(Vec3::from)
-                        .collect();
-                    assert!(p.get(&gltf::Semantic::Normals).is_some(), "NORMAL");
-                    assert!(reader.read_indices().is_some(), "indexed");
-                    // Accessor bounds equal the data's.
-                    let (mut mn, mut mx) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
-                    for q in &pts {
-                        mn = mn.min(*q);
-                        mx = mx.max(*q);
-                    }
-                    let json = |v: &gltf::json::Value| {
-                        Vec3::from_slice(
-                            &v.as_array()
-                                .unwrap()
-                                .iter()
-                                .map(|x| x.as_f64().unwrap() as f32)
-                                .collect::<Vec<_>>(),
-                        )
-                    };
-                    assert_eq!(json(&lo), mn, "POSITION min");
-                    assert_eq!(json(&hi), mx, "POSITION max");
-                    positions.extend(pts);
-                }
-            }
             Node {
                 name: n.name().unwrap_or_default().to_owned(),
                 translation: Vec3::from(t),
@@ -131,58 +98,105 @@ fn read_back(bytes: &[u8]) -> Vec<Node> {
                 scale: Vec3::from(s),
                 moves: None,
                 turns: None,
-                positions,
+                positions: n.mesh().map_or_else(Vec::new, |m| mesh_positions(&m, blob)),
             }
         })
         .collect();
     for anim in file.document.animations() {
         for ch in anim.channels() {
-            let input = ch.sampler().input();
-            let reader = ch.reader(buffers);
-            let times: Vec<f32> = reader.read_inputs().expect("inputs").collect();
-            let (lo, hi) = (input.min().expect("min"), input.max().expect("max"));
-            assert_eq!(lo.as_array().unwrap()[0].as_f64().unwrap() as f32, times[0]);
-            assert_eq!(
-                hi.as_array().unwrap()[0].as_f64().unwrap() as f32,
-                *times.last().unwrap()
-            );
-            assert!(times.windows(2).all(|w| w[0] < w[1]), "increasing times");
-            assert_eq!(
-                ch.sampler().interpolation(),
-                gltf::animation::Interpolation::Linear
-            );
-            let values: Vec<Vec<f32>> = match reader.read_outputs().expect("outputs") {
-                ReadOutputs::Translations(it) => it.map(|v| v.to_vec()).collect(),
-                ReadOutputs::Rotations(r) => r.into_f32().map(|v| v.to_vec()).collect(),
-                _ => panic!("only translation and rotation channels"),
-            };
-            assert_eq!(values.len(), times.len());
-            // Runs of equal keys keep only their ends.
-            assert!(
-                values.windows(3).all(|w| !(w[0] == w[1] && w[1] == w[2])),
-                "a run of three equal keys"
-            );
-            let node = &mut nodes[ch.target().node().index()];
-            let keys = Some(Keys { times, values });
-            match ch.target().property() {
-                Property::Translation => {
-                    assert!(node.moves.is_none());
-                    node.moves = keys;
-                }
-                Property::Rotation => {
-                    assert!(node.turns.is_none());
-                    let k = keys.as_ref().unwrap();
-                    for w in k.values.windows(2) {
-                        let d = Quat::from_slice(&w[0]).dot(Quat::from_slice(&w[1]));
-                        assert!(d >= 0.0, "rotation keys in one hemisphere");
-                    }
-                    node.turns = keys;
-                }
-                p => panic!("unexpected channel {p:?}"),
-            }
+            attach_channel(&mut nodes, &ch, buffers);
         }
     }
     nodes
+}
+
+/// A float array of the JSON as a `Vec3`.
+fn json_vec3(v: &gltf::json::Value) -> Vec3 {
+    Vec3::from_slice(
+        &v.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap() as f32)
+            .collect::<Vec<_>>(),
+    )
+}
+
+/// Every primitive's positions, each checked: indexed, with normals, accessor bounds equal to
+/// the data's.
+fn mesh_positions(mesh: &gltf::Mesh<'_>, blob: &[u8]) -> Vec<Vec3> {
+    let buffers = |b: gltf::Buffer| (b.index() == 0).then_some(blob);
+    let mut positions = Vec::new();
+    for p in mesh.primitives() {
+        let pos = p.get(&gltf::Semantic::Positions).expect("POSITION");
+        let (lo, hi) = (pos.min().expect("min"), pos.max().expect("max"));
+        let reader = p.reader(buffers);
+        let pts: Vec<Vec3> = reader
+            .read_positions()
+            .expect("positions")
+            .map(Vec3::from)
+            .collect();
+        assert!(p.get(&gltf::Semantic::Normals).is_some(), "NORMAL");
+        assert!(reader.read_indices().is_some(), "indexed");
+        let (mut mn, mut mx) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
+        for q in &pts {
+            mn = mn.min(*q);
+            mx = mx.max(*q);
+        }
+        assert_eq!(json_vec3(&lo), mn, "POSITION min");
+        assert_eq!(json_vec3(&hi), mx, "POSITION max");
+        positions.extend(pts);
+    }
+    positions
+}
+
+/// Reads one animation channel, checks its keys and hands them to the node it targets.
+fn attach_channel<'a, 's, F>(nodes: &mut [Node], ch: &gltf::animation::Channel<'a>, buffers: F)
+where
+    F: Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
+{
+    let input = ch.sampler().input();
+    let reader = ch.reader(buffers);
+    let times: Vec<f32> = reader.read_inputs().expect("inputs").collect();
+    let (lo, hi) = (input.min().expect("min"), input.max().expect("max"));
+    assert_eq!(lo.as_array().unwrap()[0].as_f64().unwrap() as f32, times[0]);
+    assert_eq!(
+        hi.as_array().unwrap()[0].as_f64().unwrap() as f32,
+        *times.last().unwrap()
+    );
+    assert!(times.windows(2).all(|w| w[0] < w[1]), "increasing times");
+    assert_eq!(
+        ch.sampler().interpolation(),
+        gltf::animation::Interpolation::Linear
+    );
+    let values: Vec<Vec<f32>> = match reader.read_outputs().expect("outputs") {
+        ReadOutputs::Translations(it) => it.map(|v| v.to_vec()).collect(),
+        ReadOutputs::Rotations(r) => r.into_f32().map(|v| v.to_vec()).collect(),
+        _ => panic!("only translation and rotation channels"),
+    };
+    assert_eq!(values.len(), times.len());
+    // Runs of equal keys keep only their ends.
+    assert!(
+        values.windows(3).all(|w| !(w[0] == w[1] && w[1] == w[2])),
+        "a run of three equal keys"
+    );
+    let node = &mut nodes[ch.target().node().index()];
+    let keys = Some(Keys { times, values });
+    match ch.target().property() {
+        Property::Translation => {
+            assert!(node.moves.is_none());
+            node.moves = keys;
+        }
+        Property::Rotation => {
+            assert!(node.turns.is_none());
+            let k = keys.as_ref().unwrap();
+            for w in k.values.windows(2) {
+                let d = Quat::from_slice(&w[0]).dot(Quat::from_slice(&w[1]));
+                assert!(d >= 0.0, "rotation keys in one hemisphere");
+            }
+            node.turns = keys;
+        }
+        p => panic!("unexpected channel {p:?}"),
+    }
 }
 
 #[test]

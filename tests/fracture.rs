@@ -67,12 +67,20 @@ fn check(mesh: &Mesh, p: &FractureParams) -> Fractured {
 /// thicker than the surface's radius of curvature).
 fn check_folds(mesh: &Mesh, p: &FractureParams, folds: f64) -> Fractured {
     let f = fracture(mesh, p).expect("fracture");
-    let r = &f.render;
-    let rep = &f.report;
-    let diag = f64::from(2.0 * mesh.bounds().unwrap().radius());
-    let min_area = DEGENERATE_AREA_REL * diag * diag;
+    check_counts(&f, p);
+    check_area_and_winding(mesh, &f, folds);
+    check_vertices(&f);
+    check_fragments(&f, p);
+    check_shells(&f, p);
+    if !p.use_parts {
+        check_straight_cracks(mesh, &f);
+    }
+    f
+}
 
-    // Counts.
+/// Fragments, cells, seeds and islands add up.
+fn check_counts(f: &Fractured, p: &FractureParams) {
+    let rep = &f.report;
     assert_eq!(rep.produced as usize, f.fragments.len());
     assert_eq!(rep.produced, rep.cells_nonempty + rep.islands, "{rep:?}");
     if !p.use_parts {
@@ -84,8 +92,14 @@ fn check_folds(mesh: &Mesh, p: &FractureParams, folds: f64) -> Fractured {
         let islands = f.fragments.iter().filter(|fr| fr.island > 0).count();
         assert_eq!(islands as u32, rep.islands);
     }
+}
 
-    // Area: in total and per input triangle.
+/// Area is conserved in total and per input triangle; triangles are finite, of one kind, wound
+/// as their normals (inner ones may fold over by the fraction `folds`).
+fn check_area_and_winding(mesh: &Mesh, f: &Fractured, folds: f64) {
+    let r = &f.render;
+    let diag = f64::from(2.0 * mesh.bounds().unwrap().radius());
+    let min_area = DEGENERATE_AREA_REL * diag * diag;
     let total: f64 = f.fragments.iter().map(|fr| f64::from(fr.area)).sum();
     let mesh_area = mesh.area();
     assert!(
@@ -153,8 +167,11 @@ fn check_folds(mesh: &Mesh, p: &FractureParams, folds: f64) -> Fractured {
             "triangle {i} covered {got} of {want}"
         );
     }
+}
 
-    // Vertices: finite, unit normals, valid ids, crack data sane.
+/// Vertices: finite, unit normals, valid ids, crack data sane.
+fn check_vertices(f: &Fractured) {
+    let r = &f.render;
     assert_eq!(r.triangle_source.len(), r.triangle_count());
     for v in 0..r.vertex_count() {
         assert!(r.positions[v].is_finite() && r.uvs[v].is_finite() && r.colors[v].is_finite());
@@ -173,8 +190,11 @@ fn check_folds(mesh: &Mesh, p: &FractureParams, folds: f64) -> Fractured {
             "interior material"
         );
     }
+}
 
-    // Fragments: ranges, shapes, areas.
+/// Fragments: ranges, shapes, areas.
+fn check_fragments(f: &Fractured, p: &FractureParams) {
+    let r = &f.render;
     for (i, fr) in f.fragments.iter().enumerate() {
         assert!(fr.area > 0.0 && !fr.shape.triangles.is_empty());
         assert_eq!(fr.thickness, p.thickness);
@@ -191,8 +211,11 @@ fn check_folds(mesh: &Mesh, p: &FractureParams, folds: f64) -> Fractured {
     let last = f.fragments.last().unwrap();
     assert_eq!(last.indices.end as usize, r.indices.len());
     assert_eq!(last.vertices.end as usize, r.vertex_count());
+}
 
-    // Shells.
+/// Inner and side faces exactly when the shell has a thickness.
+fn check_shells(f: &Fractured, p: &FractureParams) {
+    let r = &f.render;
     let has = |k: SurfaceKind| r.kind.contains(&k);
     if p.thickness > 0.0 {
         assert!(has(SurfaceKind::Inner), "inner faces missing");
@@ -202,10 +225,6 @@ fn check_folds(mesh: &Mesh, p: &FractureParams, folds: f64) -> Fractured {
             "shell without thickness"
         );
     }
-    if !p.use_parts {
-        check_straight_cracks(mesh, &f);
-    }
-    f
 }
 
 /// Every crack point (an outer vertex that is no input vertex) lies on the bisector plane of

@@ -46,41 +46,100 @@ fn differs(a: &[u8], b: &[u8], i: usize) -> bool {
     (0..3).any(|c| (i32::from(a[i * 4 + c]) - i32::from(b[i * 4 + c])).abs() > 12)
 }
 
-#[test]
-fn teapot_renders_and_detonation_moves_it() {
-    let (device, queue, name) = device();
-    println!("adapter: {name}");
-    let mesh = teapot_default();
-    let mut scene =
-        Scene::new(&mesh, &FractureParams::default(), &Settings::default(), &[]).unwrap();
-    let mut renderer = Renderer::new(&device, &queue, OFFSCREEN_FORMAT, 1);
-    renderer.set_model(&scene.fractured, None);
-    let target = Offscreen::new(&device, W, H);
-    let c = scene.bounds.center();
-    let view = View {
-        camera: OrbitCamera::framing(c, scene.bounds.radius()),
-        show_ground: false,
-        ..View::default()
-    };
+/// A device, the teapot scene, a renderer with it and one without, a target and the view.
+struct Rig {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    scene: Scene,
+    renderer: Renderer,
+    empty: Renderer,
+    target: Offscreen,
+    view: View,
+}
 
-    // A frame with no model is pure background: the reference for coverage.
-    let mut empty = Renderer::new(&device, &queue, OFFSCREEN_FORMAT, 1);
-    let background = render(&mut empty, &scene, &view, &target, &device, &queue);
-    let before = render(&mut renderer, &scene, &view, &target, &device, &queue);
-    let again = render(&mut renderer, &scene, &view, &target, &device, &queue);
+impl Rig {
+    fn new() -> Self {
+        let (device, queue, name) = device();
+        println!("adapter: {name}");
+        let scene = Scene::new(
+            &teapot_default(),
+            &FractureParams::default(),
+            &Settings::default(),
+            &[],
+        )
+        .unwrap();
+        let mut renderer = Renderer::new(&device, &queue, OFFSCREEN_FORMAT, 1);
+        renderer.set_model(&scene.fractured, None);
+        let empty = Renderer::new(&device, &queue, OFFSCREEN_FORMAT, 1);
+        let target = Offscreen::new(&device, W, H);
+        let view = View {
+            camera: OrbitCamera::framing(scene.bounds.center(), scene.bounds.radius()),
+            show_ground: false,
+            ..View::default()
+        };
+        Self {
+            device,
+            queue,
+            scene,
+            renderer,
+            empty,
+            target,
+            view,
+        }
+    }
+
+    /// The scene drawn with the model (`model`) or with the empty renderer, as `view` shows it.
+    fn draw(&mut self, model: bool, view: &View) -> Vec<u8> {
+        let r = if model {
+            &mut self.renderer
+        } else {
+            &mut self.empty
+        };
+        render(
+            r,
+            &self.scene,
+            view,
+            &self.target,
+            &self.device,
+            &self.queue,
+        )
+    }
+
+    /// Pixels the model covers: those that differ from the bare background.
+    fn covered(&mut self) -> (Vec<u8>, Vec<usize>) {
+        let view = self.view;
+        let background = self.draw(false, &view);
+        let before = self.draw(true, &view);
+        let covered = (0..(W * H) as usize)
+            .filter(|&i| differs(&before, &background, i))
+            .collect();
+        (before, covered)
+    }
+
+    fn run(&mut self, steps: u32) {
+        self.scene.sim.reset();
+        for _ in 0..steps {
+            self.scene.sim.step();
+        }
+    }
+}
+
+#[test]
+fn the_teapot_is_drawn_in_the_middle_in_its_colour() {
+    let mut rig = Rig::new();
+    let view = rig.view;
+    let (before, covered) = rig.covered();
+    let again = rig.draw(true, &view);
     assert_eq!(before, again, "the same scene renders the same pixels");
     std::fs::create_dir_all("target/artifacts").unwrap();
     write_ppm("target/artifacts/render_before.ppm", &before);
 
     let n = (W * H) as usize;
-    let covered: Vec<usize> = (0..n)
-        .filter(|&i| differs(&before, &background, i))
-        .collect();
     let coverage = covered.len() as f32 / n as f32;
     println!("teapot coverage {:.1}% of the frame", coverage * 100.0);
-    // Framed so that the bounding sphere spans the view height, the teapot fills a good part of the frame but not all
-    // of it; these bounds catch an empty frame, a frame filled by a broken projection, or a
-    // model drawn far off-centre.
+    // Framed so that the bounding sphere spans the view height, the teapot fills a good part
+    // of the frame but not all of it; these bounds catch an empty frame, a frame filled by a
+    // broken projection, or a model drawn far off-centre.
     assert!((0.08..0.6).contains(&coverage), "coverage {coverage}");
     let centre = ((H / 2) * W + W / 2) as usize;
     assert!(
@@ -98,13 +157,18 @@ fn teapot_renders_and_detonation_moves_it() {
     });
     println!("mean model colour {mean:?}");
     assert!(mean.iter().all(|&m| m > 60.0 && m < 250.0), "{mean:?}");
+}
 
-    // Detonate: after 0.3 s the fragments have moved, so the picture changes, mostly where
-    // the model was (and around it, where pieces fly).
-    for _ in 0..30 {
-        scene.sim.step();
-    }
-    let after = render(&mut renderer, &scene, &view, &target, &device, &queue);
+#[test]
+fn a_detonation_changes_the_picture_where_the_model_was() {
+    let mut rig = Rig::new();
+    let view = rig.view;
+    let (before, covered) = rig.covered();
+    // After 0.3 s the fragments have moved, so the picture changes, mostly where the model
+    // was (and around it, where pieces fly).
+    rig.run(30);
+    let after = rig.draw(true, &view);
+    let n = (W * H) as usize;
     let changed = (0..n).filter(|&i| differs(&before, &after, i)).count();
     let changed_on_model = covered
         .iter()
@@ -116,15 +180,18 @@ fn teapot_renders_and_detonation_moves_it() {
         "the blast changed too little: {changed}"
     );
     assert!(changed_on_model as f32 > 0.05 * covered.len() as f32);
+    std::fs::create_dir_all("target/artifacts").unwrap();
     write_ppm("target/artifacts/render_after.ppm", &after);
+}
 
-    // Each overlay draws something of its own, 0.08 s into a fresh blast (pieces in flight, the
-    // front near the model, the field still strong).
-    scene.sim.reset();
-    for _ in 0..8 {
-        scene.sim.step();
-    }
-    let base = render(&mut renderer, &scene, &view, &target, &device, &queue);
+#[test]
+fn every_overlay_draws_something_of_its_own() {
+    let mut rig = Rig::new();
+    let view = rig.view;
+    let n = (W * H) as usize;
+    // 0.08 s into a fresh blast: pieces in flight, the front near the model, the field strong.
+    rig.run(8);
+    let base = rig.draw(true, &view);
     for (name, v) in [
         (
             "velocity lines",
@@ -141,28 +208,22 @@ fn teapot_renders_and_detonation_moves_it() {
             },
         ),
     ] {
-        let img = render(&mut renderer, &scene, &v, &target, &device, &queue);
+        let img = rig.draw(true, &v);
         let added = (0..n).filter(|&i| differs(&base, &img, i)).count();
         println!("{name}: {added} px");
         assert!(added > 20, "{name} drew nothing visible ({added} px)");
     }
     // The slice lies inside the teapot (hidden by its walls): check it without the model, two
     // steps in, while the field is strong.
-    scene.sim.reset();
-    scene.sim.step();
-    scene.sim.step();
-    println!("field max {:.2} m/s", scene.sim.field(0).max_speed());
-    let bare = render(&mut empty, &scene, &view, &target, &device, &queue);
-    let slice = render(
-        &mut empty,
-        &scene,
+    rig.run(2);
+    println!("field max {:.2} m/s", rig.scene.sim.field(0).max_speed());
+    let bare = rig.draw(false, &view);
+    let slice = rig.draw(
+        false,
         &View {
             show_slice: true,
             ..view
         },
-        &target,
-        &device,
-        &queue,
     );
     let added = (0..n).filter(|&i| differs(&bare, &slice, i)).count();
     println!("field slice: {added} px");
@@ -170,9 +231,8 @@ fn teapot_renders_and_detonation_moves_it() {
         added as f32 > 0.01 * n as f32,
         "field slice drew too little ({added} px)"
     );
-    let with = render(
-        &mut renderer,
-        &scene,
+    let with = rig.draw(
+        true,
         &View {
             show_front: true,
             show_slice: true,
@@ -180,10 +240,8 @@ fn teapot_renders_and_detonation_moves_it() {
             show_ground: true,
             ..view
         },
-        &target,
-        &device,
-        &queue,
     );
+    std::fs::create_dir_all("target/artifacts").unwrap();
     write_ppm("target/artifacts/render_overlays.ppm", &with);
 }
 

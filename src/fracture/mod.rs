@@ -1,4 +1,4 @@
-//! Cutting a mesh into fragments (METHOD §4, Step 1: the object arrives already broken).
+//! Cutting a mesh into fragments (docs/method.md §4, Step 1: the object arrives already broken).
 //!
 //! Works on any triangle soup: open, non-manifold, concave, several disjoint parts.
 //!
