@@ -499,7 +499,7 @@ fn bake(o: &Options) -> Result<(), Failure> {
     Ok(())
 }
 
-#[cfg(feature = "gpu")]
+#[cfg(all(feature = "gpu", not(target_arch = "wasm32")))]
 fn figure(o: &Options) -> Result<(), Failure> {
     let mut session = session(o, load(&o.model)?)?;
     let scene = session.scene_mut();
@@ -531,7 +531,7 @@ fn figure(o: &Options) -> Result<(), Failure> {
     Ok(())
 }
 
-#[cfg(not(feature = "gpu"))]
+#[cfg(not(all(feature = "gpu", not(target_arch = "wasm32"))))]
 fn figure(_: &Options) -> Result<(), Failure> {
     Err(Failure::Input(
         "figure draws with the GPU: this build was made without the `gpu` feature".into(),

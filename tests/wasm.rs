@@ -10,7 +10,7 @@ use blastfield::fracture::FractureParams;
 use blastfield::model::teapot_default;
 use blastfield::render::{Offscreen, OrbitCamera, Renderer, View, OFFSCREEN_FORMAT};
 use blastfield::scene::{Scene, Settings};
-use blastfield::sim::{BlastParams, Field, Grid};
+use blastfield::sim::{Field, Grid};
 use glam::Vec3;
 use wasm_bindgen::JsCast;
 use wasm_bindgen_test::*;

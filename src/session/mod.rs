@@ -52,9 +52,9 @@ use crate::view::{Toggle, View};
 /// (`performance.now()` in the browser, [`monotonic_ms`] natively).
 pub type Clock = fn() -> f64;
 
-/// Milliseconds since the first call, from [`std::time::Instant`] (not in the browser, where
-/// `Instant` is unavailable).
-#[cfg(not(target_arch = "wasm32"))]
+/// Milliseconds since the first call, from [`std::time::Instant`]: the clock for native
+/// sessions. Not for the browser, where `Instant` panics: give the session
+/// `performance.now()` there (the web handle does).
 pub fn monotonic_ms() -> f64 {
     use std::sync::OnceLock;
     use std::time::Instant;
