@@ -26,7 +26,7 @@ fn random_action_scripts_never_panic_and_keep_the_state_finite() {
     let scripts: usize = std::env::var("BLASTFIELD_ACTION_SCRIPTS")
         .ok()
         .and_then(|v| v.parse().ok())
-        .unwrap_or(400);
+        .unwrap_or(2000);
     let mut rng = Rng(0x5eed_b1a5_7f1e_1d00);
     let mut actions = 0;
     for k in 0..scripts {

@@ -292,7 +292,9 @@ pub fn check(s: &Session) -> Result<(), String> {
     Ok(())
 }
 
-/// Runs `bytes` as a script on a session of the smallest teapot; the first broken invariant.
+/// Runs `bytes` as a script on a session of the smallest teapot (64 triangles in 12 pieces,
+/// a 9-node grid, so that a script takes well under a millisecond; actions may raise both);
+/// the first broken invariant.
 ///
 /// # Errors
 /// A broken invariant after some action, with the action.
@@ -302,7 +304,9 @@ pub fn run_script(bytes: &[u8], clock: super::Clock) -> Result<usize, String> {
         pieces: 12,
         ..Default::default()
     };
-    let mut s = Session::open(model, cut, Default::default(), clock).map_err(|e| e.to_string())?;
+    let mut settings = crate::scene::Settings::default();
+    settings.params.grid_nodes = 9;
+    let mut s = Session::open(model, cut, settings, clock).map_err(|e| e.to_string())?;
     let actions = decode(bytes);
     for (k, a) in actions.iter().enumerate() {
         if let Err(e) = perform(&mut s, a) {
