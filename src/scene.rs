@@ -78,6 +78,7 @@ impl Settings {
 }
 
 /// A fractured model and the simulation of its fragments.
+#[derive(Clone)]
 pub struct Scene {
     /// Bounds of the unbroken model (m, after units).
     pub bounds: Aabb,

@@ -292,13 +292,12 @@ pub fn check(s: &Session) -> Result<(), String> {
     Ok(())
 }
 
-/// Runs `bytes` as a script on a session of the smallest teapot (64 triangles in 12 pieces,
-/// a 9-node grid, so that a script takes well under a millisecond; actions may raise both);
-/// the first broken invariant.
+/// The session scripts start from: the smallest teapot (64 triangles in 12 pieces) on a
+/// 9-node grid, so that a script takes well under a millisecond (actions may raise both).
 ///
 /// # Errors
-/// A broken invariant after some action, with the action.
-pub fn run_script(bytes: &[u8], clock: super::Clock) -> Result<usize, String> {
+/// Not expected (the model and settings are valid).
+pub fn script_session(clock: super::Clock) -> Result<Session, SessionError> {
     let model = Model::new(model::teapot(1), "small teapot", Vec::new());
     let cut = crate::fracture::FractureParams {
         pieces: 12,
@@ -306,7 +305,16 @@ pub fn run_script(bytes: &[u8], clock: super::Clock) -> Result<usize, String> {
     };
     let mut settings = crate::scene::Settings::default();
     settings.params.grid_nodes = 9;
-    let mut s = Session::open(model, cut, settings, clock).map_err(|e| e.to_string())?;
+    Session::open(model, cut, settings, clock)
+}
+
+/// Runs `bytes` as a script on a copy of `start` (see [`script_session`]); the number of
+/// actions run.
+///
+/// # Errors
+/// A broken invariant or a refusal without a message, with the action.
+pub fn run_script_on(start: &Session, bytes: &[u8]) -> Result<usize, String> {
+    let mut s = start.clone();
     let actions = decode(bytes);
     for (k, a) in actions.iter().enumerate() {
         if let Err(e) = perform(&mut s, a) {
@@ -317,4 +325,13 @@ pub fn run_script(bytes: &[u8], clock: super::Clock) -> Result<usize, String> {
         check(&s).map_err(|e| format!("after action {k} {a:?}: {e}"))?;
     }
     Ok(actions.len())
+}
+
+/// [`run_script_on`] a fresh [`script_session`].
+///
+/// # Errors
+/// As [`run_script_on`].
+pub fn run_script(bytes: &[u8], clock: super::Clock) -> Result<usize, String> {
+    let start = script_session(clock).map_err(|e| e.to_string())?;
+    run_script_on(&start, bytes)
 }

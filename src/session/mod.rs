@@ -189,6 +189,7 @@ pub struct Revision {
 }
 
 /// One blast view's state (see the module docs).
+#[derive(Clone)]
 pub struct Session {
     model: Model,
     cut: FractureParams,
