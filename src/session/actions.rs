@@ -17,7 +17,11 @@ use crate::sim::{ScaleMode, Units, FIELDS};
 use crate::view::Toggle;
 
 /// The largest grid (nodes per axis) a script runs.
-pub const MAX_SCRIPT_GRID: f32 = 33.0;
+pub const MAX_SCRIPT_GRID: f32 = 17.0;
+/// The most steps per frame (`max_steps_per_advance`) a script runs.
+pub const MAX_SCRIPT_STEPS: f32 = 16.0;
+/// The longest bake a script runs (simulated seconds).
+pub const MAX_SCRIPT_BAKE_SECONDS: f32 = 0.5;
 /// The largest cut a script runs.
 pub const MAX_SCRIPT_PIECES: u32 = 64;
 /// The most actions decoded from one input.
@@ -202,7 +206,12 @@ pub fn perform(s: &mut Session, action: &Action) -> Result<bool, SessionError> {
         }
         Action::SetParam(i, value) => {
             let name = FIELDS[i % FIELDS.len()].name;
-            if name == "grid_nodes" && value > MAX_SCRIPT_GRID {
+            let too_slow = match name {
+                "grid_nodes" => value > MAX_SCRIPT_GRID,
+                "max_steps_per_advance" => value > MAX_SCRIPT_STEPS,
+                _ => false,
+            };
+            if too_slow {
                 return Ok(false);
             }
             s.set_param(name, value)?;
@@ -214,7 +223,7 @@ pub fn perform(s: &mut Session, action: &Action) -> Result<bool, SessionError> {
             s.pick(x, y, w, h);
         }
         Action::Bake(seconds, fps) => {
-            if seconds * fps > 60.0 {
+            if seconds > MAX_SCRIPT_BAKE_SECONDS || seconds * fps > 60.0 {
                 return Ok(false);
             }
             s.bake(&BakeOptions {
