@@ -58,12 +58,18 @@ deps: rust-deps system-deps tools node-deps
 
 # ---- browser build ----------------------------------------------------------------------
 
+# Two builds from one source: www/pkg (WebGPU with the WebGL2 fallback) and www/pkg-webgpu
+# (WebGPU only, without wgpu's GL back end: about a quarter of the size).
 web: rust-deps tools node-deps
+	$(CARGO) build --profile $(WASM_PROFILE) --lib --target $(WASM_TARGET) --no-default-features --features web
+	rm -rf www/pkg-webgpu
+	wasm-bindgen --target web --out-dir www/pkg-webgpu $(WASM_FILE)
+	node_modules/.bin/wasm-opt -Oz www/pkg-webgpu/blastfield_bg.wasm -o www/pkg-webgpu/blastfield_bg.wasm
 	$(CARGO) build --profile $(WASM_PROFILE) --lib --target $(WASM_TARGET)
-	rm -rf www/pkg www/pkg-bench
+	rm -rf www/pkg
 	wasm-bindgen --target web --out-dir www/pkg $(WASM_FILE)
 	node_modules/.bin/wasm-opt -Oz www/pkg/blastfield_bg.wasm -o www/pkg/blastfield_bg.wasm
-	@ls -l www/pkg/blastfield_bg.wasm | awk '{printf "www/pkg/blastfield_bg.wasm: %d bytes\n", $$5}'
+	@ls -l www/pkg/blastfield_bg.wasm www/pkg-webgpu/blastfield_bg.wasm | awk '{printf "%s: %d bytes\n", $$9, $$5}'
 
 # The npm package: wasm-pack's output (bindings, .d.ts, wasm) + the widget module, packed.
 npm: rust-deps tools node-deps
@@ -95,6 +101,7 @@ lint:
 	$(CARGO) fmt --all -- --check
 	$(CARGO) clippy --release --all-targets -- $(CLIPPY_DENY)
 	$(CARGO) clippy --release --lib --target $(WASM_TARGET) -- $(CLIPPY_DENY)
+	$(CARGO) clippy --release --lib --target $(WASM_TARGET) --no-default-features --features web -- $(CLIPPY_DENY)
 	$(CARGO) clippy --release --all-targets --no-default-features -- $(CLIPPY_DENY)
 
 test-native:
@@ -150,4 +157,4 @@ docs: rust-deps system-deps
 
 clean:
 	$(CARGO) clean
-	rm -rf www/pkg www/pkg-bench
+	rm -rf www/pkg www/pkg-webgpu www/pkg-bench

@@ -1,12 +1,25 @@
-// Browser benchmark (`make bench`): sizes of the shipped wasm, time to the first frame, and
+// Browser benchmark (`make bench`): sizes of the shipped wasm builds (www/pkg: WebGPU + the
+// WebGL2 fallback, which the `wasm_webgl_*` keys also name; www/pkg-webgpu: WebGPU only),
+// time to the first frame, and
 // the core's workloads in wasm, in headless Chromium on this machine. Writes
 // target/bench-browser.json, which scripts/bench_summary.py merges into the summary.
 import { readFile, writeFile, mkdir } from 'node:fs/promises';
-import { gzipSync } from 'node:zlib';
+import zlib, { gzipSync, brotliCompressSync } from 'node:zlib';
 import { serve, launch } from './browser.mjs';
 
 const wasm = await readFile('www/pkg/blastfield_bg.wasm');
-const out = { wasm_bytes: wasm.length, wasm_gzip_bytes: gzipSync(wasm, { level: 9 }).length };
+const sizes = (bytes) => ({
+  raw: bytes.length,
+  gzip: gzipSync(bytes, { level: 9 }).length,
+  brotli: brotliCompressSync(bytes, { params: { [zlib.constants.BROTLI_PARAM_QUALITY]: 11 } }).length,
+});
+const both = sizes(wasm);
+const webgpu = sizes(await readFile('www/pkg-webgpu/blastfield_bg.wasm'));
+const out = {
+  wasm_bytes: both.raw, wasm_gzip_bytes: both.gzip, wasm_brotli_bytes: both.brotli,
+  wasm_webgl_bytes: both.raw, wasm_webgl_gzip_bytes: both.gzip,
+  wasm_webgpu_bytes: webgpu.raw, wasm_webgpu_gzip_bytes: webgpu.gzip, wasm_webgpu_brotli_bytes: webgpu.brotli,
+};
 const srv = await serve('www');
 const ctx = await launch();
 try {
