@@ -340,3 +340,17 @@ fn a_model_loaded_from_bytes_keeps_its_name_and_warnings() {
     let m = Model::from_gltf("x.glb", &glb, &NoResources).unwrap();
     assert_eq!(m.mesh.triangles.len() as u32, info.triangles);
 }
+
+#[test]
+fn a_paused_clock_resumes_where_it_stood() {
+    let mut s = teapot();
+    s.set_time_scale(1.0).unwrap();
+    s.detonate();
+    play(&mut s, 0.25);
+    let t = s.scene().sim.time();
+    s.pause_clock();
+    s.tick(60_000.0); // the first frame after a minute without drawing
+    assert_eq!(s.scene().sim.time(), t);
+    s.tick(60_000.0 + 1000.0 / 60.0);
+    assert!(s.scene().sim.time() > t);
+}

@@ -478,6 +478,12 @@ impl Session {
         steps
     }
 
+    /// Stops the frame clock: the next [`Session::tick`] advances nothing, so a view that
+    /// stopped drawing for a while (a lost GPU) resumes where it stood.
+    pub fn pause_clock(&mut self) {
+        self.timing.forget_last_frame();
+    }
+
     /// Records that a whole frame (simulation and drawing) took `ms`.
     pub fn frame_took(&mut self, ms: f64) {
         self.timing.frame_ms.add(ms);

@@ -57,6 +57,12 @@ impl Timing {
         dt
     }
 
+    /// Forgets the last frame: the next one starts the clock again (after a pause in drawing,
+    /// such as a lost GPU, the blast resumes where it stood).
+    pub fn forget_last_frame(&mut self) {
+        self.last_frame = None;
+    }
+
     /// Records that `steps` simulation steps took `ms` together.
     pub fn steps_took(&mut self, steps: u32, ms: f64) {
         if steps > 0 {

@@ -111,9 +111,21 @@ impl Gpu {
         self.config.width as f32 / self.config.height.max(1) as f32
     }
 
-    /// Whether the device was lost (driver reset, tab in the background too long).
+    /// Whether the device was lost (driver reset, tab in the background too long, a WebGL
+    /// context taken away): nothing is drawn until a new `Gpu` replaces this one.
     pub fn is_lost(&self) -> bool {
         self.lost.load(Ordering::Relaxed)
+    }
+
+    /// Marks the device lost (the page saw `webglcontextlost`, which wgpu does not report).
+    pub fn mark_lost(&self) {
+        self.lost.store(true, Ordering::Relaxed);
+    }
+
+    /// Destroys the device, as a driver reset would (for tests of the recovery).
+    pub fn destroy_device(&self) {
+        self.device.destroy();
+        self.mark_lost();
     }
 
     /// Brings the renderer up to date with `session`'s model and cut: a new model drops the

@@ -101,6 +101,33 @@ fn now_ms() -> f64 {
         .map_or(0.0, |p| p.now())
 }
 
+/// Panics with `message`: the page's and the widget's recovery from a panic is tested with
+/// it (a panic poisons the module instance; they start a fresh one and rebuild their views).
+#[wasm_bindgen]
+pub fn self_test_panic(message: String) {
+    panic!("{message}");
+}
+
+/// A canvas's GPU side, made ready apart from any view: after a lost device or WebGL context
+/// the page makes a new one and hands it to [`BlastView::restore_gpu`], which keeps the
+/// simulation as it was.
+#[wasm_bindgen]
+pub struct GpuContext {
+    gpu: Gpu,
+}
+
+#[wasm_bindgen]
+impl GpuContext {
+    /// Opens `canvas` with `backend` (`"auto"`, `"webgpu"` or `"webgl"`).
+    ///
+    /// The promise rejects with a readable message when no adapter or device can be had.
+    pub async fn create(canvas: HtmlCanvasElement, backend: String) -> Result<GpuContext, JsValue> {
+        Ok(GpuContext {
+            gpu: Gpu::new(canvas, &backend).await?,
+        })
+    }
+}
+
 /// One blast view on one canvas.
 #[wasm_bindgen]
 pub struct BlastView {
@@ -116,10 +143,44 @@ impl BlastView {
     /// The promise rejects with a readable message when no adapter or device can be had.
     pub async fn create(canvas: HtmlCanvasElement, backend: String) -> Result<BlastView, JsValue> {
         let gpu = Gpu::new(canvas, &backend).await?;
+        Self::with_gpu(GpuContext { gpu })
+    }
+
+    /// A view with the built-in teapot on a context made by [`GpuContext::create`].
+    ///
+    /// # Errors
+    /// Not expected (the teapot and the defaults are valid).
+    pub fn with_gpu(context: GpuContext) -> Result<BlastView, JsValue> {
+        let gpu = context.gpu;
         let mut session = Session::new(now_ms).map_err(err)?;
         session.set_aspect(gpu.aspect());
         session.frame_model();
         Ok(BlastView { gpu, session })
+    }
+
+    /// Whether the GPU device or WebGL context is lost; [`BlastView::frame`] draws nothing and
+    /// the simulation waits until [`BlastView::restore_gpu`].
+    pub fn gpu_lost(&self) -> bool {
+        self.gpu.is_lost()
+    }
+
+    /// Tells the view its WebGL context was lost (the canvas's `webglcontextlost` event).
+    pub fn mark_gpu_lost(&self) {
+        self.gpu.mark_lost();
+    }
+
+    /// Destroys the GPU device as a driver reset would, to test the recovery.
+    pub fn lose_gpu_for_test(&self) {
+        self.gpu.destroy_device();
+    }
+
+    /// Replaces the lost GPU side by `context` and goes on with the same simulation, camera
+    /// and parameters; the model is uploaded again at the next frame. Returns whether the
+    /// model has a base-colour image to decode and hand back ([`BlastView::set_texture`]).
+    pub fn restore_gpu(&mut self, context: GpuContext) -> bool {
+        self.gpu = context.gpu;
+        self.session.set_aspect(self.gpu.aspect());
+        self.session.model().texture.is_some()
     }
 
     /// `"webgpu"` or `"webgl"`.
@@ -352,13 +413,15 @@ impl BlastView {
     }
 
     /// Advances the simulation by the time since the previous call (`now` in ms, e.g. the
-    /// requestAnimationFrame timestamp) and draws a frame.
+    /// requestAnimationFrame timestamp) and draws a frame. While the GPU is lost
+    /// ([`BlastView::gpu_lost`]) it does neither: the blast waits for the new context.
     ///
     /// # Errors
-    /// When the GPU device was lost: the message asks to reload.
+    /// The canvas could not provide a frame.
     pub fn frame(&mut self, now: f64) -> Result<(), JsValue> {
         if self.gpu.is_lost() {
-            return Err(err("the GPU device was lost (driver reset or tab in the background too long); reload the page"));
+            self.session.pause_clock();
+            return Ok(());
         }
         let t0 = now_ms();
         self.session.tick(now);
