@@ -131,8 +131,12 @@ impl GpuContext {
 /// One blast view on one canvas.
 #[wasm_bindgen]
 pub struct BlastView {
-    gpu: Gpu,
+    /// `None` while released ([`BlastView::release_gpu`]).
+    gpu: Option<Gpu>,
     session: Session,
+    /// The last GPU's backend and adapter (kept while released).
+    backend: String,
+    adapter: String,
 }
 
 #[wasm_bindgen]
@@ -155,49 +159,71 @@ impl BlastView {
         let mut session = Session::new(now_ms).map_err(err)?;
         session.set_aspect(gpu.aspect());
         session.frame_model();
-        Ok(BlastView { gpu, session })
+        Ok(BlastView {
+            backend: gpu.backend.clone(),
+            adapter: gpu.adapter.clone(),
+            gpu: Some(gpu),
+            session,
+        })
     }
 
     /// Whether the GPU device or WebGL context is lost; [`BlastView::frame`] draws nothing and
     /// the simulation waits until [`BlastView::restore_gpu`].
     pub fn gpu_lost(&self) -> bool {
-        self.gpu.is_lost()
+        self.gpu.as_ref().is_none_or(Gpu::is_lost)
     }
 
     /// Tells the view its WebGL context was lost (the canvas's `webglcontextlost` event).
     pub fn mark_gpu_lost(&self) {
-        self.gpu.mark_lost();
+        if let Some(gpu) = &self.gpu {
+            gpu.mark_lost();
+        }
     }
 
     /// Destroys the GPU device as a driver reset would, to test the recovery.
     pub fn lose_gpu_for_test(&self) {
-        self.gpu.destroy_device();
+        if let Some(gpu) = &self.gpu {
+            gpu.destroy_device();
+        }
+    }
+
+    /// Gives the GPU side up (a view out of sight frees its context for others); the session
+    /// stays, and [`BlastView::restore_gpu`] draws it again.
+    pub fn release_gpu(&mut self) {
+        self.gpu = None;
+        self.session.pause_clock();
     }
 
     /// Replaces the lost GPU side by `context` and goes on with the same simulation, camera
     /// and parameters; the model is uploaded again at the next frame. Returns whether the
     /// model has a base-colour image to decode and hand back ([`BlastView::set_texture`]).
     pub fn restore_gpu(&mut self, context: GpuContext) -> bool {
-        self.gpu = context.gpu;
-        self.session.set_aspect(self.gpu.aspect());
+        let gpu = context.gpu;
+        self.session.set_aspect(gpu.aspect());
+        self.backend.clone_from(&gpu.backend);
+        self.adapter.clone_from(&gpu.adapter);
+        self.gpu = Some(gpu);
         self.session.model().texture.is_some()
     }
 
     /// `"webgpu"` or `"webgl"`.
     pub fn backend(&self) -> String {
-        self.gpu.backend.clone()
+        self.backend.clone()
     }
 
     /// The adapter's name and driver, as the browser reports them.
     pub fn adapter(&self) -> String {
-        self.gpu.adapter.clone()
+        self.adapter.clone()
     }
 
     /// Resizes the drawing buffer to `width × height` device pixels, clamped to the device's
     /// largest texture; returns the size used as `[width, height]`.
     pub fn resize(&mut self, width: u32, height: u32) -> Vec<u32> {
-        let (w, h) = self.gpu.resize(width, height);
-        self.session.set_aspect(self.gpu.aspect());
+        let Some(gpu) = &mut self.gpu else {
+            return vec![width.max(1), height.max(1)];
+        };
+        let (w, h) = gpu.resize(width, height);
+        self.session.set_aspect(gpu.aspect());
         vec![w, h]
     }
 
@@ -419,13 +445,13 @@ impl BlastView {
     /// # Errors
     /// The canvas could not provide a frame.
     pub fn frame(&mut self, now: f64) -> Result<(), JsValue> {
-        if self.gpu.is_lost() {
+        let Some(gpu) = self.gpu.as_mut().filter(|g| !g.is_lost()) else {
             self.session.pause_clock();
             return Ok(());
-        }
+        };
         let t0 = now_ms();
         self.session.tick(now);
-        self.gpu.draw(&self.session)?;
+        gpu.draw(&self.session)?;
         self.session.frame_took(now_ms() - t0);
         Ok(())
     }
@@ -442,8 +468,8 @@ impl BlastView {
         }
         to_js(&WithGpu {
             stats: self.session.stats(),
-            backend: &self.gpu.backend,
-            adapter: &self.gpu.adapter,
+            backend: &self.backend,
+            adapter: &self.adapter,
         })
     }
 
@@ -480,7 +506,9 @@ impl BlastView {
     /// Hands over the decoded base-colour image (RGBA8, `width × height`). Returns false
     /// when the device cannot hold it.
     pub fn set_texture(&mut self, width: u32, height: u32, rgba: &[u8]) -> bool {
-        self.gpu.set_texture(&self.session, width, height, rgba)
+        self.gpu
+            .as_mut()
+            .is_some_and(|gpu| gpu.set_texture(&self.session, width, height, rgba))
     }
 
     /// Bakes the current scene into a `.glb` with one node per fragment and one animation
