@@ -589,3 +589,22 @@ mod teapot {
         assert!(f.fragments.len() >= 20_000);
     }
 }
+
+/// The render mesh holds what it uses: in wasm every reserved byte is memory the page keeps
+/// (the upper-bound reservation once held 2.7× the teapot's vertices).
+#[test]
+fn the_cut_keeps_no_reserved_slack() {
+    let mesh = blastfield::model::teapot_default();
+    let f = fracture(&mesh, &FractureParams::default()).unwrap();
+    let r = &f.render;
+    let slack = |cap: usize, len: usize| cap <= len + len / 32 + 16;
+    assert!(
+        slack(r.positions.capacity(), r.positions.len()),
+        "{} of {}",
+        r.positions.capacity(),
+        r.positions.len()
+    );
+    assert!(slack(r.colors.capacity(), r.colors.len()));
+    assert!(slack(r.crack.capacity(), r.crack.len()));
+    assert!(slack(r.indices.capacity(), r.indices.len()));
+}

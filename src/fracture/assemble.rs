@@ -523,6 +523,7 @@ impl Assembly<'_> {
             frag.island = numbering.island[f];
             fragments.push(frag);
         }
+        e.render.shrink_to_fit();
         (e.render, fragments)
     }
 
@@ -603,13 +604,12 @@ struct Emitter<'a, 'b> {
 
 impl<'a, 'b> Emitter<'a, 'b> {
     fn new(asm: &'b Assembly<'a>, ngeo: usize, ntris: usize, walls: usize, shell: bool) -> Self {
-        // Exact index count, vertex upper bound (three per outer triangle): reserving once
-        // avoids regrowth copies, and pages never written cost nothing.
+        // Exact index count; vertices about one per outer triangle per layer (a fragment's
+        // surface shares its corners: 0.94 on the teapot at 86 pieces) plus four per wall
+        // quad. Three per triangle, the upper bound, reserved 2.7× what the teapot needs, and
+        // in wasm reserved memory is memory: the end of `emit` trims what is left over.
         let layers = if shell { 2 } else { 1 };
-        let (est_v, est_i) = (
-            layers * 3 * ntris + 4 * walls,
-            layers * 3 * ntris + 6 * walls,
-        );
+        let (est_v, est_i) = (layers * ntris + 4 * walls, layers * 3 * ntris + 6 * walls);
         Self {
             asm,
             render: RenderMesh::with_capacity(est_v, est_i),

@@ -215,6 +215,20 @@ impl RenderMesh {
         }
     }
 
+    /// Gives back the capacity reserved beyond what was used.
+    fn shrink_to_fit(&mut self) {
+        self.positions.shrink_to_fit();
+        self.normals.shrink_to_fit();
+        self.uvs.shrink_to_fit();
+        self.colors.shrink_to_fit();
+        self.fragment.shrink_to_fit();
+        self.kind.shrink_to_fit();
+        self.crack.shrink_to_fit();
+        self.material.shrink_to_fit();
+        self.indices.shrink_to_fit();
+        self.triangle_source.shrink_to_fit();
+    }
+
     #[allow(clippy::too_many_arguments)]
     fn push(
         &mut self,
