@@ -83,19 +83,80 @@
 //   frame          after each drawn frame; detail.time: the frame's timestamp.
 // Pointer: drag orbits, right- or shift-drag pans, the wheel zooms; pointercancel (the browser
 // took the pointer) ends a drag without a click.
-import init, { BlastView, last_panic, parameter_table, unit_names } from './pkg/blastfield.js';
+import * as firstInstance from './pkg/blastfield.js';
 
-let wasmReady = null;
-const ensureWasm = () => (wasmReady ??= init());
+// The bindings in use. A panic poisons a wasm instance for good, so recovery imports the
+// bindings again under another URL: a new module record, hence a new instance with fresh
+// memory (the old one stays in the module map until the page is reloaded).
+const BINDINGS_URL = new URL('./pkg/blastfield.js', import.meta.url).href;
+let bindings = firstInstance;
+let bindingsReady = null;
+let instances = 1;
+let swapping = null; // the import of a fresh instance, while it runs
+let stopped = null; // the message, once repeated panics stopped the automatic restarts
+let autoRestarts = []; // when the last automatic restarts happened (ms)
+const elements = new Set(); // the connected <blast-view> elements
+
+async function ensureWasm() {
+  while (swapping) await swapping.catch(() => {});
+  if (stopped) throw new Error(`${stopped} (call BlastViewElement.restart() to start again)`);
+  return (bindingsReady ??= bindings.default());
+}
+
+/** The panic behind `e`, if there was one: the instance's last_panic(), or a trap. */
+function panicOf(e) {
+  let text = null;
+  try { text = bindingsReady ? bindings.last_panic() ?? null : null; } catch { /* a poisoned instance may throw here too */ }
+  if (text) return text;
+  return typeof WebAssembly !== 'undefined' && e instanceof WebAssembly.RuntimeError ? message(e) : null;
+}
+
+/** A panic happened: every element drops its view and fires `error`; then, unless panics keep
+ *  coming (3 in 30 s), all are rebuilt on a fresh instance. */
+function panicked(text) {
+  if (swapping) return swapping;
+  const now = performance.now();
+  autoRestarts = autoRestarts.filter((t) => now - t < 30_000);
+  const again = autoRestarts.length < 3;
+  if (again) autoRestarts.push(now);
+  else stopped = `stopped after repeated internal errors: ${text}`;
+  const shown = again ? `internal error, the view restarts: ${text}` : `internal error, stopped after repeated failures: ${text}`;
+  const crashed = [...elements];
+  for (const el of crashed) el._crash(shown);
+  return again ? restartAll() : Promise.resolve(false);
+}
+
+/** A fresh module instance, then every connected element's view rebuilt from its attributes
+ *  and the model it last loaded. Resolves to true when every view is loaded again. */
+async function restartAll() {
+  for (const el of elements) el._crash(null);
+  const task = (async () => {
+    const fresh = await import(`${BINDINGS_URL}?instance=${++instances}`);
+    await fresh.default();
+    bindings = fresh;
+    bindingsReady = Promise.resolve();
+  })();
+  swapping = task;
+  try { await task; } finally { swapping = null; }
+  const results = await Promise.allSettled([...elements].map((el) => el._resume()));
+  return results.every((r) => r.status === 'fulfilled');
+}
+
+// Views out of sight give their GPU context up (browsers keep only about 16 WebGL contexts
+// alive) and stop simulating; they take a new one when they come back.
+const sight = typeof IntersectionObserver === 'function'
+  ? new IntersectionObserver((entries) => { for (const e of entries) e.target._seen(e.isIntersecting); }, { rootMargin: '25%' })
+  : null;
 
 const STYLE = `
 :host { display: block; position: relative; width: 100%; height: 300px; contain: content; }
 canvas { display: block; width: 100%; height: 100%; touch-action: none; outline: none; }
 .bar { position: absolute; left: 8px; bottom: 8px; display: flex; gap: 6px; align-items: center; }
 .pace { font: 11px system-ui, sans-serif; color: #ddd; text-shadow: 0 0 2px #000; }
-.bar[hidden], .err[hidden], .drop[hidden] { display: none; }
+.bar[hidden], .err[hidden], .drop[hidden], .notice[hidden] { display: none; }
 button { font: 12px system-ui, sans-serif; padding: 3px 9px; border-radius: 4px; border: 1px solid #888; background: #2b2f36cc; color: #eee; cursor: pointer; }
 .err { position: absolute; inset: auto 8px 8px 8px; padding: 6px 8px; font: 12px system-ui, sans-serif; color: #fff; background: #6b1f24e6; border-radius: 4px; white-space: pre-wrap; }
+.notice { position: absolute; left: 50%; top: 12px; transform: translateX(-50%); max-width: calc(100% - 24px); padding: 6px 10px; font: 12px system-ui, sans-serif; color: #eee; background: #20242bdd; border: 1px solid #777; border-radius: 4px; }
 .drop { position: absolute; inset: 0; display: grid; place-items: center; background: #0009; color: #eee; font: 16px system-ui, sans-serif; pointer-events: none; }
 `;
 
@@ -119,26 +180,63 @@ export class BlastViewElement extends HTMLElement {
   /** Elements currently holding a live view (for leak checks). */
   static live = 0;
 
+  /** Re-instantiates the wasm module and rebuilds every <blast-view> on the page from its
+   *  attributes and the model it last loaded (what a panic does by itself; also after repeated
+   *  panics stopped the automatic restarts). Resolves to true when every view is loaded. */
+  static async restart() {
+    while (swapping) await swapping.catch(() => {});
+    stopped = null;
+    autoRestarts = [];
+    return restartAll();
+  }
+
+  /** Test hook: makes the wasm module panic with `message`, as a bug would, so that the
+   *  recovery can be tested. Resolves (as restart()) once the views are rebuilt. */
+  static async selfTestPanic(message) {
+    await ensureWasm();
+    try {
+      bindings.self_test_panic(String(message));
+    } catch (e) {
+      const panic = panicOf(e);
+      if (panic) return panicked(panic);
+      throw e;
+    }
+    return false;
+  }
+
   constructor() {
     super();
     const root = this.attachShadow({ mode: 'open' });
     root.innerHTML = `<style>${STYLE}</style><canvas part="canvas"></canvas>
       <div class="bar" part="controls" hidden><button data-act="detonate">Detonate</button><button data-act="reset">Reset</button><span class="pace" part="pace"></span></div>
       <div class="drop" part="drop-hint" hidden>Drop a .glb, or a .gltf with its .bin and images</div>
+      <div class="notice" part="notice" role="status" hidden></div>
       <div class="err" part="error" role="alert" hidden></div>`;
     this._bar = root.querySelector('.bar');
     this._err = root.querySelector('.err');
     this._pace = root.querySelector('.pace');
     this._drop = root.querySelector('.drop');
+    this._notice = root.querySelector('.notice');
     this._bar.addEventListener('click', (e) => {
       const act = e.target?.dataset?.act;
       if (act === 'detonate') this.detonate();
       else if (act === 'reset') this.reset();
     });
     this._wireDrop();
+    this._wireCanvas(root.querySelector('canvas'));
+    // After a failed attempt at a new GPU context, the user's next action tries again.
+    for (const type of ['pointerdown', 'keydown']) this.addEventListener(type, () => { if (this._gpu === 'lost') this._rebuildGpu(); });
     this._view = null;
     this._raf = 0;
+    this._loopToken = 0;
     this._generation = 0;
+    this._gpu = null; // 'active' | 'lost' (waiting for a new context) | 'released' (out of sight)
+    this._gpuTask = null;
+    this._retryTimer = 0;
+    this._visible = !sight; // known once the IntersectionObserver has reported
+    this._whenSeen = null;
+    this._loaded = undefined; // the model last loaded (null: the teapot), for a rebuild
+    this._resumeState = null;
     this._settled = false;
     this._quiet = null; // the attribute being written by the element itself (not to be applied)
     this._batch = false;
@@ -156,7 +254,7 @@ export class BlastViewElement extends HTMLElement {
   get blastPoint() { return this._view ? [...this._view.blast_point()] : null; }
   get paused() { return this._view ? this._view.paused() : false; }
   get parameterTable() { return this._table ?? []; }
-  get unitNames() { return wasmReady && this._table ? unit_names() : []; }
+  get unitNames() { return bindingsReady && this._table ? bindings.unit_names() : []; }
 
   get effectiveParams() {
     const out = {};
@@ -191,11 +289,16 @@ export class BlastViewElement extends HTMLElement {
     this._label();
     this._bar.hidden = !this.hasAttribute('controls');
     this._connected = true;
+    elements.add(this);
+    sight?.observe(this);
     this._restart();
   }
 
   disconnectedCallback() {
     this._connected = false;
+    elements.delete(this);
+    sight?.unobserve(this);
+    this._visible = !sight;
     this._stop();
   }
 
@@ -292,63 +395,90 @@ export class BlastViewElement extends HTMLElement {
       if (!this._view) throw new Error('the widget is not connected');
       const generation = this._generation;
       const file = await readSource(source);
-      const view = this._view;
-      if (generation !== this._generation || !view) throw new Error('the widget was restarted while loading');
-      this._configureCut();
-      const info = file ? view.load_gltf(file.name, file.bytes, file.names, file.extra) : view.load_teapot();
-      this._err.hidden = true;
-      const textureProblem = info.texture ? await this._applyTexture(view) : null;
-      if (this._view !== view) throw new Error('the widget was restarted while loading');
-      this._applyBlast();
-      this._applyPace();
-      this._applyShow();
-      this._write('src', typeof source === 'string' && source !== '' ? source : null);
-      this.dispatchEvent(new CustomEvent('load', { detail: info }));
-      this._blastMoved('load');
-      if (textureProblem) this._fail(textureProblem);
-      if (this.hasAttribute('autoplay') && !reducedMotion()) this.detonate();
-      return info;
+      return await this._install(file, generation, { src: typeof source === 'string' && source !== '' ? source : null });
     } catch (e) {
       this._fail(e);
       throw e;
     }
   }
 
-  _restart() {
-    this._ready = this._start();
+  /** Puts a read model into the view. `resume`: a rebuild after a panic, which keeps the src
+   *  attribute and the error box as they are and puts the blast back where it was. */
+  async _install(file, generation, { src = null, resume = null } = {}) {
+    const view = this._view;
+    if (generation !== this._generation || !view) throw new Error('the widget was restarted while loading');
+    this._configureCut();
+    const info = file ? view.load_gltf(file.name, file.bytes, file.names, file.extra) : view.load_teapot();
+    if (!resume) this._err.hidden = true;
+    const textureProblem = info.texture ? await this._applyTexture(view) : null;
+    if (this._view !== view) throw new Error('the widget was restarted while loading');
+    this._loaded = file;
+    this._applyBlast();
+    if (resume?.point) { try { view.set_blast(...resume.point); } catch { /* the model's own point stays */ } }
+    this._applyPace();
+    this._applyShow();
+    if (!resume) this._write('src', src);
+    this.dispatchEvent(new CustomEvent('load', { detail: info }));
+    this._blastMoved('load');
+    if (textureProblem) this._fail(textureProblem);
+    if (this.hasAttribute('autoplay') && !reducedMotion()) this.detonate();
+    return info;
+  }
+
+  _restart(resume = null) {
+    this._ready = this._start(resume);
     this._ready.catch(() => {}); // reported through the error event
   }
 
-  async _start() {
+  /** Starts the view once the element is in sight (or near it): a view out of sight holds no
+   *  GPU context. `resume`: what a rebuild after a panic puts back. */
+  async _start(resume) {
     const generation = ++this._generation;
-    const canvas = this.shadowRoot.querySelector('canvas');
     try {
       await ensureWasm();
-      this._resize(canvas);
-      const view = await BlastView.create(canvas, this.getAttribute('backend') || 'auto');
-      if (generation !== this._generation || !this.isConnected) { view.free(); return undefined; }
+      if (!this._visible) await new Promise((res) => { this._whenSeen = res; });
+      if (generation !== this._generation || !this.isConnected) return undefined;
+      const wasm = bindings, canvas = this._canvas();
+      this._fit(canvas);
+      const backend = this.getAttribute('backend') || 'auto';
+      this._canvasBackend = backend;
+      const view = wasm.BlastView.with_gpu(await wasm.GpuContext.create(canvas, backend));
+      if (generation !== this._generation || !this.isConnected || wasm !== bindings) { view.free(); return undefined; }
       this._view = view;
+      this._gpu = 'active';
+      this._canvasBackend = view.backend();
       BlastViewElement.live++;
-      this._table = parameter_table();
-      this._observer = new ResizeObserver(() => this._resize(canvas));
+      this._table = wasm.parameter_table();
+      this._observer = new ResizeObserver(() => this._resize(this._canvas()));
       this._observer.observe(this);
-      this._wirePointer(canvas);
       if (this.hasAttribute('units')) view.set_units(this.getAttribute('units'));
       if (this.hasAttribute('mode')) view.set_mode(this.getAttribute('mode'));
       this._applyParams(parseParams(this.getAttribute('params') ?? ''));
-      this._loop(generation);
+      this._run();
+      if (!this._visible) this._hide(); // it left the viewport while the context was made
     } catch (e) {
       this._fail(e);
       throw e;
+    }
+    if (resume && resume.file !== undefined) {
+      try { return await this._install(resume.file, generation, { resume }); } catch (e) { this._fail(e); throw e; }
     }
     return this.load(this.getAttribute('src')); // reports its own failure
   }
 
-  _loop(generation) {
+  /** The frame loop, while the view has a GPU context: draws, watches for a lost device and
+   *  for a panic. */
+  _run() {
+    this._halt();
+    const token = this._loopToken;
     const loop = (t) => {
-      if (!this._view || generation !== this._generation) return;
+      const view = this._view;
+      if (!view || token !== this._loopToken) return;
       try {
-        this._view.frame(t);
+        if (view.gpu_lost()) { this._lost(); return; }
+        view.frame(t);
+        const panic = bindings.last_panic();
+        if (panic) { panicked(panic); return; }
       } catch (e) { this._fail(e); return; }
       this._raf = requestAnimationFrame(loop);
       this.dispatchEvent(new CustomEvent('frame', { detail: { time: t } }));
@@ -357,36 +487,190 @@ export class BlastViewElement extends HTMLElement {
     this._raf = requestAnimationFrame(loop);
   }
 
-  _stop() {
-    this._generation++;
+  _halt() {
+    this._loopToken++;
     cancelAnimationFrame(this._raf);
     this._raf = 0;
+  }
+
+  _stop() {
+    this._generation++;
+    this._halt();
     this._observer?.disconnect();
     this._observer = null;
-    this._unwire?.();
-    this._unwire = null;
     if (this._view) {
       this._view.free();
       this._view = null;
       BlastViewElement.live--;
     }
-    // A fresh canvas for the next start: the old one, and its GL/WebGPU context, become
-    // garbage with the freed view. (Forcing WEBGL_lose_context here would fire the context's
-    // lost event into the already freed renderer.)
-    const old = this.shadowRoot.querySelector('canvas');
+    this._endGpu();
+  }
+
+  /** After a panic (`text`: the message to report) or before a restart (null): drops the view
+   *  without running code in the old instance, keeping what a rebuild needs. */
+  _crash(text) {
+    if (this._view || this._loaded !== undefined) this._resumeState = { file: this._loaded, point: this._point };
+    this._generation++;
+    this._halt();
+    this._observer?.disconnect();
+    this._observer = null;
+    if (this._view) {
+      // free() would run the old instance's destructors; this only unregisters the wrapper.
+      if (typeof this._view.__destroy_into_raw === 'function') this._view.__destroy_into_raw();
+      this._view = null;
+      BlastViewElement.live--;
+    }
+    this._endGpu();
+    if (text === null) return;
+    const shown = this.dispatchEvent(new CustomEvent('error', { detail: { message: text, panic: true }, cancelable: true }));
+    this._err.textContent = text;
+    this._err.hidden = !shown;
+  }
+
+  /** The rebuild on a fresh instance (see restartAll). */
+  _resume() {
+    if (!this._connected) return Promise.resolve();
+    const resume = this._resumeState;
+    this._resumeState = null;
+    this._restart(resume);
+    return this._ready;
+  }
+
+  _endGpu() {
+    clearTimeout(this._retryTimer);
+    this._gpu = null;
+    this._gpuTask = null;
+    this._notice.hidden = true;
+    this._freshCanvas();
+  }
+
+  _canvas() { return this.shadowRoot.querySelector('canvas'); }
+
+  /** Replaces the canvas by a fresh one, first freeing the old one's WebGL context at once (a
+   *  browser keeps only about 16 alive; garbage collection would free it only later). */
+  _freshCanvas() {
+    const old = this._canvas();
+    old._unwire?.();
+    const gl = this._canvasBackend === 'webgl' ? old.getContext('webgl2') : null;
+    if (gl && !gl.isContextLost()) gl.getExtension('WEBGL_lose_context')?.loseContext();
+    this._canvasBackend = null;
     const fresh = document.createElement('canvas');
     fresh.setAttribute('part', 'canvas');
     old.replaceWith(fresh);
+    this._wireCanvas(fresh);
+    return fresh;
+  }
+
+  /** The IntersectionObserver's report. */
+  _seen(visible) {
+    this._visible = visible;
+    if (visible && this._whenSeen) { this._whenSeen(); this._whenSeen = null; }
+    if (!this._view) return;
+    if (!visible) this._hide();
+    else if (this._gpu === 'released') this._rebuildGpu();
+  }
+
+  /** Out of sight: no simulation, no drawing, no GPU context. */
+  _hide() {
+    if (!this._view || this._gpu === 'released') return;
+    this._halt();
+    clearTimeout(this._retryTimer);
+    if (this._gpu === 'active') this._view.release_gpu();
+    this._gpu = 'released';
+    this._notice.hidden = true;
+    this._freshCanvas();
+  }
+
+  /** The device or the WebGL context was lost: drop the GPU side (the simulation stays) and
+   *  make a new one, at once on WebGPU, on `webglcontextrestored` on WebGL (or after a while
+   *  on a fresh canvas, if the browser does not restore it). */
+  _lost() {
+    if (!this._view || this._gpu !== 'active') return;
+    this._halt();
+    const backend = this._view.backend();
+    this._view.mark_gpu_lost();
+    this._view.release_gpu();
+    this._gpu = 'lost';
+    this._say('GPU context lost — restoring…');
+    this.dispatchEvent(new CustomEvent('gpu-lost', { detail: { backend } }));
+    if (backend === 'webgl') this._retryLater(); else this._rebuildGpu();
+  }
+
+  _retryLater() {
+    clearTimeout(this._retryTimer);
+    this._retryTimer = setTimeout(() => { if (this._gpu === 'lost') this._rebuildGpu(); }, 3000);
+  }
+
+  _say(text) {
+    this._notice.textContent = text;
+    this._notice.hidden = false;
+  }
+
+  /** A new GPU context for the released or lost view: the same simulation, camera and
+   *  parameters go on; the model's texture is decoded again. Resolves to whether it worked. */
+  _rebuildGpu() {
+    if (this._gpuTask || !this._view || this._gpu === 'active') return this._gpuTask ?? Promise.resolve(this._gpu === 'active');
+    clearTimeout(this._retryTimer);
+    const view = this._view, generation = this._generation, wasLost = this._gpu === 'lost', wasm = bindings;
+    const current = () => generation === this._generation && this._view === view;
+    const task = (async () => {
+      let canvas = this._canvas();
+      const gl = this._canvasBackend === 'webgl' ? canvas.getContext('webgl2') : null;
+      if (gl?.isContextLost()) canvas = this._freshCanvas();
+      this._fit(canvas);
+      const backend = view.backend();
+      this._canvasBackend = backend;
+      let context;
+      try {
+        context = await wasm.GpuContext.create(canvas, backend);
+      } catch (e) {
+        if (current()) this._gpuFailed(e);
+        return false;
+      }
+      if (!current()) { context.free(); return false; }
+      const textured = view.restore_gpu(context);
+      this._gpu = 'active';
+      this._resize(canvas);
+      const problem = textured ? await this._applyTexture(view) : null;
+      if (!current() || this._gpu !== 'active') return false;
+      if (!this._visible) { this._hide(); return false; }
+      this._notice.hidden = true;
+      this._run();
+      if (wasLost) this.dispatchEvent(new CustomEvent('gpu-restored', { detail: { backend } }));
+      if (problem) this._fail(problem);
+      return true;
+    })();
+    this._gpuTask = task;
+    task.finally(() => { if (this._gpuTask === task) this._gpuTask = null; }).catch(() => {});
+    return task;
+  }
+
+  /** No new context could be had: say so, and try again in a few seconds or on the user's
+   *  next pointer or key press on the element. */
+  _gpuFailed(e) {
+    if (!this._visible) { this._gpu = 'released'; this._notice.hidden = true; return; }
+    this._gpu = 'lost';
+    this._say(`No GPU context could be had (${message(e)}). Trying again every few seconds — click or press a key here to try now.`);
+    this._retryLater();
+  }
+
+  /** Sizes the drawing buffer to the canvas's size on screen (before a context is made). */
+  _fit(canvas) {
+    const dpr = window.devicePixelRatio || 1;
+    canvas.width = Math.max(1, Math.round(canvas.clientWidth * dpr));
+    canvas.height = Math.max(1, Math.round(canvas.clientHeight * dpr));
   }
 
   _resize(canvas) {
     const dpr = window.devicePixelRatio || 1;
     const w = Math.max(1, Math.round(canvas.clientWidth * dpr)), h = Math.max(1, Math.round(canvas.clientHeight * dpr));
     const [cw, ch] = this._view ? this._view.resize(w, h) : [w, h];
-    canvas.width = cw; canvas.height = ch;
+    if (canvas.width !== cw) canvas.width = cw;
+    if (canvas.height !== ch) canvas.height = ch;
   }
 
-  _wirePointer(canvas) {
+  /** The pointer (orbit, pan, zoom, pick) and the WebGL context's loss and restoration. */
+  _wireCanvas(canvas) {
     let drag = null;
     const down = (e) => {
       canvas.setPointerCapture(e.pointerId);
@@ -412,10 +696,16 @@ export class BlastViewElement extends HTMLElement {
     const cancel = () => { drag = null; };
     const wheel = (e) => { e.preventDefault(); this._view?.zoom(Math.exp(e.deltaY * 0.001)); };
     const menu = (e) => e.preventDefault();
-    const handlers = { pointerdown: down, pointermove: move, pointerup: up, pointercancel: cancel, contextmenu: menu };
+    // wgpu does not see a lost WebGL context; preventDefault() lets the browser restore it.
+    const lost = (e) => { e.preventDefault(); this._lost(); };
+    const restored = () => { if (this._gpu === 'lost') this._rebuildGpu(); };
+    const handlers = {
+      pointerdown: down, pointermove: move, pointerup: up, pointercancel: cancel, contextmenu: menu,
+      webglcontextlost: lost, webglcontextrestored: restored,
+    };
     for (const [type, f] of Object.entries(handlers)) canvas.addEventListener(type, f);
     canvas.addEventListener('wheel', wheel, { passive: false });
-    this._unwire = () => {
+    canvas._unwire = () => {
       for (const [type, f] of Object.entries(handlers)) canvas.removeEventListener(type, f);
       canvas.removeEventListener('wheel', wheel);
     };
@@ -447,6 +737,7 @@ export class BlastViewElement extends HTMLElement {
 
   /** Decodes the model's base-colour image and hands it to the view; a problem → its text. */
   async _applyTexture(view) {
+    if (view.gpu_lost()) return null; // handed over when the view has a GPU context again
     try {
       const bitmap = await createImageBitmap(new Blob([view.texture_bytes()], { type: view.texture_mime() }));
       const c = new OffscreenCanvas(bitmap.width, bitmap.height);
@@ -454,7 +745,7 @@ export class BlastViewElement extends HTMLElement {
       g.drawImage(bitmap, 0, 0);
       bitmap.close();
       const img = g.getImageData(0, 0, c.width, c.height);
-      if (this._view !== view) return null;
+      if (this._view !== view || view.gpu_lost()) return null;
       if (!view.set_texture(img.width, img.height, new Uint8Array(img.data.buffer))) {
         return `the model's texture (${img.width}×${img.height}) is too large for this GPU; drawn without it`;
       }
@@ -554,8 +845,9 @@ export class BlastViewElement extends HTMLElement {
   }
 
   _fail(e) {
-    const panic = typeof last_panic === 'function' && wasmReady ? last_panic() : null;
-    const text = panic ? `${message(e)} (internal error: ${panic})` : message(e);
+    const panic = panicOf(e);
+    if (panic) { panicked(panic); return; }
+    const text = message(e);
     const shown = this.dispatchEvent(new CustomEvent('error', { detail: { message: text }, cancelable: true }));
     this._err.textContent = text;
     this._err.hidden = !shown;

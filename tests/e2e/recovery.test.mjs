@@ -1,0 +1,201 @@
+// Recovery in headless Chromium: a lost GPU context (WebGL: WEBGL_lose_context; WebGPU: the
+// device destroyed as a driver reset would) is rebuilt within 2 s and the same simulation goes
+// on; a device that cannot be had is said in words and tried again on the user's next action;
+// a panic fires `error` on every widget and rebuilds them all on a fresh module instance.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { access, mkdir, writeFile } from 'node:fs/promises';
+import { serve, launch, decodePng, changedFraction, octahedronGlb } from './browser.mjs';
+
+let srv, ctx;
+before(async () => {
+  await access('www/pkg/blastfield_bg.wasm').catch(() => { throw new Error('www/pkg is missing: run `make web` first'); });
+  await mkdir('target/artifacts', { recursive: true });
+  srv = await serve('www');
+  ctx = await launch();
+});
+after(async () => { await ctx?.close(); await srv?.close(); });
+
+/** embed.html without its widgets, and helpers to make one and wait on it. */
+async function bare() {
+  const p = await ctx.newPage();
+  const problems = [];
+  p.on('console', (m) => { if (m.type() === 'error') problems.push(`console: ${m.text()}`); });
+  p.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
+  await p.goto(srv.url + 'embed.html');
+  await p.evaluate(() => {
+    document.querySelectorAll('blast-view').forEach((w) => w.remove());
+    window.makeWidget = async (attrs) => {
+      const w = document.createElement('blast-view');
+      for (const [k, v] of Object.entries(attrs)) w.setAttribute(k, v);
+      w.style.width = '400px'; w.style.height = '300px';
+      document.body.prepend(w);
+      await w.ready;
+      return w;
+    };
+    window.until = (f, ms = 20_000) => new Promise((res, rej) => {
+      const t0 = performance.now();
+      const k = () => { if (f()) res(); else if (performance.now() - t0 > ms) rej(new Error(`timed out: ${f}`)); else requestAnimationFrame(k); };
+      k();
+    });
+    window.frames = (w, n) => new Promise((res) => {
+      let k = 0;
+      const f = () => { if (++k >= n) { w.removeEventListener('frame', f); res(); } };
+      w.addEventListener('frame', f);
+    });
+  });
+  return { p, problems };
+}
+
+/** Fraction of pixels that are not the page's background (#15171b). */
+function litFraction(img) {
+  let n = 0;
+  for (let i = 0; i < img.data.length; i += 4) {
+    if (Math.abs(img.data[i] - 0x15) + Math.abs(img.data[i + 1] - 0x17) + Math.abs(img.data[i + 2] - 0x1b) > 30) n++;
+  }
+  return n / (img.width * img.height);
+}
+
+for (const backend of ['webgl', 'webgpu']) {
+  test(`${backend}: a lost GPU context is rebuilt within 2 s and the same simulation goes on`, async () => {
+    const { p, problems } = await bare();
+    const before = await p.evaluate(async (backend) => {
+      const w = await makeWidget({ id: 'w', backend, pieces: '20' });
+      w.detonate();
+      await until(() => w.stats.time > 0.05);
+      w.pause();
+      w.view.orbit(40, 10); // a camera of its own, to be kept too
+      await frames(w, 4);
+      const s = w.stats;
+      return { backend: s.backend, time: s.time, fragments: s.fragments, moving: s.moving, point: w.blastPoint, paused: w.paused };
+    }, backend);
+    assert.equal(before.backend, backend);
+    const w = p.locator('#w');
+    const shot0 = decodePng(await w.screenshot());
+    const r = await p.evaluate(async (backend) => {
+      const w = document.getElementById('w');
+      const notice = w.shadowRoot.querySelector('[part=notice]');
+      const out = { events: [] };
+      w.addEventListener('gpu-lost', (e) => out.events.push(['gpu-lost', e.detail.backend, notice.hidden, notice.textContent]));
+      const restored = new Promise((res) => w.addEventListener('gpu-restored', (e) => { out.events.push(['gpu-restored', e.detail.backend]); res(); }, { once: true }));
+      const t0 = performance.now();
+      if (backend === 'webgl') {
+        const ext = w.shadowRoot.querySelector('canvas').getContext('webgl2').getExtension('WEBGL_lose_context');
+        ext.loseContext();
+        await until(() => !notice.hidden);
+        out.whileLost = w.view.gpu_lost();
+        ext.restoreContext();
+      } else {
+        w.view.lose_gpu_for_test();
+      }
+      await restored;
+      out.ms = performance.now() - t0;
+      out.noticeAfter = notice.hidden;
+      await frames(w, 5);
+      const s = w.stats;
+      return { ...out, time: s.time, fragments: s.fragments, moving: s.moving, point: w.blastPoint, paused: w.paused, lost: w.view.gpu_lost() };
+    }, backend);
+    assert.deepEqual(r.events[0], ['gpu-lost', backend, false, 'GPU context lost — restoring…']);
+    assert.deepEqual(r.events[1], ['gpu-restored', backend]);
+    if (backend === 'webgl') assert.equal(r.whileLost, true);
+    assert.ok(r.ms < 2000, `restored after ${r.ms.toFixed(0)} ms`);
+    assert.equal(r.noticeAfter, true, 'the notice stays after the recovery');
+    assert.equal(r.lost, false);
+    assert.equal(r.time, before.time, 'the simulated time changed');
+    assert.equal(r.fragments, before.fragments);
+    assert.equal(r.moving, before.moving);
+    assert.deepEqual(r.point, before.point);
+    assert.equal(r.paused, true);
+    const png = await w.screenshot();
+    await writeFile(`target/artifacts/e2e-${backend}-restored.png`, png);
+    const shot1 = decodePng(png);
+    assert.ok(litFraction(shot1) > 0.5, `the canvas is not drawn again: ${(litFraction(shot1) * 100).toFixed(1)}% lit`);
+    const changed = changedFraction(shot0, shot1);
+    assert.ok(changed < 0.01, `${(changed * 100).toFixed(2)}% of the view differs from before the loss`);
+    // It goes on: playing again moves the time forward.
+    const after = await p.evaluate(async () => {
+      const w = document.getElementById('w');
+      const t = w.stats.time;
+      w.play();
+      await until(() => w.stats.time > t);
+      return w.stats.time > t;
+    });
+    assert.equal(after, true);
+    assert.deepEqual(problems, []);
+    await p.close();
+  });
+}
+
+test('webgpu: when no device can be had the notice says so, and the next click tries again', async () => {
+  const { p, problems } = await bare();
+  const r = await p.evaluate(async () => {
+    const w = await makeWidget({ id: 'w', backend: 'webgpu', pieces: '20' });
+    const notice = w.shadowRoot.querySelector('[part=notice]');
+    const gpu = navigator.gpu, request = gpu.requestAdapter;
+    gpu.requestAdapter = async () => null; // as a browser that has no adapter left
+    const t = w.stats.time;
+    w.view.lose_gpu_for_test();
+    await until(() => /No GPU context could be had/.test(notice.textContent));
+    const out = { text: notice.textContent, shown: !notice.hidden, lost: w.view.gpu_lost() };
+    gpu.requestAdapter = request;
+    const restored = new Promise((res) => w.addEventListener('gpu-restored', res, { once: true }));
+    w.shadowRoot.querySelector('canvas').dispatchEvent(new PointerEvent('pointerdown', { bubbles: true, composed: true, pointerId: 1 }));
+    w.shadowRoot.querySelector('canvas').dispatchEvent(new PointerEvent('pointerup', { bubbles: true, composed: true, pointerId: 1 }));
+    const t0 = performance.now();
+    await restored;
+    out.ms = performance.now() - t0;
+    out.after = { hidden: notice.hidden, lost: w.view.gpu_lost(), time: w.stats.time === t };
+    return out;
+  });
+  assert.match(r.text, /No GPU context could be had \(.+\)\. Trying again every few seconds — click or press a key here to try now\./);
+  assert.equal(r.shown, true);
+  assert.equal(r.lost, true);
+  assert.ok(r.ms < 2500, `restored ${r.ms.toFixed(0)} ms after the click`);
+  assert.deepEqual(r.after, { hidden: true, lost: false, time: true });
+  assert.deepEqual(problems, []);
+  await p.close();
+});
+
+test('a panic: every widget fires error with its message and is rebuilt on a fresh module instance', async () => {
+  const { p, problems } = await bare();
+  const glb = [...octahedronGlb()];
+  const r = await p.evaluate(async (glb) => {
+    const a = await makeWidget({ id: 'a', backend: 'webgl', pieces: '20' });
+    const b = await makeWidget({ id: 'b', backend: 'webgl', pieces: '12', seed: '3', params: 'u=150' });
+    await a.load(new File([new Uint8Array(glb)], 'octahedron.glb'));
+    const El = customElements.get('blast-view');
+    const errors = { a: [], b: [] };
+    a.addEventListener('error', (e) => errors.a.push(e.detail));
+    b.addEventListener('error', (e) => errors.b.push(e.detail));
+    const views = [a.view, b.view];
+    const rebuilt = await El.selfTestPanic('test panic 42');
+    const out = { rebuilt, errors, fresh: a.view !== views[0] && b.view !== views[1] && !!a.view && !!b.view, live: El.live };
+    out.kept = { a: a.modelInfo.name, b: [b.stats.fragments, b.params.u] };
+    out.box = [!a.shadowRoot.querySelector('[part=error]').hidden, a.shadowRoot.querySelector('[part=error]').textContent];
+    for (const w of [a, b]) w.detonate();
+    await until(() => a.stats.time > 0.05 && b.stats.time > 0.05);
+    out.times = [a.stats.time, b.stats.time];
+    // A widget added afterwards starts on the new instance too.
+    const c = await makeWidget({ id: 'c', backend: 'webgl', pieces: '12' });
+    out.c = c.stats.fragments;
+    return out;
+  }, glb);
+  assert.equal(r.rebuilt, true);
+  for (const k of ['a', 'b']) {
+    assert.equal(r.errors[k].length, 1, JSON.stringify(r.errors[k]));
+    assert.match(r.errors[k][0].message, /test panic 42/);
+    assert.equal(r.errors[k][0].panic, true);
+  }
+  assert.equal(r.fresh, true);
+  assert.equal(r.live, 2);
+  assert.equal(r.kept.a, 'octahedron.glb', 'the model loaded from bytes is loaded again');
+  assert.ok(r.kept.b[0] >= 12 && r.kept.b[0] < 40, `b has ${r.kept.b[0]} fragments`);
+  assert.equal(r.kept.b[1], 150);
+  assert.equal(r.box[0], true, 'the widget shows the message');
+  assert.match(r.box[1], /test panic 42/);
+  assert.ok(r.times.every((t) => t > 0.05));
+  assert.ok(r.c >= 12);
+  // The panic hook's own report is the only console error.
+  assert.deepEqual(problems.filter((x) => !/blastfield panicked: .*test panic 42/s.test(x)), []);
+  await p.close();
+});
