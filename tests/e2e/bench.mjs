@@ -14,6 +14,8 @@ try {
   await page.goto(`${srv.url}?backend=webgl`);
   await page.waitForFunction(() => window.blastfield.ready, null, { timeout: 90_000 });
   out.first_frame_ms = Math.round(await page.evaluate(() => window.blastfield.firstFrameMs));
+  out.wasm_memory_after_start_mb = await page.evaluate(async () =>
+    +((await (await import('./pkg/blastfield.js')).default()).memory.buffer.byteLength / 1048576).toFixed(1));
   const r = await page.evaluate(async () => {
     // The benchmark build (`make web-bench`): the shipped one exports no benchmarks.
     const m = await import('./pkg-bench/blastfield.js');
@@ -48,10 +50,72 @@ try {
   out.static_frame_ms = still;
   out.exploding_frame_ms = exploding;
   out.exploding_over_static_frame_ratio = exploding / still;
+  // Last: it replaces the teapot by a 1 M-triangle model.
+  Object.assign(out, await memory(page));
 } finally {
   await ctx.close();
   await srv.close();
 }
+/**
+ * The page instance's wasm memory (it only grows, so each figure is also the peak so far; the
+ * figure after start is taken when the page is ready): after 5 and 50 re-cuts of the teapot at
+ * 86 pieces, and after a 1 M-triangle model (a 708 × 708 grid as a .glb built here) loads and
+ * cuts.
+ */
+async function memory(page) {
+  return page.evaluate(async () => {
+    const mb = (x) => +(x / 1048576).toFixed(1);
+    const wasm = await (await import('./pkg/blastfield.js')).default();
+    const now = () => wasm.memory.buffer.byteLength;
+    const view = window.blastfield.view;
+    const res = {};
+    for (let i = 1; i <= 50; i++) {
+      view.set_pieces(86, 1, false);
+      if (i === 5) res.wasm_memory_after_5_recuts_mb = mb(now());
+    }
+    res.wasm_memory_after_50_recuts_mb = mb(now());
+    res.wasm_memory_growth_5_to_50_recuts_mb = +(res.wasm_memory_after_50_recuts_mb - res.wasm_memory_after_5_recuts_mb).toFixed(1);
+    const n = 708; // (n - 1)² × 2 ≈ 1 M triangles
+    const pos = new Float32Array(n * n * 3);
+    for (let j = 0; j < n; j++) for (let i = 0; i < n; i++) {
+      const k = 3 * (j * n + i);
+      pos[k] = i / (n - 1); pos[k + 1] = 0.05 * Math.sin(i * 0.05) * Math.cos(j * 0.05); pos[k + 2] = j / (n - 1);
+    }
+    const idx = new Uint32Array((n - 1) * (n - 1) * 6);
+    let o = 0;
+    for (let j = 0; j < n - 1; j++) for (let i = 0; i < n - 1; i++) {
+      const a = j * n + i, b = a + 1, c = a + n, d = c + 1;
+      idx.set([a, c, b, b, c, d], o); o += 6;
+    }
+    const bin = new Uint8Array(pos.byteLength + idx.byteLength);
+    bin.set(new Uint8Array(pos.buffer), 0);
+    bin.set(new Uint8Array(idx.buffer), pos.byteLength);
+    const json = JSON.stringify({
+      asset: { version: '2.0' }, scene: 0, scenes: [{ nodes: [0] }], nodes: [{ mesh: 0 }],
+      meshes: [{ primitives: [{ attributes: { POSITION: 0 }, indices: 1 }] }],
+      buffers: [{ byteLength: bin.byteLength }],
+      bufferViews: [{ buffer: 0, byteLength: pos.byteLength }, { buffer: 0, byteOffset: pos.byteLength, byteLength: idx.byteLength }],
+      accessors: [
+        { bufferView: 0, componentType: 5126, count: n * n, type: 'VEC3', min: [0, -0.05, 0], max: [1, 0.05, 1] },
+        { bufferView: 1, componentType: 5125, count: idx.length, type: 'SCALAR' },
+      ],
+    });
+    const pad = (len) => (4 - (len % 4)) % 4;
+    const jsonBytes = new TextEncoder().encode(json + ' '.repeat(pad(json.length)));
+    const total = 12 + 8 + jsonBytes.length + 8 + bin.length;
+    const glb = new Uint8Array(total);
+    const dv = new DataView(glb.buffer);
+    dv.setUint32(0, 0x46546c67, true); dv.setUint32(4, 2, true); dv.setUint32(8, total, true);
+    dv.setUint32(12, jsonBytes.length, true); dv.setUint32(16, 0x4e4f534a, true); glb.set(jsonBytes, 20);
+    const b0 = 20 + jsonBytes.length;
+    dv.setUint32(b0, bin.length, true); dv.setUint32(b0 + 4, 0x004e4942, true); glb.set(bin, b0 + 8);
+    const info = view.load_gltf('grid-1m.glb', glb, [], []);
+    res.wasm_memory_peak_1m_tris_mb = mb(now());
+    res.wasm_memory_1m_tris_triangles = info.triangles;
+    return res;
+  });
+}
+
 for (const k of Object.keys(out)) if (typeof out[k] === 'number' && !Number.isInteger(out[k])) out[k] = +out[k].toFixed(4);
 await mkdir(process.env.CARGO_TARGET_DIR || 'target', { recursive: true });
 await writeFile(`${process.env.CARGO_TARGET_DIR || 'target'}/bench-browser.json`, JSON.stringify(out, null, 2) + '\n');
