@@ -2,6 +2,19 @@
 // GPU context and its animation loop, and releases them when removed from the document. The
 // demo page (index.html) is a control panel around one of these; blast-view.d.ts types it.
 //
+// Out of sight, a view neither simulates nor draws; half a viewport or more away it also gives
+// its GPU context up (browsers keep only about 16 WebGL contexts alive, see many.html), and
+// takes a new one when it comes back. A view starts when it first comes into sight, so `ready`
+// of an element below the fold resolves once it is scrolled to.
+//
+// A lost GPU context (a driver reset, the browser reclaiming it) shows "GPU context lost —
+// restoring…" over the canvas (part "notice") and is rebuilt with the same simulation, camera
+// and parameters (gpu-lost, then gpu-restored). When no new context can be had, the notice says
+// so and the element tries again every few seconds and on the next pointer or key press on it.
+// A panic in the wasm module (a bug) poisons its instance: every widget on the page then fires
+// `error` (detail.panic true) and is rebuilt on a fresh instance from its attributes and the
+// model it last loaded; after 3 panics in 30 s they stay down until BlastViewElement.restart().
+//
 //   <script type="module" src="blast-view.js"></script>
 //   <blast-view src="model.glb" pieces="86" autoplay controls alt="A teapot"></blast-view>
 //
@@ -60,6 +73,11 @@
 //   paused, effectiveParams (the SI value of each parameter this model uses), parameterTable
 //   (parameter_table(): name, unit, min, max, doc, default, range, exponent), unitNames.
 //   Static: BlastViewElement.live (views alive, for leak checks).
+// Static methods:
+//   BlastViewElement.restart()  a fresh wasm instance and every widget rebuilt (what a panic
+//                              does by itself) → Promise of true when all are loaded again.
+//   BlastViewElement.selfTestPanic(message)  test hook: makes the module panic with `message`
+//                              → Promise, as restart().
 // Methods:
 //   detonate(), reset()        set off the blast (from the start if it ran) / put it back.
 //   pause(), play(), step()    stop / run the simulation clock; step() pauses and advances
@@ -75,7 +93,10 @@
 // Events (CustomEvent, not bubbling):
 //   load           detail: the model info; also after a re-cut.
 //   error          detail.message; cancelable: preventDefault() keeps the widget's own error
-//                  box hidden, for a page that shows errors itself.
+//                  box hidden, for a page that shows errors itself. detail.panic: true when the
+//                  module panicked (the widget is being rebuilt; see above).
+//   gpu-lost       the GPU context was lost; detail.backend. The simulation waits.
+//   gpu-restored   a new context draws the same simulation again; detail.backend.
 //   detonate, reset, play, pause   as the methods (and the buttons) change the state.
 //   settled        every fragment at rest or out of view after a detonation.
 //   blast-change   the point in use moved; detail: {point, reason: "load" (a model loaded or
@@ -83,6 +104,7 @@
 //   frame          after each drawn frame; detail.time: the frame's timestamp.
 // Pointer: drag orbits, right- or shift-drag pans, the wheel zooms; pointercancel (the browser
 // took the pointer) ends a drag without a click.
+// Parts: canvas, controls, pace, drop-hint, notice (the GPU-loss notice), error.
 import * as firstInstance from './pkg/blastfield.js';
 
 // The bindings in use. A panic poisons a wasm instance for good, so recovery imports the
@@ -142,11 +164,24 @@ async function restartAll() {
   return results.every((r) => r.status === 'fulfilled');
 }
 
-// Views out of sight give their GPU context up (browsers keep only about 16 WebGL contexts
-// alive) and stop simulating; they take a new one when they come back.
-const sight = typeof IntersectionObserver === 'function'
-  ? new IntersectionObserver((entries) => { for (const e of entries) e.target._seen(e.isIntersecting); }, { rootMargin: '25%' })
-  : null;
+// A view out of sight stops simulating and drawing; one farther than half a viewport away also
+// gives its GPU context up (browsers keep only about 16 WebGL contexts alive), and takes a new
+// one when it comes back. The margin spares the rebuild to views scrolled just out and back.
+const observe = (f, rootMargin) => (typeof IntersectionObserver === 'function'
+  ? new IntersectionObserver((entries) => { for (const e of entries) f(e.target, e.isIntersecting); }, { rootMargin })
+  : null);
+const sight = observe((el, on) => el._seen(on), '0px');
+const reach = observe((el, on) => el._reach(on), '50%');
+
+// Making a GPU context compiles the pipelines: seconds of main thread on a software rasteriser.
+// One at a time, with a turn of the event loop between, keeps a page of many views responsive.
+let gpuQueue = Promise.resolve();
+const nextTask = () => new Promise((res) => setTimeout(res, 0));
+function oneAtATime(f) {
+  const run = gpuQueue.then(nextTask).then(f);
+  gpuQueue = run.catch(() => {});
+  return run;
+}
 
 const STYLE = `
 :host { display: block; position: relative; width: 100%; height: 300px; contain: content; }
@@ -233,7 +268,10 @@ export class BlastViewElement extends HTMLElement {
     this._gpu = null; // 'active' | 'lost' (waiting for a new context) | 'released' (out of sight)
     this._gpuTask = null;
     this._retryTimer = 0;
-    this._visible = !sight; // known once the IntersectionObserver has reported
+    this._visible = !sight; // in sight (known once the IntersectionObserver has reported)
+    this._inReach = true; // not farther than the margin of `reach`
+    this._clockOffset = 0; // ms the loop was halted with the GPU kept: hidden from the clock
+    this._haltedAt = null;
     this._whenSeen = null;
     this._loaded = undefined; // the model last loaded (null: the teapot), for a rebuild
     this._resumeState = null;
@@ -291,6 +329,7 @@ export class BlastViewElement extends HTMLElement {
     this._connected = true;
     elements.add(this);
     sight?.observe(this);
+    reach?.observe(this);
     this._restart();
   }
 
@@ -298,7 +337,9 @@ export class BlastViewElement extends HTMLElement {
     this._connected = false;
     elements.delete(this);
     sight?.unobserve(this);
+    reach?.unobserve(this);
     this._visible = !sight;
+    this._inReach = true;
     this._stop();
   }
 
@@ -442,7 +483,9 @@ export class BlastViewElement extends HTMLElement {
       this._fit(canvas);
       const backend = this.getAttribute('backend') || 'auto';
       this._canvasBackend = backend;
-      const view = wasm.BlastView.with_gpu(await wasm.GpuContext.create(canvas, backend));
+      const context = await oneAtATime(() => wasm.GpuContext.create(canvas, backend));
+      await nextTask();
+      const view = wasm.BlastView.with_gpu(context);
       if (generation !== this._generation || !this.isConnected || wasm !== bindings) { view.free(); return undefined; }
       this._view = view;
       this._gpu = 'active';
@@ -454,8 +497,8 @@ export class BlastViewElement extends HTMLElement {
       if (this.hasAttribute('units')) view.set_units(this.getAttribute('units'));
       if (this.hasAttribute('mode')) view.set_mode(this.getAttribute('mode'));
       this._applyParams(parseParams(this.getAttribute('params') ?? ''));
-      this._run();
-      if (!this._visible) this._hide(); // it left the viewport while the context was made
+      if (!this._inReach) this._hide(); // it went far out of sight while the context was made
+      else if (this._visible) this._run();
     } catch (e) {
       this._fail(e);
       throw e;
@@ -470,13 +513,15 @@ export class BlastViewElement extends HTMLElement {
    *  for a panic. */
   _run() {
     this._halt();
+    if (this._haltedAt !== null) this._clockOffset += performance.now() - this._haltedAt;
+    this._haltedAt = null;
     const token = this._loopToken;
     const loop = (t) => {
       const view = this._view;
       if (!view || token !== this._loopToken) return;
       try {
         if (view.gpu_lost()) { this._lost(); return; }
-        view.frame(t);
+        view.frame(t - this._clockOffset);
         const panic = bindings.last_panic();
         if (panic) { panicked(panic); return; }
       } catch (e) { this._fail(e); return; }
@@ -488,6 +533,7 @@ export class BlastViewElement extends HTMLElement {
   }
 
   _halt() {
+    if (this._raf) this._haltedAt ??= performance.now();
     this._loopToken++;
     cancelAnimationFrame(this._raf);
     this._raf = 0;
@@ -561,16 +607,24 @@ export class BlastViewElement extends HTMLElement {
     return fresh;
   }
 
-  /** The IntersectionObserver's report. */
+  /** In sight or not: the loop runs only in sight (a view starts only then, too). */
   _seen(visible) {
     this._visible = visible;
+    if (visible) this._inReach = true;
     if (visible && this._whenSeen) { this._whenSeen(); this._whenSeen = null; }
     if (!this._view) return;
-    if (!visible) this._hide();
+    if (!visible) this._halt();
     else if (this._gpu === 'released') this._rebuildGpu();
+    else if (this._gpu === 'active' && !this._gpuTask) this._run();
   }
 
-  /** Out of sight: no simulation, no drawing, no GPU context. */
+  /** Farther than the margin: the GPU context is given up. */
+  _reach(near) {
+    this._inReach = near;
+    if (!near && this._view) this._hide();
+  }
+
+  /** Far out of sight: no simulation, no drawing, no GPU context. */
   _hide() {
     if (!this._view || this._gpu === 'released') return;
     this._halt();
@@ -622,20 +676,21 @@ export class BlastViewElement extends HTMLElement {
       this._canvasBackend = backend;
       let context;
       try {
-        context = await wasm.GpuContext.create(canvas, backend);
+        context = await oneAtATime(() => (current() && this._inReach ? wasm.GpuContext.create(canvas, backend) : null));
       } catch (e) {
         if (current()) this._gpuFailed(e);
         return false;
       }
+      if (!context) return false; // went far out of sight while waiting
       if (!current()) { context.free(); return false; }
       const textured = view.restore_gpu(context);
       this._gpu = 'active';
       this._resize(canvas);
       const problem = textured ? await this._applyTexture(view) : null;
       if (!current() || this._gpu !== 'active') return false;
-      if (!this._visible) { this._hide(); return false; }
+      if (!this._inReach) { this._hide(); return false; }
       this._notice.hidden = true;
-      this._run();
+      if (this._visible) this._run();
       if (wasLost) this.dispatchEvent(new CustomEvent('gpu-restored', { detail: { backend } }));
       if (problem) this._fail(problem);
       return true;
@@ -648,7 +703,7 @@ export class BlastViewElement extends HTMLElement {
   /** No new context could be had: say so, and try again in a few seconds or on the user's
    *  next pointer or key press on the element. */
   _gpuFailed(e) {
-    if (!this._visible) { this._gpu = 'released'; this._notice.hidden = true; return; }
+    if (!this._inReach) { this._gpu = 'released'; this._notice.hidden = true; return; }
     this._gpu = 'lost';
     this._say(`No GPU context could be had (${message(e)}). Trying again every few seconds — click or press a key here to try now.`);
     this._retryLater();
