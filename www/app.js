@@ -8,7 +8,7 @@ const url = new URL(location.href);
 const q = url.searchParams;
 
 // For the tests and the benchmark: the live view and what the page saw.
-window.blastfield = { errors: [], ready: false, frames: 0, get view() { return el.view; } };
+window.blastfield = { errors: [], panics: [], ready: false, frames: 0, get view() { return el.view; } };
 
 let panelReady = false; // the parameter form is built once the element has started
 let inlineError = false; // a parameter's own message shows the error: not the alert as well
@@ -214,7 +214,8 @@ function drawProfile() {
 function wireElement() {
   el.addEventListener('error', (e) => {
     e.preventDefault(); // the page's own alert shows it
-    if (!inlineError) showError(e.detail.message);
+    if (e.detail.panic) showCrash(e.detail.message);
+    else if (!inlineError) showError(e.detail.message);
   });
   el.addEventListener('load', (e) => {
     window.blastfield.model = e.detail;
@@ -230,6 +231,27 @@ function wireElement() {
   el.addEventListener('pause', pauseLabel);
   el.addEventListener('play', pauseLabel);
   el.addEventListener('frame', () => { window.blastfield.frames += 1; });
+}
+
+// ---- A panic: the element rebuilds itself on a fresh module; Restart does it again -------
+
+function showCrash(text) {
+  $('crash-text').textContent = `${text}. The view was rebuilt from the panel's settings; Restart starts the module afresh again.`;
+  $('crash').hidden = false;
+  window.blastfield.panics.push(text);
+}
+
+function wireCrash() {
+  $('restart').onclick = async () => {
+    const El = customElements.get('blast-view');
+    $('restart').disabled = true;
+    try {
+      if (await El.restart()) $('crash').hidden = true;
+    } finally {
+      $('restart').disabled = false;
+      statusLine();
+    }
+  };
 }
 
 // ---- The panel ----------------------------------------------------------------------------
@@ -312,6 +334,7 @@ function wirePanel() {
 
 async function main() {
   wireElement();
+  wireCrash();
   applyUrl();
   status(`Starting (${q.get('backend') || 'auto'})…`);
   try {

@@ -73,8 +73,13 @@ export interface BlastChangeDetail {
 export interface BlastViewEventMap {
   /** A model was loaded or re-cut. */
   load: CustomEvent<BlastViewModelInfo>;
-  /** Cancelable: preventDefault() keeps the element's own error box hidden. */
-  error: CustomEvent<{ message: string }>;
+  /** Cancelable: preventDefault() keeps the element's own error box hidden. `panic`: the
+   *  wasm module panicked; the element is being rebuilt on a fresh instance. */
+  error: CustomEvent<{ message: string; panic?: boolean }>;
+  /** The GPU context was lost; the simulation waits for a new one. */
+  'gpu-lost': CustomEvent<{ backend: 'webgpu' | 'webgl' }>;
+  /** A new GPU context draws the same simulation again. */
+  'gpu-restored': CustomEvent<{ backend: 'webgpu' | 'webgl' }>;
   detonate: CustomEvent<null>;
   reset: CustomEvent<null>;
   play: CustomEvent<null>;
@@ -90,6 +95,13 @@ export declare class BlastViewElement extends HTMLElement {
   static readonly observedAttributes: string[];
   /** Elements currently holding a live view (for leak checks). */
   static live: number;
+  /** A fresh wasm module instance and every <blast-view> on the page rebuilt from its
+   *  attributes and the model it last loaded (what a panic does by itself). Resolves to true
+   *  when every view is loaded again. */
+  static restart(): Promise<boolean>;
+  /** Test hook: makes the wasm module panic with `message`, to test the recovery; resolves as
+   *  restart(). */
+  static selfTestPanic(message: string): Promise<boolean>;
 
   // ---- Properties reflecting attributes ------------------------------------------------
   /** `src`: URL of a .glb/.gltf; null: the built-in teapot. */
@@ -133,7 +145,8 @@ export declare class BlastViewElement extends HTMLElement {
   /** The underlying BlastView once started, else null. */
   readonly view: BlastView | null;
   /** Resolves to the model info when the current model is loaded; rejects on failure. A src
-   *  or backend change renews it. */
+   *  or backend change, or a rebuild after a panic, renews it. A view starts when it first
+   *  comes into sight. */
   readonly ready: Promise<BlastViewModelInfo | undefined>;
   readonly stats: BlastViewStats | null;
   readonly modelInfo: BlastViewModelInfo | null;

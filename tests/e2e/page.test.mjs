@@ -164,3 +164,21 @@ test('a 1 cm model plays in slow motion at the teapot\'s pace, real time is one 
   assert.deepEqual(problems, []);
   await page.close();
 });
+
+test('a panic shows its message with a Restart button; the view is rebuilt with the panel\'s settings and goes on', async () => {
+  const { page, problems } = await open('webgl', '&pieces=40&seed=7');
+  await page.evaluate(() => customElements.get('blast-view').selfTestPanic('page panic 7'));
+  await page.waitForSelector('#crash:not([hidden])', { timeout: 30_000 });
+  assert.match(await page.locator('#crash-text').textContent(), /page panic 7/);
+  const s = await stats(page);
+  assert.ok(s.fragments >= 40 && s.fragments < 86, `rebuilt with ${s.fragments} fragments`);
+  await page.click('#restart');
+  await page.waitForSelector('#crash', { state: 'hidden', timeout: 60_000 });
+  await page.click('#detonate');
+  await page.waitForFunction(() => window.blastfield.view.stats().time > 0.1, null, { timeout: 60_000 });
+  assert.ok((await stats(page)).moving > 0);
+  assert.equal(await page.locator('#error').isHidden(), true, await page.locator('#error').textContent());
+  // The panic hook's own report is the only console error.
+  assert.deepEqual(problems.filter((x) => !/blastfield panicked: .*page panic 7/s.test(x)), []);
+  await page.close();
+});
