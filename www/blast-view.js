@@ -682,7 +682,8 @@ export class BlastViewElement extends HTMLElement {
         return false;
       }
       if (!context) return false; // went far out of sight while waiting
-      if (!current()) { context.free(); return false; }
+      // Removed, rebuilt, or the canvas swapped meanwhile (the view went far out of sight).
+      if (!current() || this._canvas() !== canvas) { context.free(); return false; }
       const textured = view.restore_gpu(context);
       this._gpu = 'active';
       this._resize(canvas);
@@ -696,7 +697,12 @@ export class BlastViewElement extends HTMLElement {
       return true;
     })();
     this._gpuTask = task;
-    task.finally(() => { if (this._gpuTask === task) this._gpuTask = null; }).catch(() => {});
+    task.finally(() => {
+      if (this._gpuTask !== task) return;
+      this._gpuTask = null;
+      // Back in sight while an attempt was given up: one more, on the canvas now in place.
+      if (current() && this._gpu === 'released' && this._visible) this._rebuildGpu();
+    }).catch(() => {});
     return task;
   }
 
