@@ -482,7 +482,6 @@ export class BlastViewElement extends HTMLElement {
       const wasm = bindings, canvas = this._canvas();
       this._fit(canvas);
       const backend = this.getAttribute('backend') || 'auto';
-      this._canvasBackend = backend;
       const context = await oneAtATime(() => wasm.GpuContext.create(canvas, backend));
       await nextTask();
       const view = wasm.BlastView.with_gpu(context);
@@ -593,7 +592,8 @@ export class BlastViewElement extends HTMLElement {
   _canvas() { return this.shadowRoot.querySelector('canvas'); }
 
   /** Replaces the canvas by a fresh one, first freeing the old one's WebGL context at once (a
-   *  browser keeps only about 16 alive; garbage collection would free it only later). */
+   *  browser keeps only about 16 alive; garbage collection would free it only later). Only a
+   *  context fully made is lost so: one still being made would fail inside the module. */
   _freshCanvas() {
     const old = this._canvas();
     old._unwire?.();
@@ -673,7 +673,6 @@ export class BlastViewElement extends HTMLElement {
       if (gl?.isContextLost()) canvas = this._freshCanvas();
       this._fit(canvas);
       const backend = view.backend();
-      this._canvasBackend = backend;
       let context;
       try {
         context = await oneAtATime(() => (current() && this._inReach ? wasm.GpuContext.create(canvas, backend) : null));
@@ -684,6 +683,7 @@ export class BlastViewElement extends HTMLElement {
       if (!context) return false; // went far out of sight while waiting
       // Removed, rebuilt, or the canvas swapped meanwhile (the view went far out of sight).
       if (!current() || this._canvas() !== canvas) { context.free(); return false; }
+      this._canvasBackend = backend;
       const textured = view.restore_gpu(context);
       this._gpu = 'active';
       this._resize(canvas);
