@@ -217,38 +217,14 @@ fn load(model: &str) -> Result<Model, Failure> {
     let bytes = std::fs::read(path).map_err(|e| Failure::Input(format!("{model}: {e}")))?;
     let mut resources: HashMap<String, Vec<u8>> = HashMap::new();
     if let Some(dir) = path.parent().filter(|_| model.ends_with(".gltf")) {
-        let json: gltf_uris::Uris = gltf_uris::uris(&bytes);
-        for uri in json.0 {
-            if let Ok(b) = std::fs::read(dir.join(&uri)) {
-                resources.insert(uri, b);
+        // A file that does not parse gets its error from the load below.
+        for name in blastfield::model::external_uris(&bytes).unwrap_or_default() {
+            if let Ok(b) = std::fs::read(dir.join(&name)) {
+                resources.insert(name, b);
             }
         }
     }
     Model::from_gltf(model, &bytes, &resources).map_err(|e| Failure::Input(e.to_string()))
-}
-
-/// Just enough JSON scanning to find the relative URIs a `.gltf` names (the loader itself
-/// parses the file properly and reports anything missing).
-mod gltf_uris {
-    pub struct Uris(pub Vec<String>);
-
-    pub fn uris(bytes: &[u8]) -> Uris {
-        let text = String::from_utf8_lossy(bytes);
-        let mut out = Vec::new();
-        let mut rest = &text[..];
-        while let Some(i) = rest.find("\"uri\"") {
-            rest = &rest[i + 5..];
-            let Some(start) = rest.find('"') else { break };
-            let after = &rest[start + 1..];
-            let Some(end) = after.find('"') else { break };
-            let uri = &after[..end];
-            if !uri.starts_with("data:") {
-                out.push(uri.to_owned());
-            }
-            rest = &after[end + 1..];
-        }
-        Uris(out)
-    }
 }
 
 /// The settings with every `--param` applied, each checked against its range: the

@@ -1,7 +1,12 @@
 //! The command-line tool: success on good input, a one-line error and exit 1 on bad input,
 //! never a panic trace.
 
+mod model_support;
+
 use std::process::Command;
+
+use model_support::Builder;
+use serde_json::json;
 
 fn run(args: &[&str]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_blastfield"))
@@ -48,6 +53,30 @@ fn bad_input_is_one_line_and_exit_1() {
     let (code, _, err) = run(&["explode"]);
     assert_eq!(code, 2);
     assert!(err.contains("usage"));
+}
+
+/// A `.gltf` whose buffer sits in a folder under a percent-encoded UTF-8 name is read from
+/// beside it.
+#[test]
+fn a_gltf_reads_its_percent_encoded_buffer_from_a_folder() {
+    let dir = std::env::temp_dir().join(format!("blastfield-uri-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("bin dir")).unwrap();
+    let mut b = Builder::new();
+    let p = b.floats(&[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0], 3);
+    let mesh = b.mesh(json!([{"attributes": {"POSITION": p}}]));
+    let node = b.node(json!({ "mesh": mesh }));
+    b.root(node);
+    std::fs::write(dir.join("bin dir/Unicode \u{2764} mesh.bin"), &b.bin).unwrap();
+    let gltf = dir.join("model.gltf");
+    std::fs::write(
+        &gltf,
+        b.gltf_external("./bin%20dir/Unicode%20%E2%9D%A4%20mesh.bin"),
+    )
+    .unwrap();
+    let (code, out, err) = run(&["inspect", gltf.to_str().unwrap(), "--pieces", "8"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("triangles   1\n"), "{out}");
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]

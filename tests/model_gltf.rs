@@ -87,6 +87,79 @@ fn external_buffer_found_by_uri_or_file_name() {
     assert!(e.contains("declares") && e.contains("holds only 8"), "{e}");
 }
 
+/// RFC 3986 URI references: percent-encoded names (UTF-8), folders, dot segments, a query;
+/// `external_uris` lists them as the loader looks them up, and data URIs of any media type
+/// (base64 or percent-encoded) are decoded in place.
+#[test]
+fn uris_are_decoded_as_rfc_3986_references() {
+    use base64::Engine as _;
+    let mut b = one_triangle();
+    let png_uri = "./textures/../textures/a%2Bb%20c.png?v=2#top";
+    b.json["images"] = json!([
+        {"uri": png_uri},
+        {"uri": format!("data:image/png;name=x.png;base64,{}",
+            base64::engine::general_purpose::STANDARD.encode(PNG))},
+        {"uri": "https://example.com/remote.png"},
+        {"uri": "textures/a%2Bb%20c.png"},
+    ]);
+    b.json["textures"] = json!([{"source": 0}, {"source": 1}]);
+    b.json["materials"] = json!([
+        {"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}},
+        {"pbrMetallicRoughness": {"baseColorTexture": {"index": 1}}},
+    ]);
+    let prim = b.json["meshes"][0]["primitives"][0].clone();
+    let mut second = prim.clone();
+    second["material"] = json!(1);
+    let mut first = prim;
+    first["material"] = json!(0);
+    b.json["meshes"][0]["primitives"] = json!([first, second]);
+    let text = b.gltf_external("Unicode%20\u{2764}\u{267b} Binary.bin");
+    let names = blastfield::model::external_uris(&text).unwrap();
+    assert_eq!(
+        names,
+        ["Unicode \u{2764}\u{267b} Binary.bin", "textures/a+b c.png"]
+    );
+    let files: HashMap<String, Vec<u8>> = HashMap::from([
+        (names[0].clone(), b.bin.clone()),
+        (names[1].clone(), PNG.to_vec()),
+    ]);
+    let model = load_gltf(&text, &files).unwrap_or_else(|e| panic!("{e}"));
+    assert!(model.warnings.is_empty(), "{:?}", model.warnings);
+    let m = &model.mesh;
+    assert_eq!((m.triangles.len(), m.textures.len()), (2, 2));
+    assert!(m.textures.iter().all(|t| t.bytes == PNG));
+    // The same names in a .glb, and none for a self-contained file.
+    assert_eq!(
+        blastfield::model::external_uris(&b.glb()).unwrap(),
+        names[1..]
+    );
+    let embedded = one_triangle().gltf_embedded();
+    assert!(blastfield::model::external_uris(&embedded)
+        .unwrap()
+        .is_empty());
+    assert!(blastfield::model::external_uris(b"not gltf").is_err());
+}
+
+/// `data:` buffers of any media type, base64 or percent-encoded (RFC 2397).
+#[test]
+fn data_uri_buffers_of_any_media_type() {
+    use base64::Engine as _;
+    let b = one_triangle();
+    let b64 = base64::engine::general_purpose::STANDARD.encode(&b.bin);
+    let percent: String = b.bin.iter().map(|x| format!("%{x:02X}")).collect();
+    let expected = load(&b.glb()).mesh;
+    for uri in [
+        format!("data:application/gltf-buffer;base64,{b64}"),
+        format!("data:application/octet-stream;base64,{b64}"),
+        format!("data:text/plain;charset=utf-8;base64,{b64}"),
+        format!("data:application/octet-stream,{percent}"),
+        format!("data:,{percent}"),
+    ] {
+        let m = load(&b.gltf_external(&uri));
+        assert_eq!(m.mesh, expected, "{}", &uri[..40]);
+    }
+}
+
 #[test]
 fn node_hierarchy_composes_trs_and_matrices() {
     let mut b = Builder::new();

@@ -119,9 +119,9 @@ fn split_glb(bytes: &[u8]) -> Result<Container<'_>, LoadError> {
     Ok(Container { json, bin })
 }
 
-/// JSON text → document, with the checks that must come before the schema is applied.
-pub(super) fn parse_document(json: &[u8], warnings: &mut Vec<String>) -> Result<Root, LoadError> {
-    let mut value: Value = gltf::json::deserialize::from_slice(json).map_err(|e| {
+/// JSON text → a JSON object, before any schema is applied.
+pub(super) fn parse_value(json: &[u8]) -> Result<Value, LoadError> {
+    let value: Value = gltf::json::deserialize::from_slice(json).map_err(|e| {
         LoadError::Json(format!(
             "{e} (the file may be truncated or not glTF); export it again"
         ))
@@ -131,6 +131,12 @@ pub(super) fn parse_document(json: &[u8], warnings: &mut Vec<String>) -> Result<
             "the top level is not a JSON object".to_owned(),
         ));
     }
+    Ok(value)
+}
+
+/// JSON text → document, with the checks that must come before the schema is applied.
+pub(super) fn parse_document(json: &[u8], warnings: &mut Vec<String>) -> Result<Root, LoadError> {
+    let mut value = parse_value(json)?;
     check_version(&value)?;
     check_required_extensions(&value, warnings)?;
     // A texture whose only image comes from an extension (KTX2, WebP) has no `source`, which

@@ -66,6 +66,35 @@ use material::Materials;
 use primitive::place_primitive;
 use scene::{scene_instances, Instance};
 
+/// The external files a `.gltf` (or `.glb`) refers to, in the order the file names them,
+/// each once: the `uri` of every buffer and image that is neither a `data:` URI nor an
+/// absolute URI with a scheme, percent-decoded and with its dot segments resolved (RFC 3986),
+/// so `"Unicode%20❤♻ Binary.bin"` is listed as `Unicode ❤♻ Binary.bin` and
+/// `"./textures/a.png"` as `textures/a.png`. These are the names [`load_gltf`] asks its
+/// [`Resources`] for first: a caller that reads each of them relative to the `.gltf`'s folder
+/// and supplies it under that name gives the loader every file it needs.
+///
+/// # Errors
+/// A file that is not glTF, or whose JSON does not parse, gives the [`LoadError`] that
+/// [`load_gltf`] would give.
+pub fn external_uris(bytes: &[u8]) -> Result<Vec<String>, LoadError> {
+    let container = split_container(bytes)?;
+    let document = container::parse_value(container.json)?;
+    let mut names: Vec<String> = Vec::new();
+    for key in ["buffers", "images"] {
+        let items = document.get(key).and_then(gltf::json::Value::as_array);
+        for item in items.into_iter().flatten() {
+            let uri = item.get("uri").and_then(gltf::json::Value::as_str);
+            if let Some(name) = uri.and_then(resources::resource_name) {
+                if !names.contains(&name) {
+                    names.push(name);
+                }
+            }
+        }
+    }
+    Ok(names)
+}
+
 /// What the loader did, for display and for tests.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct LoadStats {

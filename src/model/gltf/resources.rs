@@ -14,7 +14,8 @@ use super::error::UriError;
 /// Files a `.gltf` refers to by relative URI (`.bin` buffers, images), supplied by the caller:
 /// in the browser, the files dropped together with the `.gltf`.
 ///
-/// The loader asks for the URI as written, then percent-decoded, then without a leading `./`,
+/// The loader asks for the file the URI names (percent-decoded, dot segments resolved: see
+/// [`external_uris`](super::external_uris), which lists them), then for the URI as written,
 /// then by its file name alone, so a map keyed by file name is enough.
 pub trait Resources {
     /// The bytes of the file called `name`, if supplied.
@@ -94,16 +95,57 @@ fn percent_decode(s: &str) -> Vec<u8> {
     out
 }
 
-/// Looks a relative URI up in the caller's files: as written, percent-decoded, without a
-/// leading `./`, and by its file name alone (pages hand over dropped files by name).
+/// The file a relative URI reference names (RFC 3986 §4.2), as the loader asks the caller's
+/// [`Resources`] for it: the path without its `?query` and `#fragment`, percent-decoded
+/// (UTF-8), its `.` segments dropped and each `..` folded into the folder before it
+/// (`./textures/../a%20b.png` → `a b.png`; a leading `..` stays). `None` for a `data:` URI
+/// or any other URI with a scheme (`http:`), which name no file beside the `.gltf`.
+pub(super) fn resource_name(uri: &str) -> Option<String> {
+    if has_scheme(uri) {
+        return None;
+    }
+    let path = uri.split(['?', '#']).next().unwrap_or(uri);
+    let decoded = String::from_utf8_lossy(&percent_decode(path)).into_owned();
+    let mut segments: Vec<&str> = Vec::new();
+    for segment in decoded.split('/') {
+        match segment {
+            "" | "." => {}
+            ".." if segments.last().is_some_and(|s| *s != "..") => {
+                segments.pop();
+            }
+            s => segments.push(s),
+        }
+    }
+    let joined = segments.join("/");
+    Some(if decoded.starts_with('/') {
+        format!("/{joined}")
+    } else {
+        joined
+    })
+}
+
+/// Whether `uri` starts with a scheme (RFC 3986 §3.1: a letter, then letters, digits, `+`,
+/// `-` or `.`, then `:`). A one-letter scheme is taken for a Windows drive (`C:\a.bin`).
+fn has_scheme(uri: &str) -> bool {
+    let Some((scheme, _)) = uri.split_once(':') else {
+        return false;
+    };
+    scheme.len() > 1
+        && scheme.starts_with(|c: char| c.is_ascii_alphabetic())
+        && scheme
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '+' | '-' | '.'))
+}
+
+/// Looks a relative URI up in the caller's files: by its [`resource_name`], as written, and
+/// by its file name alone (pages hand over dropped files by name).
 pub(super) fn find_resource<'a>(resources: &'a dyn Resources, uri: &str) -> Option<&'a [u8]> {
-    let decoded = String::from_utf8_lossy(&percent_decode(uri)).into_owned();
+    let name = resource_name(uri)?;
     let file_name = |s: &str| s.rsplit(['/', '\\']).next().unwrap_or(s).to_owned();
     let candidates = [
+        name.clone(),
         uri.to_owned(),
-        decoded.clone(),
-        decoded.trim_start_matches("./").to_owned(),
-        file_name(&decoded),
+        file_name(&name),
         file_name(uri),
     ];
     candidates.iter().find_map(|c| resources.get(c))
