@@ -7,7 +7,7 @@ use std::collections::HashMap;
 use blastfield::model::gltf_load::{MAX_INPUT_BYTES, MAX_TRIANGLES};
 use blastfield::model::{load_gltf, LoadError, LoadedModel, NoResources};
 use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
-use model_support::{glb, Builder, FLOAT, U16, U8};
+use model_support::{glb, Builder, FLOAT, U16, U32, U8};
 use serde_json::json;
 
 const TRIANGLES: u32 = 4;
@@ -561,10 +561,10 @@ fn out_of_range_references() {
     assert!(error(&b.glb()).contains("no POSITION"));
 
     let mut b = one_triangle();
-    b.json["accessors"][0]["componentType"] = json!(U16);
+    b.json["accessors"][0]["componentType"] = json!(U32);
     let e = error(&b.glb());
     assert!(
-        e.contains("POSITION") && e.contains("KHR_mesh_quantization"),
+        e.contains("POSITION") && e.contains("u32") && e.contains("normalized u16"),
         "{e}"
     );
 }
@@ -584,7 +584,6 @@ fn required_extensions_that_cannot_be_decoded() {
     for (name, feature) in [
         ("KHR_draco_mesh_compression", "Draco"),
         ("EXT_meshopt_compression", "meshopt"),
-        ("KHR_mesh_quantization", "quantization"),
     ] {
         let mut b = one_triangle();
         b.json["extensionsUsed"] = json!([name]);
@@ -595,6 +594,27 @@ fn required_extensions_that_cannot_be_decoded() {
             "{e}"
         );
     }
+    // Several at once: all named in one message, each encoding once.
+    let mut b = one_triangle();
+    let names = [
+        "KHR_draco_mesh_compression",
+        "KHR_mesh_quantization",
+        "EXT_meshopt_compression",
+        "KHR_meshopt_compression",
+    ];
+    b.json["extensionsUsed"] = json!(names);
+    b.json["extensionsRequired"] = json!(names);
+    let e = error(&b.glb());
+    assert!(
+        e.contains("extensions KHR_draco_mesh_compression, EXT_meshopt_compression, KHR_meshopt_compression,")
+            && e.contains("without Draco mesh compression or meshopt compression")
+            && !e.contains("quantization"),
+        "{e}"
+    );
+    // Decoded: loaded without a word.
+    let mut b = one_triangle();
+    b.json["extensionsRequired"] = json!(["KHR_mesh_quantization"]);
+    assert!(load(&b.glb()).warnings.is_empty());
     // Unknown but harmless: loaded with a warning.
     let mut b = one_triangle();
     b.json["extensionsRequired"] = json!(["KHR_materials_unlit"]);

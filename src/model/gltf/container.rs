@@ -14,8 +14,10 @@ const UNDECODABLE: &[(&str, &str)] = &[
     ("KHR_draco_mesh_compression", "Draco mesh compression"),
     ("EXT_meshopt_compression", "meshopt compression"),
     ("KHR_meshopt_compression", "meshopt compression"),
-    ("KHR_mesh_quantization", "mesh quantization"),
 ];
+
+/// Geometry encodings the loader decodes, which a file may require without a warning.
+const DECODED: &[&str] = &["KHR_mesh_quantization"];
 
 /// Extensions that store images in formats other than PNG and JPEG.
 const IMAGE_FORMATS: &[&str] = &[
@@ -166,8 +168,9 @@ fn check_version(document: &Value) -> Result<(), LoadError> {
     Ok(())
 }
 
-/// Refuses a required geometry encoding the loader cannot decode; any other required
-/// extension is ignored with a warning.
+/// Refuses the required geometry encodings the loader cannot decode, naming all of them;
+/// any other required extension is ignored with a warning. KHR_mesh_quantization needs
+/// nothing more than the accessor types it allows, which are read.
 fn check_required_extensions(
     document: &Value,
     warnings: &mut Vec<String>,
@@ -175,12 +178,18 @@ fn check_required_extensions(
     let Some(required) = document.get("extensionsRequired").and_then(Value::as_array) else {
         return Ok(());
     };
+    let (mut names, mut features) = (Vec::new(), Vec::new());
     for name in required.iter().filter_map(Value::as_str) {
+        if DECODED.contains(&name) {
+            continue;
+        }
         if let Some(&(_, feature)) = UNDECODABLE.iter().find(|(n, _)| *n == name) {
-            return Err(LoadError::UnsupportedExtension {
-                name: name.to_owned(),
-                feature: feature.to_owned(),
-            });
+            if !names.iter().any(|n| n == name) {
+                names.push(name.to_owned());
+            }
+            if !features.iter().any(|f| f == feature) {
+                features.push(feature.to_owned());
+            }
         } else if IMAGE_FORMATS.contains(&name) {
             warnings.push(format!(
                 "textures stored with {name} are not supported (PNG and JPEG are); \
@@ -193,5 +202,9 @@ fn check_required_extensions(
             ));
         }
     }
-    Ok(())
+    if names.is_empty() {
+        Ok(())
+    } else {
+        Err(LoadError::UnsupportedExtension { names, features })
+    }
 }

@@ -16,8 +16,12 @@ pub enum LoadError {
     NotGltf(String),
     /// The JSON does not parse or lacks the structure glTF requires.
     Json(String),
-    /// `extensionsRequired` names a geometry encoding this loader cannot decode.
-    UnsupportedExtension { name: String, feature: String },
+    /// `extensionsRequired` names geometry encodings this loader cannot decode: each
+    /// extension's name, and the encodings they store (each once, in the same order).
+    UnsupportedExtension {
+        names: Vec<String>,
+        features: Vec<String>,
+    },
     /// A buffer refers to a file that was not supplied.
     MissingResource { what: String, uri: String },
     /// Buffer `index` is missing, has no data or holds fewer bytes than it declares.
@@ -134,12 +138,6 @@ pub enum AccessorProblem {
 pub enum PrimitiveProblem {
     /// It has no POSITION attribute.
     NoPositions,
-    /// Its POSITION accessor is not f32 VEC3, as mesh quantization writes it.
-    QuantizedPositions {
-        accessor: usize,
-        dims: usize,
-        found: Component,
-    },
     /// An attribute has `len` elements where POSITION has `positions`.
     CountMismatch {
         attribute: &'static str,
@@ -245,10 +243,14 @@ impl fmt::Display for LoadError {
         match self {
             Self::NotGltf(m) | Self::NonFinite(m) | Self::NoTriangles(m) => f.write_str(m),
             Self::Json(m) => write!(f, "the glTF JSON is invalid: {m}"),
-            Self::UnsupportedExtension { name, feature } => write!(
+            Self::UnsupportedExtension { names, features } => write!(
                 f,
-                "the file requires the glTF extension {name} ({feature}), which this loader \
-                 cannot decode: re-export the model without {feature}"
+                "the file requires the glTF extension{} {}, which this loader cannot decode \
+                 ({}): re-export the model without {}",
+                if names.len() == 1 { "" } else { "s" },
+                joined(names, ", "),
+                joined(features, ", "),
+                joined(features, " or "),
             ),
             Self::MissingResource { what, uri } => write!(
                 f,
@@ -430,17 +432,6 @@ fn fmt_primitive(f: &mut fmt::Formatter<'_>, what: &str, reason: &PrimitiveProbl
         PrimitiveProblem::NoPositions => {
             write!(f, "{what} has no POSITION attribute, which glTF requires")
         }
-        PrimitiveProblem::QuantizedPositions {
-            accessor,
-            dims,
-            found,
-        } => write!(
-            f,
-            "POSITION of {what} (accessor {accessor}) has {dims} components of type {found}; \
-             expected 3 components of type {}; quantized positions (KHR_mesh_quantization) are \
-             not supported: re-export without quantization",
-            Component::F32
-        ),
         PrimitiveProblem::CountMismatch {
             attribute,
             len,

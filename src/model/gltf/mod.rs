@@ -14,6 +14,10 @@
 //!   det M₃ < 0 (mirrored): each triangle's winding is reversed so it stays counter-clockwise
 //! ```
 //!
+//! Attributes may be quantised (KHR_mesh_quantization): POSITION and TEXCOORD_0 as 8 or
+//! 16-bit integers, signed or not, normalised or not, NORMAL as normalised i8 or i16; the
+//! dequantisation lives in the node transform, which places them like any other.
+//!
 //! Each mesh node becomes one part (`Mesh::triangle_part`), numbered in scene order. Normals
 //! are computed (area-weighted) where a primitive has none. TEXCOORD_0, COLOR_0 and the
 //! material's base colour factor and base colour texture (PNG or JPEG bytes, kept encoded) are

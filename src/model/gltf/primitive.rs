@@ -10,22 +10,45 @@
 //! Zero-area triangles are dropped and counted.
 
 use glam::{DVec3, Mat3, Mat4, Vec2, Vec3, Vec4};
-use gltf::json::accessor::ComponentType::{U16, U8};
+use gltf::json::accessor::ComponentType::{I16, I8, U16, U8};
 use gltf::json::mesh::{Mode, Primitive, Semantic};
 use gltf::json::validation::Checked;
 use gltf::json::Root;
 
 use super::accessor::{read_floats, read_indices, Floats};
 use super::buffers::Buffers;
-use super::error::{AccessorProblem, Component, LoadError, PrimitiveProblem};
+use super::error::{Component, LoadError, PrimitiveProblem};
 use super::limits::{MAX_TRIANGLES, MAX_VERTICES};
 use crate::model::mesh::Mesh;
 
-/// Components allowed for TEXCOORD_0 and COLOR_0: floats, or normalised u8 and u16.
-const COLOR_OR_UV: [Component; 3] = [
+/// Components allowed for COLOR_0 (glTF 2.0 core): floats, or normalised u8 and u16.
+const COLOR: [Component; 3] = [
     Component::F32,
     Component::new(U8, true),
     Component::new(U16, true),
+];
+
+/// Components allowed for POSITION and TEXCOORD_0: floats, or 8 and 16-bit integers, signed
+/// or not, normalised or not (core glTF has floats and normalised u8 and u16 texture
+/// coordinates; KHR_mesh_quantization adds the rest, and for positions puts the
+/// dequantisation scale and offset in the node's transform, which places them anyway).
+const QUANTIZED: [Component; 9] = [
+    Component::F32,
+    Component::new(I8, false),
+    Component::new(I8, true),
+    Component::new(U8, false),
+    Component::new(U8, true),
+    Component::new(I16, false),
+    Component::new(I16, true),
+    Component::new(U16, false),
+    Component::new(U16, true),
+];
+
+/// Components allowed for NORMAL: floats, or normalised i8 and i16 (KHR_mesh_quantization).
+const NORMAL: [Component; 3] = [
+    Component::F32,
+    Component::new(I8, true),
+    Component::new(I16, true),
 ];
 
 /// A triangle primitive in world space, ready to be appended to the merged mesh.
@@ -182,9 +205,9 @@ fn read_attributes(
         }
         Ok(Some(floats))
     };
-    let normals = optional(Semantic::Normals, "NORMAL", &[3], &[Component::F32])?;
-    let uvs = optional(Semantic::TexCoords(0), "TEXCOORD_0", &[2], &COLOR_OR_UV)?;
-    let colors = optional(Semantic::Colors(0), "COLOR_0", &[3, 4], &COLOR_OR_UV)?;
+    let normals = optional(Semantic::Normals, "NORMAL", &[3], &NORMAL)?;
+    let uvs = optional(Semantic::TexCoords(0), "TEXCOORD_0", &[2], &QUANTIZED)?;
+    let colors = optional(Semantic::Colors(0), "COLOR_0", &[3, 4], &COLOR)?;
     let indices = match prim.indices {
         Some(i) => read_checked_indices(buffers, root, i.value(), what, n)?,
         None => (0..n as u32).collect(),
@@ -198,7 +221,7 @@ fn read_attributes(
     })
 }
 
-/// Reads the POSITION accessor, which must be finite f32 VEC3.
+/// Reads the POSITION accessor, which must be finite VEC3 (floats, or quantised integers).
 fn read_positions(
     buffers: &mut Buffers<'_>,
     root: &Root,
@@ -206,23 +229,7 @@ fn read_positions(
     what: &str,
 ) -> Result<Vec<Vec3>, LoadError> {
     let name = format!("POSITION of {what}");
-    let positions = read_floats(buffers, root, accessor, &name, &[3], &[Component::F32]).map_err(
-        |e| match e {
-            LoadError::Accessor {
-                index,
-                reason: AccessorProblem::WrongType { dims, found, .. },
-                ..
-            } => LoadError::Primitive {
-                what: what.to_owned(),
-                reason: PrimitiveProblem::QuantizedPositions {
-                    accessor: index,
-                    dims,
-                    found,
-                },
-            },
-            e => e,
-        },
-    )?;
+    let positions = read_floats(buffers, root, accessor, &name, &[3], &QUANTIZED)?;
     if let Some(k) = positions.values.iter().position(|v| !v.is_finite()) {
         return Err(LoadError::NonFinite(format!(
             "{what}: vertex {} has a NaN or infinite position; the file is damaged, export it \
