@@ -583,7 +583,7 @@ fn missing_binary_chunk() {
 fn required_extensions_that_cannot_be_decoded() {
     for (name, feature) in [
         ("KHR_draco_mesh_compression", "Draco"),
-        ("EXT_meshopt_compression", "meshopt"),
+        ("EXT_mesh_gpu_instancing", "instancing"),
     ] {
         let mut b = one_triangle();
         b.json["extensionsUsed"] = json!([name]);
@@ -594,27 +594,35 @@ fn required_extensions_that_cannot_be_decoded() {
             "{e}"
         );
     }
-    // Several at once: all named in one message, each encoding once.
+    // Several at once: all named in one message (each once), the decoded ones not.
     let mut b = one_triangle();
     let names = [
         "KHR_draco_mesh_compression",
         "KHR_mesh_quantization",
+        "EXT_mesh_gpu_instancing",
         "EXT_meshopt_compression",
-        "KHR_meshopt_compression",
+        "KHR_draco_mesh_compression",
     ];
     b.json["extensionsUsed"] = json!(names);
     b.json["extensionsRequired"] = json!(names);
     let e = error(&b.glb());
     assert!(
-        e.contains("extensions KHR_draco_mesh_compression, EXT_meshopt_compression, KHR_meshopt_compression,")
-            && e.contains("without Draco mesh compression or meshopt compression")
-            && !e.contains("quantization"),
+        e.contains("extensions KHR_draco_mesh_compression, EXT_mesh_gpu_instancing,")
+            && e.contains("without Draco mesh compression or GPU instancing")
+            && !e.contains("quantization")
+            && !e.contains("meshopt"),
         "{e}"
     );
     // Decoded: loaded without a word.
-    let mut b = one_triangle();
-    b.json["extensionsRequired"] = json!(["KHR_mesh_quantization"]);
-    assert!(load(&b.glb()).warnings.is_empty());
+    for name in [
+        "KHR_mesh_quantization",
+        "EXT_meshopt_compression",
+        "KHR_meshopt_compression",
+    ] {
+        let mut b = one_triangle();
+        b.json["extensionsRequired"] = json!([name]);
+        assert!(load(&b.glb()).warnings.is_empty(), "{name}");
+    }
     // Unknown but harmless: loaded with a warning.
     let mut b = one_triangle();
     b.json["extensionsRequired"] = json!(["KHR_materials_unlit"]);

@@ -247,3 +247,390 @@ fn quantized_attributes_outside_the_extension_are_refused() {
         assert!(e.contains(semantic) && e.contains(allowed), "{e}");
     }
 }
+
+/// A `.glb` whose geometry lives in meshopt-compressed buffer views: the encoded bytes in
+/// buffer 0 (the binary chunk), the views themselves over buffer 1, a fallback with no data.
+struct Packed {
+    json: Value,
+    bin: Vec<u8>,
+    /// The fallback buffer's length: every decoded view, 4-aligned.
+    fallback: usize,
+    extension: &'static str,
+}
+
+/// How a view is encoded: mode, filter, and the stride and count of its decoded elements.
+struct Encoding {
+    mode: &'static str,
+    filter: &'static str,
+    stride: usize,
+    count: usize,
+}
+
+impl Packed {
+    fn new(extension: &'static str) -> Self {
+        Self {
+            json: json!({
+                "asset": {"version": "2.0"},
+                "extensionsUsed": [extension], "extensionsRequired": [extension],
+                "accessors": [], "bufferViews": [], "meshes": [], "nodes": [],
+                "scenes": [{"nodes": []}], "scene": 0,
+            }),
+            bin: Vec::new(),
+            fallback: 0,
+            extension,
+        }
+    }
+
+    fn push(&mut self, key: &str, v: Value) -> usize {
+        let items = self.json[key].as_array_mut().unwrap();
+        items.push(v);
+        items.len() - 1
+    }
+
+    /// A compressed view of `encoded` bytes; attribute views get their byteStride.
+    fn view(&mut self, encoded: &[u8], e: &Encoding) -> usize {
+        self.bin.resize(self.bin.len().div_ceil(4) * 4, 0);
+        let source = self.bin.len();
+        self.bin.extend_from_slice(encoded);
+        let length = e.stride * e.count;
+        let mut ext = json!({
+            "buffer": 0, "byteOffset": source, "byteLength": encoded.len(),
+            "byteStride": e.stride, "count": e.count, "mode": e.mode,
+        });
+        if e.filter != "NONE" {
+            ext["filter"] = json!(e.filter);
+        }
+        let mut view = json!({
+            "buffer": 1, "byteOffset": self.fallback, "byteLength": length,
+            "extensions": { self.extension: ext },
+        });
+        if e.mode == "ATTRIBUTES" {
+            view["byteStride"] = json!(e.stride);
+        }
+        self.fallback += length.div_ceil(4) * 4;
+        self.push("bufferViews", view)
+    }
+
+    fn accessor(&mut self, view: usize, component: u32, count: usize, kind: &str) -> usize {
+        self.push(
+            "accessors",
+            json!({"bufferView": view, "componentType": component, "count": count,
+                   "type": kind, "normalized": component != 5126 && component != 5125
+                       && kind != "SCALAR"}),
+        )
+    }
+
+    fn glb(&self) -> Vec<u8> {
+        let mut json = self.json.clone();
+        json["buffers"] = json!([
+            {"byteLength": self.bin.len()},
+            {"byteLength": self.fallback,
+             "extensions": {self.extension: {"fallback": true}}},
+        ]);
+        model_support::glb(&serde_json::to_vec(&json).unwrap(), &self.bin)
+    }
+}
+
+mod encode {
+    //! meshoptimizer-rs's encoders, as gltfpack calls meshoptimizer's.
+    use meshoptimizer_rs::codec::{self, ExpMode, IndexEncoding, VertexEncoding};
+    use meshoptimizer_rs::Workspace;
+
+    pub fn vertices(bytes: &[u8], stride: usize, version: u8) -> Vec<u8> {
+        let encoding = VertexEncoding::new(version, 2).unwrap();
+        let count = bytes.len() / stride;
+        codec::encode_vertex_buffer(bytes, count, stride, encoding, &mut Workspace::default())
+            .unwrap()
+    }
+
+    pub fn triangles(indices: &[u32]) -> Vec<u8> {
+        codec::encode_index_buffer(indices, IndexEncoding::DEFAULT, &mut Workspace::default())
+            .unwrap()
+    }
+
+    pub fn sequence(indices: &[u32]) -> Vec<u8> {
+        codec::encode_index_sequence(indices, IndexEncoding::DEFAULT, &mut Workspace::default())
+            .unwrap()
+    }
+
+    /// Unit vectors (xyz, then w = 1) as 8-bit octahedral normals, stride 4.
+    pub fn octahedral(normals: &[f32]) -> Vec<u8> {
+        let count = normals.len() / 4;
+        codec::encode_filter_oct(count, 4, 8, normals, &mut Workspace::default()).unwrap()
+    }
+
+    /// Floats as 15-bit mantissas with an exponent each, stride `4 × dims`.
+    pub fn exponential(values: &[f32], dims: usize) -> Vec<u8> {
+        let count = values.len() / dims;
+        let mut ws = Workspace::default();
+        codec::encode_filter_exp(count, 4 * dims, 15, values, ExpMode::Separate, &mut ws).unwrap()
+    }
+
+    pub fn quaternion(values: &[f32]) -> Vec<u8> {
+        codec::encode_filter_quat(values.len() / 4, 8, 12, values, &mut Workspace::default())
+            .unwrap()
+    }
+
+    /// RGBA floats as 8-bit YCoCg colours, stride 4 (KHR_meshopt_compression only).
+    pub fn color(values: &[f32]) -> Vec<u8> {
+        codec::encode_filter_color(values.len() / 4, 4, 8, values, &mut Workspace::default())
+            .unwrap()
+    }
+}
+
+fn flat(v: &[Vec3]) -> Vec<f32> {
+    v.iter().flat_map(|p| p.to_array()).collect()
+}
+
+/// The source octahedron with positions (exponential filter), octahedral normals and its
+/// indices (triangle codec, or as a strip-free index sequence) all compressed.
+fn packed_octahedron(extension: &'static str, index_mode: &'static str, version: u8) -> Vec<u8> {
+    let src = source();
+    let n = src.positions.len();
+    let mut p = Packed::new(extension);
+    let positions = encode::exponential(&flat(&src.positions), 3);
+    let pv = p.view(
+        &encode::vertices(&positions, 12, version),
+        &Encoding {
+            mode: "ATTRIBUTES",
+            filter: "EXPONENTIAL",
+            stride: 12,
+            count: n,
+        },
+    );
+    let pa = p.accessor(pv, 5126, n, "VEC3");
+    p.json["accessors"][pa]["min"] = json!([3.7, -2.7, 0.9]);
+    p.json["accessors"][pa]["max"] = json!([6.3, -1.3, 5.1]);
+    let with_w: Vec<f32> = src
+        .normals
+        .iter()
+        .flat_map(|v| v.extend(1.0).to_array())
+        .collect();
+    let nv = p.view(
+        &encode::vertices(&encode::octahedral(&with_w), 4, version),
+        &Encoding {
+            mode: "ATTRIBUTES",
+            filter: "OCTAHEDRAL",
+            stride: 4,
+            count: n,
+        },
+    );
+    let na = p.accessor(nv, I8, n, "VEC3");
+    let indices: Vec<u32> = src.indices.iter().map(|&i| u32::from(i)).collect();
+    let encoded = if index_mode == "TRIANGLES" {
+        encode::triangles(&indices)
+    } else {
+        encode::sequence(&indices)
+    };
+    let iv = p.view(
+        &encoded,
+        &Encoding {
+            mode: index_mode,
+            filter: "NONE",
+            stride: 4,
+            count: indices.len(),
+        },
+    );
+    let ia = p.accessor(iv, 5125, indices.len(), "SCALAR");
+    let mesh = p.push(
+        "meshes",
+        json!({"primitives": [{"attributes": {"POSITION": pa, "NORMAL": na}, "indices": ia}]}),
+    );
+    let node = p.push("nodes", json!({ "mesh": mesh }));
+    p.json["scenes"][0]["nodes"] = json!([node]);
+    p.glb()
+}
+
+/// The decoded octahedron matches its source: positions within the exponential filter's
+/// 15-bit mantissa, normals within the 8-bit octahedral encoding, the same triangles (the
+/// triangle codec may rotate the corners of each).
+fn assert_octahedron(model: &LoadedModel, label: &str) {
+    let src = source();
+    let m = &model.mesh;
+    assert!(model.warnings.is_empty(), "{label}: {:?}", model.warnings);
+    for (got, want) in m.positions.iter().zip(&src.positions) {
+        assert!(
+            got.distance(*want) <= want.length() * 1e-4,
+            "{label}: {got} vs {want}"
+        );
+    }
+    for (got, want) in m.normals.iter().zip(&src.normals) {
+        assert!(got.dot(*want) > 0.999, "{label}: {got} vs {want}");
+    }
+    let canonical = |t: [u32; 3]| {
+        let k = (0..3).min_by_key(|&k| t[k]).unwrap();
+        [t[k], t[(k + 1) % 3], t[(k + 2) % 3]]
+    };
+    let mut got: Vec<_> = m.triangles.iter().map(|&t| canonical(t)).collect();
+    let mut want: Vec<_> = src
+        .indices
+        .chunks_exact(3)
+        .map(|c| canonical([c[0], c[1], c[2]].map(u32::from)))
+        .collect();
+    got.sort_unstable();
+    want.sort_unstable();
+    assert_eq!(got, want, "{label}");
+}
+
+/// Every mode (attributes, triangles, index sequences) and the exponential and octahedral
+/// filters, in EXT_meshopt_compression and in KHR_meshopt_compression (which also takes
+/// vertex codec version 1), read through a fallback buffer that holds no data.
+#[test]
+fn meshopt_views_decode_in_every_mode() {
+    for (extension, version) in [
+        ("EXT_meshopt_compression", 0),
+        ("KHR_meshopt_compression", 0),
+        ("KHR_meshopt_compression", 1),
+    ] {
+        for index_mode in ["TRIANGLES", "INDICES"] {
+            let label = format!("{extension} v{version} {index_mode}");
+            assert_octahedron(
+                &load(&packed_octahedron(extension, index_mode, version)),
+                &label,
+            );
+        }
+    }
+}
+
+/// The source octahedron with float positions, and texture coordinates and colours that go
+/// through the quaternion and colour filters: TEXCOORD_0 reads x and y of unit quaternions
+/// (normalised i16, 8 bytes apart) and COLOR_0 the YCoCg-decoded RGBA (normalised u8).
+fn filtered_octahedron(quaternions: &[[f32; 4]], colors: &[[f32; 4]]) -> Vec<u8> {
+    let src = source();
+    let n = src.positions.len();
+    let mut p = Packed::new("KHR_meshopt_compression");
+    let bytes: Vec<u8> = flat(&src.positions)
+        .iter()
+        .flat_map(|f| f.to_le_bytes())
+        .collect();
+    let attributes = |stride, filter| Encoding {
+        mode: "ATTRIBUTES",
+        filter,
+        stride,
+        count: n,
+    };
+    let pv = p.view(&encode::vertices(&bytes, 12, 1), &attributes(12, "NONE"));
+    let pa = p.accessor(pv, 5126, n, "VEC3");
+    let q = encode::quaternion(quaternions.as_flattened());
+    let qv = p.view(&encode::vertices(&q, 8, 1), &attributes(8, "QUATERNION"));
+    let qa = p.accessor(qv, I16, n, "VEC2");
+    let c = encode::color(colors.as_flattened());
+    let cv = p.view(&encode::vertices(&c, 4, 1), &attributes(4, "COLOR"));
+    let ca = p.accessor(cv, U8, n, "VEC4");
+    let indices: Vec<u32> = src.indices.iter().map(|&i| u32::from(i)).collect();
+    let iv = p.view(
+        &encode::triangles(&indices),
+        &Encoding {
+            mode: "TRIANGLES",
+            filter: "NONE",
+            stride: 4,
+            count: indices.len(),
+        },
+    );
+    let ia = p.accessor(iv, 5125, indices.len(), "SCALAR");
+    let attributes = json!({"POSITION": pa, "TEXCOORD_0": qa, "COLOR_0": ca});
+    let mesh = p.push(
+        "meshes",
+        json!({"primitives": [{"attributes": attributes, "indices": ia}]}),
+    );
+    let node = p.push("nodes", json!({ "mesh": mesh }));
+    p.json["scenes"][0]["nodes"] = json!([node]);
+    p.glb()
+}
+
+/// The quaternion filter (12 bits) and KHR's colour filter (8 bits) give their inputs back.
+#[test]
+fn meshopt_quaternion_and_color_filters() {
+    let quaternions: Vec<[f32; 4]> = (0..6)
+        .map(|k| {
+            let a = k as f32 * 0.4;
+            glam::Quat::from_axis_angle(Vec3::new(1.0, 2.0, 0.5 + a).normalize(), 0.3 + a)
+                .to_array()
+        })
+        .collect();
+    let colors: Vec<[f32; 4]> = (0..6)
+        .map(|k| {
+            let t = k as f32 / 5.0;
+            [t, 1.0 - t, 0.5, 1.0 - t * t / 2.0]
+        })
+        .collect();
+    let model = load(&filtered_octahedron(&quaternions, &colors));
+    let m = &model.mesh;
+    assert!(m.has_uvs && m.has_colors);
+    for (uv, q) in m.uvs.iter().zip(&quaternions) {
+        assert!(
+            (*uv - Vec2::new(q[0], q[1])).abs().max_element() < 1e-3,
+            "{uv} vs {q:?}"
+        );
+    }
+    for (got, want) in m.colors.iter().zip(&colors) {
+        let want = glam::Vec4::from_array(*want);
+        assert!(
+            (*got - want).abs().max_element() <= 2.0 / 255.0,
+            "{got} vs {want}"
+        );
+    }
+}
+
+/// Malformed compression is a load error that names the view and the extension; a view that
+/// is not compressed cannot read the fallback buffer; EXT takes vertex codec version 0 only.
+#[test]
+fn malformed_meshopt_is_refused() {
+    let good = packed_octahedron("EXT_meshopt_compression", "TRIANGLES", 0);
+    let (json, bin) = split(&good);
+    let edit = |f: &dyn Fn(&mut Value)| {
+        let mut j = json.clone();
+        f(&mut j);
+        let bytes = model_support::glb(&serde_json::to_vec(&j).unwrap(), &bin);
+        load_gltf(&bytes, &NoResources).unwrap_err().to_string()
+    };
+    let ext = "/extensions/EXT_meshopt_compression";
+    for (what, change, expect) in [
+        ("mode", json!("LINES"), "unknown mode 'LINES'"),
+        ("filter", json!("COLOR"), "unknown filter 'COLOR'"),
+        ("byteStride", json!(6), "invalid vertex layout"),
+        ("count", json!(5), "byteLength"),
+        ("byteLength", json!(40), "do not decode"),
+    ] {
+        let e = edit(&|j| {
+            *j.pointer_mut(&format!("/bufferViews/0{ext}"))
+                .unwrap()
+                .as_object_mut()
+                .unwrap()
+                .entry(what)
+                .or_insert(Value::Null) = change.clone()
+        });
+        assert!(
+            e.contains("bufferView 0")
+                && e.contains("EXT_meshopt_compression")
+                && e.contains(expect),
+            "{what}: {e}"
+        );
+    }
+    let e = edit(&|j| {
+        j["bufferViews"][0]
+            .as_object_mut()
+            .unwrap()
+            .remove("extensions");
+    });
+    assert!(e.contains("buffer 1") && e.contains("fallback"), "{e}");
+    // Version 1 of the vertex codec is KHR_meshopt_compression's, not EXT's.
+    let (json, bin) = split(&packed_octahedron(
+        "KHR_meshopt_compression",
+        "TRIANGLES",
+        1,
+    ));
+    let text = json.to_string().replace("KHR_meshopt", "EXT_meshopt");
+    let e = load_gltf(&model_support::glb(text.as_bytes(), &bin), &NoResources);
+    let e = e.map(|_| ()).unwrap_err().to_string();
+    assert!(e.contains("unsupported stream version"), "{e}");
+}
+
+/// The JSON and binary chunk of a `.glb`.
+fn split(glb: &[u8]) -> (Value, Vec<u8>) {
+    let word = |at: usize| u32::from_le_bytes(glb[at..at + 4].try_into().unwrap()) as usize;
+    let json_len = word(12);
+    let json = serde_json::from_slice(&glb[20..20 + json_len]).unwrap();
+    let bin_at = 20 + json_len;
+    (json, glb[bin_at + 8..bin_at + 8 + word(bin_at)].to_vec())
+}

@@ -1,5 +1,6 @@
 //! The file's buffers (the `.glb` binary chunk, `data:` URIs, caller-supplied files), loaded
-//! on first use, and the buffer views cut from them.
+//! on first use, and the buffer views cut from them, or decoded where they are compressed
+//! with meshopt (each once).
 //!
 //! Every offset and length is checked in `u64`, so sums cannot wrap, before a byte is read.
 
@@ -9,6 +10,7 @@ use gltf::json::Root;
 
 use super::error::{BufferProblem, LoadError, ViewProblem};
 use super::limits::MAX_INPUT_BYTES;
+use super::meshopt::Compression;
 use super::resources::{decode_data_uri, find_resource, Resources};
 
 /// The file's buffers, loaded on first use.
@@ -16,14 +18,24 @@ pub(super) struct Buffers<'a> {
     bin: Option<&'a [u8]>,
     resources: &'a dyn Resources,
     loaded: Vec<Option<Cow<'a, [u8]>>>,
+    compression: Compression,
+    /// The decoded bytes of each compressed view, once decoded.
+    decoded: Vec<Option<Vec<u8>>>,
 }
 
 impl<'a> Buffers<'a> {
-    pub fn new(root: &Root, bin: Option<&'a [u8]>, resources: &'a dyn Resources) -> Self {
+    pub fn new(
+        root: &Root,
+        bin: Option<&'a [u8]>,
+        resources: &'a dyn Resources,
+        compression: Compression,
+    ) -> Self {
         Self {
             bin,
             resources,
             loaded: vec![None; root.buffers.len()],
+            compression,
+            decoded: vec![None; root.buffer_views.len()],
         }
     }
 
@@ -38,6 +50,13 @@ impl<'a> Buffers<'a> {
             });
         };
         if self.loaded[index].is_none() {
+            let fallback = self.compression.fallback.get(index).copied();
+            if fallback == Some(true) && buffer.uri.is_none() {
+                return Err(LoadError::Buffer {
+                    index,
+                    reason: BufferProblem::Fallback,
+                });
+            }
             let data = self.fetch(index, buffer.uri.as_deref())?;
             self.loaded[index] = Some(cut_to_declared(index, data, buffer.byte_length.0)?);
         }
@@ -78,7 +97,8 @@ impl<'a> Buffers<'a> {
         Ok(data)
     }
 
-    /// The bytes of buffer view `index`, bounds-checked against its buffer.
+    /// The bytes of buffer view `index`, bounds-checked against its buffer, or decoded from
+    /// their meshopt encoding.
     pub fn view(&mut self, root: &Root, index: usize) -> Result<&[u8], LoadError> {
         let Some(view) = root.buffer_views.get(index) else {
             return Err(LoadError::BufferView {
@@ -88,10 +108,38 @@ impl<'a> Buffers<'a> {
                 },
             });
         };
-        let buffer = view.buffer.value();
-        let data = self.get(root, buffer)?;
+        if let Some(compressed) = self.compression.views.get(index).cloned().flatten() {
+            if self.decoded[index].is_none() {
+                let (buffer, start) = (compressed.buffer, compressed.byte_offset);
+                let source = self.range(root, index, buffer, start, compressed.byte_length)?;
+                let bytes = compressed
+                    .decode(source)
+                    .map_err(|detail| LoadError::BufferView {
+                        index,
+                        reason: ViewProblem::Compressed {
+                            extension: compressed.extension,
+                            detail,
+                        },
+                    })?;
+                self.decoded[index] = Some(bytes);
+            }
+            return Ok(self.decoded[index].as_deref().unwrap_or(&[]));
+        }
         let start = view.byte_offset.map_or(0, |o| o.0);
-        let end = start.saturating_add(view.byte_length.0);
+        self.range(root, index, view.buffer.value(), start, view.byte_length.0)
+    }
+
+    /// Bytes `start..start + length` of `buffer`, which view `index` reads.
+    fn range(
+        &mut self,
+        root: &Root,
+        index: usize,
+        buffer: usize,
+        start: u64,
+        length: u64,
+    ) -> Result<&[u8], LoadError> {
+        let data = self.get(root, buffer)?;
+        let end = start.saturating_add(length);
         if end > data.len() as u64 {
             return Err(LoadError::BufferView {
                 index,

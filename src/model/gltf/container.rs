@@ -8,16 +8,21 @@
 use gltf::json::{Root, Value};
 
 use super::error::LoadError;
+use super::meshopt::{compression, Compression};
 
-/// Extensions that change how geometry is stored, which this loader cannot decode.
+/// Extensions that change how geometry is stored or placed, which this loader cannot decode
+/// (a file requires them only when it cannot be shown without).
 const UNDECODABLE: &[(&str, &str)] = &[
     ("KHR_draco_mesh_compression", "Draco mesh compression"),
-    ("EXT_meshopt_compression", "meshopt compression"),
-    ("KHR_meshopt_compression", "meshopt compression"),
+    ("EXT_mesh_gpu_instancing", "GPU instancing"),
 ];
 
 /// Geometry encodings the loader decodes, which a file may require without a warning.
-const DECODED: &[&str] = &["KHR_mesh_quantization"];
+const DECODED: &[&str] = &[
+    "KHR_mesh_quantization",
+    "EXT_meshopt_compression",
+    "KHR_meshopt_compression",
+];
 
 /// Extensions that store images in formats other than PNG and JPEG.
 const IMAGE_FORMATS: &[&str] = &[
@@ -136,11 +141,16 @@ pub(super) fn parse_value(json: &[u8]) -> Result<Value, LoadError> {
     Ok(value)
 }
 
-/// JSON text → document, with the checks that must come before the schema is applied.
-pub(super) fn parse_document(json: &[u8], warnings: &mut Vec<String>) -> Result<Root, LoadError> {
+/// JSON text → document, with the checks that must come before the schema is applied, and
+/// the meshopt extensions, which the schema types do not keep.
+pub(super) fn parse_document(
+    json: &[u8],
+    warnings: &mut Vec<String>,
+) -> Result<(Root, Compression), LoadError> {
     let mut value = parse_value(json)?;
     check_version(&value)?;
     check_required_extensions(&value, warnings)?;
+    let compression = compression(&value)?;
     // A texture whose only image comes from an extension (KTX2, WebP) has no `source`, which
     // the schema types require: point it at no image, so it is reported and skipped.
     if let Some(textures) = value.get_mut("textures").and_then(Value::as_array_mut) {
@@ -148,8 +158,9 @@ pub(super) fn parse_document(json: &[u8], warnings: &mut Vec<String>) -> Result<
             t.entry("source").or_insert(Value::from(u32::MAX));
         }
     }
-    gltf::json::deserialize::from_value(value)
-        .map_err(|e| LoadError::Json(format!("not a valid glTF 2.0 document: {e}")))
+    let root = gltf::json::deserialize::from_value(value)
+        .map_err(|e| LoadError::Json(format!("not a valid glTF 2.0 document: {e}")))?;
+    Ok((root, compression))
 }
 
 /// Refuses glTF 1.0 and earlier drafts, whose JSON has another structure.
@@ -170,7 +181,8 @@ fn check_version(document: &Value) -> Result<(), LoadError> {
 
 /// Refuses the required geometry encodings the loader cannot decode, naming all of them;
 /// any other required extension is ignored with a warning. KHR_mesh_quantization needs
-/// nothing more than the accessor types it allows, which are read.
+/// nothing more than the accessor types it allows, which are read; the meshopt extensions
+/// are decoded where buffer views use them.
 fn check_required_extensions(
     document: &Value,
     warnings: &mut Vec<String>,

@@ -72,6 +72,9 @@ pub enum BufferProblem {
     DataUri(UriError),
     /// It holds `len` bytes, fewer than the `declared` byteLength.
     Short { declared: u64, len: usize },
+    /// It is a meshopt fallback buffer (`"fallback": true`) with no data, and a buffer view
+    /// that is not compressed reads from it.
+    Fallback,
 }
 
 /// What is wrong with a buffer view.
@@ -86,6 +89,12 @@ pub enum ViewProblem {
         start: u64,
         end: u64,
         len: usize,
+    },
+    /// Its meshopt compression (`extension`: EXT_ or KHR_meshopt_compression) is malformed
+    /// or does not decode: `detail` says how.
+    Compressed {
+        extension: &'static str,
+        detail: String,
     },
 }
 
@@ -322,6 +331,11 @@ fn fmt_buffer(f: &mut fmt::Formatter<'_>, index: usize, reason: &BufferProblem) 
             "buffer {index} declares {declared} bytes but holds only {len} (truncated or wrong \
              file?)"
         ),
+        BufferProblem::Fallback => write!(
+            f,
+            "buffer {index} is the empty fallback of meshopt-compressed data, yet a bufferView \
+             that is not compressed reads from it"
+        ),
     }
 }
 
@@ -341,6 +355,9 @@ fn fmt_view(f: &mut fmt::Formatter<'_>, index: usize, reason: &ViewProblem) -> f
             "bufferView {index} covers bytes {start}..{end} of buffer {buffer}, which has only \
              {len} bytes"
         ),
+        ViewProblem::Compressed { extension, detail } => {
+            write!(f, "bufferView {index} ({extension}): {detail}")
+        }
     }
 }
 

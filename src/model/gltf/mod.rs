@@ -16,7 +16,11 @@
 //!
 //! Attributes may be quantised (KHR_mesh_quantization): POSITION and TEXCOORD_0 as 8 or
 //! 16-bit integers, signed or not, normalised or not, NORMAL as normalised i8 or i16; the
-//! dequantisation lives in the node transform, which places them like any other.
+//! dequantisation lives in the node transform, which places them like any other. Buffer
+//! views may be compressed with meshopt (EXT_meshopt_compression, KHR_meshopt_compression:
+//! attributes, triangles and index sequences, with the octahedral, quaternion, exponential
+//! and colour filters); a fallback buffer without data is never read. Draco
+//! (KHR_draco_mesh_compression) is refused with a message.
 //!
 //! Each mesh node becomes one part (`Mesh::triangle_part`), numbered in scene order. Normals
 //! are computed (area-weighted) where a primitive has none. TEXCOORD_0, COLOR_0 and the
@@ -32,9 +36,10 @@
 //!
 //! ```text
 //!   limits, error         size limits; LoadError and its typed reasons
-//!   container             .glb chunks or .gltf text → JSON document
+//!   meshopt               meshopt-compressed buffer views: their extension objects, decoded
+//!   container             .glb chunks or .gltf text → JSON document (and its meshopt views)
 //!   resources             data: URIs, the caller's files
-//!   buffers               buffers and buffer views, loaded on first use
+//!   buffers               buffers and buffer views, loaded (or decoded) on first use
 //!   accessor              typed elements out of buffer views (dense and sparse)
 //!   scene                 node hierarchy → mesh instances with world transforms
 //!   material              glTF materials and images → Material, Texture
@@ -48,6 +53,7 @@ mod container;
 mod error;
 mod limits;
 mod material;
+mod meshopt;
 mod primitive;
 mod resources;
 mod scene;
@@ -142,10 +148,10 @@ pub fn load_gltf(bytes: &[u8], resources: &dyn Resources) -> Result<LoadedModel,
     }
     let container = split_container(bytes)?;
     let mut warnings = Vec::new();
-    let root = parse_document(container.json, &mut warnings)?;
+    let (root, compression) = parse_document(container.json, &mut warnings)?;
     let mut loader = Loader {
         root: &root,
-        buffers: Buffers::new(&root, container.bin, resources),
+        buffers: Buffers::new(&root, container.bin, resources, compression),
         materials: Materials::new(&root, resources),
         warnings,
         stats: LoadStats::default(),
