@@ -431,6 +431,30 @@ fn textures_and_base_colour() {
     assert_eq!(m.triangle_material, vec![0, 1, 2, 3]);
 }
 
+/// KHR_texture_transform on the base colour texture moves the texture coordinates:
+/// uv' = offset + R(rotation) · scale · uv, R = [cos sin; −sin cos] (row by row).
+#[test]
+fn texture_transform_moves_the_texture_coordinates() {
+    let mut b = Builder::new();
+    let p = b.floats(&TRI, 3);
+    let uv = b.floats(&[0.0, 0.0, 1.0, 0.0, 0.0, 1.0], 2);
+    let png_view = b.view(PNG);
+    b.json["images"] = json!([{"bufferView": png_view, "mimeType": "image/png"}]);
+    b.json["textures"] = json!([{"source": 0}]);
+    let transform =
+        json!({"offset": [0.5, 0.0], "rotation": std::f32::consts::FRAC_PI_2, "scale": [2.0, 1.0]});
+    b.json["materials"] = json!([{"pbrMetallicRoughness": {"baseColorTexture":
+        {"index": 0, "extensions": {"KHR_texture_transform": transform}}}}]);
+    b.json["extensionsUsed"] = json!(["KHR_texture_transform"]);
+    let mesh = b.mesh(json!([{"attributes": {"POSITION": p, "TEXCOORD_0": uv}, "material": 0}]));
+    let node = b.node(json!({ "mesh": mesh }));
+    b.root(node);
+    let m = load(&b.glb()).mesh;
+    for (got, want) in m.uvs.iter().zip([(0.5, 0.0), (0.5, -2.0), (1.5, 0.0)]) {
+        assert!(got.distance(Vec2::from(want)) < 1e-6, "{got} vs {want:?}");
+    }
+}
+
 #[test]
 fn sparse_accessor_and_no_scene() {
     let mut b = Builder::new();

@@ -634,3 +634,97 @@ fn split(glb: &[u8]) -> (Value, Vec<u8>) {
     let bin_at = 20 + json_len;
     (json, glb[bin_at + 8..bin_at + 8 + word(bin_at)].to_vec())
 }
+
+/// Files written by gltfpack 1.3 (`npm gltfpack`) from `tests/data/gltfpack/sphere.glb`, a
+/// 24 × 12 UV sphere of radius 0.8 with normals, texture coordinates and a 4 × 4 PNG texture
+/// (UVs quantised to 12 bits of a u16, which the texture's KHR_texture_transform scales back):
+///
+/// ```text
+///   quantized.glb             gltfpack                  u16 positions, i8 normals, u16 UVs
+///   quantized-normalized.glb  gltfpack -vpn -vt 10      the same, positions normalised, 10-bit UVs
+///   meshopt.glb               gltfpack -c               EXT_meshopt_compression
+///   meshopt-float.glb         gltfpack -cc -vpf -vn 12  exponential positions, 12-bit octahedral normals
+///   meshopt-cz.glb            gltfpack -cz              KHR_meshopt_compression
+/// ```
+const GLTFPACK: [(&str, &[u8], f32); 5] = [
+    (
+        "quantized",
+        include_bytes!("data/gltfpack/quantized.glb"),
+        GRID,
+    ),
+    (
+        "quantized-normalized",
+        include_bytes!("data/gltfpack/quantized-normalized.glb"),
+        GRID,
+    ),
+    ("meshopt", include_bytes!("data/gltfpack/meshopt.glb"), GRID),
+    (
+        "meshopt-float",
+        include_bytes!("data/gltfpack/meshopt-float.glb"),
+        FLOAT_14,
+    ),
+    (
+        "meshopt-cz",
+        include_bytes!("data/gltfpack/meshopt-cz.glb"),
+        GRID,
+    ),
+];
+
+/// Position tolerance of integer positions: a 14-bit step of the sphere's 1.6 m box.
+const GRID: f32 = 1.6 / 16383.0;
+/// Position tolerance of floats with 14-bit mantissas (`-vpf`): half a step on each axis,
+/// at coordinates up to 2.8 m.
+const FLOAT_14: f32 = 2.8 / 16384.0 * 1.75;
+
+/// Each gltfpack file gives the source sphere back, within its quantisation: every vertex
+/// (gltfpack reorders and welds them) within the position tolerance of a source vertex with
+/// texture coordinates within a 10-bit step and the same normal within the 8-bit encoding,
+/// the same triangles with the same winding, and the same texture.
+#[test]
+fn gltfpack_files_decode_to_the_source_within_the_quantization() {
+    let source = load(include_bytes!("data/gltfpack/sphere.glb")).mesh;
+    for (name, bytes, step) in GLTFPACK {
+        let model = load(bytes);
+        assert!(model.warnings.is_empty(), "{name}: {:?}", model.warnings);
+        let m = &model.mesh;
+        assert!(m.has_uvs, "{name}");
+        assert_eq!(m.textures, source.textures, "{name}");
+        let matched: Vec<usize> = (0..m.positions.len())
+            .map(|v| {
+                let far = |s: usize| {
+                    m.positions[v].distance(source.positions[s]) + m.uvs[v].distance(source.uvs[s])
+                };
+                let s = (0..source.positions.len())
+                    .min_by(|&a, &b| far(a).total_cmp(&far(b)))
+                    .unwrap();
+                assert!(
+                    m.positions[v].distance(source.positions[s]) <= step,
+                    "{name}: vertex {v} at {}, source {}",
+                    m.positions[v],
+                    source.positions[s]
+                );
+                assert!(
+                    m.uvs[v].distance(source.uvs[s]) <= 1.0 / 1023.0,
+                    "{name}: {v}: {} vs {}",
+                    m.uvs[v],
+                    source.uvs[s]
+                );
+                assert!(m.normals[v].dot(source.normals[s]) > 0.999, "{name}: {v}");
+                s
+            })
+            .collect();
+        let canonical = |t: [u32; 3]| {
+            let k = (0..3).min_by_key(|&k| t[k]).unwrap();
+            [t[k], t[(k + 1) % 3], t[(k + 2) % 3]]
+        };
+        let mut got: Vec<_> = m
+            .triangles
+            .iter()
+            .map(|t| canonical(t.map(|v| matched[v as usize] as u32)))
+            .collect();
+        let mut want: Vec<_> = source.triangles.iter().map(|&t| canonical(t)).collect();
+        got.sort_unstable();
+        want.sort_unstable();
+        assert_eq!(got, want, "{name}");
+    }
+}

@@ -1,12 +1,18 @@
 //! Materials and their textures: the base colour factor and base colour texture (PNG or JPEG
-//! bytes, kept encoded) of each glTF material a primitive uses, converted once.
+//! bytes, kept encoded) of each glTF material a primitive uses, converted once, and the
+//! texture's KHR_texture_transform, which the primitive's texture coordinates take on (as
+//! gltfpack writes the dequantisation of quantised texture coordinates):
+//!
+//! ```text
+//!   uv' = T(offset) · R(rotation) · S(scale) · uv     R = [cos r  sin r; −sin r  cos r]
+//! ```
 //!
 //! Appearance problems never fail a load: a missing material, a texture that does not exist
 //! or an image that is missing or not PNG/JPEG each give a warning and the plain base colour.
 
 use std::collections::HashMap;
 
-use glam::Vec4;
+use glam::{Affine2, Mat2, Vec2, Vec4};
 use gltf::json::Root;
 
 use super::buffers::Buffers;
@@ -22,6 +28,8 @@ pub(super) struct Materials<'a> {
     /// glTF image index → index in `textures`, or `None` when it could not be used.
     by_image: HashMap<usize, Option<usize>>,
     materials: Vec<Material>,
+    /// The texture transform of each of `materials`, where it has one.
+    uv_transforms: Vec<Option<Affine2>>,
     textures: Vec<Texture>,
 }
 
@@ -33,6 +41,7 @@ impl<'a> Materials<'a> {
             by_material: HashMap::new(),
             by_image: HashMap::new(),
             materials: Vec::new(),
+            uv_transforms: Vec::new(),
             textures: Vec::new(),
         }
     }
@@ -61,9 +70,16 @@ impl<'a> Materials<'a> {
             Some(i) => self.convert(i, buffers, warnings),
         };
         let slot = self.materials.len() as u32;
+        self.uv_transforms
+            .push(index.and_then(|i| uv_transform(&self.root.materials[i])));
         self.materials.push(material);
         self.by_material.insert(index, slot);
         slot
+    }
+
+    /// The KHR_texture_transform of the base colour texture of material `slot`, if any.
+    pub fn uv_transform(&self, slot: u32) -> Option<Affine2> {
+        self.uv_transforms.get(slot as usize).copied().flatten()
     }
 
     /// The materials and textures, in the order of first use.
@@ -182,6 +198,20 @@ impl<'a> Materials<'a> {
             )),
         }
     }
+}
+
+/// The KHR_texture_transform of a material's base colour texture, when it has a usable one.
+fn uv_transform(material: &gltf::json::Material) -> Option<Affine2> {
+    let info = material
+        .pbr_metallic_roughness
+        .base_color_texture
+        .as_ref()?;
+    let t = info.extensions.as_ref()?.texture_transform.as_ref()?;
+    let (sin, cos) = libm::sincosf(t.rotation.0);
+    let rotation = Mat2::from_cols(Vec2::new(cos, -sin), Vec2::new(sin, cos));
+    let matrix = rotation * Mat2::from_diagonal(Vec2::from_array(t.scale.0));
+    let transform = Affine2::from_mat2_translation(matrix, Vec2::from_array(t.offset.0));
+    transform.is_finite().then_some(transform)
 }
 
 /// The mime type of PNG or JPEG bytes, from their signature.

@@ -25,7 +25,8 @@
 //! Each mesh node becomes one part (`Mesh::triangle_part`), numbered in scene order. Normals
 //! are computed (area-weighted) where a primitive has none. TEXCOORD_0, COLOR_0 and the
 //! material's base colour factor and base colour texture (PNG or JPEG bytes, kept encoded) are
-//! carried over; other material properties are not.
+//! carried over (the texture coordinates with the texture's KHR_texture_transform applied);
+//! other material properties are not.
 //!
 //! Policy: geometry errors (bad indices or byte ranges, non-finite positions, undecodable
 //! compression) fail the load with a message a user can act on; appearance problems (a
@@ -278,6 +279,10 @@ impl Loader<'_> {
             &mut self.buffers,
             &mut self.warnings,
         );
+        let mut placed = placed;
+        if let Some(t) = self.materials.uv_transform(material) {
+            placed.transform_uvs(t);
+        }
         placed.append_to(&mut self.mesh, material, part);
         Ok(())
     }

@@ -130,6 +130,14 @@ pub(super) fn place_primitive(
 }
 
 impl Placed {
+    /// Moves the texture coordinates by `t` (the material's texture transform).
+    pub fn transform_uvs(&mut self, t: glam::Affine2) {
+        for uv in self.uvs.iter_mut().flat_map(|v| v.chunks_exact_mut(2)) {
+            let moved = t.transform_point2(Vec2::new(uv[0], uv[1]));
+            uv.copy_from_slice(&moved.to_array());
+        }
+    }
+
     /// Appends the primitive to `mesh`, its triangles with material slot `material` and
     /// part `part`; absent UVs become zero and absent colours white.
     pub fn append_to(self, mesh: &mut Mesh, material: u32, part: u32) {
