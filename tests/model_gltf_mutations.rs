@@ -119,6 +119,35 @@ fn corrupted_files_never_panic() {
     assert!(ok > 100 && err > 1000, "ok {ok} err {err}");
 }
 
+/// gltfpack's quantised and meshopt-compressed files (tests/data/gltfpack), corrupted: the
+/// meshopt decoder and the quantised attributes meet damaged streams and headers.
+#[test]
+fn corrupted_compressed_files_never_panic() {
+    let seeds: [&[u8]; 4] = [
+        include_bytes!("data/gltfpack/quantized.glb"),
+        include_bytes!("data/gltfpack/meshopt.glb"),
+        include_bytes!("data/gltfpack/meshopt-float.glb"),
+        include_bytes!("data/gltfpack/meshopt-cz.glb"),
+    ];
+    let mut rng = Rng(0x2545_F491_4F6C_DD1D);
+    let (mut ok, mut err) = (0, 0);
+    for k in 0..4000 {
+        let bytes = mutate(&mut rng, seeds[k % 4], seeds[(k + 1) % 4]);
+        match load_gltf(&bytes, &NoResources) {
+            Ok(m) => {
+                m.mesh.assert_valid();
+                ok += 1;
+            }
+            Err(e) => {
+                assert!(!e.to_string().is_empty());
+                err += 1;
+            }
+        }
+    }
+    println!("compressed mutations: {ok} loaded, {err} refused");
+    assert!(ok > 100 && err > 1000, "ok {ok} err {err}");
+}
+
 /// Writes the seed corpus for the cargo-fuzz target: `cargo test --release --test
 /// model_gltf_mutations -- --ignored`.
 #[test]
@@ -130,4 +159,6 @@ fn write_fuzz_seeds() {
     std::fs::write(dir.join("rich.glb"), b.glb()).unwrap();
     std::fs::write(dir.join("rich.gltf"), b.gltf_embedded()).unwrap();
     std::fs::write(dir.join("grid.glb"), model_support::grid_glb(2)).unwrap();
+    let meshopt = include_bytes!("data/gltfpack/meshopt.glb");
+    std::fs::write(dir.join("gltfpack-meshopt.glb"), meshopt).unwrap();
 }

@@ -21,6 +21,8 @@ pub(super) struct Buffers<'a> {
     compression: Compression,
     /// The decoded bytes of each compressed view, once decoded.
     decoded: Vec<Option<Vec<u8>>>,
+    /// Bytes decoded so far, all views together (at most [`MAX_INPUT_BYTES`]).
+    decoded_total: usize,
 }
 
 impl<'a> Buffers<'a> {
@@ -36,6 +38,7 @@ impl<'a> Buffers<'a> {
             loaded: vec![None; root.buffers.len()],
             compression,
             decoded: vec![None; root.buffer_views.len()],
+            decoded_total: 0,
         }
     }
 
@@ -110,6 +113,15 @@ impl<'a> Buffers<'a> {
         };
         if let Some(compressed) = self.compression.views.get(index).cloned().flatten() {
             if self.decoded[index].is_none() {
+                let total = self.decoded_total + compressed.decoded_len();
+                if total > MAX_INPUT_BYTES {
+                    return Err(LoadError::TooLarge {
+                        what: "the decompressed buffer views".to_owned(),
+                        bytes: total as u64,
+                        limit: MAX_INPUT_BYTES as u64,
+                    });
+                }
+                self.decoded_total = total;
                 let (buffer, start) = (compressed.buffer, compressed.byte_offset);
                 let source = self.range(root, index, buffer, start, compressed.byte_length)?;
                 let bytes = compressed

@@ -183,6 +183,11 @@ fn checked(
 }
 
 impl Compressed {
+    /// Bytes of the decoded view.
+    pub fn decoded_len(&self) -> usize {
+        self.count * self.stride
+    }
+
     /// The view's bytes, decoded from `source` (its encoded range), or why they do not.
     pub fn decode(&self, source: &[u8]) -> Result<Vec<u8>, String> {
         let mut workspace = Workspace::new(Limits::default());
