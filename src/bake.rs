@@ -24,6 +24,14 @@
 //!   reproduces exactly. Each rotation key is negated when its dot product with the previous
 //!   key is negative, so interpolation takes the short way round.
 //!
+//! - **the compact form** (the default; [`BakeOptions::uncompressed`] writes the plain one
+//!   described above): the same nodes, meshes and keys with quantised attributes
+//!   (KHR_mesh_quantization: 11-bit positions over one scale carried by every mesh node's
+//!   scale, 8-bit octahedral normals, 8-bit colours, 16-bit rotations) and every buffer view
+//!   compressed with meshoptimizer's codecs (EXT_meshopt_compression), triangles in
+//!   vertex-cache order, and the slivers that quantisation flattens to no area dropped: the
+//!   86-piece teapot, 3 s at 30 fps, takes about 1.8 MB instead of 9.3 MB. See `compact`.
+//!
 //! Metres and +Y up, as the simulation already uses; `asset.generator` is `blastfield`. The JSON
 //! chunk is a typed [`gltf::json::Root`] serialised by serde (accessor bounds are the f32 values
 //! widened exactly to f64), built in named steps: materials, meshes (with their accessors),
@@ -45,6 +53,8 @@ use json::scene::UnitQuaternion;
 use json::validation::{Checked, USize64};
 use json::{Extras, Index};
 
+mod compact;
+
 use crate::fracture::RenderMesh;
 use crate::model::Material;
 use crate::scene::Scene;
@@ -65,6 +75,10 @@ pub struct BakeOptions {
     pub fps: f32,
     /// Sample every simulation step (every τ) instead of at `fps`. Default: false.
     pub every_step: bool,
+    /// Write plain float vertices and keys instead of the compact form (KHR_mesh_quantization
+    /// and EXT_meshopt_compression, see `compact`), for tools without a meshopt decoder.
+    /// Default: false.
+    pub uncompressed: bool,
 }
 
 impl Default for BakeOptions {
@@ -73,6 +87,7 @@ impl Default for BakeOptions {
             seconds: 3.0,
             fps: 30.0,
             every_step: false,
+            uncompressed: false,
         }
     }
 }
@@ -241,9 +256,16 @@ pub fn bake_glb_with_stats(
         }
     }
 
-    let mut gltf = Writer::default();
+    let mut gltf = Writer {
+        compact: !opts.uncompressed,
+        ..Writer::default()
+    };
     let stats = gltf.write(scene, &times, &translation, &rotation);
-    let bytes = gltf.glb();
+    let bytes = if opts.uncompressed {
+        gltf.glb()
+    } else {
+        gltf.compact_glb()
+    };
     Ok((
         bytes,
         BakeStats {
@@ -333,6 +355,11 @@ struct Writer {
     views: [View; VIEW_COUNT],
     /// Each accessor's view; its `bufferView` index is set once the written views are known.
     accessor_views: Vec<usize>,
+    /// Whether the file will be compact: triangles are then put in vertex-cache order,
+    /// which the meshopt codecs compress best, and those that quantisation flattens dropped.
+    compact: bool,
+    /// The compact file's position scale S (see `compact`).
+    position_scale: f32,
 }
 
 impl Writer {
@@ -457,13 +484,27 @@ impl Writer {
             .any(|c| (*c - Vec4::ONE).abs().max_element() > COLOR_TOLERANCE);
         let mut merged = HashMap::new();
         let mut meshes = Vec::with_capacity(fr.fragments.len());
+        if self.compact {
+            self.position_scale =
+                compact::position_scale(fr.fragments.iter().enumerate().flat_map(|(i, frag)| {
+                    rm.indices[frag.indices.start as usize..frag.indices.end as usize]
+                        .iter()
+                        .map(move |&v| rm.positions[v as usize] - centres[i])
+                }));
+        }
         for (i, frag) in fr.fragments.iter().enumerate() {
             let triangles = &rm.indices[frag.indices.start as usize..frag.indices.end as usize];
             let mut primitives = Vec::new();
             for (material, corners) in by_material(rm, triangles) {
-                let Some(g) = merge(rm, &corners, centres[i], with_colors, &mut merged) else {
+                let Some(mut g) = merge(rm, &corners, centres[i], with_colors, &mut merged) else {
                     continue;
                 };
+                if self.compact {
+                    let Some(ordered) = cache_order(g, self.position_scale) else {
+                        continue;
+                    };
+                    g = ordered;
+                }
                 stats.vertices += g.positions.len() / 3;
                 stats.triangles += g.indices.len() / 3;
                 primitives.push(self.primitive(material, &g, with_colors));
@@ -656,6 +697,12 @@ impl Writer {
         }
     }
 
+    /// The compact GLB: the same root and views, quantised and meshopt-compressed.
+    fn compact_glb(self) -> Vec<u8> {
+        let parts: Vec<&[u8]> = self.views.iter().map(|v| v.bytes.as_slice()).collect();
+        compact::glb(self.root, &parts, &self.accessor_views, self.position_scale)
+    }
+
     /// The GLB container around the serialised root and the buffer views.
     fn glb(self) -> Vec<u8> {
         let json = json::serialize::to_vec(&self.root)
@@ -737,6 +784,45 @@ fn merge(
     // Only referenced vertices are kept: every merged vertex came from a corner, but a
     // dropped triangle may have been a vertex's only user.
     let (positions, normals, colors, indices) = compact(pos, nrm, col, index, with_colors);
+    Some(Geometry {
+        positions,
+        normals,
+        colors,
+        indices,
+    })
+}
+
+/// The primitive as the compact file stores it: without the triangles that positions
+/// quantised at `scale` leave with no area, the others in vertex-cache order (meshoptimizer's
+/// `optimizeVertexCache`), its vertices renumbered in the new first-use order; `None` when no
+/// triangle is left.
+fn cache_order(g: Geometry, scale: f32) -> Option<Geometry> {
+    let vertices = g.positions.len() / 3;
+    let q: Vec<glam::I64Vec3> = g
+        .positions
+        .chunks_exact(3)
+        .map(|p| {
+            glam::I64Vec3::from_array(compact::quantize(Vec3::from_slice(p), scale).map(i64::from))
+        })
+        .collect();
+    let kept: Vec<u32> = g
+        .indices
+        .chunks_exact(3)
+        .filter(|t| {
+            let [a, b, c] = [t[0], t[1], t[2]].map(|v| q[v as usize]);
+            (b - a).cross(c - a) != glam::I64Vec3::ZERO
+        })
+        .flatten()
+        .copied()
+        .collect();
+    if kept.is_empty() {
+        return None;
+    }
+    let mut ws = meshoptimizer_rs::Workspace::default();
+    let index = meshoptimizer_rs::optimize_vertex_cache(&kept, vertices, &mut ws).unwrap_or(kept);
+    let with_colors = !g.colors.is_empty();
+    let (positions, normals, colors, indices) =
+        compact(g.positions, g.normals, g.colors, index, with_colors);
     Some(Geometry {
         positions,
         normals,

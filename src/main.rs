@@ -4,7 +4,7 @@
 //! blastfield inspect MODEL                       meshes, triangles, bounds, materials, warnings
 //! blastfield fracture MODEL [--pieces N] [--seed S] [--thickness M] [--parts]
 //! blastfield simulate MODEL [--pieces N] [--seconds S] [--seed S] [--report T,T…] [--report-scaled T,T…]
-//! blastfield bake [MODEL] [--pieces N] [--seed S] [--seconds S] [--fps F] [--every-step] [--out FILE]
+//! blastfield bake [MODEL] [--pieces N] [--seed S] [--seconds S] [--fps F] [--every-step] [--uncompressed] [--out FILE]
 //! blastfield figure MODEL [--times T,T…] [--size WxH] [--out FILE]   the blast drawn at those times
 //! blastfield params                              the parameter reference (Markdown)
 //! every command that simulates: [--param NAME=VALUE]… [--mode relative|absolute] [--units m|cm|mm|in]
@@ -41,7 +41,7 @@ const USAGE: &str = "usage:
   blastfield inspect MODEL
   blastfield fracture MODEL [--pieces N] [--seed S] [--thickness M] [--parts]
   blastfield simulate MODEL [--pieces N] [--seed S] [--seconds S] [--report T,T,…] [--report-scaled T,T,…]
-  blastfield bake [MODEL] [--pieces N] [--seed S] [--seconds S] [--fps F] [--every-step] [--out FILE]
+  blastfield bake [MODEL] [--pieces N] [--seed S] [--seconds S] [--fps F] [--every-step] [--uncompressed] [--out FILE]
   blastfield figure MODEL [--pieces N] [--seed S] [--times T,T,…] [--size WxH] [--out FILE]
   blastfield params
 MODEL: a .glb or .gltf file, or `teapot` (built in; the default of `bake`)
@@ -50,7 +50,8 @@ every command: [--param NAME=VALUE]… (repeatable; `blastfield params` lists th
   scale with the model; absolute: SI values as given) [--units m|cm|mm|in] (the file's unit)
 simulate --report: one JSON object with the look at each simulated time (s);
   --report-scaled: the same at reference times × the model's time scale
-bake: writes the blast as an animated .glb (default: 3 s at 30 fps into blast.glb)
+bake: writes the blast as an animated .glb (default: 3 s at 30 fps into blast.glb), compact
+  (KHR_mesh_quantization + EXT_meshopt_compression) unless --uncompressed
 figure: the blast from the start view at each time, side by side, as PNG (default times
   0.14,0.28,0.45 × the model's time scale, 480x270 panels, into figure.png)";
 
@@ -88,6 +89,7 @@ struct Options {
     seconds: Option<f32>,
     fps: f32,
     every_step: bool,
+    uncompressed: bool,
     out: String,
 }
 
@@ -107,6 +109,7 @@ fn parse(cmd: &str, rest: &[String]) -> Result<Options, Failure> {
         seconds: None,
         fps: 30.0,
         every_step: false,
+        uncompressed: false,
         out: "blast.glb".to_owned(),
     };
     let mut it = rest.iter();
@@ -167,6 +170,7 @@ fn parse(cmd: &str, rest: &[String]) -> Result<Options, Failure> {
             "--seconds" => o.seconds = Some(num("--seconds", value("--seconds")?)? as f32),
             "--fps" => o.fps = num("--fps", value("--fps")?)? as f32,
             "--every-step" => o.every_step = true,
+            "--uncompressed" => o.uncompressed = true,
             "--out" => o.out = value("--out")?,
             "--parts" => o.parts = true,
             s if s.starts_with("--") => return Err(Failure::Usage(format!("unknown option {s}"))),
@@ -444,6 +448,7 @@ fn bake(o: &Options) -> Result<(), Failure> {
         seconds: o.seconds.unwrap_or(BakeOptions::default().seconds),
         fps: o.fps,
         every_step: o.every_step,
+        uncompressed: o.uncompressed,
     };
     let t0 = Instant::now();
     let mut session = session(o, model)?;

@@ -1,10 +1,12 @@
 //! The baked `.glb` read back with the gltf crate: every fragment's animated node transform
-//! reproduces the simulation's world positions at the sample times (1e-5 m), fragments at rest
-//! have no channels, accessor bounds are right, and the bytes are deterministic.
+//! reproduces the simulation's world positions at the sample times (1e-5 m in the plain form;
+//! the compact form, decoded with meshoptimizer-rs, within 10⁻³ of the model's diagonal),
+//! fragments at rest have no channels, accessor bounds are right, and the bytes are
+//! deterministic.
 
 use blastfield::bake::{bake_glb, bake_glb_with_stats, BakeError, BakeOptions};
 use blastfield::fracture::{FractureParams, FractureReport, Fractured, RenderMesh};
-use blastfield::model::teapot_default;
+use blastfield::model::{load_gltf, teapot_default, NoResources};
 use blastfield::scene::{Scene, Settings};
 use blastfield::sim::{BlastParams, BlastSpec, FragmentState, Simulation};
 use glam::{Quat, Vec3, Vec4};
@@ -213,15 +215,82 @@ fn baked_teapot_matches_the_simulation() {
         stats.channels,
         t0.elapsed().as_secs_f64() * 1e3
     );
-    // The issue asks for < 2 MB; plain float vertices and 16-bit indices of the 335 k-triangle
-    // shards take ≈ 9.3 MB (see the `bake` module docs), so the bound checked is the format's.
-    assert!(bytes.len() < 10_000_000, "{} bytes", bytes.len());
+    // The compact form (quantised, meshopt-compressed) meets the requirement of 2 MB.
+    assert!(bytes.len() <= 2_000_000, "{} bytes", bytes.len());
     assert_eq!(stats.samples, 91);
+    // Within 10⁻³ of the model's diagonal: the quantisation's bound (positions to S / 1023,
+    // rotations to 16 bits, translations to 20-bit mantissas).
+    let diagonal = {
+        let b = teapot_default().bounds().expect("bounds");
+        (b.max - b.min).length()
+    };
+    let nodes = read_back(&decompress(&bytes));
+    matches_the_simulation(&nodes, &scene, 1e-3 * diagonal);
 
-    let nodes = read_back(&bytes);
+    // The plain form: float vertices and keys, exact to 1e-5 m.
+    let plain = BakeOptions {
+        uncompressed: true,
+        ..opts
+    };
+    let (plain_bytes, plain_stats) = bake_glb_with_stats(&mut scene, &plain).unwrap();
+    println!("uncompressed: {} bytes", plain_bytes.len());
+    assert!(
+        plain_bytes.len() < 10_000_000,
+        "{} bytes",
+        plain_bytes.len()
+    );
+    let plain_nodes = read_back(&plain_bytes);
+    matches_the_simulation(&plain_nodes, &scene, 1e-5);
+    // The loader reads both forms as the same scene at rest: the same triangles, within the
+    // tolerance.
+    let compact_mesh = load_gltf(&bytes, &NoResources).expect("the loader decodes the bake");
+    let plain_mesh = load_gltf(&plain_bytes, &NoResources).unwrap();
+    assert!(
+        compact_mesh.warnings.is_empty(),
+        "{:?}",
+        compact_mesh.warnings
+    );
+    assert_eq!(compact_mesh.stats.source_triangles, stats.triangles);
+    assert_eq!(plain_mesh.stats.source_triangles, plain_stats.triangles);
+    // Only slivers thinner than the quantisation step are dropped (the compact form has no
+    // zero-area triangle).
+    assert!(stats.triangles * 100 >= plain_stats.triangles * 99);
+    let (a, b) = (
+        compact_mesh.mesh.bounds().unwrap(),
+        plain_mesh.mesh.bounds().unwrap(),
+    );
+    assert!((a.min - b.min).abs().max_element() <= 1e-3 * diagonal);
+    assert!((a.max - b.max).abs().max_element() <= 1e-3 * diagonal);
+    // The compact meshes are the plain ones, within the tolerance (vertices reordered).
+    for (c, p) in nodes.iter().zip(&plain_nodes) {
+        assert!(c.positions.len() <= p.positions.len(), "{}", c.name);
+        for x in c.positions.iter().step_by(37) {
+            let nearest = p
+                .positions
+                .iter()
+                .map(|y| x.distance(*y))
+                .fold(f32::MAX, f32::min);
+            assert!(
+                nearest <= 1e-3 * diagonal,
+                "{}: {x} is {nearest} m off",
+                c.name
+            );
+        }
+    }
+
+    // Deterministic: the same scene baked again, and a fresh identical scene, give the same bytes.
+    let mut reference = teapot_scene(86, &[]);
+    assert_eq!(bake_glb(&mut scene, &opts).unwrap(), bytes);
+    assert_eq!(bake_glb(&mut reference, &opts).unwrap(), bytes);
+    assert_eq!(bake_glb(&mut reference, &plain).unwrap(), plain_bytes);
+}
+
+/// Every node's animated transform puts its mesh's vertices where an identical scene's
+/// simulation has them at the sample times, within `tolerance` (m); the rest pose is the
+/// fragment's centre; exactly the fragments that move have channels.
+fn matches_the_simulation(nodes: &[Node], scene: &Scene, tolerance: f32) {
     let n = scene.fractured.fragments.len();
     assert_eq!(nodes.len(), n);
-
     // Reference: an identical scene stepped to each sample's step.
     let mut reference = teapot_scene(86, &[]);
     let tau = f64::from(reference.sim.params().tau);
@@ -252,7 +321,7 @@ fn baked_teapot_matches_the_simulation() {
                 let simulated = tr + rot * (*x + centres[i]);
                 let err = (baked - simulated).abs().max_element();
                 assert!(
-                    err <= 1e-5,
+                    err <= tolerance,
                     "fragment {i} at t = {t}: baked {baked} vs simulated {simulated} ({err:e} m)"
                 );
                 checked += 1;
@@ -268,10 +337,6 @@ fn baked_teapot_matches_the_simulation() {
         n - still,
         "channels for exactly the fragments that moved"
     );
-
-    // Deterministic: the same scene baked again, and a fresh identical scene, give the same bytes.
-    assert_eq!(bake_glb(&mut scene, &opts).unwrap(), bytes);
-    assert_eq!(bake_glb(&mut reference, &opts).unwrap(), bytes);
 }
 
 #[test]
@@ -283,6 +348,7 @@ fn fragments_at_rest_have_no_channels() {
         seconds: 0.05,
         fps: 60.0,
         every_step: false,
+        uncompressed: true,
     };
     let bytes = bake_glb(&mut scene, &opts).unwrap();
     let nodes = read_back(&bytes);
@@ -301,7 +367,11 @@ fn fragments_at_rest_have_no_channels() {
         delay: 5.0,
     }];
     let mut quiet = teapot_scene(40, &late);
-    let bytes = bake_glb(&mut quiet, &BakeOptions::default()).unwrap();
+    let plain = BakeOptions {
+        uncompressed: true,
+        ..BakeOptions::default()
+    };
+    let bytes = bake_glb(&mut quiet, &plain).unwrap();
     let file = gltf::Gltf::from_slice(&bytes).unwrap();
     assert_eq!(file.document.animations().count(), 0);
     assert_eq!(
@@ -317,6 +387,7 @@ fn every_step_samples_each_step() {
         seconds: 0.5,
         fps: f32::NAN, // ignored
         every_step: true,
+        uncompressed: true,
     };
     let (bytes, stats) = bake_glb_with_stats(&mut scene, &opts).unwrap();
     assert_eq!(stats.samples, 51);
@@ -349,6 +420,7 @@ fn bad_options_and_empty_scenes_are_errors() {
         seconds,
         fps,
         every_step: false,
+        uncompressed: false,
     };
     for s in [0.0, -1.0, f32::NAN, f32::INFINITY, 600.5] {
         let e = bake_glb(&mut scene, &with(s, 30.0)).unwrap_err();
@@ -393,6 +465,7 @@ fn the_file_holds_what_the_stats_count() {
         seconds: 0.5,
         fps: 20.0,
         every_step: false,
+        uncompressed: true,
     };
     let (bytes, stats) = bake_glb_with_stats(&mut scene, &opts).unwrap();
     let file = gltf::Gltf::from_slice(&bytes).expect("gltf crate parses and validates the bake");
@@ -457,4 +530,147 @@ fn the_file_holds_what_the_stats_count() {
         assert!(v.length() > 0 && v.offset() + v.length() <= blob.len());
     }
     assert!(doc.accessors().all(|a| a.view().is_some()));
+}
+
+/// The compact bake as the plain file a decoder gives: each meshopt view decoded (with
+/// meshoptimizer-rs, as the loader does), each quantised accessor back to floats (normalised
+/// integers ÷ their maximum, positions times their node's scale, which becomes 1), and
+/// rotation keys flipped into one hemisphere as a shortest-path slerp reads them (the
+/// quaternion filter keeps the largest component positive).
+fn decompress(glb: &[u8]) -> Vec<u8> {
+    use meshoptimizer_rs::codec::{self, Filter, Mode};
+    let word = |at: usize| u32::from_le_bytes(glb[at..at + 4].try_into().unwrap()) as usize;
+    let json_len = word(12);
+    let mut doc: serde_json::Value = serde_json::from_slice(&glb[20..20 + json_len]).unwrap();
+    let bin = &glb[28 + json_len..28 + json_len + word(20 + json_len)];
+    assert_eq!(
+        doc["extensionsRequired"],
+        serde_json::json!(["EXT_meshopt_compression", "KHR_mesh_quantization"])
+    );
+    assert_eq!(
+        doc["buffers"][1]["extensions"]["EXT_meshopt_compression"]["fallback"],
+        true
+    );
+    let views: Vec<(Vec<u8>, usize)> = doc["bufferViews"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| {
+            let e = &v["extensions"]["EXT_meshopt_compression"];
+            let n = |k: &str| e[k].as_u64().unwrap() as usize;
+            let src = &bin[n("byteOffset")..n("byteOffset") + n("byteLength")];
+            let mode = Mode::parse(e["mode"].as_str().unwrap()).unwrap();
+            let filter = Filter::parse(e["filter"].as_str().unwrap_or("NONE")).unwrap();
+            let mut ws = meshoptimizer_rs::Workspace::default();
+            let stride = n("byteStride");
+            let data = codec::decode_buffer_view(mode, filter, n("count"), stride, src, &mut ws)
+                .expect("the bake's views decode");
+            (data, stride)
+        })
+        .collect();
+    let scales = node_scales(&mut doc);
+    let mut blob = Vec::new();
+    let accessors = doc["accessors"].as_array_mut().unwrap();
+    let mut new_views = Vec::new();
+    for (a, accessor) in accessors.iter_mut().enumerate() {
+        let (data, stride) = &views[accessor["bufferView"].as_u64().unwrap() as usize];
+        let bytes = plain_accessor(accessor, data, *stride, scales.get(&a).copied());
+        while blob.len() % 4 != 0 {
+            blob.push(0);
+        }
+        new_views.push(
+            serde_json::json!({"buffer": 0, "byteOffset": blob.len(), "byteLength": bytes.len()}),
+        );
+        accessor["bufferView"] = new_views.len().checked_sub(1).unwrap().into();
+        accessor["byteOffset"] = 0.into();
+        blob.extend_from_slice(&bytes);
+    }
+    doc["bufferViews"] = new_views.into();
+    doc["buffers"] = serde_json::json!([{ "byteLength": blob.len() }]);
+    let object = doc.as_object_mut().unwrap();
+    object.remove("extensionsUsed");
+    object.remove("extensionsRequired");
+    blastfield::model::glb::write(&serde_json::to_vec(&doc).unwrap(), &[&blob])
+}
+
+/// Each POSITION accessor's node scale (the nodes' scales are then set to 1).
+fn node_scales(doc: &mut serde_json::Value) -> std::collections::HashMap<usize, f32> {
+    let mut scales = std::collections::HashMap::new();
+    let meshes = doc["meshes"].clone();
+    for node in doc["nodes"].as_array_mut().unwrap() {
+        let Some(mesh) = node["mesh"].as_u64() else {
+            continue;
+        };
+        let s = node["scale"][0].as_f64().unwrap() as f32;
+        let axes = node["scale"].as_array().unwrap();
+        assert!(axes.iter().all(|a| *a == axes[0]), "a uniform scale");
+        node.as_object_mut().unwrap().remove("scale");
+        for p in meshes[mesh as usize]["primitives"].as_array().unwrap() {
+            scales.insert(p["attributes"]["POSITION"].as_u64().unwrap() as usize, s);
+        }
+    }
+    scales
+}
+
+/// One accessor's decoded bytes (a view of elements `stride` bytes apart) as the plain file
+/// stores them (floats, or the indices as they are); `scale` multiplies positions.
+fn plain_accessor(
+    accessor: &mut serde_json::Value,
+    data: &[u8],
+    stride: usize,
+    scale: Option<f32>,
+) -> Vec<u8> {
+    let count = accessor["count"].as_u64().unwrap() as usize;
+    let dims = match accessor["type"].as_str().unwrap() {
+        "SCALAR" => 1,
+        "VEC3" => 3,
+        _ => 4,
+    };
+    let component = accessor["componentType"].as_u64().unwrap();
+    let (size, max) = match component {
+        5120 => (1, 127.0),
+        5121 => (1, 255.0),
+        5122 => (2, 32767.0),
+        5123 => (2, 65535.0),
+        _ => (4, 1.0),
+    };
+    let offset = accessor["byteOffset"].as_u64().unwrap_or(0) as usize;
+    if accessor["normalized"] != true {
+        let end = offset + count * dims * size;
+        return data[offset..end].to_vec();
+    }
+    let mut values: Vec<f32> = (0..count * dims)
+        .map(|k| {
+            let at = offset + (k / dims) * stride + (k % dims) * size;
+            let v = match component {
+                5120 => f32::from(data[at] as i8),
+                5121 => f32::from(data[at]),
+                _ => f32::from(i16::from_le_bytes([data[at], data[at + 1]])),
+            };
+            (v / max).max(-1.0) * scale.unwrap_or(1.0)
+        })
+        .collect();
+    if dims == 4 && component == 5122 {
+        for k in 1..count {
+            let (done, rest) = values.split_at_mut(4 * k);
+            let (prev, q) = (&done[4 * k - 4..], &mut rest[..4]);
+            if prev.iter().zip(q.iter()).map(|(a, b)| a * b).sum::<f32>() < 0.0 {
+                q.iter_mut().for_each(|x| *x = -*x);
+            }
+        }
+    }
+    if scale.is_some() {
+        let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
+        for p in values.chunks_exact(3) {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        accessor["min"] = serde_json::json!(lo);
+        accessor["max"] = serde_json::json!(hi);
+    }
+    accessor["componentType"] = 5126.into();
+    accessor.as_object_mut().unwrap().remove("normalized");
+    values.iter().flat_map(|v| v.to_le_bytes()).collect()
 }

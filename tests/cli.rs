@@ -103,6 +103,14 @@ fn bake_writes_a_glb_and_rejects_bad_numbers() {
     );
     let bytes = std::fs::read(&out).unwrap();
     assert_eq!(&bytes[..4], b"glTF");
+    let has = |b: &[u8], s: &str| b.windows(s.len()).any(|w| w == s.as_bytes());
+    assert!(has(&bytes, "EXT_meshopt_compression") && has(&bytes, "KHR_mesh_quantization"));
+    // --uncompressed: the plain form, larger and without the extensions.
+    let small = ["bake", "--pieces", "12", "--seconds", "0.5", "--fps", "10"];
+    let (code, _, err) = run(&[&small[..], &["--uncompressed", "--out", path]].concat());
+    assert_eq!(code, 0, "{err}");
+    let plain = std::fs::read(&out).unwrap();
+    assert!(!has(&plain, "EXT_meshopt_compression") && plain.len() > bytes.len());
     for args in [
         vec!["bake", "--fps", "0", "--out", path],
         vec!["bake", "--seconds", "-1", "--out", path],
