@@ -7,7 +7,7 @@ use std::collections::HashMap;
 use blastfield::model::gltf_load::{MAX_INPUT_BYTES, MAX_TRIANGLES};
 use blastfield::model::{load_gltf, LoadError, LoadedModel, NoResources};
 use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
-use model_support::{glb, Builder, FLOAT, U16, U8};
+use model_support::{glb, Builder, FLOAT, U16, U32, U8};
 use serde_json::json;
 
 const TRIANGLES: u32 = 4;
@@ -85,6 +85,79 @@ fn external_buffer_found_by_uri_or_file_name() {
     let files = HashMap::from([("my mesh.bin".to_owned(), b.bin[..8].to_vec())]);
     let e = load_gltf(&text, &files).unwrap_err().to_string();
     assert!(e.contains("declares") && e.contains("holds only 8"), "{e}");
+}
+
+/// RFC 3986 URI references: percent-encoded names (UTF-8), folders, dot segments, a query;
+/// `external_uris` lists them as the loader looks them up, and data URIs of any media type
+/// (base64 or percent-encoded) are decoded in place.
+#[test]
+fn uris_are_decoded_as_rfc_3986_references() {
+    use base64::Engine as _;
+    let mut b = one_triangle();
+    let png_uri = "./textures/../textures/a%2Bb%20c.png?v=2#top";
+    b.json["images"] = json!([
+        {"uri": png_uri},
+        {"uri": format!("data:image/png;name=x.png;base64,{}",
+            base64::engine::general_purpose::STANDARD.encode(PNG))},
+        {"uri": "https://example.com/remote.png"},
+        {"uri": "textures/a%2Bb%20c.png"},
+    ]);
+    b.json["textures"] = json!([{"source": 0}, {"source": 1}]);
+    b.json["materials"] = json!([
+        {"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}},
+        {"pbrMetallicRoughness": {"baseColorTexture": {"index": 1}}},
+    ]);
+    let prim = b.json["meshes"][0]["primitives"][0].clone();
+    let mut second = prim.clone();
+    second["material"] = json!(1);
+    let mut first = prim;
+    first["material"] = json!(0);
+    b.json["meshes"][0]["primitives"] = json!([first, second]);
+    let text = b.gltf_external("Unicode%20\u{2764}\u{267b} Binary.bin");
+    let names = blastfield::model::external_uris(&text).unwrap();
+    assert_eq!(
+        names,
+        ["Unicode \u{2764}\u{267b} Binary.bin", "textures/a+b c.png"]
+    );
+    let files: HashMap<String, Vec<u8>> = HashMap::from([
+        (names[0].clone(), b.bin.clone()),
+        (names[1].clone(), PNG.to_vec()),
+    ]);
+    let model = load_gltf(&text, &files).unwrap_or_else(|e| panic!("{e}"));
+    assert!(model.warnings.is_empty(), "{:?}", model.warnings);
+    let m = &model.mesh;
+    assert_eq!((m.triangles.len(), m.textures.len()), (2, 2));
+    assert!(m.textures.iter().all(|t| t.bytes == PNG));
+    // The same names in a .glb, and none for a self-contained file.
+    assert_eq!(
+        blastfield::model::external_uris(&b.glb()).unwrap(),
+        names[1..]
+    );
+    let embedded = one_triangle().gltf_embedded();
+    assert!(blastfield::model::external_uris(&embedded)
+        .unwrap()
+        .is_empty());
+    assert!(blastfield::model::external_uris(b"not gltf").is_err());
+}
+
+/// `data:` buffers of any media type, base64 or percent-encoded (RFC 2397).
+#[test]
+fn data_uri_buffers_of_any_media_type() {
+    use base64::Engine as _;
+    let b = one_triangle();
+    let b64 = base64::engine::general_purpose::STANDARD.encode(&b.bin);
+    let percent: String = b.bin.iter().map(|x| format!("%{x:02X}")).collect();
+    let expected = load(&b.glb()).mesh;
+    for uri in [
+        format!("data:application/gltf-buffer;base64,{b64}"),
+        format!("data:application/octet-stream;base64,{b64}"),
+        format!("data:text/plain;charset=utf-8;base64,{b64}"),
+        format!("data:application/octet-stream,{percent}"),
+        format!("data:,{percent}"),
+    ] {
+        let m = load(&b.gltf_external(&uri));
+        assert_eq!(m.mesh, expected, "{}", &uri[..40]);
+    }
 }
 
 #[test]
@@ -358,6 +431,30 @@ fn textures_and_base_colour() {
     assert_eq!(m.triangle_material, vec![0, 1, 2, 3]);
 }
 
+/// KHR_texture_transform on the base colour texture moves the texture coordinates:
+/// uv' = offset + R(rotation) · scale · uv, R = [cos sin; −sin cos] (row by row).
+#[test]
+fn texture_transform_moves_the_texture_coordinates() {
+    let mut b = Builder::new();
+    let p = b.floats(&TRI, 3);
+    let uv = b.floats(&[0.0, 0.0, 1.0, 0.0, 0.0, 1.0], 2);
+    let png_view = b.view(PNG);
+    b.json["images"] = json!([{"bufferView": png_view, "mimeType": "image/png"}]);
+    b.json["textures"] = json!([{"source": 0}]);
+    let transform =
+        json!({"offset": [0.5, 0.0], "rotation": std::f32::consts::FRAC_PI_2, "scale": [2.0, 1.0]});
+    b.json["materials"] = json!([{"pbrMetallicRoughness": {"baseColorTexture":
+        {"index": 0, "extensions": {"KHR_texture_transform": transform}}}}]);
+    b.json["extensionsUsed"] = json!(["KHR_texture_transform"]);
+    let mesh = b.mesh(json!([{"attributes": {"POSITION": p, "TEXCOORD_0": uv}, "material": 0}]));
+    let node = b.node(json!({ "mesh": mesh }));
+    b.root(node);
+    let m = load(&b.glb()).mesh;
+    for (got, want) in m.uvs.iter().zip([(0.5, 0.0), (0.5, -2.0), (1.5, 0.0)]) {
+        assert!(got.distance(Vec2::from(want)) < 1e-6, "{got} vs {want:?}");
+    }
+}
+
 #[test]
 fn sparse_accessor_and_no_scene() {
     let mut b = Builder::new();
@@ -488,10 +585,10 @@ fn out_of_range_references() {
     assert!(error(&b.glb()).contains("no POSITION"));
 
     let mut b = one_triangle();
-    b.json["accessors"][0]["componentType"] = json!(U16);
+    b.json["accessors"][0]["componentType"] = json!(U32);
     let e = error(&b.glb());
     assert!(
-        e.contains("POSITION") && e.contains("KHR_mesh_quantization"),
+        e.contains("POSITION") && e.contains("u32") && e.contains("normalized u16"),
         "{e}"
     );
 }
@@ -510,8 +607,7 @@ fn missing_binary_chunk() {
 fn required_extensions_that_cannot_be_decoded() {
     for (name, feature) in [
         ("KHR_draco_mesh_compression", "Draco"),
-        ("EXT_meshopt_compression", "meshopt"),
-        ("KHR_mesh_quantization", "quantization"),
+        ("EXT_mesh_gpu_instancing", "instancing"),
     ] {
         let mut b = one_triangle();
         b.json["extensionsUsed"] = json!([name]);
@@ -521,6 +617,35 @@ fn required_extensions_that_cannot_be_decoded() {
             e.contains(name) && e.contains("re-export") && e.contains(feature),
             "{e}"
         );
+    }
+    // Several at once: all named in one message (each once), the decoded ones not.
+    let mut b = one_triangle();
+    let names = [
+        "KHR_draco_mesh_compression",
+        "KHR_mesh_quantization",
+        "EXT_mesh_gpu_instancing",
+        "EXT_meshopt_compression",
+        "KHR_draco_mesh_compression",
+    ];
+    b.json["extensionsUsed"] = json!(names);
+    b.json["extensionsRequired"] = json!(names);
+    let e = error(&b.glb());
+    assert!(
+        e.contains("extensions KHR_draco_mesh_compression, EXT_mesh_gpu_instancing,")
+            && e.contains("without Draco mesh compression or GPU instancing")
+            && !e.contains("quantization")
+            && !e.contains("meshopt"),
+        "{e}"
+    );
+    // Decoded: loaded without a word.
+    for name in [
+        "KHR_mesh_quantization",
+        "EXT_meshopt_compression",
+        "KHR_meshopt_compression",
+    ] {
+        let mut b = one_triangle();
+        b.json["extensionsRequired"] = json!([name]);
+        assert!(load(&b.glb()).warnings.is_empty(), "{name}");
     }
     // Unknown but harmless: loaded with a warning.
     let mut b = one_triangle();

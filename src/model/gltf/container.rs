@@ -8,13 +8,20 @@
 use gltf::json::{Root, Value};
 
 use super::error::LoadError;
+use super::meshopt::{compression, Compression};
 
-/// Extensions that change how geometry is stored, which this loader cannot decode.
+/// Extensions that change how geometry is stored or placed, which this loader cannot decode
+/// (a file requires them only when it cannot be shown without).
 const UNDECODABLE: &[(&str, &str)] = &[
     ("KHR_draco_mesh_compression", "Draco mesh compression"),
-    ("EXT_meshopt_compression", "meshopt compression"),
-    ("KHR_meshopt_compression", "meshopt compression"),
-    ("KHR_mesh_quantization", "mesh quantization"),
+    ("EXT_mesh_gpu_instancing", "GPU instancing"),
+];
+
+/// Geometry encodings the loader decodes, which a file may require without a warning.
+const DECODED: &[&str] = &[
+    "KHR_mesh_quantization",
+    "EXT_meshopt_compression",
+    "KHR_meshopt_compression",
 ];
 
 /// Extensions that store images in formats other than PNG and JPEG.
@@ -119,9 +126,9 @@ fn split_glb(bytes: &[u8]) -> Result<Container<'_>, LoadError> {
     Ok(Container { json, bin })
 }
 
-/// JSON text → document, with the checks that must come before the schema is applied.
-pub(super) fn parse_document(json: &[u8], warnings: &mut Vec<String>) -> Result<Root, LoadError> {
-    let mut value: Value = gltf::json::deserialize::from_slice(json).map_err(|e| {
+/// JSON text → a JSON object, before any schema is applied.
+pub(super) fn parse_value(json: &[u8]) -> Result<Value, LoadError> {
+    let value: Value = gltf::json::deserialize::from_slice(json).map_err(|e| {
         LoadError::Json(format!(
             "{e} (the file may be truncated or not glTF); export it again"
         ))
@@ -131,8 +138,19 @@ pub(super) fn parse_document(json: &[u8], warnings: &mut Vec<String>) -> Result<
             "the top level is not a JSON object".to_owned(),
         ));
     }
+    Ok(value)
+}
+
+/// JSON text → document, with the checks that must come before the schema is applied, and
+/// the meshopt extensions, which the schema types do not keep.
+pub(super) fn parse_document(
+    json: &[u8],
+    warnings: &mut Vec<String>,
+) -> Result<(Root, Compression), LoadError> {
+    let mut value = parse_value(json)?;
     check_version(&value)?;
     check_required_extensions(&value, warnings)?;
+    let compression = compression(&value)?;
     // A texture whose only image comes from an extension (KTX2, WebP) has no `source`, which
     // the schema types require: point it at no image, so it is reported and skipped.
     if let Some(textures) = value.get_mut("textures").and_then(Value::as_array_mut) {
@@ -140,8 +158,9 @@ pub(super) fn parse_document(json: &[u8], warnings: &mut Vec<String>) -> Result<
             t.entry("source").or_insert(Value::from(u32::MAX));
         }
     }
-    gltf::json::deserialize::from_value(value)
-        .map_err(|e| LoadError::Json(format!("not a valid glTF 2.0 document: {e}")))
+    let root = gltf::json::deserialize::from_value(value)
+        .map_err(|e| LoadError::Json(format!("not a valid glTF 2.0 document: {e}")))?;
+    Ok((root, compression))
 }
 
 /// Refuses glTF 1.0 and earlier drafts, whose JSON has another structure.
@@ -160,8 +179,10 @@ fn check_version(document: &Value) -> Result<(), LoadError> {
     Ok(())
 }
 
-/// Refuses a required geometry encoding the loader cannot decode; any other required
-/// extension is ignored with a warning.
+/// Refuses the required geometry encodings the loader cannot decode, naming all of them;
+/// any other required extension is ignored with a warning. KHR_mesh_quantization needs
+/// nothing more than the accessor types it allows, which are read; the meshopt extensions
+/// are decoded where buffer views use them.
 fn check_required_extensions(
     document: &Value,
     warnings: &mut Vec<String>,
@@ -169,12 +190,18 @@ fn check_required_extensions(
     let Some(required) = document.get("extensionsRequired").and_then(Value::as_array) else {
         return Ok(());
     };
+    let (mut names, mut features) = (Vec::new(), Vec::new());
     for name in required.iter().filter_map(Value::as_str) {
+        if DECODED.contains(&name) {
+            continue;
+        }
         if let Some(&(_, feature)) = UNDECODABLE.iter().find(|(n, _)| *n == name) {
-            return Err(LoadError::UnsupportedExtension {
-                name: name.to_owned(),
-                feature: feature.to_owned(),
-            });
+            if !names.iter().any(|n| n == name) {
+                names.push(name.to_owned());
+            }
+            if !features.iter().any(|f| f == feature) {
+                features.push(feature.to_owned());
+            }
         } else if IMAGE_FORMATS.contains(&name) {
             warnings.push(format!(
                 "textures stored with {name} are not supported (PNG and JPEG are); \
@@ -187,5 +214,9 @@ fn check_required_extensions(
             ));
         }
     }
-    Ok(())
+    if names.is_empty() {
+        Ok(())
+    } else {
+        Err(LoadError::UnsupportedExtension { names, features })
+    }
 }

@@ -16,8 +16,12 @@ pub enum LoadError {
     NotGltf(String),
     /// The JSON does not parse or lacks the structure glTF requires.
     Json(String),
-    /// `extensionsRequired` names a geometry encoding this loader cannot decode.
-    UnsupportedExtension { name: String, feature: String },
+    /// `extensionsRequired` names geometry encodings this loader cannot decode: each
+    /// extension's name, and the encodings they store (each once, in the same order).
+    UnsupportedExtension {
+        names: Vec<String>,
+        features: Vec<String>,
+    },
     /// A buffer refers to a file that was not supplied.
     MissingResource { what: String, uri: String },
     /// Buffer `index` is missing, has no data or holds fewer bytes than it declares.
@@ -68,6 +72,9 @@ pub enum BufferProblem {
     DataUri(UriError),
     /// It holds `len` bytes, fewer than the `declared` byteLength.
     Short { declared: u64, len: usize },
+    /// It is a meshopt fallback buffer (`"fallback": true`) with no data, and a buffer view
+    /// that is not compressed reads from it.
+    Fallback,
 }
 
 /// What is wrong with a buffer view.
@@ -82,6 +89,12 @@ pub enum ViewProblem {
         start: u64,
         end: u64,
         len: usize,
+    },
+    /// Its meshopt compression (`extension`: EXT_ or KHR_meshopt_compression) is malformed
+    /// or does not decode: `detail` says how.
+    Compressed {
+        extension: &'static str,
+        detail: String,
     },
 }
 
@@ -134,12 +147,6 @@ pub enum AccessorProblem {
 pub enum PrimitiveProblem {
     /// It has no POSITION attribute.
     NoPositions,
-    /// Its POSITION accessor is not f32 VEC3, as mesh quantization writes it.
-    QuantizedPositions {
-        accessor: usize,
-        dims: usize,
-        found: Component,
-    },
     /// An attribute has `len` elements where POSITION has `positions`.
     CountMismatch {
         attribute: &'static str,
@@ -245,10 +252,14 @@ impl fmt::Display for LoadError {
         match self {
             Self::NotGltf(m) | Self::NonFinite(m) | Self::NoTriangles(m) => f.write_str(m),
             Self::Json(m) => write!(f, "the glTF JSON is invalid: {m}"),
-            Self::UnsupportedExtension { name, feature } => write!(
+            Self::UnsupportedExtension { names, features } => write!(
                 f,
-                "the file requires the glTF extension {name} ({feature}), which this loader \
-                 cannot decode: re-export the model without {feature}"
+                "the file requires the glTF extension{} {}, which this loader cannot decode \
+                 ({}): re-export the model without {}",
+                if names.len() == 1 { "" } else { "s" },
+                joined(names, ", "),
+                joined(features, ", "),
+                joined(features, " or "),
             ),
             Self::MissingResource { what, uri } => write!(
                 f,
@@ -320,6 +331,11 @@ fn fmt_buffer(f: &mut fmt::Formatter<'_>, index: usize, reason: &BufferProblem) 
             "buffer {index} declares {declared} bytes but holds only {len} (truncated or wrong \
              file?)"
         ),
+        BufferProblem::Fallback => write!(
+            f,
+            "buffer {index} is the empty fallback of meshopt-compressed data, yet a bufferView \
+             that is not compressed reads from it"
+        ),
     }
 }
 
@@ -339,6 +355,9 @@ fn fmt_view(f: &mut fmt::Formatter<'_>, index: usize, reason: &ViewProblem) -> f
             "bufferView {index} covers bytes {start}..{end} of buffer {buffer}, which has only \
              {len} bytes"
         ),
+        ViewProblem::Compressed { extension, detail } => {
+            write!(f, "bufferView {index} ({extension}): {detail}")
+        }
     }
 }
 
@@ -430,17 +449,6 @@ fn fmt_primitive(f: &mut fmt::Formatter<'_>, what: &str, reason: &PrimitiveProbl
         PrimitiveProblem::NoPositions => {
             write!(f, "{what} has no POSITION attribute, which glTF requires")
         }
-        PrimitiveProblem::QuantizedPositions {
-            accessor,
-            dims,
-            found,
-        } => write!(
-            f,
-            "POSITION of {what} (accessor {accessor}) has {dims} components of type {found}; \
-             expected 3 components of type {}; quantized positions (KHR_mesh_quantization) are \
-             not supported: re-export without quantization",
-            Component::F32
-        ),
         PrimitiveProblem::CountMismatch {
             attribute,
             len,

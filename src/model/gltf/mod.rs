@@ -14,10 +14,19 @@
 //!   det M₃ < 0 (mirrored): each triangle's winding is reversed so it stays counter-clockwise
 //! ```
 //!
+//! Attributes may be quantised (KHR_mesh_quantization): POSITION and TEXCOORD_0 as 8 or
+//! 16-bit integers, signed or not, normalised or not, NORMAL as normalised i8 or i16; the
+//! dequantisation lives in the node transform, which places them like any other. Buffer
+//! views may be compressed with meshopt (EXT_meshopt_compression, KHR_meshopt_compression:
+//! attributes, triangles and index sequences, with the octahedral, quaternion, exponential
+//! and colour filters); a fallback buffer without data is never read. Draco
+//! (KHR_draco_mesh_compression) is refused with a message.
+//!
 //! Each mesh node becomes one part (`Mesh::triangle_part`), numbered in scene order. Normals
 //! are computed (area-weighted) where a primitive has none. TEXCOORD_0, COLOR_0 and the
 //! material's base colour factor and base colour texture (PNG or JPEG bytes, kept encoded) are
-//! carried over; other material properties are not.
+//! carried over (the texture coordinates with the texture's KHR_texture_transform applied);
+//! other material properties are not.
 //!
 //! Policy: geometry errors (bad indices or byte ranges, non-finite positions, undecodable
 //! compression) fail the load with a message a user can act on; appearance problems (a
@@ -28,9 +37,10 @@
 //!
 //! ```text
 //!   limits, error         size limits; LoadError and its typed reasons
-//!   container             .glb chunks or .gltf text → JSON document
+//!   meshopt               meshopt-compressed buffer views: their extension objects, decoded
+//!   container             .glb chunks or .gltf text → JSON document (and its meshopt views)
 //!   resources             data: URIs, the caller's files
-//!   buffers               buffers and buffer views, loaded on first use
+//!   buffers               buffers and buffer views, loaded (or decoded) on first use
 //!   accessor              typed elements out of buffer views (dense and sparse)
 //!   scene                 node hierarchy → mesh instances with world transforms
 //!   material              glTF materials and images → Material, Texture
@@ -44,6 +54,7 @@ mod container;
 mod error;
 mod limits;
 mod material;
+mod meshopt;
 mod primitive;
 mod resources;
 mod scene;
@@ -65,6 +76,35 @@ use container::{parse_document, split_container};
 use material::Materials;
 use primitive::place_primitive;
 use scene::{scene_instances, Instance};
+
+/// The external files a `.gltf` (or `.glb`) refers to, in the order the file names them,
+/// each once: the `uri` of every buffer and image that is neither a `data:` URI nor an
+/// absolute URI with a scheme, percent-decoded and with its dot segments resolved (RFC 3986),
+/// so `"Unicode%20❤♻ Binary.bin"` is listed as `Unicode ❤♻ Binary.bin` and
+/// `"./textures/a.png"` as `textures/a.png`. These are the names [`load_gltf`] asks its
+/// [`Resources`] for first: a caller that reads each of them relative to the `.gltf`'s folder
+/// and supplies it under that name gives the loader every file it needs.
+///
+/// # Errors
+/// A file that is not glTF, or whose JSON does not parse, gives the [`LoadError`] that
+/// [`load_gltf`] would give.
+pub fn external_uris(bytes: &[u8]) -> Result<Vec<String>, LoadError> {
+    let container = split_container(bytes)?;
+    let document = container::parse_value(container.json)?;
+    let mut names: Vec<String> = Vec::new();
+    for key in ["buffers", "images"] {
+        let items = document.get(key).and_then(gltf::json::Value::as_array);
+        for item in items.into_iter().flatten() {
+            let uri = item.get("uri").and_then(gltf::json::Value::as_str);
+            if let Some(name) = uri.and_then(resources::resource_name) {
+                if !names.contains(&name) {
+                    names.push(name);
+                }
+            }
+        }
+    }
+    Ok(names)
+}
 
 /// What the loader did, for display and for tests.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -109,10 +149,10 @@ pub fn load_gltf(bytes: &[u8], resources: &dyn Resources) -> Result<LoadedModel,
     }
     let container = split_container(bytes)?;
     let mut warnings = Vec::new();
-    let root = parse_document(container.json, &mut warnings)?;
+    let (root, compression) = parse_document(container.json, &mut warnings)?;
     let mut loader = Loader {
         root: &root,
-        buffers: Buffers::new(&root, container.bin, resources),
+        buffers: Buffers::new(&root, container.bin, resources, compression),
         materials: Materials::new(&root, resources),
         warnings,
         stats: LoadStats::default(),
@@ -239,6 +279,10 @@ impl Loader<'_> {
             &mut self.buffers,
             &mut self.warnings,
         );
+        let mut placed = placed;
+        if let Some(t) = self.materials.uv_transform(material) {
+            placed.transform_uvs(t);
+        }
         placed.append_to(&mut self.mesh, material, part);
         Ok(())
     }
