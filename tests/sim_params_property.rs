@@ -79,7 +79,7 @@ fn draw(rng: &mut Rng, kind: Kind, factor: f32) -> f32 {
             // Grids stay small so that a run is fast; odd by construction when needed.
             let hi = if odd { hi.min(33) } else { hi };
             let mut v = lo + (rng.next() % u64::from(hi - lo + 1)) as u32;
-            if odd && v % 2 == 0 {
+            if odd && v.is_multiple_of(2) {
                 v += 1;
             }
             v as f32

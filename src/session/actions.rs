@@ -174,7 +174,7 @@ impl Reader<'_> {
             }
             20 => Action::Toggle(Toggle::ALL[usize::from(self.byte()) % 5], self.flag()),
             _ => {
-                if self.byte() % 8 == 0 {
+                if self.byte().is_multiple_of(8) {
                     Action::Bake(self.f32(), self.f32())
                 } else {
                     Action::Read(self.u32())

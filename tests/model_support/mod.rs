@@ -42,7 +42,7 @@ impl Builder {
 
     /// Appends bytes (4-aligned) as a new buffer view of buffer 0.
     pub fn view(&mut self, bytes: &[u8]) -> usize {
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         let offset = self.bin.len();
