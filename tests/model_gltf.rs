@@ -4,7 +4,7 @@ mod model_support;
 
 use std::collections::HashMap;
 
-use blastfield::model::gltf_load::{MAX_INPUT_BYTES, MAX_TRIANGLES};
+use blastfield::model::gltf::{MAX_INPUT_BYTES, MAX_TRIANGLES};
 use blastfield::model::{load_gltf, LoadError, LoadedModel, NoResources};
 use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
 use model_support::{glb, Builder, FLOAT, U16, U32, U8};

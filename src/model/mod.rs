@@ -5,8 +5,6 @@
 
 pub mod glb;
 pub mod gltf;
-/// The glTF loader under its earlier name.
-pub use self::gltf as gltf_load;
 pub mod mesh;
 pub mod teapot;
 mod teapot_data;

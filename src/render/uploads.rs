@@ -260,23 +260,24 @@ mod tests {
         let m = module();
         assert_eq!(constant(&m, "PER_ROW"), TRANSFORMS_PER_ROW);
         assert_eq!(constant(&m, "TEXELS_PER_FRAGMENT"), TEXELS_PER_FRAGMENT);
-        let texel = |field: usize| (field / 16) as u32;
-        assert_eq!(
-            constant(&m, "TEXEL_TRANSLATION"),
-            texel(std::mem::offset_of!(FragmentRaw, translation))
-        );
-        assert_eq!(
-            constant(&m, "TEXEL_ROTATION"),
-            texel(std::mem::offset_of!(FragmentRaw, rotation))
-        );
-        assert_eq!(
-            constant(&m, "TEXEL_CENTRE"),
-            texel(std::mem::offset_of!(FragmentRaw, centre))
-        );
-        assert_eq!(
-            constant(&m, "TEXEL_VELOCITY"),
-            texel(std::mem::offset_of!(FragmentRaw, velocity))
-        );
+        let fields = [
+            (
+                "TEXEL_TRANSLATION",
+                std::mem::offset_of!(FragmentRaw, translation),
+            ),
+            (
+                "TEXEL_ROTATION",
+                std::mem::offset_of!(FragmentRaw, rotation),
+            ),
+            ("TEXEL_CENTRE", std::mem::offset_of!(FragmentRaw, centre)),
+            (
+                "TEXEL_VELOCITY",
+                std::mem::offset_of!(FragmentRaw, velocity),
+            ),
+        ];
+        for (name, offset) in fields {
+            assert_eq!(constant(&m, name) as usize, offset / 16, "{name}");
+        }
         assert_eq!(std::mem::size_of::<FragmentRaw>(), 64);
     }
 
