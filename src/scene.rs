@@ -90,6 +90,8 @@ pub struct Scene {
     pub fractured: Fractured,
     /// The simulation (fragments at rest until stepped), with the effective parameters.
     pub sim: Simulation,
+    /// The camera a view of this scene starts with (see [`Scene::start_camera`]).
+    pub start_view: OrbitCamera,
 }
 
 /// The default blast point for a model: inside its bounds, a little below the centre and
@@ -111,6 +113,56 @@ pub fn in_metres(mesh: &Mesh, units: Units) -> Cow<'_, Mesh> {
     Cow::Owned(m)
 }
 
+/// A model cut into fragments, before its simulation: what a loading worker hands back to
+/// the page ([`Scene::from_broken`] adds the simulation).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Broken {
+    /// Bounds of the unbroken model (m, after units).
+    pub bounds: Aabb,
+    /// The fragments (render mesh + per-fragment shapes), in metres.
+    pub fractured: Fractured,
+    /// The camera a view of it starts with ([`OrbitCamera::start_view`] of its vertices).
+    pub start_view: OrbitCamera,
+}
+
+impl Broken {
+    /// Cuts `mesh` (in `settings.units`) with `cut`, the shell thickness being the parameter
+    /// `thickness` made effective; `progress` hears the fraction done (0 to 1) now and then.
+    ///
+    /// # Errors
+    /// An empty mesh, a failed fracture, or parameters the simulation would reject (checked
+    /// before the costly cut).
+    pub fn new(
+        mesh: &Mesh,
+        cut: &FractureParams,
+        settings: &Settings,
+        progress: &mut dyn FnMut(f32),
+    ) -> Result<Self, SceneError> {
+        let mesh = in_metres(mesh, settings.units);
+        let bounds = mesh
+            .bounds()
+            .filter(|_| !mesh.triangles.is_empty())
+            .ok_or(SceneError::Empty)?;
+        let scale = ModelScale::of_box(bounds.min, bounds.max);
+        let params = scale.effective(&settings.params, settings.mode);
+        params
+            .validate_at(scale.ratio())
+            .map_err(|e| SceneError::Sim(SimError::Param(e)))?;
+        let cut = FractureParams {
+            thickness: params.thickness,
+            ..cut.clone()
+        };
+        let fractured = fracture::fracture_with_progress(&mesh, &cut, progress)
+            .map_err(SceneError::Fracture)?;
+        let start_view = OrbitCamera::start_view(&fractured.render.positions);
+        Ok(Self {
+            bounds,
+            fractured,
+            start_view,
+        })
+    }
+}
+
 impl Scene {
     /// Cuts `mesh` (in `settings.units`) with `cut` and builds a simulation with the
     /// effective parameters and the given blasts (world points in metres; the default blast
@@ -125,22 +177,29 @@ impl Scene {
         settings: &Settings,
         blasts: &[BlastSpec],
     ) -> Result<Self, SceneError> {
-        let mesh = in_metres(mesh, settings.units);
-        let bounds = mesh
-            .bounds()
-            .filter(|_| !mesh.triangles.is_empty())
-            .ok_or(SceneError::Empty)?;
+        let broken = Broken::new(mesh, cut, settings, &mut |_| {})?;
+        Self::from_broken(broken, settings, blasts)
+    }
+
+    /// The simulation of a cut model with `settings` and `blasts` (as in [`Scene::new`]).
+    ///
+    /// # Errors
+    /// Parameters or blasts the simulation rejects.
+    pub fn from_broken(
+        broken: Broken,
+        settings: &Settings,
+        blasts: &[BlastSpec],
+    ) -> Result<Self, SceneError> {
+        let Broken {
+            bounds,
+            fractured,
+            start_view,
+        } = broken;
+        if !(bounds.min.is_finite() && bounds.max.is_finite()) || fractured.fragments.is_empty() {
+            return Err(SceneError::Empty);
+        }
         let scale = ModelScale::of_box(bounds.min, bounds.max);
         let params = scale.effective(&settings.params, settings.mode);
-        // Check the parameters before the (costly) cut.
-        params
-            .validate_at(scale.ratio())
-            .map_err(|e| SceneError::Sim(SimError::Param(e)))?;
-        let cut = FractureParams {
-            thickness: params.thickness,
-            ..cut.clone()
-        };
-        let fractured = fracture::fracture(&mesh, &cut).map_err(SceneError::Fracture)?;
         let sim = simulate(&fractured, params, blasts, &bounds, scale)?;
         Ok(Self {
             bounds,
@@ -148,6 +207,7 @@ impl Scene {
             settings: settings.clone(),
             fractured,
             sim,
+            start_view,
         })
     }
 
@@ -181,7 +241,7 @@ impl Scene {
     /// The camera a view of this scene starts with ([`OrbitCamera::start_view`] of the
     /// model's vertices).
     pub fn start_camera(&self) -> OrbitCamera {
-        OrbitCamera::start_view(&self.fractured.render.positions)
+        self.start_view
     }
 
     /// Whether changing to `settings` needs a new cut (units or shell thickness differ).
@@ -202,11 +262,7 @@ fn simulate(
     bounds: &Aabb,
     scale: ModelScale,
 ) -> Result<Simulation, SceneError> {
-    let shapes: Vec<FragmentShape> = fractured
-        .fragments
-        .iter()
-        .map(|f| f.shape.clone())
-        .collect();
+    let shapes: Vec<&FragmentShape> = fractured.fragments.iter().map(|f| &f.shape).collect();
     let default = [BlastSpec::at(default_blast_point(bounds))];
     let blasts = if blasts.is_empty() {
         &default[..]

@@ -446,8 +446,14 @@ fn bad_options_and_empty_scenes_are_errors() {
             seeds: Vec::new(),
             report: FractureReport::default(),
         },
-        sim: Simulation::new(BlastParams::default(), &[], &[BlastSpec::at(Vec3::ZERO)]).unwrap(),
+        sim: Simulation::new(
+            BlastParams::default(),
+            &[] as &[blastfield::sim::FragmentShape],
+            &[BlastSpec::at(Vec3::ZERO)],
+        )
+        .unwrap(),
         scale: scene.scale,
+        start_view: scene.start_view,
         settings: Settings::default(),
     };
     let e = bake_glb(&mut empty, &BakeOptions::default()).unwrap_err();

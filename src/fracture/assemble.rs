@@ -268,23 +268,27 @@ fn group_by_fragment(frag: &[u32], nfrag: usize) -> (Vec<u32>, Vec<u32>) {
 }
 
 impl Assembly<'_> {
-    /// Islands, fragments, crack edges, shell offsets, then the render mesh.
-    pub fn run(&self) -> Assembled {
+    /// Islands, fragments, crack edges, shell offsets, then the render mesh; `progress`
+    /// hears the fraction of this done after each of those.
+    pub fn run(&self, progress: &mut dyn FnMut(f32)) -> Assembled {
         let cut = self.cut;
         let tris = &cut.tris;
         let incidence = Incidence::new(tris, cut.geo_pos.len());
         let (mut flags, mut parent) = edge_flags(&incidence);
         let comps = self.components(&mut parent);
+        progress(0.3);
         let (comp_root, merged) = self.merge_small_islands(&comps, &incidence, &flags);
         let numbering = Numbering::new(&comps, &comp_root);
         if merged > 0 {
             reflag_merged_borders(&incidence, &numbering.of_tri, &mut flags);
         }
+        progress(0.4);
         let offset = if self.thickness > 0.0 {
             self.shell_offsets()
         } else {
             Vec::new()
         };
+        progress(0.55);
         let (render, fragments) = self.emit(&comps, &numbering, &flags, offset);
         Assembled {
             render,

@@ -344,12 +344,27 @@ pub struct Fractured {
 /// [`FractureError`] for an empty or all-degenerate mesh, non-finite positions, and parameters
 /// out of range.
 pub fn fracture(mesh: &Mesh, params: &FractureParams) -> Result<Fractured, FractureError> {
+    fracture_with_progress(mesh, params, &mut |_| {})
+}
+
+/// [`fracture`], telling `progress` the fraction done (0 to 1) after each stage, for a
+/// progress bar while a large model is cut.
+///
+/// # Errors
+/// As [`fracture`].
+pub fn fracture_with_progress(
+    mesh: &Mesh,
+    params: &FractureParams,
+    progress: &mut dyn FnMut(f32),
+) -> Result<Fractured, FractureError> {
     validate(mesh, params)?;
     let bounds = mesh.bounds().ok_or(FractureError::EmptyMesh)?;
     let diag = 2.0 * bounds.radius();
     let rep = weld::weld(&mesh.positions, (diag * WELD_REL).max(f32::MIN_POSITIVE));
     let min_area = DEGENERATE_AREA_REL * f64::from(diag) * f64::from(diag);
+    progress(PROGRESS.weld);
     let usable = Usable::select(mesh, &rep, min_area);
+    progress(PROGRESS.select);
     if usable.tris.is_empty() {
         return Err(FractureError::NoArea);
     }
@@ -359,6 +374,7 @@ pub fn fracture(mesh: &Mesh, params: &FractureParams) -> Result<Fractured, Fract
     } else {
         cut_into_cells(mesh, &rep, &usable, params, bounds, min_area)
     };
+    progress(PROGRESS.cut);
 
     let interior_material = mesh.materials.len() as u32;
     let mesh_area: f64 = usable.areas.iter().sum();
@@ -371,7 +387,8 @@ pub fn fracture(mesh: &Mesh, params: &FractureParams) -> Result<Fractured, Fract
         interior_material,
         rep: &rep,
     }
-    .run();
+    .run(&mut |f| progress(PROGRESS.cut + (1.0 - PROGRESS.cut) * f));
+    progress(1.0);
     let report = FractureReport {
         requested: if params.use_parts {
             mesh.part_count.max(1)
@@ -400,6 +417,20 @@ pub fn fracture(mesh: &Mesh, params: &FractureParams) -> Result<Fractured, Fract
         report,
     })
 }
+
+/// The fraction of a cut's time done after each stage (measured natively on a grid of a
+/// million triangles: weld 12 %, select 4 %, cut 15 %, assembly the rest).
+struct Stages {
+    weld: f32,
+    select: f32,
+    cut: f32,
+}
+
+const PROGRESS: Stages = Stages {
+    weld: 0.12,
+    select: 0.16,
+    cut: 0.31,
+};
 
 /// Refuses an empty mesh, non-finite positions and parameters out of range (all but
 /// `pieces`, whose limit depends on the usable triangles).

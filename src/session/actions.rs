@@ -10,7 +10,7 @@
 
 use glam::Vec3;
 
-use super::{Model, Session, SessionError};
+use super::{run_cut, CutResult, Model, Session, SessionError, Source};
 use crate::bake::BakeOptions;
 use crate::model::{self, NoResources};
 use crate::sim::{ScaleMode, Units, FIELDS};
@@ -90,6 +90,9 @@ pub enum Action {
     Read(u32),
     /// Bake (seconds, fps).
     Bake(f32, f32),
+    /// Re-cut as a worker would (pieces, seed, use parts): request, cut, pack, unpack,
+    /// install; a non-zero last value flips a bit of the packed form on the way.
+    CutElsewhere(u32, u32, bool, u32),
 }
 
 /// Reads actions from bytes; any bytes give a script (at most [`MAX_SCRIPT_ACTIONS`]).
@@ -132,7 +135,7 @@ impl Reader<'_> {
     }
 
     fn action(&mut self) -> Action {
-        match self.byte() % 22 {
+        match self.byte() % 23 {
             0 => Action::LoadSmallTeapot(1 + u32::from(self.byte()) % 3),
             1 => {
                 let n = usize::from(self.byte());
@@ -173,6 +176,7 @@ impl Reader<'_> {
                 }
             }
             20 => Action::Toggle(Toggle::ALL[usize::from(self.byte()) % 5], self.flag()),
+            21 => Action::CutElsewhere(self.u32() % 80, self.u32(), self.flag(), self.u32()),
             _ => {
                 if self.byte().is_multiple_of(8) {
                     Action::Bake(self.f32(), self.f32())
@@ -232,9 +236,42 @@ pub fn perform(s: &mut Session, action: &Action) -> Result<bool, SessionError> {
                 ..Default::default()
             })?;
         }
+        Action::CutElsewhere(pieces, seed, parts, flip) => {
+            if pieces > MAX_SCRIPT_PIECES {
+                return Ok(false);
+            }
+            cut_elsewhere(s, pieces, seed, parts, flip)?;
+        }
         ref other => perform_view(s, other),
     }
     Ok(true)
+}
+
+/// What the page and its worker do for a re-cut, with bit `flip` of the packed result flipped
+/// when it is not zero.
+fn cut_elsewhere(
+    s: &mut Session,
+    pieces: u32,
+    seed: u32,
+    parts: bool,
+    flip: u32,
+) -> Result<(), SessionError> {
+    let request = s.request_cut(pieces, seed, parts)?;
+    let result = run_cut(
+        &request,
+        Source::Model(Box::new(s.model().clone())),
+        s.clock,
+        &mut |_| {},
+    )?;
+    let mut packed = result.pack();
+    let bits = packed.meta.len() * 8;
+    if flip != 0 && bits > 0 {
+        let bit = flip as usize % bits;
+        packed.meta[bit / 8] ^= 1 << (bit % 8);
+    }
+    let result = CutResult::unpack(packed).map_err(SessionError::Malformed)?;
+    s.install_cut(&request, result)?;
+    Ok(())
 }
 
 /// The actions that cannot be refused.

@@ -28,15 +28,18 @@
 
 pub mod actions;
 mod model;
+mod offload;
 mod pick;
 mod stats;
 mod timing;
+pub mod wire;
 
 use std::fmt;
 
 use glam::Vec3;
 
 pub use model::{BaseTexture, Model, MAX_FILE_BYTES};
+pub use offload::{run_cut, CutRequest, CutResult, Source};
 pub use pick::{pick, Hit};
 pub use stats::{ModelInfo, Stats};
 pub use timing::{Smoothed, Timing, MAX_FRAME_SECONDS};
@@ -107,6 +110,8 @@ pub enum SessionError {
     TimeScale(f32),
     /// The bake options are out of range.
     Bake(BakeError),
+    /// A cut made elsewhere came back damaged.
+    Malformed(wire::WireError),
     /// A name that is not one of the choices (a mode, a unit, a display option).
     Unknown {
         /// What was named.
@@ -134,6 +139,7 @@ impl fmt::Display for SessionError {
             Self::BlastPoint => f.write_str("the blast point must be three finite numbers"),
             Self::TimeScale(s) => write!(f, "time scale {s} must be in (0, {MAX_TIME_SCALE}]"),
             Self::Bake(e) => e.fmt(f),
+            Self::Malformed(e) => e.fmt(f),
             Self::Unknown {
                 what,
                 given,

@@ -30,7 +30,7 @@ impl BaseTexture {
 }
 
 /// A loaded model.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Model {
     /// The mesh, in the file's units.
     pub mesh: Mesh,

@@ -615,6 +615,24 @@ impl BlastParams {
         (self.extent != 0.0).then_some(self.extent)
     }
 
+    /// Every parameter's value, in the order of [`FIELDS`].
+    pub fn values(&self) -> Vec<f32> {
+        FIELDS.iter().map(|f| (f.get)(self)).collect()
+    }
+
+    /// Parameters from [`BlastParams::values`]' list, unchecked (they were checked when set);
+    /// `None` when the list's length is not the table's.
+    pub fn from_values(values: &[f32]) -> Option<Self> {
+        if values.len() != FIELDS.len() {
+            return None;
+        }
+        let mut p = Self::default();
+        for (f, &v) in FIELDS.iter().zip(values) {
+            (f.put)(&mut p, v);
+        }
+        Some(p)
+    }
+
     /// The value of parameter `name` (see [`FIELDS`]), `None` for an unknown name.
     pub fn get(&self, name: &str) -> Option<f32> {
         field(name).map(|f| (f.get)(self))

@@ -1,5 +1,6 @@
 //! The per-step loop of docs/method.md §4 (Step 4), for one or several blasts.
 
+use std::borrow::Borrow;
 use std::fmt;
 
 use glam::{Quat, Vec3, Vec4};
@@ -137,9 +138,9 @@ impl Simulation {
     ///
     /// # Errors
     /// Invalid parameters, no blast, a non-finite blast or vertex.
-    pub fn with_scale(
+    pub fn with_scale<S: Borrow<FragmentShape>>(
         params: BlastParams,
-        shapes: &[FragmentShape],
+        shapes: &[S],
         blasts: &[BlastSpec],
         scale: ModelScale,
     ) -> Result<Self, SimError> {
@@ -153,7 +154,7 @@ impl Simulation {
             }
         }
         for (index, s) in shapes.iter().enumerate() {
-            if s.vertices.iter().any(|p| !p.is_finite()) {
+            if s.borrow().vertices.iter().any(|p| !p.is_finite()) {
                 return Err(SimError::BadFragment { index });
             }
         }
@@ -656,10 +657,11 @@ fn default_extent(points: &[Vec3], blast: Vec3, size: f32) -> f32 {
     }
 }
 
-fn build_fragments(params: &BlastParams, shapes: &[FragmentShape]) -> Fragments {
+fn build_fragments<S: Borrow<FragmentShape>>(params: &BlastParams, shapes: &[S]) -> Fragments {
     let mut f = Fragments::default();
     f.point_start.push(0);
     for s in shapes {
+        let s = s.borrow();
         let props = s.props();
         f.rest_centre.push(props.centre);
         f.normal.push(props.normal);

@@ -1,0 +1,310 @@
+//! Loading and cutting somewhere else: the browser runs them in a worker (a second instance
+//! of the library) so that the page keeps drawing while a large model is parsed and cut.
+//!
+//! The page asks its session for a [`CutRequest`] (what to cut and how), packs it with the
+//! [`Source`] for the worker, which runs [`run_cut`] and packs the [`CutResult`] back; the
+//! page's session then puts it in place with [`Session::install_cut`], exactly as the same
+//! action done in place would have left it.
+
+use super::wire::{self, Packed, Reader, WireError, Writer};
+use super::{Clock, Model, ModelInfo, Session, SessionError};
+use crate::camera::OrbitCamera;
+use crate::fracture::{FractureError, FractureParams, MAX_PIECES};
+use crate::model::{Aabb, Resources};
+use crate::scene::{Broken, Scene, Settings};
+use crate::sim::Units;
+
+/// What a cut made elsewhere needs besides the model: the cut and the settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CutRequest {
+    /// Pieces, seed, parts (the thickness comes from the settings).
+    pub cut: FractureParams,
+    /// Parameters, mode and units.
+    pub settings: Settings,
+}
+
+/// The model a cut starts from.
+pub enum Source<'a> {
+    /// A `.glb`/`.gltf` called `name`; `resources` holds the external files it refers to.
+    Gltf {
+        /// The file's name.
+        name: &'a str,
+        /// Its bytes.
+        bytes: &'a [u8],
+        /// Its external files.
+        resources: &'a dyn Resources,
+    },
+    /// The built-in teapot.
+    Teapot,
+    /// The model a session already shows (a re-cut).
+    Model(Box<Model>),
+}
+
+/// A finished cut: the model when it is a new one, its fragments, and what the cut took.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CutResult {
+    /// The newly loaded model (`None` for a re-cut of the session's own).
+    pub model: Option<Model>,
+    /// The fragments.
+    pub broken: Broken,
+    /// Milliseconds the load and cut took.
+    pub cut_ms: f64,
+}
+
+/// The share of a load's progress that parsing takes (12 % of a million-triangle grid's load
+/// and cut natively).
+const PARSE_SHARE: f32 = 0.12;
+
+/// Loads (for a file or the teapot) and cuts `source` as `request` says; `progress` hears
+/// the fraction done (0 to 1) now and then.
+///
+/// # Errors
+/// A file the loader rejects, or a model that cannot be cut with these settings.
+pub fn run_cut(
+    request: &CutRequest,
+    source: Source<'_>,
+    clock: Clock,
+    progress: &mut dyn FnMut(f32),
+) -> Result<CutResult, SessionError> {
+    let t0 = clock();
+    let (model, fresh, from) = match source {
+        Source::Gltf {
+            name,
+            bytes,
+            resources,
+        } => {
+            progress(0.0);
+            let m = Model::from_gltf(name, bytes, resources)?;
+            progress(PARSE_SHARE);
+            (m, true, PARSE_SHARE)
+        }
+        Source::Teapot => (Model::teapot(), true, 0.0),
+        Source::Model(m) => (*m, false, 0.0),
+    };
+    let mut scaled = |f: f32| progress(from + (1.0 - from) * f);
+    let broken = Broken::new(&model.mesh, &request.cut, &request.settings, &mut scaled).map_err(
+        |error| SessionError::Scene {
+            name: model.name.clone(),
+            error,
+        },
+    )?;
+    Ok(CutResult {
+        model: fresh.then_some(model),
+        broken,
+        cut_ms: clock() - t0,
+    })
+}
+
+impl CutRequest {
+    /// Packs the request.
+    pub fn pack(&self) -> Packed {
+        let mut w = Writer::default();
+        self.put(&mut w);
+        w.finish()
+    }
+
+    fn put(&self, w: &mut Writer) {
+        wire::put_cut(w, &self.cut);
+        wire::put_settings(w, &self.settings);
+    }
+
+    fn get(r: &mut Reader) -> Result<Self, WireError> {
+        Ok(Self {
+            cut: wire::get_cut(r)?,
+            settings: wire::get_settings(r)?,
+        })
+    }
+
+    /// The request and, after it, the model to re-cut (for a worker that holds no model).
+    pub fn pack_with_model(&self, model: &Model) -> Packed {
+        let mut w = Writer::default();
+        self.put(&mut w);
+        put_model(&mut w, model.clone());
+        w.finish()
+    }
+
+    /// Reads what [`CutRequest::pack`] or [`CutRequest::pack_with_model`] wrote.
+    ///
+    /// # Errors
+    /// A malformed input.
+    pub fn unpack(packed: Packed) -> Result<(Self, Option<Model>), WireError> {
+        let mut r = Reader::new(packed);
+        let request = Self::get(&mut r)?;
+        if r.is_done() {
+            return Ok((request, None));
+        }
+        let model = get_model(&mut r)?;
+        if !r.is_done() {
+            return Err(WireError("trailing data"));
+        }
+        Ok((request, Some(model)))
+    }
+}
+
+fn put_model(w: &mut Writer, m: Model) {
+    w.str(&m.name);
+    w.len(m.warnings.len());
+    m.warnings.iter().for_each(|s| w.str(s));
+    wire::put_mesh(w, m.mesh);
+}
+
+fn get_model(r: &mut Reader) -> Result<Model, WireError> {
+    let name = r.str("model name")?;
+    let warnings = (0..r.count("warnings")?)
+        .map(|_| r.str("warning"))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Model::new(wire::get_mesh(r)?, name, warnings))
+}
+
+impl CutResult {
+    /// Packs the result, moving its arrays.
+    pub fn pack(self) -> Packed {
+        let mut w = Writer::default();
+        w.f64(self.cut_ms);
+        w.floats(&self.broken.bounds.min.to_array());
+        w.floats(&self.broken.bounds.max.to_array());
+        let c = &self.broken.start_view;
+        w.floats(&c.target.to_array());
+        w.floats(&[c.yaw, c.pitch, c.distance, c.fov_y]);
+        wire::put_fractured(&mut w, self.broken.fractured);
+        w.bool(self.model.is_some());
+        if let Some(m) = self.model {
+            put_model(&mut w, m);
+        }
+        w.finish()
+    }
+
+    /// Reads what [`CutResult::pack`] wrote.
+    ///
+    /// # Errors
+    /// A malformed input.
+    pub fn unpack(packed: Packed) -> Result<Self, WireError> {
+        let mut r = Reader::new(packed);
+        let cut_ms = r.f64("time")?;
+        let mut corner = || -> Result<glam::Vec3, WireError> {
+            Ok(glam::Vec3::new(
+                r.f32("bounds")?,
+                r.f32("bounds")?,
+                r.f32("bounds")?,
+            ))
+        };
+        let bounds = Aabb {
+            min: corner()?,
+            max: corner()?,
+        };
+        let target = corner()?;
+        let mut angle = || r.f32("camera");
+        let start_view = OrbitCamera {
+            target,
+            yaw: angle()?,
+            pitch: angle()?,
+            distance: angle()?,
+            fov_y: angle()?,
+        };
+        let finite = [
+            start_view.yaw,
+            start_view.pitch,
+            start_view.distance,
+            start_view.fov_y,
+        ];
+        if !(target.is_finite() && finite.iter().all(|x| x.is_finite())) {
+            return Err(WireError("camera"));
+        }
+        let fractured = wire::get_fractured(&mut r)?;
+        let model = if r.bool("model")? {
+            Some(get_model(&mut r)?)
+        } else {
+            None
+        };
+        if !r.is_done() {
+            return Err(WireError("trailing data"));
+        }
+        Ok(Self {
+            model,
+            broken: Broken {
+                bounds,
+                fractured,
+                start_view,
+            },
+            cut_ms,
+        })
+    }
+}
+
+impl Session {
+    /// The request for loading a new model with the cut and settings in force.
+    pub fn request_load(&self) -> CutRequest {
+        CutRequest {
+            cut: self.cut.clone(),
+            settings: self.settings.clone(),
+        }
+    }
+
+    /// The request [`Session::set_cut`] with `recut` would carry out.
+    ///
+    /// # Errors
+    /// As [`Session::set_cut`].
+    pub fn request_cut(
+        &self,
+        pieces: u32,
+        seed: u32,
+        use_parts: bool,
+    ) -> Result<CutRequest, SessionError> {
+        if !use_parts && !(1..=MAX_PIECES).contains(&pieces) {
+            return Err(SessionError::Cut(FractureError::Pieces {
+                requested: pieces,
+                max: MAX_PIECES,
+            }));
+        }
+        Ok(CutRequest {
+            cut: FractureParams {
+                pieces,
+                seed: u64::from(seed),
+                use_parts,
+                ..self.cut.clone()
+            },
+            settings: self.settings.clone(),
+        })
+    }
+
+    /// The request [`Session::set_units`] would carry out.
+    pub fn request_units(&self, units: Units) -> CutRequest {
+        CutRequest {
+            cut: self.cut.clone(),
+            settings: Settings {
+                units,
+                ..self.settings.clone()
+            },
+        }
+    }
+
+    /// Puts a cut made elsewhere from `request` in place, as the action that asked for it
+    /// would have: a new model or new units start from the default blast point and the start
+    /// view; a re-cut keeps both.
+    ///
+    /// # Errors
+    /// The result does not fit the request's settings; nothing changes then.
+    pub fn install_cut(
+        &mut self,
+        request: &CutRequest,
+        result: CutResult,
+    ) -> Result<ModelInfo, SessionError> {
+        let reframe = result.model.is_some() || request.settings.units != self.settings.units;
+        let blasts = if reframe { Vec::new() } else { self.blasts() };
+        let name = result
+            .model
+            .as_ref()
+            .map_or_else(|| self.model.name.clone(), |m| m.name.clone());
+        let scene = Scene::from_broken(result.broken, &request.settings, &blasts)
+            .map_err(|error| SessionError::Scene { name, error })?;
+        if let Some(model) = result.model {
+            self.model = model;
+            self.revision.model += 1;
+        }
+        self.timing.cut_ms = result.cut_ms;
+        self.cut = request.cut.clone();
+        self.settings = request.settings.clone();
+        self.install(scene, reframe);
+        Ok(self.model_info())
+    }
+}

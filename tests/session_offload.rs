@@ -1,0 +1,233 @@
+//! Loading and cutting elsewhere (the browser's worker) gives the page's session exactly what
+//! the same action done in place gives; the packed form survives the trip unchanged and a
+//! damaged one is refused with a message, never a panic.
+
+mod model_support;
+
+use blastfield::model::NoResources;
+use blastfield::session::wire::{Packed, WireError};
+use blastfield::session::{
+    monotonic_ms, run_cut, CutRequest, CutResult, Model, Session, SessionError, Source,
+};
+use blastfield::sim::Units;
+
+fn teapot() -> Session {
+    Session::new(monotonic_ms).expect("the teapot session")
+}
+
+/// What the worker does: unpack the request, load and cut, pack the result.
+fn worker(request: Packed, file: Option<(&str, &[u8])>) -> Result<Packed, SessionError> {
+    let (request, model) = CutRequest::unpack(request).expect("a well-formed request");
+    let source = match (file, model) {
+        (Some((name, bytes)), _) => Source::Gltf {
+            name,
+            bytes,
+            resources: &NoResources,
+        },
+        (None, Some(m)) => Source::Model(Box::new(m)),
+        (None, None) => Source::Teapot,
+    };
+    let mut last = -1.0f32;
+    let mut progress = |f: f32| {
+        assert!(
+            (0.0..=1.0).contains(&f) && f >= last,
+            "progress {last} → {f}"
+        );
+        last = f;
+    };
+    let result = run_cut(&request, source, monotonic_ms, &mut progress)?;
+    assert_eq!(last, 1.0, "progress ends at 1");
+    Ok(result.pack())
+}
+
+fn same_blast(a: &mut Session, b: &mut Session) {
+    assert_eq!(a.fractured(), b.fractured());
+    assert_eq!(a.model_info(), b.model_info());
+    assert_eq!(a.blast_point(), b.blast_point());
+    assert_eq!(a.view().camera, b.view().camera);
+    a.detonate();
+    b.detonate();
+    for _ in 0..30 {
+        a.step_once();
+        b.step_once();
+    }
+    assert_eq!(a.scene().sim.state_hash(), b.scene().sim.state_hash());
+}
+
+/// A 1 × 1 grid of 1800 triangles: 1 cm across in the centimetres the tests declare.
+fn small_box_glb() -> Vec<u8> {
+    model_support::grid_glb(30)
+}
+
+#[test]
+fn a_load_done_elsewhere_equals_the_load_done_in_place() {
+    let glb = small_box_glb();
+    let mut here = teapot();
+    here.set_units(Units::Centimetre).unwrap();
+    here.load_gltf("box.glb", &glb, &NoResources).unwrap();
+
+    let mut there = teapot();
+    there.set_units(Units::Centimetre).unwrap();
+    let request = there.request_load();
+    let packed = worker(request.pack(), Some(("box.glb", &glb))).unwrap();
+    let result = CutResult::unpack(packed).unwrap();
+    let revision = there.revision();
+    there.install_cut(&request, result).unwrap();
+    assert_eq!(there.revision().model, revision.model + 1);
+    assert_eq!(there.revision().cut, revision.cut + 1);
+    same_blast(&mut here, &mut there);
+}
+
+#[test]
+fn a_recut_and_a_unit_change_done_elsewhere_equal_them_done_in_place() {
+    let mut here = teapot();
+    let mut there = teapot();
+    here.set_blast(glam::Vec3::new(0.05, 0.1, 0.0)).unwrap();
+    there.set_blast(glam::Vec3::new(0.05, 0.1, 0.0)).unwrap();
+
+    here.set_cut(40, 9, false, true).unwrap();
+    let request = there.request_cut(40, 9, false).unwrap();
+    let packed = worker(request.pack_with_model(there.model()), None).unwrap();
+    there
+        .install_cut(&request, CutResult::unpack(packed).unwrap())
+        .unwrap();
+    assert_eq!(there.revision().model, 0, "a re-cut keeps the model");
+    same_blast(&mut here, &mut there);
+
+    here.set_units(Units::Millimetre).unwrap();
+    let request = there.request_units(Units::Millimetre);
+    let packed = worker(request.pack_with_model(there.model()), None).unwrap();
+    there
+        .install_cut(&request, CutResult::unpack(packed).unwrap())
+        .unwrap();
+    assert_eq!(there.settings().units, Units::Millimetre);
+    same_blast(&mut here, &mut there);
+}
+
+#[test]
+fn the_packed_forms_round_trip_unchanged() {
+    let s = teapot();
+    let request = s.request_cut(12, 3, false).unwrap();
+    let (back, model) = CutRequest::unpack(request.pack_with_model(s.model())).unwrap();
+    assert_eq!(back, request);
+    assert_eq!(model.as_ref(), Some(s.model()));
+    assert_eq!(CutRequest::unpack(request.pack()).unwrap(), (request, None));
+
+    let request = s.request_load();
+    let result = run_cut(&request, Source::Teapot, monotonic_ms, &mut |_| {}).unwrap();
+    assert_eq!(CutResult::unpack(result.clone().pack()).unwrap(), result);
+    assert_eq!(result.model, Some(Model::teapot()));
+}
+
+#[test]
+fn a_bad_request_or_file_is_refused_and_the_request_is_checked_before_cutting() {
+    let s = teapot();
+    assert!(s.request_cut(0, 1, false).is_err());
+    assert!(s.request_cut(u32::MAX, 1, false).is_err());
+    let request = s.request_load();
+    let err = run_cut(
+        &request,
+        Source::Gltf {
+            name: "junk.glb",
+            bytes: b"not a model",
+            resources: &NoResources,
+        },
+        monotonic_ms,
+        &mut |_| {},
+    )
+    .unwrap_err();
+    assert!(err.to_string().starts_with("junk.glb"), "{err}");
+}
+
+/// A small xorshift generator: the damage below is the same on every run.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n.max(1) as u64) as usize
+    }
+}
+
+fn damage(mut p: Packed, rng: &mut Rng) -> Packed {
+    match rng.below(5) {
+        0 if !p.meta.is_empty() => {
+            let at = rng.below(p.meta.len());
+            p.meta[at] ^= 1 << rng.below(8);
+        }
+        1 => {
+            let at = rng.below(p.meta.len());
+            p.meta.truncate(at);
+        }
+        2 if !p.sections.is_empty() => {
+            let s = rng.below(p.sections.len());
+            let sec = &mut p.sections[s];
+            if !sec.is_empty() {
+                let at = rng.below(sec.len());
+                sec[at] = rng.next() as u32;
+            }
+        }
+        3 if !p.sections.is_empty() => {
+            let s = rng.below(p.sections.len());
+            let len = p.sections[s].len();
+            p.sections[s].truncate(rng.below(len));
+        }
+        _ => {
+            let s = rng.below(p.sections.len());
+            if s < p.sections.len() {
+                p.sections.remove(s);
+            }
+        }
+    }
+    p
+}
+
+#[test]
+fn damaged_packs_are_refused_or_install_safely() {
+    let mut s = teapot();
+    s.set_cut(8, 1, false, true).unwrap();
+    let request = s.request_cut(8, 2, false).unwrap();
+    let good = run_cut(
+        &request,
+        Source::Model(Box::new(s.model().clone())),
+        monotonic_ms,
+        &mut |_| {},
+    )
+    .unwrap()
+    .pack();
+    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    let (mut refused, mut installed) = (0, 0);
+    for _ in 0..600 {
+        let mut bad = damage(good.clone(), &mut rng);
+        if rng.below(3) == 0 {
+            bad = damage(bad, &mut rng);
+        }
+        match CutResult::unpack(bad) {
+            Err(WireError(what)) => {
+                assert!(!what.is_empty());
+                refused += 1;
+            }
+            Ok(result) => {
+                // A flipped value can still be well formed: it installs (or is refused by
+                // the simulation) and the session keeps working.
+                let mut t = s.clone();
+                if t.install_cut(&request, result).is_ok() {
+                    installed += 1;
+                }
+                t.detonate();
+                for i in 0..5 {
+                    t.tick(f64::from(i) * 16.7);
+                }
+                let _ = t.stats();
+            }
+        }
+    }
+    assert!(refused > 300, "refused {refused}, installed {installed}");
+    let bad_request = damage(request.pack_with_model(s.model()), &mut rng);
+    let _ = CutRequest::unpack(bad_request);
+}
