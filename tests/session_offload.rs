@@ -3,6 +3,8 @@
 //! damaged one is refused with a message, never a panic.
 
 mod model_support;
+#[path = "support/rng.rs"]
+mod rng;
 
 use blastfield::model::NoResources;
 use blastfield::session::wire::{Packed, WireError};
@@ -10,6 +12,7 @@ use blastfield::session::{
     monotonic_ms, run_cut, CutRequest, CutResult, Model, Session, SessionError, Source,
 };
 use blastfield::sim::Units;
+use rng::Rng;
 
 fn teapot() -> Session {
     Session::new(monotonic_ms).expect("the teapot session")
@@ -137,21 +140,6 @@ fn a_bad_request_or_file_is_refused_and_the_request_is_checked_before_cutting() 
     )
     .unwrap_err();
     assert!(err.to_string().starts_with("junk.glb"), "{err}");
-}
-
-/// A small xorshift generator: the damage below is the same on every run.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        self.0
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
 }
 
 fn damage(mut p: Packed, rng: &mut Rng) -> Packed {

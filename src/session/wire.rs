@@ -132,8 +132,8 @@ impl Reader {
     }
 
     /// Whether everything was read.
-    pub fn is_done(&mut self) -> bool {
-        self.at == self.meta.len() && self.sections.next().is_none()
+    pub fn is_done(&self) -> bool {
+        self.at == self.meta.len() && self.sections.as_slice().is_empty()
     }
 
     fn take<const N: usize>(&mut self, what: &'static str) -> Result<[u8; N], WireError> {
