@@ -245,6 +245,79 @@ fn every_overlay_draws_something_of_its_own() {
     write_ppm("target/artifacts/render_overlays.ppm", &with);
 }
 
+/// A change to the scene, the view or the canvas size.
+type Change = dyn Fn(&mut Rig, &mut View, &mut (u32, u32));
+
+/// The web view draws a frame only when `prepare` finds its picture would change: every change
+/// to what is shown is drawn (once), and what the canvas holds always equals a full draw of
+/// the same state.
+#[test]
+fn a_frame_is_skipped_only_when_its_picture_would_not_change() {
+    let mut rig = Rig::new();
+    let mut reference = Renderer::new(&rig.device, &rig.queue, OFFSCREEN_FORMAT, 1);
+    reference.set_model(&rig.scene.fractured, None);
+    // The canvas at each size it takes, and a target for the full draw beside it.
+    let canvases = [(W, H), (W / 2, H)].map(|(w, h)| {
+        (
+            (w, h),
+            Offscreen::new(&rig.device, w, h),
+            Offscreen::new(&rig.device, w, h),
+        )
+    });
+    let mut view = rig.view;
+    let mut size = (W, H);
+    // One animation frame: prepare, and draw only when it says so; then the canvas must hold
+    // exactly what a full draw of the same state gives.
+    let mut frame = |rig: &mut Rig, view: &View, size: (u32, u32)| -> bool {
+        let (_, canvas, spare) = canvases.iter().find(|c| c.0 == size).unwrap();
+        let new = rig.renderer.prepare(&rig.scene.sim, view, size);
+        if new {
+            rig.renderer
+                .render(&canvas.view, size.0, size.1, &rig.scene.sim, view);
+        }
+        let shown = pollster::block_on(canvas.read_rgba(&rig.device, &rig.queue)).unwrap();
+        reference.update(&rig.scene.sim, view.show_slice);
+        reference.render(&spare.view, size.0, size.1, &rig.scene.sim, view);
+        let full = pollster::block_on(spare.read_rgba(&rig.device, &rig.queue)).unwrap();
+        assert!(shown == full, "the canvas does not show the current state");
+        new
+    };
+    assert!(frame(&mut rig, &view, size), "the first frame is drawn");
+    assert!(
+        !frame(&mut rig, &view, size),
+        "an untouched view draws nothing"
+    );
+    let changes: [(&str, &Change); 8] = [
+        ("orbit", &|_, v, _| v.camera.orbit(30.0, 5.0, 0.01)),
+        ("zoom", &|_, v, _| v.camera.zoom(0.8)),
+        ("a step of the blast", &|r, _, _| r.scene.sim.step()),
+        ("the wave front shown", &|_, v, _| v.show_front = true),
+        ("the field slice shown", &|_, v, _| v.show_slice = true),
+        ("the background", &|_, v, _| v.background.x += 0.2),
+        ("another size", &|_, _, s| *s = (W / 2, H)),
+        ("back to the first size", &|_, _, s| *s = (W, H)),
+    ];
+    for (what, change) in changes {
+        change(&mut rig, &mut view, &mut size);
+        assert!(frame(&mut rig, &view, size), "{what}: not drawn");
+        assert!(!frame(&mut rig, &view, size), "{what}: drawn twice");
+    }
+    // A blast in flight draws every frame.
+    for _ in 0..3 {
+        rig.scene.sim.step();
+        assert!(
+            frame(&mut rig, &view, size),
+            "a moving blast skipped a frame"
+        );
+    }
+    // A new model (or texture) is drawn even when nothing else changed; so is a reset.
+    rig.renderer.set_model(&rig.scene.fractured, None);
+    assert!(frame(&mut rig, &view, size), "a new model: not drawn");
+    rig.scene.sim.reset();
+    assert!(frame(&mut rig, &view, size), "a reset: not drawn");
+    assert!(!frame(&mut rig, &view, size));
+}
+
 /// A viewable artefact without an image dependency.
 fn write_ppm(path: &str, rgba: &[u8]) {
     let mut out = format!("P6\n{W} {H}\n255\n").into_bytes();

@@ -120,6 +120,36 @@ pub struct Renderer {
     staging: Vec<FragmentRaw>,
     slice: Slice,
     targets: Option<Targets>,
+    /// What the frame [`Renderer::prepare`] found new is made of, until it is drawn.
+    prepared: Option<FrameKey>,
+    /// What the last frame drawn after [`Renderer::prepare`] was made of (with the transforms
+    /// and the slice it uploaded, kept in `drawn_transforms` / `drawn_slice`); `None` after
+    /// anything else that changes the picture (a model, a texture, [`Renderer::update`]).
+    drawn: Option<FrameKey>,
+    drawn_transforms: Vec<FragmentRaw>,
+    drawn_slice: Vec<f32>,
+    /// The rest pose's bounding box (min, max), for [`Renderer::prepare`]: once the front is
+    /// past all of it, how much farther it is changes nothing drawn unless the shell is shown.
+    rest_bounds: (glam::Vec3, glam::Vec3),
+}
+
+/// Everything a frame's picture depends on besides the uploaded model and texture, the
+/// transforms and the slice.
+#[derive(Clone, Copy)]
+struct FrameKey {
+    globals: GlobalsRaw,
+    view: View,
+    size: (u32, u32),
+    ground: bool,
+    slice_nodes: u32,
+}
+
+impl PartialEq for FrameKey {
+    fn eq(&self, other: &Self) -> bool {
+        bytemuck::bytes_of(&self.globals) == bytemuck::bytes_of(&other.globals)
+            && (self.view, self.size, self.ground, self.slice_nodes)
+                == (other.view, other.size, other.ground, other.slice_nodes)
+    }
 }
 
 impl Renderer {
@@ -143,6 +173,11 @@ impl Renderer {
             staging: Vec::new(),
             slice: Slice::default(),
             targets: None,
+            prepared: None,
+            drawn: None,
+            drawn_transforms: Vec::new(),
+            drawn_slice: Vec::new(),
+            rest_bounds: (glam::Vec3::ZERO, glam::Vec3::ZERO),
         }
     }
 
@@ -154,6 +189,15 @@ impl Renderer {
     /// Uploads a fractured model: one vertex buffer, one index buffer, and room for its
     /// fragments' transforms. Replaces the previous model.
     pub fn set_model(&mut self, model: &Fractured, textured_material: Option<u32>) {
+        self.drawn = None;
+        let p = &model.render.positions;
+        self.rest_bounds = p.iter().fold(
+            (
+                p.first().copied().unwrap_or_default(),
+                p.first().copied().unwrap_or_default(),
+            ),
+            |(lo, hi), &v| (lo.min(v), hi.max(v)),
+        );
         let textured = textured_material.filter(|_| self.bindings.has_texture);
         let verts = vertices(model, textured);
         self.model = Some(Model {
@@ -193,6 +237,7 @@ impl Renderer {
         {
             return false;
         }
+        self.drawn = None;
         self.bindings
             .set_base(&self.device, &self.queue, Some((width, height, rgba)));
         self.bindings.rebind(&self.device, &self.pipelines.layout);
@@ -201,6 +246,7 @@ impl Renderer {
 
     /// Drops the base-colour texture.
     pub fn clear_base_texture(&mut self) {
+        self.drawn = None;
         self.bindings.set_base(&self.device, &self.queue, None);
         self.bindings.rebind(&self.device, &self.pipelines.layout);
     }
@@ -208,16 +254,68 @@ impl Renderer {
     /// Uploads the fragments' current transforms ([`FragmentRaw`] each) and, when `slice` is
     /// set, the speed on the horizontal plane through blast 0.
     pub fn update(&mut self, sim: &Simulation, slice: bool) {
-        uploads::upload_transforms(
-            &self.queue,
-            &self.bindings.transforms,
-            self.bindings.transform_capacity,
-            &mut self.staging,
-            sim,
-        );
+        self.drawn = None;
+        self.prepared = None;
+        uploads::fill_transforms(&mut self.staging, self.bindings.transform_capacity, sim);
+        uploads::write_transforms(&self.queue, &self.bindings.transforms, &self.staging);
         if slice && sim.blast_count() > 0 {
-            self.slice
-                .upload(&self.queue, &self.bindings.slice_texture, sim);
+            self.slice.fill(sim);
+            self.slice.write(&self.queue, &self.bindings.slice_texture);
+        }
+    }
+
+    /// [`Renderer::update`] for a frame of `sim` seen through `view` at `size`, when that frame
+    /// would differ from the last one drawn after a `prepare`: returns false, and uploads
+    /// nothing, when it would not — the canvas already shows it, so [`Renderer::render`] can
+    /// be skipped and a paused, settled or untouched view costs no GPU time.
+    pub fn prepare(&mut self, sim: &Simulation, view: &View, size: (u32, u32)) -> bool {
+        uploads::fill_transforms(&mut self.staging, self.bindings.transform_capacity, sim);
+        let slice = view.show_slice && sim.blast_count() > 0;
+        if slice {
+            self.slice.fill(sim);
+        }
+        let key = self.key(sim, view, size);
+        let same = self.drawn == Some(key)
+            && self.drawn_transforms == self.staging
+            && (!slice || self.drawn_slice == self.slice.data());
+        if same {
+            return false;
+        }
+        uploads::write_transforms(&self.queue, &self.bindings.transforms, &self.staging);
+        if slice {
+            self.slice.write(&self.queue, &self.bindings.slice_texture);
+        }
+        self.prepared = Some(key);
+        true
+    }
+
+    fn key(&self, sim: &Simulation, view: &View, size: (u32, u32)) -> FrameKey {
+        let size = (size.0.max(1), size.1.max(1));
+        let mut globals = GlobalsRaw::new(sim, view, &self.inputs(size));
+        // The front radius shows as crack lines where it has passed, and as the shell if shown:
+        // with the shell hidden, radii beyond the farthest point of the model look the same (a
+        // settled blast then draws nothing while its clock runs on).
+        if !view.show_front {
+            let (lo, hi) = self.rest_bounds;
+            let centre = glam::Vec3::from_slice(&globals.blast[..3]);
+            let reach = (centre - lo).abs().max((centre - hi).abs()).length() * 1.001;
+            globals.blast[3] = globals.blast[3].min(reach);
+        }
+        FrameKey {
+            globals,
+            view: *view,
+            size,
+            ground: sim.params().ground_enabled,
+            slice_nodes: self.slice.n,
+        }
+    }
+
+    fn inputs(&self, size: (u32, u32)) -> FrameInputs {
+        FrameInputs {
+            aspect: size.0 as f32 / size.1 as f32,
+            has_texture: self.bindings.has_texture,
+            slice: (self.slice.scale, self.slice.n),
+            srgb_target: self.format.is_srgb(),
         }
     }
 
@@ -236,13 +334,7 @@ impl Renderer {
             let targets = Targets::new(&self.device, size, self.format, self.sample_count);
             self.targets = Some(targets);
         }
-        let inputs = FrameInputs {
-            aspect: size.0 as f32 / size.1 as f32,
-            has_texture: self.bindings.has_texture,
-            slice: (self.slice.scale, self.slice.n),
-            srgb_target: self.format.is_srgb(),
-        };
-        let globals = GlobalsRaw::new(sim, view, &inputs);
+        let globals = GlobalsRaw::new(sim, view, &self.inputs(size));
         self.queue
             .write_buffer(&self.bindings.globals, 0, bytemuck::bytes_of(&globals));
         let pass = Pass {
@@ -266,6 +358,18 @@ impl Renderer {
             pass.record(&mut encoder, targets, target, sim, view);
         }
         self.queue.submit(Some(encoder.finish()));
+        if let Some(key) = self.prepared.take() {
+            self.drawn = Some(key);
+            self.drawn_transforms.clone_from(&self.staging);
+            self.drawn_slice.clear();
+            self.drawn_slice.extend_from_slice(self.slice.data());
+        }
+    }
+
+    /// Forgets the last frame drawn: the next [`Renderer::prepare`] finds its frame new (after
+    /// the surface was reconfigured, which clears it).
+    pub fn forget_drawn(&mut self) {
+        self.drawn = None;
     }
 
     /// The device.

@@ -88,20 +88,23 @@ impl Default for Slice {
     }
 }
 
-/// Writes the transforms of `sim`'s first `capacity` fragments into `texture` (whole rows),
-/// through `staging`.
-pub(super) fn upload_transforms(
-    queue: &wgpu::Queue,
-    texture: &wgpu::Texture,
-    capacity: u32,
-    staging: &mut Vec<FragmentRaw>,
-    sim: &Simulation,
-) {
+/// Fills `staging` with the transforms of `sim`'s first `capacity` fragments, padded to whole
+/// rows of the transform texture.
+pub(super) fn fill_transforms(staging: &mut Vec<FragmentRaw>, capacity: u32, sim: &Simulation) {
     let n = sim.fragments().len().min(capacity as usize);
     let rows = (n as u32).div_ceil(TRANSFORMS_PER_ROW).max(1);
     staging.clear();
     staging.extend((0..n).map(|i| FragmentRaw::of(sim, i)));
     staging.resize((rows * TRANSFORMS_PER_ROW) as usize, FragmentRaw::IDENTITY);
+}
+
+/// Writes `staging` (whole rows, as [`fill_transforms`] leaves it) into `texture`.
+pub(super) fn write_transforms(
+    queue: &wgpu::Queue,
+    texture: &wgpu::Texture,
+    staging: &[FragmentRaw],
+) {
+    let rows = (staging.len() as u32 / TRANSFORMS_PER_ROW).max(1);
     queue.write_texture(
         wgpu::TexelCopyTextureInfo {
             texture,
@@ -124,8 +127,9 @@ pub(super) fn upload_transforms(
 }
 
 impl Slice {
-    /// Uploads the speed on the horizontal plane through blast 0 into `texture`.
-    pub fn upload(&mut self, queue: &wgpu::Queue, texture: &wgpu::Texture, sim: &Simulation) {
+    /// Takes the speed on the horizontal plane through blast 0 (and the colour scale) from
+    /// `sim`, for [`Slice::write`].
+    pub fn fill(&mut self, sim: &Simulation) {
         let field = sim.field(0);
         let g = *field.grid();
         let n = g.n.min(MAX_SLICE as usize);
@@ -142,6 +146,19 @@ impl Slice {
         // A slowly decaying scale keeps the colours readable as the field weakens.
         self.scale = 1.0 / max.max(1e-3).max(0.2 / self.scale.max(1e-6));
         self.n = n as u32;
+    }
+
+    /// The speeds taken by [`Slice::fill`], `n × n` row by row.
+    pub fn data(&self) -> &[f32] {
+        &self.data
+    }
+
+    /// Writes the speeds taken by [`Slice::fill`] into `texture`.
+    pub fn write(&self, queue: &wgpu::Queue, texture: &wgpu::Texture) {
+        let n = self.n;
+        if n == 0 {
+            return;
+        }
         queue.write_texture(
             wgpu::TexelCopyTextureInfo {
                 texture,
@@ -152,12 +169,12 @@ impl Slice {
             bytemuck::cast_slice(&self.data),
             wgpu::TexelCopyBufferLayout {
                 offset: 0,
-                bytes_per_row: Some(n as u32 * 4),
-                rows_per_image: Some(n as u32),
+                bytes_per_row: Some(n * 4),
+                rows_per_image: Some(n),
             },
             wgpu::Extent3d {
-                width: n as u32,
-                height: n as u32,
+                width: n,
+                height: n,
                 depth_or_array_layers: 1,
             },
         );

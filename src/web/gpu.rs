@@ -26,6 +26,8 @@ pub struct Gpu {
     lost: Arc<AtomicBool>,
     /// What the renderer holds of the session.
     uploaded: Option<Revision>,
+    /// Frames drawn (not counting those skipped because nothing changed).
+    pub frames_drawn: u64,
 }
 
 impl Gpu {
@@ -91,6 +93,7 @@ impl Gpu {
             max_dim,
             lost,
             uploaded: None,
+            frames_drawn: 0,
         })
     }
 
@@ -154,17 +157,24 @@ impl Gpu {
         ok
     }
 
-    /// Draws `session` into the canvas.
+    /// Draws `session` into the canvas, unless the frame would equal the last one drawn.
     ///
     /// # Errors
     /// The canvas cannot provide a frame.
     pub fn draw(&mut self, session: &Session) -> Result<(), JsValue> {
         self.sync(session);
+        let (w, h) = (self.config.width, self.config.height);
+        let (sim, view) = (&session.scene().sim, session.view());
+        // Nothing new to show (paused, settled, untouched): the canvas keeps the last frame.
+        if !self.renderer.prepare(sim, view, (w, h)) {
+            return Ok(());
+        }
         let frame = match self.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(t)
             | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
             wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
                 self.surface.configure(&self.device, &self.config);
+                self.renderer.forget_drawn();
                 return Ok(());
             }
             wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => {
@@ -177,10 +187,8 @@ impl Gpu {
             }
         };
         let target = frame.texture.create_view(&Default::default());
-        let (w, h) = (self.config.width, self.config.height);
-        let (sim, view) = (&session.scene().sim, session.view());
-        self.renderer.update(sim, view.show_slice);
         self.renderer.render(&target, w, h, sim, view);
+        self.frames_drawn += 1;
         self.renderer.queue().present(frame);
         Ok(())
     }

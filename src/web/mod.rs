@@ -457,7 +457,8 @@ impl BlastView {
     }
 
     /// Statistics for the page: fps, ms per simulation step, ms per frame (CPU), moving /
-    /// resting / total fragments, triangles, grid nodes, backend, adapter, time (s).
+    /// resting / total fragments, triangles, grid nodes, backend, adapter, frames drawn on
+    /// this GPU context (a frame whose picture would not change is not drawn), time (s).
     pub fn stats(&self) -> JsValue {
         #[derive(Serialize)]
         struct WithGpu<'a> {
@@ -465,11 +466,14 @@ impl BlastView {
             stats: crate::session::Stats,
             backend: &'a str,
             adapter: &'a str,
+            #[serde(rename = "framesDrawn")]
+            frames_drawn: u64,
         }
         to_js(&WithGpu {
             stats: self.session.stats(),
             backend: &self.backend,
             adapter: &self.adapter,
+            frames_drawn: self.gpu.as_ref().map_or(0, |g| g.frames_drawn),
         })
     }
 
