@@ -58,21 +58,28 @@ deps: rust-deps system-deps tools node-deps
 
 # ---- browser build ----------------------------------------------------------------------
 
-# Two builds from one source: www/pkg (WebGPU with the WebGL2 fallback) and www/pkg-webgpu
-# (WebGPU only, without wgpu's GL back end: about a quarter of the size).
-web: rust-deps tools node-deps
+# Two builds from one source: www/pkg-webgpu (WebGPU only, without wgpu's GL back end: about a
+# third of the size; the widget takes it where WebGPU works) and www/pkg (WebGPU with the WebGL2
+# fallback). The first is remade only when a source changed, as `make npm` ships it too.
+WEBGPU_PKG := www/pkg-webgpu/blastfield_bg.wasm
+WEB_SOURCES := Cargo.toml Cargo.lock $(shell find src shaders -type f 2>/dev/null)
+
+$(WEBGPU_PKG): $(WEB_SOURCES) | rust-deps tools node-deps
 	$(CARGO) build --profile $(WASM_PROFILE) --lib --target $(WASM_TARGET) --no-default-features --features web
 	rm -rf www/pkg-webgpu
 	wasm-bindgen --target web --out-dir www/pkg-webgpu $(WASM_FILE)
 	node_modules/.bin/wasm-opt -Oz www/pkg-webgpu/blastfield_bg.wasm -o www/pkg-webgpu/blastfield_bg.wasm
+
+web: rust-deps tools node-deps $(WEBGPU_PKG)
 	$(CARGO) build --profile $(WASM_PROFILE) --lib --target $(WASM_TARGET)
 	rm -rf www/pkg
 	wasm-bindgen --target web --out-dir www/pkg $(WASM_FILE)
 	node_modules/.bin/wasm-opt -Oz www/pkg/blastfield_bg.wasm -o www/pkg/blastfield_bg.wasm
 	@ls -l www/pkg/blastfield_bg.wasm www/pkg-webgpu/blastfield_bg.wasm | awk '{printf "%s: %d bytes\n", $$9, $$5}'
 
-# The npm package: wasm-pack's output (bindings, .d.ts, wasm) + the widget module, packed.
-npm: rust-deps tools node-deps
+# The npm package: wasm-pack's output (bindings, .d.ts, wasm) + the widget module + the
+# WebGPU-only build, packed.
+npm: rust-deps tools node-deps $(WEBGPU_PKG)
 	rm -rf $(NPM_DIR)
 	wasm-pack build --target web --profile $(WASM_PROFILE) --no-opt --out-dir $(abspath $(NPM_DIR)) .
 	node_modules/.bin/wasm-opt -Oz $(NPM_DIR)/blastfield_bg.wasm -o $(NPM_DIR)/blastfield_bg.wasm

@@ -1,15 +1,22 @@
 // Completes the npm package that `wasm-pack build --target web` wrote into DIR: adds the
 // <blast-view> widget module and its TypeScript declarations (both importing the generated
-// bindings beside them), and the package.json fields a consumer needs.
+// bindings beside them), the WebGPU-only build the widget prefers (webgpu/, from www/pkg-webgpu),
+// and the package.json fields a consumer needs.
 // Usage: node scripts/npm_package.mjs DIR
-import { readFile, writeFile } from 'node:fs/promises';
+import { readFile, writeFile, mkdir, copyFile } from 'node:fs/promises';
 import { join } from 'node:path';
 
+const WEBGPU_FILES = ['blastfield.js', 'blastfield_bg.wasm', 'blastfield.d.ts', 'blastfield_bg.wasm.d.ts'];
 const dir = process.argv[2];
 if (!dir) throw new Error('usage: node scripts/npm_package.mjs DIR');
 const widget = await readFile('www/blast-view.js', 'utf8');
-if (!widget.includes("'./pkg/blastfield.js'")) throw new Error('www/blast-view.js no longer imports ./pkg/blastfield.js');
-await writeFile(join(dir, 'blast-view.js'), widget.replaceAll("'./pkg/blastfield.js'", "'./blastfield.js'"));
+for (const build of ["'./pkg/blastfield.js'", "'./pkg-webgpu/blastfield.js'"]) {
+  if (!widget.includes(build)) throw new Error(`www/blast-view.js no longer loads ${build}`);
+}
+await writeFile(join(dir, 'blast-view.js'), widget.replaceAll("'./pkg/blastfield.js'", "'./blastfield.js'").replaceAll("'./pkg-webgpu/blastfield.js'", "'./webgpu/blastfield.js'"));
+// The WebGPU-only build (`make web`'s www/pkg-webgpu), which the widget loads where WebGPU works.
+await mkdir(join(dir, 'webgpu'), { recursive: true });
+for (const f of WEBGPU_FILES) await copyFile(join('www/pkg-webgpu', f), join(dir, 'webgpu', f));
 const types = await readFile('www/blast-view.d.ts', 'utf8');
 if (!types.includes("'./pkg/blastfield.js'")) throw new Error('www/blast-view.d.ts no longer imports ./pkg/blastfield.js');
 await writeFile(join(dir, 'blast-view.d.ts'), types.replaceAll("'./pkg/blastfield.js'", "'./blastfield.js'"));
@@ -21,11 +28,13 @@ pkg.license = 'MIT OR Apache-2.0';
 pkg.type = 'module';
 pkg.module = 'blastfield.js';
 pkg.types = 'blastfield.d.ts';
-pkg.files = [...new Set([...(pkg.files || []), 'blastfield.js', 'blastfield_bg.wasm', 'blastfield.d.ts', 'blastfield_bg.wasm.d.ts', 'blast-view.js', 'blast-view.d.ts', 'README.md'])];
+pkg.files = [...new Set([...(pkg.files || []), 'blastfield.js', 'blastfield_bg.wasm', 'blastfield.d.ts', 'blastfield_bg.wasm.d.ts', 'blast-view.js', 'blast-view.d.ts', 'README.md', ...WEBGPU_FILES.map((f) => `webgpu/${f}`)])];
 pkg.exports = {
   '.': { types: './blastfield.d.ts', default: './blastfield.js' },
   './blast-view.js': { types: './blast-view.d.ts', default: './blast-view.js' },
   './blastfield_bg.wasm': './blastfield_bg.wasm',
+  './webgpu/blastfield.js': { types: './webgpu/blastfield.d.ts', default: './webgpu/blastfield.js' },
+  './webgpu/blastfield_bg.wasm': './webgpu/blastfield_bg.wasm',
 };
 pkg.sideEffects = ['./blast-view.js', './snippets/*'];
 pkg.keywords = ['explosion', 'fracture', 'webgpu', 'webgl2', 'wasm', 'gltf', 'web-component'];

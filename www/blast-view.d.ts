@@ -36,6 +36,9 @@ export interface BlastViewStats {
   units: BlastViewUnits;
   backend: 'webgpu' | 'webgl';
   adapter: string;
+  /** Frames drawn since the GPU context was made: a view redraws only when its picture
+   *  changes (a paused, settled or untouched view draws nothing). */
+  framesDrawn: number;
   /** Simulated time since the detonation (s). */
   time: number;
   detonated: boolean;
@@ -95,6 +98,10 @@ export declare class BlastViewElement extends HTMLElement {
   static readonly observedAttributes: string[];
   /** Elements currently holding a live view (for leak checks). */
   static live: number;
+  /** Milliseconds (default 3000) before a view whose GPU context is lost tries again by itself
+   *  (the browser did not restore the WebGL context, or no new one could be had); a pointer or
+   *  key press on the view tries at once. */
+  static gpuRetryMs: number;
   /** A fresh wasm module instance and every <blast-view> on the page rebuilt from its
    *  attributes and the model it last loaded (what a panic does by itself). Resolves to true
    *  when every view is loaded again. */

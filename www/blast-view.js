@@ -67,12 +67,15 @@
 //                  rejects on failure; a src or backend change renews it.
 //   stats          view.stats(): fps, stepMs, frameMs, cutMs, moving, resting, fragments,
 //                  triangles, grid, time, timeScale, modelTimeScale, diagonal, mode, units,
-//                  backend, adapter, detonated, settled; null before the start.
+//                  backend, adapter, framesDrawn (a view redraws only when its picture
+//                  changes), detonated, settled; null before the start.
 //   modelInfo      {name, triangles, fragments, requested, islands, warnings, texture}.
 //   blastPoint     the blast point in use, [x, y, z].
 //   paused, effectiveParams (the SI value of each parameter this model uses), parameterTable
 //   (parameter_table(): name, unit, min, max, doc, default, range, exponent), unitNames.
-//   Static: BlastViewElement.live (views alive, for leak checks).
+//   Static: BlastViewElement.live (views alive, for leak checks); BlastViewElement.gpuRetryMs
+//   (3000: how long a view whose GPU context is lost waits before it tries again by itself,
+//   when the browser has not restored it or no new one could be had).
 // Static methods:
 //   BlastViewElement.restart()  a fresh wasm instance and every widget rebuilt (what a panic
 //                              does by itself) → Promise of true when all are loaded again.
@@ -101,34 +104,64 @@
 //   settled        every fragment at rest or out of view after a detonation.
 //   blast-change   the point in use moved; detail: {point, reason: "load" (a model loaded or
 //                  re-cut) | "pick" | "attribute" | "units"}.
-//   frame          after each drawn frame; detail.time: the frame's timestamp.
+//   frame          after each animation frame while the view runs (drawn when its picture
+//                  changed); detail.time: the frame's timestamp.
 // Pointer: drag orbits, right- or shift-drag pans, the wheel zooms; pointercancel (the browser
 // took the pointer) ends a drag without a click.
 // Parts: canvas, controls, pace, drop-hint, notice (the GPU-loss notice), error.
-import * as firstInstance from './pkg/blastfield.js';
-
-// The bindings in use. A panic poisons a wasm instance for good, so recovery imports the
-// bindings again under another URL: a new module record, hence a new instance with fresh
-// memory (the old one stays in the module map until the page is reloaded).
-const BINDINGS_URL = new URL('./pkg/blastfield.js', import.meta.url).href;
-let bindings = firstInstance;
-let bindingsReady = null;
+// Two builds of one source (`make web`): ./pkg-webgpu draws with WebGPU only and is about a
+// third of the download; ./pkg adds wgpu's WebGL2 back end. A view takes the first when it
+// draws with WebGPU (backend "webgpu", or "auto" where navigator.gpu yields an adapter) and the
+// second otherwise, so a page whose views all draw with WebGPU never fetches the WebGL2 build.
+const BUILD_URLS = {
+  webgpu: new URL('./pkg-webgpu/blastfield.js', import.meta.url).href,
+  webgl: new URL('./pkg/blastfield.js', import.meta.url).href,
+};
+// Each build's current instance: { bindings, ready } once asked for. A panic poisons a wasm
+// instance for good, so recovery imports the bindings again under another URL: a new module
+// record, hence a new instance with fresh memory (the old one stays in the module map until
+// the page is reloaded).
+const builds = { webgpu: null, webgl: null };
 let instances = 1;
-let swapping = null; // the import of a fresh instance, while it runs
+let swapping = null; // the swap to fresh instances, while it runs
 let stopped = null; // the message, once repeated panics stopped the automatic restarts
 let autoRestarts = []; // when the last automatic restarts happened (ms)
 const elements = new Set(); // the connected <blast-view> elements
 
-async function ensureWasm() {
+/** The bindings of build `kind` ("webgpu" | "webgl"), instantiated. */
+async function ensureWasm(kind) {
   while (swapping) await swapping.catch(() => {});
   if (stopped) throw new Error(`${stopped} (call BlastViewElement.restart() to start again)`);
-  return (bindingsReady ??= bindings.default());
+  return loadBuild(kind);
 }
+
+function loadBuild(kind) {
+  if (!builds[kind]) {
+    const url = instances === 1 ? BUILD_URLS[kind] : `${BUILD_URLS[kind]}?instance=${instances}`;
+    const build = { bindings: null, ready: null };
+    build.ready = import(url).then(async (m) => { await m.default(); build.bindings = m; return m; });
+    build.ready.catch(() => { if (builds[kind] === build) builds[kind] = null; }); // a failed fetch is tried again
+    builds[kind] = build;
+  }
+  return builds[kind].ready;
+}
+
+/** The instances made so far (for the panic checks). */
+const liveBindings = () => Object.values(builds).map((b) => b?.bindings).filter(Boolean);
+
+// Whether WebGPU yields an adapter here, asked once per page: "auto" views then take the
+// WebGPU build (fetched meanwhile where the browser has navigator.gpu).
+let probe = null;
+const webgpuWorks = () => (probe ??= typeof navigator !== 'undefined' && navigator.gpu
+  ? navigator.gpu.requestAdapter().then((a) => !!a, () => false)
+  : Promise.resolve(false));
 
 /** The panic behind `e`, if there was one: the instance's last_panic(), or a trap. */
 function panicOf(e) {
   let text = null;
-  try { text = bindingsReady ? bindings.last_panic() ?? null : null; } catch { /* a poisoned instance may throw here too */ }
+  for (const b of liveBindings()) {
+    try { text ||= b.last_panic() ?? null; } catch { /* a poisoned instance may throw here too */ }
+  }
   if (text) return text;
   return typeof WebAssembly !== 'undefined' && e instanceof WebAssembly.RuntimeError ? message(e) : null;
 }
@@ -153,10 +186,11 @@ function panicked(text) {
 async function restartAll() {
   for (const el of elements) el._crash(null);
   const task = (async () => {
-    const fresh = await import(`${BINDINGS_URL}?instance=${++instances}`);
-    await fresh.default();
-    bindings = fresh;
-    bindingsReady = Promise.resolve();
+    // Fresh instances of the builds in use, made before any view asks for one.
+    const kinds = Object.keys(builds).filter((k) => builds[k]);
+    instances++;
+    for (const k of Object.keys(builds)) builds[k] = null;
+    await Promise.all(kinds.map((k) => loadBuild(k)));
   })();
   swapping = task;
   try { await task; } finally { swapping = null; }
@@ -214,6 +248,10 @@ export class BlastViewElement extends HTMLElement {
   ];
   /** Elements currently holding a live view (for leak checks). */
   static live = 0;
+  /** Milliseconds before a view whose GPU context is lost tries again by itself (the browser
+   *  did not restore the WebGL context, or no new context could be had); a pointer or key
+   *  press on the view tries at once. */
+  static gpuRetryMs = 3000;
 
   /** Re-instantiates the wasm module and rebuilds every <blast-view> on the page from its
    *  attributes and the model it last loaded (what a panic does by itself; also after repeated
@@ -228,9 +266,9 @@ export class BlastViewElement extends HTMLElement {
   /** Test hook: makes the wasm module panic with `message`, as a bug would, so that the
    *  recovery can be tested. Resolves (as restart()) once the views are rebuilt. */
   static async selfTestPanic(message) {
-    await ensureWasm();
+    const b = liveBindings()[0] ?? await ensureWasm('webgl');
     try {
-      bindings.self_test_panic(String(message));
+      b.self_test_panic(String(message));
     } catch (e) {
       const panic = panicOf(e);
       if (panic) return panicked(panic);
@@ -262,6 +300,7 @@ export class BlastViewElement extends HTMLElement {
     // After a failed attempt at a new GPU context, the user's next action tries again.
     for (const type of ['pointerdown', 'keydown']) this.addEventListener(type, () => { if (this._gpu === 'lost') this._rebuildGpu(); });
     this._view = null;
+    this._wasm = null; // the bindings (build and instance) the view lives in
     this._raf = 0;
     this._loopToken = 0;
     this._generation = 0;
@@ -292,7 +331,7 @@ export class BlastViewElement extends HTMLElement {
   get blastPoint() { return this._view ? [...this._view.blast_point()] : null; }
   get paused() { return this._view ? this._view.paused() : false; }
   get parameterTable() { return this._table ?? []; }
-  get unitNames() { return bindingsReady && this._table ? bindings.unit_names() : []; }
+  get unitNames() { return this._wasm && this._table ? this._wasm.unit_names() : []; }
 
   get effectiveParams() {
     const out = {};
@@ -476,16 +515,30 @@ export class BlastViewElement extends HTMLElement {
   async _start(resume) {
     const generation = ++this._generation;
     try {
-      await ensureWasm();
+      const asked = this.getAttribute('backend') || 'auto';
+      if (asked === 'auto' && typeof navigator !== 'undefined' && 'gpu' in navigator) ensureWasm('webgpu').catch(() => {});
+      const backend = asked === 'auto' ? (await webgpuWorks() ? 'webgpu' : 'webgl') : asked;
+      let wasm = await ensureWasm(backend === 'webgpu' ? 'webgpu' : 'webgl');
       if (!this._visible) await new Promise((res) => { this._whenSeen = res; });
       if (generation !== this._generation || !this.isConnected) return undefined;
-      const wasm = bindings, canvas = this._canvas();
+      let canvas = this._canvas();
       this._fit(canvas);
-      const backend = this.getAttribute('backend') || 'auto';
-      const context = await oneAtATime(() => wasm.GpuContext.create(canvas, backend));
+      let context;
+      try {
+        context = await oneAtATime(() => wasm.GpuContext.create(canvas, backend));
+      } catch (e) {
+        if (asked !== 'auto' || backend !== 'webgpu') throw e;
+        // WebGPU has an adapter but no device or surface for this view: the WebGL2 build, on a
+        // fresh canvas (one that held a WebGPU context takes no other).
+        wasm = await ensureWasm('webgl');
+        canvas = this._freshCanvas();
+        this._fit(canvas);
+        context = await oneAtATime(() => wasm.GpuContext.create(canvas, 'webgl'));
+      }
       await nextTask();
       const view = wasm.BlastView.with_gpu(context);
-      if (generation !== this._generation || !this.isConnected || wasm !== bindings) { view.free(); return undefined; }
+      if (generation !== this._generation || !this.isConnected || !liveBindings().includes(wasm)) { view.free(); return undefined; }
+      this._wasm = wasm;
       this._view = view;
       this._gpu = 'active';
       this._canvasBackend = view.backend();
@@ -521,7 +574,7 @@ export class BlastViewElement extends HTMLElement {
       try {
         if (view.gpu_lost()) { this._lost(); return; }
         view.frame(t - this._clockOffset);
-        const panic = bindings.last_panic();
+        const panic = this._wasm.last_panic();
         if (panic) { panicked(panic); return; }
       } catch (e) { this._fail(e); return; }
       this._raf = requestAnimationFrame(loop);
@@ -546,6 +599,7 @@ export class BlastViewElement extends HTMLElement {
     if (this._view) {
       this._view.free();
       this._view = null;
+      this._wasm = null;
       BlastViewElement.live--;
     }
     this._endGpu();
@@ -563,6 +617,7 @@ export class BlastViewElement extends HTMLElement {
       // free() would run the old instance's destructors; this only unregisters the wrapper.
       if (typeof this._view.__destroy_into_raw === 'function') this._view.__destroy_into_raw();
       this._view = null;
+      this._wasm = null;
       BlastViewElement.live--;
     }
     this._endGpu();
@@ -652,7 +707,7 @@ export class BlastViewElement extends HTMLElement {
 
   _retryLater() {
     clearTimeout(this._retryTimer);
-    this._retryTimer = setTimeout(() => { if (this._gpu === 'lost') this._rebuildGpu(); }, 3000);
+    this._retryTimer = setTimeout(() => { if (this._gpu === 'lost') this._rebuildGpu(); }, BlastViewElement.gpuRetryMs);
   }
 
   _say(text) {
@@ -665,7 +720,7 @@ export class BlastViewElement extends HTMLElement {
   _rebuildGpu() {
     if (this._gpuTask || !this._view || this._gpu === 'active') return this._gpuTask ?? Promise.resolve(this._gpu === 'active');
     clearTimeout(this._retryTimer);
-    const view = this._view, generation = this._generation, wasLost = this._gpu === 'lost', wasm = bindings;
+    const view = this._view, generation = this._generation, wasLost = this._gpu === 'lost', wasm = this._wasm;
     const current = () => generation === this._generation && this._view === view;
     const task = (async () => {
       let canvas = this._canvas();

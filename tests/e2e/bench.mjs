@@ -5,7 +5,7 @@
 // target/bench-browser.json, which scripts/bench_summary.py merges into the summary.
 import { readFile, writeFile, mkdir } from 'node:fs/promises';
 import zlib, { gzipSync, brotliCompressSync } from 'node:zlib';
-import { serve, launch } from './browser.mjs';
+import { serve, launch, widgetPage } from './browser.mjs';
 
 const wasm = await readFile('www/pkg/blastfield_bg.wasm');
 const sizes = (bytes) => ({
@@ -27,6 +27,14 @@ try {
   await page.goto(`${srv.url}?backend=webgl`);
   await page.waitForFunction(() => window.blastfield.ready, null, { timeout: 90_000 });
   out.first_frame_ms = Math.round(await page.evaluate(() => window.blastfield.firstFrameMs));
+  // The same on the default URL, where WebGPU works: the WebGPU-only build.
+  const auto = await ctx.newPage();
+  await auto.goto(srv.url);
+  await auto.waitForFunction(() => window.blastfield.ready, null, { timeout: 90_000 });
+  out.first_frame_ms_webgpu = Math.round(await auto.evaluate(() => window.blastfield.firstFrameMs));
+  const drawn = await auto.evaluate(() => window.blastfield.view.stats().backend);
+  if (drawn !== 'webgpu') throw new Error(`first_frame_ms_webgpu: the default page drew with ${drawn}`);
+  await auto.close();
   out.wasm_memory_after_start_mb = await page.evaluate(async () =>
     +((await (await import('./pkg/blastfield.js')).default()).memory.buffer.byteLength / 1048576).toFixed(1));
   const r = await page.evaluate(async () => {
@@ -50,7 +58,13 @@ try {
   });
   Object.assign(out, r);
   // Frame cost while exploding vs the same unbroken teapot, same page, same run (CPU time of
-  // the per-frame call, averaged over 2 s each).
+  // the per-frame call, averaged over 2 s each). The camera turns a little every frame in
+  // both, so that every frame is drawn (a still teapot is not redrawn at all).
+  await page.evaluate(() => {
+    window.spinning = true;
+    const spin = () => { if (!window.spinning) return; window.blastfield.view.orbit(0.5, 0); requestAnimationFrame(spin); };
+    requestAnimationFrame(spin);
+  });
   const sample = async () => {
     await page.waitForTimeout(400);
     const xs = [];
@@ -63,12 +77,44 @@ try {
   out.static_frame_ms = still;
   out.exploding_frame_ms = exploding;
   out.exploding_over_static_frame_ratio = exploding / still;
+  // The page stops drawing (paused, camera still) so that it does not share the GPU process
+  // with what follows.
+  await page.evaluate(() => { window.spinning = false; window.blastfield.view.set_paused(true); });
+  Object.assign(out, await restoration(ctx));
   // Last: it replaces the teapot by a 1 M-triangle model.
   Object.assign(out, await memory(page));
 } finally {
   await ctx.close();
   await srv.close();
 }
+/**
+ * How long a widget takes from the loss of its GPU context (as recovery.test.mjs causes it) to
+ * drawing the same paused blast again (gpu-restored): the median of 5 losses per backend, on a
+ * 20-piece teapot after 0.05 s of blast. Target ≤ 2000 ms.
+ */
+async function restoration(ctx) {
+  const res = {};
+  for (const backend of ['webgl', 'webgpu']) {
+    const { p, problems } = await widgetPage(ctx, srv.url);
+    const ms = await p.evaluate(async (backend) => {
+      const w = await makeWidget({ backend, pieces: '20' });
+      w.detonate();
+      await until(() => w.stats.time > 0.05, 60_000);
+      w.pause();
+      const xs = [];
+      for (let i = 0; i < 5; i++) {
+        xs.push((await loseGpu(w)).ms);
+        await frames(w, 2);
+      }
+      return xs.sort((a, b) => a - b)[2];
+    }, backend);
+    if (problems.length) throw new Error(`restoring ${backend}: ${problems.join('; ')}`);
+    res[`gpu_restore_ms_${backend}`] = Math.round(ms);
+    await p.close();
+  }
+  return res;
+}
+
 /**
  * The page instance's wasm memory (it only grows, so each figure is also the peak so far; the
  * figure after start is taken when the page is ready): after 5 and 50 re-cuts of the teapot at

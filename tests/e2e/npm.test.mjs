@@ -27,7 +27,8 @@ before(async () => {
   execFileSync('npm', ['install', '--no-audit', '--no-fund', '--prefer-offline', join(NPM, tarball)], { cwd: scratch, stdio: 'pipe' });
   await writeFile(join(scratch, 'index.html'), `<!doctype html><meta charset="utf-8"><link rel="icon" href="data:,">
 <script type="module" src="./node_modules/blastfield/blast-view.js"></script>
-<blast-view id="w" pieces="20" backend="webgl" style="height:240px"></blast-view>`);
+<blast-view id="w" pieces="20" backend="webgl" style="height:240px"></blast-view>
+<blast-view id="g" pieces="20" style="height:240px"></blast-view>`);
   srv = await serve(scratch);
   ctx = await launch();
 });
@@ -41,7 +42,7 @@ test('package.json points at the module, the types and the widget', async () => 
   assert.equal(pkg.module, 'blastfield.js');
   assert.equal(pkg.types, 'blastfield.d.ts');
   assert.equal(pkg.license, 'MIT OR Apache-2.0');
-  for (const f of ['blastfield.js', 'blastfield_bg.wasm', 'blastfield.d.ts', 'blast-view.js', 'blast-view.d.ts', 'README.md']) {
+  for (const f of ['blastfield.js', 'blastfield_bg.wasm', 'blastfield.d.ts', 'blast-view.js', 'blast-view.d.ts', 'README.md', 'webgpu/blastfield.js', 'webgpu/blastfield_bg.wasm']) {
     assert.ok(pkg.files.includes(f), `files lacks ${f}`);
     await readFile(join(dir, f));
   }
@@ -117,17 +118,23 @@ test('blast-view.d.ts type-checks for a consumer of the installed package', asyn
   assert.ok(program.getSourceFiles().some((f) => f.fileName.endsWith('blastfield/blast-view.d.ts')), 'the declarations were not resolved from the package');
 });
 
-test('the installed widget renders and detonates in a page outside the repository', async () => {
+test('the installed widget renders and detonates in a page outside the repository, on either build', async () => {
   const p = await ctx.newPage();
   const problems = [];
   p.on('console', (m) => { if (m.type() === 'error') problems.push(m.text()); });
   p.on('pageerror', (e) => problems.push(e.message));
   await p.goto(srv.url);
-  await p.waitForFunction(() => document.getElementById('w').view?.stats().fragments >= 20, null, { timeout: 90_000 });
-  await p.evaluate(() => document.getElementById('w').detonate());
-  await p.waitForFunction(() => document.getElementById('w').view.stats().time > 0.1, null, { timeout: 60_000 });
-  const s = await p.evaluate(() => document.getElementById('w').view.stats());
-  assert.ok(s.moving + s.resting > 0, JSON.stringify(s));
+  for (const id of ['w', 'g']) {
+    await p.waitForFunction((id) => document.getElementById(id).view?.stats().fragments >= 20, id, { timeout: 90_000 });
+    await p.evaluate((id) => document.getElementById(id).detonate(), id);
+    await p.waitForFunction((id) => document.getElementById(id).view.stats().time > 0.1, id, { timeout: 60_000 });
+    const s = await p.evaluate((id) => document.getElementById(id).view.stats(), id);
+    assert.ok(s.moving + s.resting > 0, JSON.stringify(s));
+    assert.equal(s.backend, id === 'w' ? 'webgl' : 'webgpu');
+  }
+  // backend="webgl" takes the package's main build, "auto" the WebGPU-only one beside it.
+  const wasm = await p.evaluate(() => performance.getEntriesByType('resource').map((e) => new URL(e.name).pathname).filter((x) => x.endsWith('.wasm')).sort());
+  assert.deepEqual(wasm, ['/node_modules/blastfield/blastfield_bg.wasm', '/node_modules/blastfield/webgpu/blastfield_bg.wasm']);
   assert.deepEqual(problems, []);
   await p.close();
 });
@@ -147,7 +154,7 @@ test('blast-view.d.ts declares what the installed element has: attributes, prope
       const prop = a.replace(/-([a-z])/g, (_, c) => c.toUpperCase());
       return [a, prop, prop in el];
     });
-    return { attributes: El.observedAttributes, members, events, reflected, statics: ['live', 'observedAttributes'].filter((n) => n in El) };
+    return { attributes: El.observedAttributes, members, events, reflected, statics: ['live', 'gpuRetryMs', 'observedAttributes'].filter((n) => n in El) };
   });
   await p.close();
   const dts = await readFile(join(scratch, 'node_modules', 'blastfield', 'blast-view.d.ts'), 'utf8');

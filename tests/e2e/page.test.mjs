@@ -36,6 +36,22 @@ const shot = async (page, name) => {
 const frames = (page) => page.evaluate(() => window.blastfield.frames);
 const stats = (page) => page.evaluate(() => window.blastfield.view.stats());
 
+// The wasm each page fetched, by path.
+const fetchedWasm = (page) => page.evaluate(() => performance.getEntriesByType('resource')
+  .map((e) => new URL(e.name).pathname).filter((p) => p.endsWith('.wasm')));
+
+test('auto draws with the WebGPU-only build and never fetches the WebGL2 one; ?backend=webgl fetches only the fallback', async () => {
+  for (const [backend, drawn, wasm] of [['auto', 'webgpu', '/pkg-webgpu/blastfield_bg.wasm'], ['webgl', 'webgl', '/pkg/blastfield_bg.wasm']]) {
+    const { page, problems } = await open(backend);
+    assert.equal((await stats(page)).backend, drawn);
+    await page.click('#detonate');
+    await page.waitForFunction(() => window.blastfield.view.stats().time > 0.05, null, { timeout: 60_000 });
+    assert.deepEqual(await fetchedWasm(page), [wasm], backend);
+    assert.deepEqual(problems, []);
+    await page.close();
+  }
+});
+
 for (const backend of ['webgl', 'webgpu']) {
   test(`${backend}: teapot loads, reports its backend, and detonation moves fragments`, async () => {
     const { page, problems } = await open(backend);

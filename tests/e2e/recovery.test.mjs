@@ -1,11 +1,11 @@
 // Recovery in headless Chromium: a lost GPU context (WebGL: WEBGL_lose_context; WebGPU: the
-// device destroyed as a driver reset would) is rebuilt within 2 s and the same simulation goes
-// on; a device that cannot be had is said in words and tried again on the user's next action;
+// device destroyed as a driver reset would) is rebuilt and the same simulation goes on (how
+// fast: the benchmark's gpu_restore_ms_*); a device that cannot be had is said in words and tried again on the user's next action;
 // a panic fires `error` on every widget and rebuilds them all on a fresh module instance.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { access, mkdir, writeFile } from 'node:fs/promises';
-import { serve, launch, decodePng, changedFraction, octahedronGlb } from './browser.mjs';
+import { serve, launch, decodePng, changedFraction, octahedronGlb, widgetPage } from './browser.mjs';
 
 let srv, ctx;
 before(async () => {
@@ -16,35 +16,14 @@ before(async () => {
 });
 after(async () => { await ctx?.close(); await srv?.close(); });
 
-/** embed.html without its widgets, and helpers to make one and wait on it. */
+/** The widget page with its helpers (browser.mjs); only the user's click or the browser's
+ *  restoration can rebuild a lost context in these tests: the retry timer is pushed out of
+ *  reach, so that what is checked is the path taken, not how fast this machine is. (How long a
+ *  restoration takes is the benchmark's `gpu_restore_ms_*`.) */
 async function bare() {
-  const p = await ctx.newPage();
-  const problems = [];
-  p.on('console', (m) => { if (m.type() === 'error') problems.push(`console: ${m.text()}`); });
-  p.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
-  await p.goto(srv.url + 'embed.html');
-  await p.evaluate(() => {
-    document.querySelectorAll('blast-view').forEach((w) => w.remove());
-    window.makeWidget = async (attrs) => {
-      const w = document.createElement('blast-view');
-      for (const [k, v] of Object.entries(attrs)) w.setAttribute(k, v);
-      w.style.width = '400px'; w.style.height = '300px';
-      document.body.prepend(w);
-      await w.ready;
-      return w;
-    };
-    window.until = (f, ms = 20_000) => new Promise((res, rej) => {
-      const t0 = performance.now();
-      const k = () => { if (f()) res(); else if (performance.now() - t0 > ms) rej(new Error(`timed out: ${f}`)); else requestAnimationFrame(k); };
-      k();
-    });
-    window.frames = (w, n) => new Promise((res) => {
-      let k = 0;
-      const f = () => { if (++k >= n) { w.removeEventListener('frame', f); res(); } };
-      w.addEventListener('frame', f);
-    });
-  });
-  return { p, problems };
+  const page = await widgetPage(ctx, srv.url);
+  await page.p.evaluate(() => { customElements.get('blast-view').gpuRetryMs = 3_600_000; });
+  return page;
 }
 
 /** Fraction of pixels that are not the page's background (#15171b). */
@@ -57,7 +36,7 @@ function litFraction(img) {
 }
 
 for (const backend of ['webgl', 'webgpu']) {
-  test(`${backend}: a lost GPU context is rebuilt within 2 s and the same simulation goes on`, async () => {
+  test(`${backend}: a lost GPU context is rebuilt and the same simulation goes on`, async () => {
     const { p, problems } = await bare();
     const before = await p.evaluate(async (backend) => {
       const w = await makeWidget({ id: 'w', backend, pieces: '20' });
@@ -72,33 +51,16 @@ for (const backend of ['webgl', 'webgpu']) {
     assert.equal(before.backend, backend);
     const w = p.locator('#w');
     const shot0 = decodePng(await w.screenshot());
-    const r = await p.evaluate(async (backend) => {
+    const r = await p.evaluate(async () => {
       const w = document.getElementById('w');
-      const notice = w.shadowRoot.querySelector('[part=notice]');
-      const out = { events: [] };
-      w.addEventListener('gpu-lost', (e) => out.events.push(['gpu-lost', e.detail.backend, notice.hidden, notice.textContent]));
-      const restored = new Promise((res) => w.addEventListener('gpu-restored', (e) => { out.events.push(['gpu-restored', e.detail.backend]); res(); }, { once: true }));
-      const t0 = performance.now();
-      if (backend === 'webgl') {
-        const ext = w.shadowRoot.querySelector('canvas').getContext('webgl2').getExtension('WEBGL_lose_context');
-        ext.loseContext();
-        await until(() => !notice.hidden);
-        out.whileLost = w.view.gpu_lost();
-        ext.restoreContext();
-      } else {
-        w.view.lose_gpu_for_test();
-      }
-      await restored;
-      out.ms = performance.now() - t0;
-      out.noticeAfter = notice.hidden;
+      const out = await loseGpu(w);
       await frames(w, 5);
       const s = w.stats;
       return { ...out, time: s.time, fragments: s.fragments, moving: s.moving, point: w.blastPoint, paused: w.paused, lost: w.view.gpu_lost() };
-    }, backend);
+    });
     assert.deepEqual(r.events[0], ['gpu-lost', backend, false, 'GPU context lost — restoring…']);
     assert.deepEqual(r.events[1], ['gpu-restored', backend]);
     if (backend === 'webgl') assert.equal(r.whileLost, true);
-    assert.ok(r.ms < 2000, `restored after ${r.ms.toFixed(0)} ms`);
     assert.equal(r.noticeAfter, true, 'the notice stays after the recovery');
     assert.equal(r.lost, false);
     assert.equal(r.time, before.time, 'the simulated time changed');
@@ -141,16 +103,13 @@ test('webgpu: when no device can be had the notice says so, and the next click t
     const restored = new Promise((res) => w.addEventListener('gpu-restored', res, { once: true }));
     w.shadowRoot.querySelector('canvas').dispatchEvent(new PointerEvent('pointerdown', { bubbles: true, composed: true, pointerId: 1 }));
     w.shadowRoot.querySelector('canvas').dispatchEvent(new PointerEvent('pointerup', { bubbles: true, composed: true, pointerId: 1 }));
-    const t0 = performance.now();
-    await restored;
-    out.ms = performance.now() - t0;
+    await within(restored, 60_000, 'gpu-restored after the click');
     out.after = { hidden: notice.hidden, lost: w.view.gpu_lost(), time: w.stats.time === t };
     return out;
   });
   assert.match(r.text, /No GPU context could be had \(.+\)\. Trying again every few seconds — click or press a key here to try now\./);
   assert.equal(r.shown, true);
   assert.equal(r.lost, true);
-  assert.ok(r.ms < 2500, `restored ${r.ms.toFixed(0)} ms after the click`);
   assert.deepEqual(r.after, { hidden: true, lost: false, time: true });
   assert.deepEqual(problems, []);
   await p.close();
@@ -161,7 +120,8 @@ test('a panic: every widget fires error with its message and is rebuilt on a fre
   const glb = [...octahedronGlb()];
   const r = await p.evaluate(async (glb) => {
     const a = await makeWidget({ id: 'a', backend: 'webgl', pieces: '20' });
-    const b = await makeWidget({ id: 'b', backend: 'webgl', pieces: '12', seed: '3', params: 'u=150' });
+    // One view on each build: both instances are replaced.
+    const b = await makeWidget({ id: 'b', backend: 'webgpu', pieces: '12', seed: '3', params: 'u=150' });
     await a.load(new File([new Uint8Array(glb)], 'octahedron.glb'));
     const El = customElements.get('blast-view');
     const errors = { a: [], b: [] };
@@ -170,7 +130,7 @@ test('a panic: every widget fires error with its message and is rebuilt on a fre
     const views = [a.view, b.view];
     const rebuilt = await El.selfTestPanic('test panic 42');
     const out = { rebuilt, errors, fresh: a.view !== views[0] && b.view !== views[1] && !!a.view && !!b.view, live: El.live };
-    out.kept = { a: a.modelInfo.name, b: [b.stats.fragments, b.params.u] };
+    out.kept = { a: a.modelInfo.name, b: [b.stats.fragments, b.params.u], backends: [a.stats.backend, b.stats.backend] };
     out.box = [!a.shadowRoot.querySelector('[part=error]').hidden, a.shadowRoot.querySelector('[part=error]').textContent];
     for (const w of [a, b]) w.detonate();
     await until(() => a.stats.time > 0.05 && b.stats.time > 0.05);
@@ -191,6 +151,7 @@ test('a panic: every widget fires error with its message and is rebuilt on a fre
   assert.equal(r.kept.a, 'octahedron.glb', 'the model loaded from bytes is loaded again');
   assert.ok(r.kept.b[0] >= 12 && r.kept.b[0] < 40, `b has ${r.kept.b[0]} fragments`);
   assert.equal(r.kept.b[1], 150);
+  assert.deepEqual(r.kept.backends, ['webgl', 'webgpu']);
   assert.equal(r.box[0], true, 'the widget shows the message');
   assert.match(r.box[1], /test panic 42/);
   assert.ok(r.times.every((t) => t > 0.05));

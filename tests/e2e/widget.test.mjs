@@ -5,7 +5,7 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { mkdir, writeFile, access } from 'node:fs/promises';
 import zlib from 'node:zlib';
-import { serve, launch, octahedronGlb, decodePng, changedFraction } from './browser.mjs';
+import { serve, launch, octahedronGlb, decodePng, changedFraction, openPage, widgetPage } from './browser.mjs';
 
 let srv, ctx;
 before(async () => {
@@ -16,14 +16,7 @@ before(async () => {
 });
 after(async () => { await ctx?.close(); await srv?.close(); });
 
-async function page(path) {
-  const p = await ctx.newPage();
-  const problems = [];
-  p.on('console', (m) => { if (m.type() === 'error') problems.push(`console: ${m.text()}`); });
-  p.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
-  await p.goto(srv.url + path);
-  return { p, problems };
-}
+const page = (path) => openPage(ctx, srv.url + path);
 
 test('embed.html: two widgets side by side load, detonate and render', async () => {
   const { p, problems } = await page('embed.html');
@@ -154,34 +147,74 @@ test('a widget plays any model at the teapot\'s pace, says so, and time-scale / 
 
 // ---- The element's conventions and its public API ---------------------------------------
 
-/** embed.html without its two widgets: a page holding only the widget's module. */
-async function bare() {
-  const { p, problems } = await page('embed.html');
-  await p.evaluate(() => document.querySelectorAll('blast-view').forEach((w) => w.remove()));
-  await p.evaluate(() => {
-    // A started widget (WebGL2, 20 pieces) with the given attributes.
-    window.makeWidget = async (attrs = {}) => {
-      const w = document.createElement('blast-view');
-      w.setAttribute('backend', 'webgl');
-      w.setAttribute('pieces', '20');
-      for (const [k, v] of Object.entries(attrs)) w.setAttribute(k, v);
-      w.style.width = '400px'; w.style.height = '300px';
-      document.body.prepend(w);
-      await w.ready;
-      return w;
-    };
-    window.frames = (w, n) => new Promise((res) => {
-      let k = 0;
-      const f = () => { if (++k >= n) { w.removeEventListener('frame', f); res(); } };
-      w.addEventListener('frame', f);
-    });
-    window.pointer = (w, type, fx, fy, extra = {}) => {
-      const c = w.shadowRoot.querySelector('canvas'), b = c.getBoundingClientRect();
-      c.dispatchEvent(new PointerEvent(type, { clientX: b.left + fx * b.width, clientY: b.top + fy * b.height, pointerId: 1, bubbles: true, button: 0, ...extra }));
-    };
+/** embed.html without its two widgets, with the page helpers of browser.mjs. */
+const bare = () => widgetPage(ctx, srv.url);
+
+test('backend="auto" falls back to the WebGL2 build when WebGPU has an adapter but refuses a device', async () => {
+  const { p, problems } = await bare();
+  const r = await p.evaluate(async () => {
+    GPUAdapter.prototype.requestDevice = async () => { throw new Error('no device in this test'); };
+    const w = await makeWidget({ backend: 'auto' });
+    w.detonate();
+    await until(() => w.stats.time > 0.05);
+    return { backend: w.stats.backend, error: !w.shadowRoot.querySelector('[part=error]').hidden };
   });
-  return { p, problems };
-}
+  assert.deepEqual(r, { backend: 'webgl', error: false });
+  assert.deepEqual(problems, []);
+  await p.close();
+});
+
+test('a view draws only when its picture changes: untouched, paused or settled it draws nothing, and every change is drawn', async () => {
+  const { p, problems } = await bare();
+  const shotOf = async () => decodePng(await p.locator('blast-view').screenshot());
+  await p.evaluate(() => makeWidget({ speed: '8' }));
+  const count = (n) => p.evaluate(async (n) => {
+    const w = document.querySelector('blast-view');
+    const before = w.stats.framesDrawn;
+    await frames(w, n);
+    return w.stats.framesDrawn - before;
+  }, n);
+  const idle = await count(10);
+  await p.evaluate(() => document.querySelector('blast-view').detonate());
+  const exploding = await count(10);
+  await p.evaluate(() => document.querySelector('blast-view').pause());
+  await count(2);
+  const paused = await count(10);
+  const still = await shotOf();
+  const change = (f) => p.evaluate(async (f) => {
+    const w = document.querySelector('blast-view');
+    const before = w.stats.framesDrawn;
+    (0, eval)(f)(w);
+    await frames(w, 4);
+    return w.stats.framesDrawn - before;
+  }, f.toString());
+  const orbit = await change((w) => w.view.orbit(60, 0));
+  const turned = await shotOf();
+  const front = await change((w) => { w.show = 'front ground'; });
+  const resized = await change((w) => { w.style.width = '320px'; });
+  const small = await shotOf();
+  await p.evaluate(async () => {
+    const w = document.querySelector('blast-view');
+    const settled = new Promise((res) => w.addEventListener('settled', res, { once: true }));
+    w.show = 'cracks ground'; // the growing shell would be a change to draw
+    w.play();
+    await within(settled, 120_000, 'settled');
+    await frames(w, 3);
+  });
+  const settled = await count(10);
+  assert.equal(idle, 0, 'an untouched view drew');
+  assert.equal(settled, 0, 'a settled blast drew');
+  assert.ok(exploding >= 5, `a blast in flight drew ${exploding} of 10 frames`);
+  assert.equal(paused, 0, 'a paused view drew');
+  for (const [what, n] of [['orbit', orbit], ['show', front], ['resize', resized]]) assert.ok(n >= 1 && n <= 2, `${what}: ${n} frames drawn`);
+  assert.ok(changedFraction(still, turned) > 0.02, 'the orbit is not shown');
+  assert.equal(small.width < still.width, true);
+  let lit = 0;
+  for (let i = 0; i < small.data.length; i += 4) if (small.data[i] + small.data[i + 1] + small.data[i + 2] > 120) lit++;
+  assert.ok(lit > 0.02 * small.width * small.height, 'the resized view is not drawn');
+  assert.deepEqual(problems, []);
+  await p.close();
+});
 
 test('every attribute reflects to its property and back, params included, and properties set before the upgrade are kept', async () => {
   const { p, problems } = await bare();
