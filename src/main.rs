@@ -3,7 +3,7 @@
 //! ```text
 //! blastfield inspect MODEL                       meshes, triangles, bounds, materials, warnings
 //! blastfield fracture MODEL [--pieces N] [--seed S] [--thickness M] [--parts]
-//! blastfield simulate MODEL [--pieces N] [--seconds S] [--seed S] [--report T,T…] [--report-scaled T,T…]
+//! blastfield simulate MODEL [--pieces N] [--seconds S] [--seed S] [--report T,T…] [--report-scaled T,T…] [--positions]
 //! blastfield bake [MODEL] [--pieces N] [--seed S] [--seconds S] [--fps F] [--every-step] [--uncompressed] [--out FILE]
 //! blastfield figure MODEL [--times T,T…] [--size WxH] [--out FILE]   the blast drawn at those times
 //! blastfield params                              the parameter reference (Markdown)
@@ -40,7 +40,7 @@ macro_rules! say {
 const USAGE: &str = "usage:
   blastfield inspect MODEL
   blastfield fracture MODEL [--pieces N] [--seed S] [--thickness M] [--parts]
-  blastfield simulate MODEL [--pieces N] [--seed S] [--seconds S] [--report T,T,…] [--report-scaled T,T,…]
+  blastfield simulate MODEL [--pieces N] [--seed S] [--seconds S] [--report T,T,…] [--report-scaled T,T,…] [--positions]
   blastfield bake [MODEL] [--pieces N] [--seed S] [--seconds S] [--fps F] [--every-step] [--uncompressed] [--out FILE]
   blastfield figure MODEL [--pieces N] [--seed S] [--times T,T,…] [--size WxH] [--out FILE]
   blastfield params
@@ -49,7 +49,9 @@ every command: [--param NAME=VALUE]… (repeatable; `blastfield params` lists th
   [--mode relative|absolute] (relative, the default: values are for the 0.41 m teapot and
   scale with the model; absolute: SI values as given) [--units m|cm|mm|in] (the file's unit)
 simulate --report: one JSON object with the look at each simulated time (s);
-  --report-scaled: the same at reference times × the model's time scale
+  --report-scaled: the same at reference times × the model's time scale;
+  --positions: one JSON object with every fragment's centre (m) after --seconds (default 2),
+  {\"time\", \"positions\": [[x, y, z], …]} in fragment order (a baked file's fragment_N)
 bake: writes the blast as an animated .glb (default: 3 s at 30 fps into blast.glb), compact
   (KHR_mesh_quantization + EXT_meshopt_compression) unless --uncompressed
 figure: the blast from the start view at each time, side by side, as PNG (default times
@@ -84,6 +86,7 @@ struct Options {
     params: Vec<(String, f32)>,
     parts: bool,
     report: Option<(Vec<f32>, bool)>,
+    positions: bool,
     times: Option<Vec<f32>>,
     size: (u32, u32),
     seconds: Option<f32>,
@@ -104,6 +107,7 @@ fn parse(cmd: &str, rest: &[String]) -> Result<Options, Failure> {
         params: Vec::new(),
         parts: false,
         report: None,
+        positions: false,
         times: None,
         size: (480, 270),
         seconds: None,
@@ -154,6 +158,7 @@ fn parse(cmd: &str, rest: &[String]) -> Result<Options, Failure> {
                 let times = times(flag, &value(flag)?)?;
                 o.report = Some((times, flag == "--report-scaled"));
             }
+            "--positions" => o.positions = true,
             "--times" => o.times = Some(times("--times", &value("--times")?)?),
             "--size" => {
                 let v = value("--size")?;
@@ -417,6 +422,12 @@ fn simulate(o: &Options) -> Result<(), Failure> {
     }
     let ms = t0.elapsed().as_secs_f64() * 1e3;
     let f = scene.sim.fragments();
+    if o.positions {
+        let positions: Vec<[f32; 3]> = f.position.iter().map(|p| p.to_array()).collect();
+        let json = serde_json::json!({ "time": scene.sim.time(), "positions": positions });
+        say!("{json}");
+        return Ok(());
+    }
     let speed_max = f.velocity.iter().map(|v| v.length()).fold(0.0f32, f32::max);
     let spread = (0..f.len())
         .map(|i| (f.position[i] - f.rest_centre[i]).length())

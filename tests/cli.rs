@@ -182,6 +182,42 @@ fn simulate_reports_the_look_as_one_json_object() {
 }
 
 #[test]
+fn simulate_positions_lists_every_fragment_centre_in_order() {
+    let centres = |seconds: &str| -> (f64, Vec<[f64; 3]>) {
+        let (code, out, err) = run(&[
+            "simulate",
+            "teapot",
+            "--pieces",
+            "12",
+            "--seconds",
+            seconds,
+            "--positions",
+        ]);
+        assert_eq!(code, 0, "{err}");
+        let v: serde_json::Value = serde_json::from_str(out.trim()).expect("one JSON object");
+        let positions = v["positions"].as_array().unwrap().iter().map(|p| {
+            let p = p.as_array().unwrap();
+            std::array::from_fn(|k| p[k].as_f64().unwrap())
+        });
+        (v["time"].as_f64().unwrap(), positions.collect())
+    };
+    let (t0, rest) = centres("0.01");
+    let (t1, moved) = centres("0.3");
+    assert!((t0 - 0.01).abs() < 1e-4, "{t0}");
+    assert!((t1 - 0.3).abs() < 1e-4, "{t1}");
+    assert!(rest.len() >= 12, "{} fragments", rest.len());
+    assert_eq!(rest.len(), moved.len());
+    // After one step the centres lie within the 0.41 m teapot; 0.3 s later most have moved.
+    assert!(rest.iter().flatten().all(|x| x.abs() < 0.5));
+    let far = rest
+        .iter()
+        .zip(&moved)
+        .filter(|(a, b)| (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>().sqrt() > 0.01)
+        .count();
+    assert!(far * 2 > rest.len(), "{far} of {} moved", rest.len());
+}
+
+#[test]
 fn bad_parameters_are_one_line_errors_that_name_the_parameter() {
     for (args, needle) in [
         (&["simulate", "teapot", "--param", "tau=-1"][..], "tau"),
