@@ -109,6 +109,10 @@
 // Pointer: drag orbits, right- or shift-drag pans, the wheel zooms; pointercancel (the browser
 // took the pointer) ends a drag without a click.
 // Parts: canvas, controls, pace, drop-hint, notice (the GPU-loss notice), error.
+// Performance marks (DevTools' timeline, performance.getEntriesByType('mark')), each time a view
+// starts, with detail.backend: blast-view:wasm (its build instantiated), blast-view:context (its
+// GPU context made: adapter, device, pipelines), blast-view:cut (the teapot built and cut),
+// blast-view:first-frame (the first frame drawn).
 // Two builds of one source (`make web`): ./pkg-webgpu draws with WebGPU only and is about a
 // third of the download; ./pkg adds wgpu's WebGL2 back end. A view takes the first when it
 // draws with WebGPU (backend "webgpu", or "auto" where navigator.gpu yields an adapter) and the
@@ -145,6 +149,10 @@ function loadBuild(kind) {
   }
   return builds[kind].ready;
 }
+
+const mark = (name, backend) => {
+  try { performance.mark(`blast-view:${name}`, { detail: { backend } }); } catch { /* no User Timing level 3 */ }
+};
 
 /** The instances made so far (for the panic checks). */
 const liveBindings = () => Object.values(builds).map((b) => b?.bindings).filter(Boolean);
@@ -519,11 +527,12 @@ export class BlastViewElement extends HTMLElement {
       if (asked === 'auto' && typeof navigator !== 'undefined' && 'gpu' in navigator) ensureWasm('webgpu').catch(() => {});
       const backend = asked === 'auto' ? (await webgpuWorks() ? 'webgpu' : 'webgl') : asked;
       let wasm = await ensureWasm(backend === 'webgpu' ? 'webgpu' : 'webgl');
+      mark('wasm', backend);
       if (!this._visible) await new Promise((res) => { this._whenSeen = res; });
       if (generation !== this._generation || !this.isConnected) return undefined;
       let canvas = this._canvas();
       this._fit(canvas);
-      let context;
+      let context, drawn = backend;
       try {
         context = await oneAtATime(() => wasm.GpuContext.create(canvas, backend));
       } catch (e) {
@@ -531,12 +540,16 @@ export class BlastViewElement extends HTMLElement {
         // WebGPU has an adapter but no device or surface for this view: the WebGL2 build, on a
         // fresh canvas (one that held a WebGPU context takes no other).
         wasm = await ensureWasm('webgl');
+        drawn = 'webgl';
         canvas = this._freshCanvas();
         this._fit(canvas);
         context = await oneAtATime(() => wasm.GpuContext.create(canvas, 'webgl'));
       }
+      mark('context', drawn);
       await nextTask();
       const view = wasm.BlastView.with_gpu(context);
+      mark('cut', view.backend());
+      this._firstFrame = true;
       if (generation !== this._generation || !this.isConnected || !liveBindings().includes(wasm)) { view.free(); return undefined; }
       this._wasm = wasm;
       this._view = view;
@@ -576,6 +589,7 @@ export class BlastViewElement extends HTMLElement {
         view.frame(t - this._clockOffset);
         const panic = this._wasm.last_panic();
         if (panic) { panicked(panic); return; }
+        if (this._firstFrame) { this._firstFrame = false; mark('first-frame', view.backend()); }
       } catch (e) { this._fail(e); return; }
       this._raf = requestAnimationFrame(loop);
       this.dispatchEvent(new CustomEvent('frame', { detail: { time: t } }));

@@ -47,6 +47,10 @@ test('auto draws with the WebGPU-only build and never fetches the WebGL2 one; ?b
     await page.click('#detonate');
     await page.waitForFunction(() => window.blastfield.view.stats().time > 0.05, null, { timeout: 60_000 });
     assert.deepEqual(await fetchedWasm(page), [wasm], backend);
+    // The widget's performance marks, in order, name the backend drawn with.
+    const marks = await page.evaluate(() => performance.getEntriesByType('mark')
+      .filter((m) => m.name.startsWith('blast-view:')).map((m) => [m.name, m.detail.backend]));
+    assert.deepEqual(marks, ['wasm', 'context', 'cut', 'first-frame'].map((k) => [`blast-view:${k}`, drawn]), backend);
     assert.deepEqual(problems, []);
     await page.close();
   }
