@@ -71,33 +71,35 @@ impl VertexRaw {
 /// vertex colours; `textured_material` (if any) is the one material whose base texture the
 /// renderer binds.
 pub fn vertices(model: &Fractured, textured_material: Option<u32>) -> Vec<VertexRaw> {
-    let r = &model.render;
-    (0..r.positions.len())
-        .map(|i| {
-            let m = r.material[i] as usize;
-            let factor = model
-                .materials
-                .get(m)
-                .map_or(Vec4::ONE, |mat| mat.base_color);
-            let c = (r.colors[i] * factor).clamp(Vec4::ZERO, Vec4::ONE) * 255.0 + 0.5;
-            let kind = match r.kind[i] {
-                SurfaceKind::Outer => 0,
-                SurfaceKind::Inner => 1,
-                SurfaceKind::Side => 2,
-            };
-            let textured =
-                textured_material == Some(r.material[i]) && r.kind[i] == SurfaceKind::Outer;
-            VertexRaw {
-                position: r.positions[i].to_array(),
-                normal: r.normals[i].to_array(),
-                uv: r.uvs[i].to_array(),
-                color: [c.x as u8, c.y as u8, c.z as u8, c.w as u8],
-                crack: r.crack[i].to_array(),
-                fragment: r.fragment[i],
-                flags: kind | if textured { 4 } else { 0 },
-            }
-        })
+    (0..model.render.positions.len())
+        .map(|i| vertex(model, textured_material, i))
         .collect()
+}
+
+/// Vertex `i` of [`vertices`].
+fn vertex(model: &Fractured, textured_material: Option<u32>, i: usize) -> VertexRaw {
+    let r = &model.render;
+    let m = r.material[i] as usize;
+    let factor = model
+        .materials
+        .get(m)
+        .map_or(Vec4::ONE, |mat| mat.base_color);
+    let c = (r.colors[i] * factor).clamp(Vec4::ZERO, Vec4::ONE) * 255.0 + 0.5;
+    let kind = match r.kind[i] {
+        SurfaceKind::Outer => 0,
+        SurfaceKind::Inner => 1,
+        SurfaceKind::Side => 2,
+    };
+    let textured = textured_material == Some(r.material[i]) && r.kind[i] == SurfaceKind::Outer;
+    VertexRaw {
+        position: r.positions[i].to_array(),
+        normal: r.normals[i].to_array(),
+        uv: r.uvs[i].to_array(),
+        color: [c.x as u8, c.y as u8, c.z as u8, c.w as u8],
+        crack: r.crack[i].to_array(),
+        fragment: r.fragment[i],
+        flags: kind | if textured { 4 } else { 0 },
+    }
 }
 
 /// The model as uploaded.
@@ -199,14 +201,9 @@ impl Renderer {
             |(lo, hi), &v| (lo.min(v), hi.max(v)),
         );
         let textured = textured_material.filter(|_| self.bindings.has_texture);
-        let verts = vertices(model, textured);
+        self.model = None; // the old buffers go before the new ones are made
         self.model = Some(Model {
-            vertices: buffer_init(
-                &self.device,
-                "blastfield fragment vertices",
-                bytemuck::cast_slice(&verts),
-                wgpu::BufferUsages::VERTEX,
-            ),
+            vertices: self.vertex_buffer(model, textured),
             indices: buffer_init(
                 &self.device,
                 "blastfield fragment indices",
@@ -222,6 +219,29 @@ impl Renderer {
         {
             self.bindings.rebind(&self.device, &self.pipelines.layout);
         }
+    }
+
+    /// The model's vertices in a vertex buffer, converted and written a slice at a time: a
+    /// million-triangle cut has 1.5 M vertices (87 MB), which a whole [`vertices`] copy (and the
+    /// mapped copy `create_buffer_init` makes of it) would double in the wasm heap for good.
+    fn vertex_buffer(&self, model: &Fractured, textured: Option<u32>) -> wgpu::Buffer {
+        const CHUNK: usize = 1 << 15;
+        let n = model.render.positions.len();
+        let size = std::mem::size_of::<VertexRaw>();
+        let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("blastfield fragment vertices"),
+            size: (n.max(1) * size) as u64,
+            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut chunk = Vec::with_capacity(CHUNK.min(n));
+        for start in (0..n).step_by(CHUNK) {
+            chunk.clear();
+            chunk.extend((start..(start + CHUNK).min(n)).map(|i| vertex(model, textured, i)));
+            self.queue
+                .write_buffer(&buffer, (start * size) as u64, bytemuck::cast_slice(&chunk));
+        }
+        buffer
     }
 
     /// Sets the base-colour texture from decoded RGBA8 pixels (sRGB-encoded, as in glTF).

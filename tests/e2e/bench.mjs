@@ -136,7 +136,7 @@ async function restoration(ctx) {
 
 /**
  * The page instance's wasm memory (it only grows, so each figure is also the peak so far; the
- * figure after start is taken when the page is ready): after 5 and 50 re-cuts of the teapot at
+ * figure after start is taken when the page is ready): after 5, 50 and 150 re-cuts of the teapot at
  * 86 pieces, and after a 1 M-triangle model (a 708 × 708 grid as a .glb built here) loads and
  * cuts.
  */
@@ -147,11 +147,13 @@ async function memory(page) {
     const now = () => wasm.memory.buffer.byteLength;
     const view = window.blastfield.view;
     const res = {};
-    for (let i = 1; i <= 50; i++) {
+    for (let i = 1; i <= 150; i++) {
       view.set_pieces(86, 1, false);
       if (i === 5) res.wasm_memory_after_5_recuts_mb = mb(now());
+      if (i === 50) res.wasm_memory_after_50_recuts_mb = mb(now());
     }
-    res.wasm_memory_after_50_recuts_mb = mb(now());
+    res.wasm_memory_after_150_recuts_mb = mb(now());
+    res.wasm_memory_growth_50_to_150_recuts_mb = +(res.wasm_memory_after_150_recuts_mb - res.wasm_memory_after_50_recuts_mb).toFixed(1);
     res.wasm_memory_growth_5_to_50_recuts_mb = +(res.wasm_memory_after_50_recuts_mb - res.wasm_memory_after_5_recuts_mb).toFixed(1);
     const n = 708; // (n - 1)² × 2 ≈ 1 M triangles
     const pos = new Float32Array(n * n * 3);
