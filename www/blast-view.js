@@ -482,7 +482,7 @@ export class BlastViewElement extends HTMLElement {
     try {
       if (!this._view) throw new Error('the widget is not connected');
       const generation = this._generation;
-      const file = await readSource(source);
+      const file = await readSource(source, this._wasm);
       return await this._install(file, generation, { src: typeof source === 'string' && source !== '' ? source : null });
     } catch (e) {
       this._fail(e);
@@ -1007,9 +1007,9 @@ for (const [prop, attr] of Object.entries(BOOLEANS)) {
 }
 
 /** Reads a load() source: null for the teapot, else {name, bytes, names, extra}. */
-async function readSource(source) {
+async function readSource(source, wasm) {
   if (source === null || source === undefined || source === '') return null;
-  if (typeof source === 'string') return fetchModel(source);
+  if (typeof source === 'string') return fetchModel(source, wasm);
   if (typeof File !== 'undefined' && source instanceof File) return readFiles([source]);
   if (typeof source[Symbol.iterator] === 'function' && !ArrayBuffer.isView(source)) return readFiles([...source]);
   if (typeof Blob !== 'undefined' && source instanceof Blob) return { name: 'model.glb', bytes: new Uint8Array(await source.arrayBuffer()), names: [], extra: [] };
@@ -1017,7 +1017,9 @@ async function readSource(source) {
   return { name: 'model.glb', bytes, names: [], extra: [] };
 }
 
-async function fetchModel(source) {
+/** A model from a URL; for a .gltf, the files it refers to too (the loader's own list of
+ *  them: percent-decoded paths relative to the .gltf, fetched relative to its URL). */
+async function fetchModel(source, wasm) {
   const url = new URL(source, document.baseURI);
   const res = await fetch(url);
   if (!res.ok) throw new Error(`${source}: HTTP ${res.status}`);
@@ -1025,11 +1027,10 @@ async function fetchModel(source) {
   const name = decodeURIComponent(url.pathname.split('/').pop() || 'model.glb');
   let names = [], extra = [];
   if (/\.gltf$/i.test(name)) {
-    // The files a .gltf refers to, relative to it.
-    const json = JSON.parse(new TextDecoder().decode(bytes));
-    names = [...(json.buffers || []), ...(json.images || [])].map((b) => b.uri).filter((u) => u && !u.startsWith('data:'));
+    names = wasm.gltf_external_uris(bytes);
     extra = await Promise.all(names.map(async (u) => {
-      const r = await fetch(new URL(u, url));
+      // Each decoded segment encoded again, so that "#", "?" or "%" in a file name stay in it.
+      const r = await fetch(new URL(u.split('/').map(encodeURIComponent).join('/'), url));
       if (!r.ok) throw new Error(`${u}: HTTP ${r.status}`);
       return new Uint8Array(await r.arrayBuffer());
     }));

@@ -76,6 +76,18 @@ pub fn parameter_table() -> JsValue {
     to_js(&rows)
 }
 
+/// The files a `.gltf` (given as its bytes) refers to and the loader will ask for, as
+/// [`crate::model::external_uris`] lists them: percent-decoded, relative to the `.gltf`'s
+/// folder, `data:` and absolute URIs left out. The page and the widget fetch these; the command
+/// line reads the same list from disk.
+///
+/// # Errors
+/// Bytes that are not glTF, with the loader's message.
+#[wasm_bindgen]
+pub fn gltf_external_uris(bytes: &[u8]) -> Result<Vec<String>, JsValue> {
+    crate::model::external_uris(bytes).map_err(err)
+}
+
 /// The length units a model file may be declared in: `["m", "cm", "mm", "in"]`.
 #[wasm_bindgen]
 pub fn unit_names() -> Vec<String> {

@@ -216,6 +216,34 @@ test('a view draws only when its picture changes: untouched, paused or settled i
   await p.close();
 });
 
+test('src = a .gltf URL: its percent-escaped buffer in a subfolder is fetched by the name the loader asks for', async () => {
+  // The octahedron as a .gltf whose buffer URI is escaped as the glTF spec allows.
+  const glb = octahedronGlb();
+  const jsonLength = glb.readUInt32LE(12);
+  const json = JSON.parse(glb.subarray(20, 20 + jsonLength).toString());
+  const bin = glb.subarray(20 + jsonLength + 8);
+  json.buffers[0].uri = 'parts/Unicode%20❤♻ Binary%23.bin';
+  const asked = [];
+  await ctx.route(`${srv.url}models/**`, (r) => {
+    const path = decodeURIComponent(new URL(r.request().url()).pathname);
+    asked.push(path);
+    if (path === '/models/oct.gltf') return r.fulfill({ contentType: 'model/gltf+json', body: JSON.stringify(json) });
+    if (path === '/models/parts/Unicode ❤♻ Binary#.bin') return r.fulfill({ contentType: 'application/octet-stream', body: bin });
+    return r.fulfill({ status: 404, body: 'not found' });
+  });
+  const { p, problems } = await bare();
+  const r = await p.evaluate(async () => {
+    const w = await makeWidget({});
+    const info = await w.load('models/oct.gltf');
+    return { name: info.name, triangles: info.triangles };
+  });
+  assert.deepEqual(r, { name: 'oct.gltf', triangles: 8 });
+  assert.deepEqual(asked, ['/models/oct.gltf', '/models/parts/Unicode ❤♻ Binary#.bin']);
+  assert.deepEqual(problems, []);
+  await ctx.unroute(`${srv.url}models/**`);
+  await p.close();
+});
+
 test('every attribute reflects to its property and back, params included, and properties set before the upgrade are kept', async () => {
   const { p, problems } = await bare();
   const r = await p.evaluate(async () => {
