@@ -159,8 +159,9 @@ const liveBindings = () => Object.values(builds).map((b) => b?.bindings).filter(
 
 // Whether WebGPU yields an adapter here, asked once per page: "auto" views then take the
 // WebGPU build (fetched meanwhile where the browser has navigator.gpu).
+const hasWebGPU = typeof navigator !== 'undefined' && !!navigator.gpu;
 let probe = null;
-const webgpuWorks = () => (probe ??= typeof navigator !== 'undefined' && navigator.gpu
+const webgpuWorks = () => (probe ??= hasWebGPU
   ? navigator.gpu.requestAdapter().then((a) => !!a, () => false)
   : Promise.resolve(false));
 
@@ -524,7 +525,7 @@ export class BlastViewElement extends HTMLElement {
     const generation = ++this._generation;
     try {
       const asked = this.getAttribute('backend') || 'auto';
-      if (asked === 'auto' && typeof navigator !== 'undefined' && 'gpu' in navigator) ensureWasm('webgpu').catch(() => {});
+      if (asked === 'auto' && hasWebGPU) ensureWasm('webgpu').catch(() => {});
       const backend = asked === 'auto' ? (await webgpuWorks() ? 'webgpu' : 'webgl') : asked;
       let wasm = await ensureWasm(backend === 'webgpu' ? 'webgpu' : 'webgl');
       mark('wasm', backend);

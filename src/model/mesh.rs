@@ -78,6 +78,15 @@ pub struct Aabb {
 }
 
 impl Aabb {
+    /// Bounds of `points`, `None` when there are none.
+    pub fn of_points(points: &[Vec3]) -> Option<Self> {
+        let first = *points.first()?;
+        let (min, max) = points
+            .iter()
+            .fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p)));
+        Some(Self { min, max })
+    }
+
     /// Centre of the box.
     pub fn center(&self) -> Vec3 {
         0.5 * (self.min + self.max)
@@ -92,12 +101,7 @@ impl Aabb {
 impl Mesh {
     /// Bounds of the vertex positions, `None` for an empty mesh.
     pub fn bounds(&self) -> Option<Aabb> {
-        let first = *self.positions.first()?;
-        let (min, max) = self
-            .positions
-            .iter()
-            .fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p)));
-        Some(Aabb { min, max })
+        Aabb::of_points(&self.positions)
     }
 
     /// Total surface area of the triangles.

@@ -21,6 +21,7 @@ use glam::Vec4;
 
 pub use crate::camera::OrbitCamera;
 use crate::fracture::{Fractured, SurfaceKind};
+use crate::model::Aabb;
 use crate::sim::Simulation;
 pub use crate::view::View;
 
@@ -67,16 +68,9 @@ impl VertexRaw {
     ];
 }
 
-/// Converts a fractured model to GPU vertices. Material base colours are multiplied into the
-/// vertex colours; `textured_material` (if any) is the one material whose base texture the
-/// renderer binds.
-pub fn vertices(model: &Fractured, textured_material: Option<u32>) -> Vec<VertexRaw> {
-    (0..model.render.positions.len())
-        .map(|i| vertex(model, textured_material, i))
-        .collect()
-}
-
-/// Vertex `i` of [`vertices`].
+/// Vertex `i` of a fractured model as the GPU reads it. Material base colours are multiplied
+/// into the vertex colours; `textured_material` (if any) is the one material whose base
+/// texture the renderer binds.
 fn vertex(model: &Fractured, textured_material: Option<u32>, i: usize) -> VertexRaw {
     let r = &model.render;
     let m = r.material[i] as usize;
@@ -130,28 +124,19 @@ pub struct Renderer {
     drawn: Option<FrameKey>,
     drawn_transforms: Vec<FragmentRaw>,
     drawn_slice: Vec<f32>,
-    /// The rest pose's bounding box (min, max), for [`Renderer::prepare`]: once the front is
-    /// past all of it, how much farther it is changes nothing drawn unless the shell is shown.
-    rest_bounds: (glam::Vec3, glam::Vec3),
+    /// The rest pose's bounds, for [`Renderer::prepare`]: once the front is past all of it,
+    /// how much farther it is changes nothing drawn unless the shell is shown.
+    rest_bounds: Option<Aabb>,
 }
 
 /// Everything a frame's picture depends on besides the uploaded model and texture, the
-/// transforms and the slice.
-#[derive(Clone, Copy)]
+/// transforms and the slice (whose node count is in the globals).
+#[derive(Clone, Copy, PartialEq)]
 struct FrameKey {
     globals: GlobalsRaw,
     view: View,
     size: (u32, u32),
     ground: bool,
-    slice_nodes: u32,
-}
-
-impl PartialEq for FrameKey {
-    fn eq(&self, other: &Self) -> bool {
-        bytemuck::bytes_of(&self.globals) == bytemuck::bytes_of(&other.globals)
-            && (self.view, self.size, self.ground, self.slice_nodes)
-                == (other.view, other.size, other.ground, other.slice_nodes)
-    }
 }
 
 impl Renderer {
@@ -179,7 +164,7 @@ impl Renderer {
             drawn: None,
             drawn_transforms: Vec::new(),
             drawn_slice: Vec::new(),
-            rest_bounds: (glam::Vec3::ZERO, glam::Vec3::ZERO),
+            rest_bounds: None,
         }
     }
 
@@ -192,14 +177,7 @@ impl Renderer {
     /// fragments' transforms. Replaces the previous model.
     pub fn set_model(&mut self, model: &Fractured, textured_material: Option<u32>) {
         self.drawn = None;
-        let p = &model.render.positions;
-        self.rest_bounds = p.iter().fold(
-            (
-                p.first().copied().unwrap_or_default(),
-                p.first().copied().unwrap_or_default(),
-            ),
-            |(lo, hi), &v| (lo.min(v), hi.max(v)),
-        );
+        self.rest_bounds = Aabb::of_points(&model.render.positions);
         let textured = textured_material.filter(|_| self.bindings.has_texture);
         self.model = None; // the old buffers go before the new ones are made
         self.model = Some(Model {
@@ -222,7 +200,7 @@ impl Renderer {
     }
 
     /// The model's vertices in a vertex buffer, converted and written a slice at a time: a
-    /// million-triangle cut has 1.5 M vertices (87 MB), which a whole [`vertices`] copy (and the
+    /// million-triangle cut has 1.5 M vertices (87 MB), which a whole converted copy (and the
     /// mapped copy `create_buffer_init` makes of it) would double in the wasm heap for good.
     fn vertex_buffer(&self, model: &Fractured, textured: Option<u32>) -> wgpu::Buffer {
         const CHUNK: usize = 1 << 15;
@@ -315,10 +293,9 @@ impl Renderer {
         // The front radius shows as crack lines where it has passed, and as the shell if shown:
         // with the shell hidden, radii beyond the farthest point of the model look the same (a
         // settled blast then draws nothing while its clock runs on).
-        if !view.show_front {
-            let (lo, hi) = self.rest_bounds;
+        if let Some(b) = self.rest_bounds.filter(|_| !view.show_front) {
             let centre = glam::Vec3::from_slice(&globals.blast[..3]);
-            let reach = (centre - lo).abs().max((centre - hi).abs()).length() * 1.001;
+            let reach = (centre - b.min).abs().max((centre - b.max).abs()).length() * 1.001;
             globals.blast[3] = globals.blast[3].min(reach);
         }
         FrameKey {
@@ -326,7 +303,6 @@ impl Renderer {
             view: *view,
             size,
             ground: sim.params().ground_enabled,
-            slice_nodes: self.slice.n,
         }
     }
 
@@ -380,7 +356,8 @@ impl Renderer {
         self.queue.submit(Some(encoder.finish()));
         if let Some(key) = self.prepared.take() {
             self.drawn = Some(key);
-            self.drawn_transforms.clone_from(&self.staging);
+            // The next prepare refills `staging`: keep these without a copy.
+            std::mem::swap(&mut self.drawn_transforms, &mut self.staging);
             self.drawn_slice.clear();
             self.drawn_slice.extend_from_slice(self.slice.data());
         }

@@ -55,7 +55,7 @@ impl FragmentRaw {
 
 /// The uniform block (`Globals` in `shaders/mesh.wgsl`).
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub(super) struct GlobalsRaw {
     pub view_proj: [[f32; 4]; 4],
     pub eye: [f32; 4],
