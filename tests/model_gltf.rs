@@ -617,6 +617,12 @@ fn required_extensions_that_cannot_be_decoded() {
             e.contains(name) && e.contains("re-export") && e.contains(feature),
             "{e}"
         );
+        // Draco's refusal says how to decompress the file; the other has no such command.
+        assert_eq!(
+            e.contains("`npx @gltf-transform/cli copy in.glb out.glb`"),
+            feature == "Draco",
+            "{e}"
+        );
     }
     // Several at once: all named in one message (each once), the decoded ones not.
     let mut b = one_triangle();
@@ -722,4 +728,36 @@ fn size_limits() {
     let e = load_gltf(&big, &NoResources).unwrap_err();
     assert!(matches!(e, LoadError::TooLarge { .. }), "{e}");
     assert!(e.to_string().contains("too large"));
+}
+
+/// The buffers as the loader finds them, for decoders outside it (the page's Draco decoder):
+/// whatever the file requires, the binary chunk, data URIs and supplied files, each cut to
+/// its length, and nothing for a file not supplied.
+#[test]
+fn buffer_contents_are_found_as_the_loader_finds_them() {
+    use base64::Engine as _;
+    let mut b = one_triangle();
+    b.json["extensionsUsed"] = json!(["KHR_draco_mesh_compression"]);
+    b.json["extensionsRequired"] = json!(["KHR_draco_mesh_compression"]);
+    let data = base64::engine::general_purpose::STANDARD.encode([1u8, 2, 3, 4, 5]);
+    let mut json = b.with_buffer(None);
+    json["buffers"] = json!([
+        {"byteLength": b.bin.len()},
+        {"uri": format!("data:application/octet-stream;base64,{data}"), "byteLength": 4},
+        {"uri": "parts/draco%20data.bin", "byteLength": 2},
+        {"uri": "missing.bin", "byteLength": 2},
+    ]);
+    let files = HashMap::from([("parts/draco data.bin".to_owned(), vec![9u8, 8, 7])]);
+    let file = glb(&serde_json::to_vec(&json).unwrap(), &b.bin);
+    let buffers = blastfield::model::buffer_contents(&file, &files).unwrap();
+    assert_eq!(
+        buffers,
+        [
+            Some(b.bin.clone()),
+            Some(vec![1, 2, 3, 4]),
+            Some(vec![9, 8]),
+            None
+        ]
+    );
+    assert!(blastfield::model::buffer_contents(b"not glTF", &files).is_err());
 }

@@ -10,7 +10,8 @@ pub mod teapot;
 mod teapot_data;
 
 pub use self::gltf::{
-    external_uris, load_gltf, LoadError, LoadStats, LoadedModel, NoResources, Resources,
+    buffer_contents, external_uris, load_gltf, LoadError, LoadStats, LoadedModel, NoResources,
+    Resources,
 };
 pub use mesh::{Aabb, Material, Mesh, Texture};
 pub use teapot::{teapot, teapot_default};

@@ -124,7 +124,8 @@ impl Builder {
         node
     }
 
-    fn with_buffer(&self, uri: Option<String>) -> Value {
+    /// The document with the binary buffer declared (at `uri`, or the GLB chunk).
+    pub fn with_buffer(&self, uri: Option<String>) -> Value {
         let mut j = self.json.clone();
         let mut buffer = json!({"byteLength": self.bin.len()});
         if let Some(uri) = uri {

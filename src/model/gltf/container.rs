@@ -147,9 +147,20 @@ pub(super) fn parse_document(
     json: &[u8],
     warnings: &mut Vec<String>,
 ) -> Result<(Root, Compression), LoadError> {
-    let mut value = parse_value(json)?;
+    let value = parse_value(json)?;
     check_version(&value)?;
     check_required_extensions(&value, warnings)?;
+    into_root(value)
+}
+
+/// The document of `json` whatever extensions it requires: for reading its buffers only.
+pub(super) fn parse_any_document(json: &[u8]) -> Result<(Root, Compression), LoadError> {
+    let value = parse_value(json)?;
+    check_version(&value)?;
+    into_root(value)
+}
+
+fn into_root(mut value: Value) -> Result<(Root, Compression), LoadError> {
     let compression = compression(&value)?;
     // A texture whose only image comes from an extension (KTX2, WebP) has no `source`, which
     // the schema types require: point it at no image, so it is reported and skipped.

@@ -247,20 +247,32 @@ impl fmt::Display for UriError {
     }
 }
 
+/// How to decompress a Draco file for the command line (the page and the widget decode Draco
+/// themselves, with Google's decoder).
+const DECOMPRESS_DRACO: &str = ", or decompress it with `npx @gltf-transform/cli copy in.glb \
+     out.glb` (glTF-Transform decodes Draco on reading and writes the plain form); the web page \
+     and the <blast-view> widget load Draco files as they are";
+
 impl fmt::Display for LoadError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Self::NotGltf(m) | Self::NonFinite(m) | Self::NoTriangles(m) => f.write_str(m),
             Self::Json(m) => write!(f, "the glTF JSON is invalid: {m}"),
-            Self::UnsupportedExtension { names, features } => write!(
-                f,
-                "the file requires the glTF extension{} {}, which this loader cannot decode \
-                 ({}): re-export the model without {}",
-                if names.len() == 1 { "" } else { "s" },
-                joined(names, ", "),
-                joined(features, ", "),
-                joined(features, " or "),
-            ),
+            Self::UnsupportedExtension { names, features } => {
+                write!(
+                    f,
+                    "the file requires the glTF extension{} {}, which this loader cannot \
+                     decode ({}): re-export the model without {}",
+                    if names.len() == 1 { "" } else { "s" },
+                    joined(names, ", "),
+                    joined(features, ", "),
+                    joined(features, " or "),
+                )?;
+                if names.iter().any(|n| n == "KHR_draco_mesh_compression") {
+                    f.write_str(DECOMPRESS_DRACO)?;
+                }
+                Ok(())
+            }
             Self::MissingResource { what, uri } => write!(
                 f,
                 "{what} refers to the file '{uri}', which was not supplied: load it together \

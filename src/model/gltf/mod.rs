@@ -106,6 +106,26 @@ pub fn external_uris(bytes: &[u8]) -> Result<Vec<String>, LoadError> {
     Ok(names)
 }
 
+/// The bytes of each of the file's buffers, found as [`load_gltf`] finds them (the `.glb`
+/// binary chunk, `data:` URIs, `resources` by the names [`external_uris`] lists), each cut to
+/// its `byteLength`; `None` for a buffer that cannot be had (missing, damaged, or a meshopt
+/// fallback without data). For callers that decode an extension outside the loader, such as
+/// the page's Draco decoder.
+///
+/// # Errors
+/// A file that is not glTF, or whose JSON does not parse.
+pub fn buffer_contents(
+    bytes: &[u8],
+    resources: &dyn Resources,
+) -> Result<Vec<Option<Vec<u8>>>, LoadError> {
+    let container = split_container(bytes)?;
+    let (root, compression) = container::parse_any_document(container.json)?;
+    let mut buffers = Buffers::new(&root, container.bin, resources, compression);
+    Ok((0..root.buffers.len())
+        .map(|i| buffers.get(&root, i).ok().map(<[u8]>::to_vec))
+        .collect())
+}
+
 /// What the loader did, for display and for tests.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct LoadStats {
