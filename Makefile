@@ -52,7 +52,7 @@ tools: rust-deps
 	@command -v wasm-pack >/dev/null || $(CARGO) install wasm-pack --locked
 
 node-deps:
-	@[ -x node_modules/.bin/wasm-opt ] && [ -d node_modules/playwright-core ] && [ -d node_modules/gltf-validator ] && [ -x node_modules/.bin/tsc ] && [ -d node_modules/three ] || npm install --no-audit --no-fund
+	@[ -x node_modules/.bin/wasm-opt ] && [ -d node_modules/playwright-core ] && [ -d node_modules/gltf-validator ] && [ -x node_modules/.bin/tsc ] && [ -d node_modules/three ] && [ -d node_modules/draco3d ] || npm install --no-audit --no-fund
 
 deps: rust-deps system-deps tools node-deps
 
@@ -70,7 +70,23 @@ $(WEBGPU_PKG): $(WEB_SOURCES) | rust-deps tools node-deps
 	wasm-bindgen --target web --out-dir www/pkg-webgpu $(WASM_FILE)
 	node_modules/.bin/wasm-opt -Oz www/pkg-webgpu/blastfield_bg.wasm -o www/pkg-webgpu/blastfield_bg.wasm
 
-web: rust-deps tools node-deps $(WEBGPU_PKG)
+# Google's Draco decoder (the draco3d package) for www/draco.js, which the widget imports only
+# for files that use KHR_draco_mesh_compression. draco3d ships one decoder: a universal
+# Emscripten build (browser, worker, Node: draco_decoder_nodejs.js, renamed here) and its wasm.
+# Copied once; recopied only when the package changes.
+DRACO_FILES := www/draco/draco_decoder.js www/draco/draco_decoder.wasm
+
+node_modules/draco3d/draco_decoder_nodejs.js node_modules/draco3d/draco_decoder.wasm: | node-deps
+
+www/draco/draco_decoder.js: node_modules/draco3d/draco_decoder_nodejs.js
+	@mkdir -p $(@D)
+	cp $< $@
+
+www/draco/draco_decoder.wasm: node_modules/draco3d/draco_decoder.wasm
+	@mkdir -p $(@D)
+	cp $< $@
+
+web: rust-deps tools node-deps $(WEBGPU_PKG) $(DRACO_FILES)
 	$(CARGO) build --profile $(WASM_PROFILE) --lib --target $(WASM_TARGET)
 	rm -rf www/pkg
 	wasm-bindgen --target web --out-dir www/pkg $(WASM_FILE)
@@ -78,8 +94,8 @@ web: rust-deps tools node-deps $(WEBGPU_PKG)
 	@ls -l www/pkg/blastfield_bg.wasm www/pkg-webgpu/blastfield_bg.wasm | awk '{printf "%s: %d bytes\n", $$9, $$5}'
 
 # The npm package: wasm-pack's output (bindings, .d.ts, wasm) + the widget module + the
-# WebGPU-only build, packed.
-npm: rust-deps tools node-deps $(WEBGPU_PKG)
+# WebGPU-only build + the Draco module and decoder, packed.
+npm: rust-deps tools node-deps $(WEBGPU_PKG) $(DRACO_FILES)
 	rm -rf $(NPM_DIR)
 	wasm-pack build --target web --profile $(WASM_PROFILE) --no-opt --out-dir $(abspath $(NPM_DIR)) .
 	node_modules/.bin/wasm-opt -Oz $(NPM_DIR)/blastfield_bg.wasm -o $(NPM_DIR)/blastfield_bg.wasm
@@ -164,4 +180,4 @@ docs: rust-deps system-deps
 
 clean:
 	$(CARGO) clean
-	rm -rf www/pkg www/pkg-webgpu www/pkg-bench
+	rm -rf www/pkg www/pkg-webgpu www/pkg-bench www/draco

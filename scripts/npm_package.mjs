@@ -1,12 +1,14 @@
 // Completes the npm package that `wasm-pack build --target web` wrote into DIR: adds the
 // <blast-view> widget module and its TypeScript declarations (both importing the generated
 // bindings beside them), the WebGPU-only build the widget prefers (webgpu/, from www/pkg-webgpu),
-// and the package.json fields a consumer needs.
+// the Draco decoding module and Google's decoder it loads on demand (draco.js, draco/, from
+// `make web`'s www/draco), and the package.json fields a consumer needs.
 // Usage: node scripts/npm_package.mjs DIR
 import { readFile, writeFile, mkdir, copyFile } from 'node:fs/promises';
 import { join } from 'node:path';
 
 const WEBGPU_FILES = ['blastfield.js', 'blastfield_bg.wasm', 'blastfield.d.ts', 'blastfield_bg.wasm.d.ts'];
+const DRACO_FILES = ['draco.js', 'draco/draco_decoder.js', 'draco/draco_decoder.wasm'];
 const dir = process.argv[2];
 if (!dir) throw new Error('usage: node scripts/npm_package.mjs DIR');
 const widget = await readFile('www/blast-view.js', 'utf8');
@@ -17,6 +19,11 @@ await writeFile(join(dir, 'blast-view.js'), widget.replaceAll("'./pkg/blastfield
 // The WebGPU-only build (`make web`'s www/pkg-webgpu), which the widget loads where WebGPU works.
 await mkdir(join(dir, 'webgpu'), { recursive: true });
 for (const f of WEBGPU_FILES) await copyFile(join('www/pkg-webgpu', f), join(dir, 'webgpu', f));
+// KHR_draco_mesh_compression: the widget imports ./draco.js for such files, which loads the
+// decoder from ./draco/ beside it.
+if (!widget.includes("import('./draco.js')")) throw new Error('www/blast-view.js no longer imports ./draco.js');
+await mkdir(join(dir, 'draco'), { recursive: true });
+for (const f of DRACO_FILES) await copyFile(join('www', f), join(dir, f));
 const types = await readFile('www/blast-view.d.ts', 'utf8');
 if (!types.includes("'./pkg/blastfield.js'")) throw new Error('www/blast-view.d.ts no longer imports ./pkg/blastfield.js');
 await writeFile(join(dir, 'blast-view.d.ts'), types.replaceAll("'./pkg/blastfield.js'", "'./blastfield.js'"));
@@ -28,7 +35,7 @@ pkg.license = 'MIT OR Apache-2.0';
 pkg.type = 'module';
 pkg.module = 'blastfield.js';
 pkg.types = 'blastfield.d.ts';
-pkg.files = [...new Set([...(pkg.files || []), 'blastfield.js', 'blastfield_bg.wasm', 'blastfield.d.ts', 'blastfield_bg.wasm.d.ts', 'blast-view.js', 'blast-view.d.ts', 'README.md', ...WEBGPU_FILES.map((f) => `webgpu/${f}`)])];
+pkg.files = [...new Set([...(pkg.files || []), 'blastfield.js', 'blastfield_bg.wasm', 'blastfield.d.ts', 'blastfield_bg.wasm.d.ts', 'blast-view.js', 'blast-view.d.ts', 'README.md', ...WEBGPU_FILES.map((f) => `webgpu/${f}`), ...DRACO_FILES])];
 pkg.exports = {
   '.': { types: './blastfield.d.ts', default: './blastfield.js' },
   './blast-view.js': { types: './blast-view.d.ts', default: './blast-view.js' },

@@ -25,7 +25,8 @@ struct Globals {
 
 @group(0) @binding(0) var<uniform> globals: Globals;
 @group(0) @binding(1) var transforms: texture_2d<f32>;
-@group(0) @binding(2) var base_color: texture_2d<f32>;
+// One layer per base-colour image of the model (materials pick theirs by the vertex flags).
+@group(0) @binding(2) var base_color: texture_2d_array<f32>;
 @group(0) @binding(3) var base_sampler: sampler;
 @group(0) @binding(4) var field_slice: texture_2d<f32>;
 
@@ -60,7 +61,8 @@ struct VertexIn {
     @location(3) color: vec4<f32>,
     @location(4) crack: vec3<f32>,
     @location(5) fragment: u32,
-    // bits 0-1: surface kind (0 outer, 1 inner, 2 side); bit 2: uses the base texture.
+    // bits 0-1: surface kind (0 outer, 1 inner, 2 side); bit 2: textured; bits 8-15: the
+    // base-colour layer.
     @location(6) flags: u32,
 };
 
@@ -124,7 +126,7 @@ fn shade(base: vec3<f32>, n_in: vec3<f32>, world: vec3<f32>, front: bool) -> vec
 @fragment
 fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
     let kind = in.flags & 3u;
-    let tex = textureSample(base_color, base_sampler, in.uv);
+    let tex = textureSample(base_color, base_sampler, in.uv, (in.flags >> 8u) & 255u);
     var base = in.color.rgb;
     if ((in.flags & 4u) != 0u) {
         base = base * tex.rgb;

@@ -69,7 +69,7 @@ impl Rig {
         )
         .unwrap();
         let mut renderer = Renderer::new(&device, &queue, OFFSCREEN_FORMAT, 1);
-        renderer.set_model(&scene.fractured, None);
+        renderer.set_model(&scene.fractured, &[]);
         let empty = Renderer::new(&device, &queue, OFFSCREEN_FORMAT, 1);
         let target = Offscreen::new(&device, W, H);
         let view = View {
@@ -255,7 +255,7 @@ type Change = dyn Fn(&mut Rig, &mut View, &mut (u32, u32));
 fn a_frame_is_skipped_only_when_its_picture_would_not_change() {
     let mut rig = Rig::new();
     let mut reference = Renderer::new(&rig.device, &rig.queue, OFFSCREEN_FORMAT, 1);
-    reference.set_model(&rig.scene.fractured, None);
+    reference.set_model(&rig.scene.fractured, &[]);
     // The canvas at each size it takes, and a target for the full draw beside it.
     let canvases = [(W, H), (W / 2, H)].map(|(w, h)| {
         (
@@ -311,7 +311,7 @@ fn a_frame_is_skipped_only_when_its_picture_would_not_change() {
         );
     }
     // A new model (or texture) is drawn even when nothing else changed; so is a reset.
-    rig.renderer.set_model(&rig.scene.fractured, None);
+    rig.renderer.set_model(&rig.scene.fractured, &[]);
     assert!(frame(&mut rig, &view, size), "a new model: not drawn");
     rig.scene.sim.reset();
     assert!(frame(&mut rig, &view, size), "a reset: not drawn");
@@ -325,4 +325,85 @@ fn write_ppm(path: &str, rgba: &[u8]) {
         out.extend_from_slice(&px[..3]);
     }
     std::fs::write(path, out).unwrap();
+}
+
+/// Each material draws its own base-colour image: the teapot's triangles left of its axis
+/// use a red image, those right of it a blue one (layers of one array texture), and a
+/// material whose layer has no image yet keeps its base colour.
+#[test]
+fn every_material_draws_its_own_texture() {
+    use blastfield::model::Material;
+    let (device, queue, _) = device();
+    let mut mesh = teapot_default();
+    let white = |name: &str| Material {
+        name: name.to_owned(),
+        base_color: glam::Vec4::ONE,
+        base_color_texture: None,
+        double_sided: true,
+    };
+    mesh.materials = vec![white("left"), white("right")];
+    mesh.triangle_material = mesh
+        .triangles
+        .iter()
+        .map(|t| u32::from(t.iter().map(|&i| mesh.positions[i as usize].x).sum::<f32>() > 0.0))
+        .collect();
+    let scene = Scene::new(&mesh, &FractureParams::default(), &Settings::default(), &[]).unwrap();
+    let view = View {
+        camera: OrbitCamera::framing(scene.bounds.center(), scene.bounds.radius()),
+        show_ground: false,
+        crack_width: 0.0,
+        ..View::default()
+    };
+    let target = Offscreen::new(&device, W, H);
+    let mut renderer = Renderer::new(&device, &queue, OFFSCREEN_FORMAT, 1);
+    let layers = [Some(0), Some(1)];
+    let solid = |rgb: [u8; 3]| [rgb[0], rgb[1], rgb[2], 255].repeat(4 * 4);
+    // Red-, blue- and grey-dominated pixels of a frame.
+    let hues = |renderer: &mut Renderer| {
+        let px = render(renderer, &scene, &view, &target, &device, &queue);
+        let mut counts = [0usize; 3];
+        for p in px.chunks_exact(4) {
+            let (r, b) = (i32::from(p[0]), i32::from(p[2]));
+            if r > b + 40 {
+                counts[0] += 1;
+            } else if b > r + 40 {
+                counts[1] += 1;
+            } else {
+                counts[2] += 1;
+            }
+        }
+        (counts, px)
+    };
+
+    renderer.set_model(&scene.fractured, &layers);
+    let (plain, _) = hues(&mut renderer);
+    assert!(
+        !renderer.set_texture_layer((2, 2), (4, 4), &solid([255, 0, 0])),
+        "a layer beyond the count"
+    );
+    assert!(
+        !renderer.set_texture_layer((2, 0), (4, 4), &[0; 12]),
+        "data of the wrong length"
+    );
+    assert!(renderer.set_texture_layer((2, 0), (4, 4), &solid([230, 20, 20])));
+    renderer.set_model(&scene.fractured, &layers);
+    let (half, _) = hues(&mut renderer);
+    assert!(renderer.set_texture_layer((2, 1), (4, 4), &solid([20, 20, 230])));
+    renderer.set_model(&scene.fractured, &layers);
+    let (both, picture) = hues(&mut renderer);
+    std::fs::create_dir_all("target/artifacts").unwrap();
+    write_ppm("target/artifacts/render_textures.ppm", &picture);
+    println!("red/blue/other pixels: plain {plain:?}, red only {half:?}, both {both:?}");
+    assert_eq!(
+        [plain[0], plain[1]],
+        [0, 0],
+        "no image yet: the base colour"
+    );
+    assert!(half[0] > 500 && half[1] == 0, "{half:?}");
+    assert!(both[0] > 500 && both[1] > 500, "{both:?}");
+    // A new model drops the images: the base colour again.
+    renderer.clear_base_texture();
+    renderer.set_model(&scene.fractured, &layers);
+    let (cleared, _) = hues(&mut renderer);
+    assert_eq!([cleared[0], cleared[1]], [0, 0], "{cleared:?}");
 }

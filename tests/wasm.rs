@@ -105,7 +105,7 @@ async fn render_teapot(backend: wgpu::Backends) -> (String, f32) {
     };
     let target = Offscreen::new(&device, 96, 72);
     let mut renderer = Renderer::new(&device, &queue, OFFSCREEN_FORMAT, 1);
-    renderer.set_model(&scene.fractured, None);
+    renderer.set_model(&scene.fractured, &[]);
     renderer.update(&scene.sim, false);
     renderer.render(&target.view, 96, 72, &scene.sim, &view);
     let px = target.read_rgba(&device, &queue).await.expect("read back");

@@ -13,6 +13,9 @@ export interface BlastViewModelInfo {
   warnings: string[];
   /** The model has a base-colour image (the element decodes it). */
   texture: boolean;
+  /** How many base-colour images its materials are drawn with (one per textured material,
+   *  shared where materials share an image). */
+  textures: number;
 }
 
 /** `stats`: a snapshot of the running view. */
@@ -102,6 +105,10 @@ export declare class BlastViewElement extends HTMLElement {
    *  (the browser did not restore the WebGL context, or no new one could be had); a pointer or
    *  key press on the view tries at once. */
   static gpuRetryMs: number;
+  /** The folder (URL) holding the Draco decoder's files (draco_decoder.js and
+   *  draco_decoder.wasm), fetched only for a file that uses KHR_draco_mesh_compression; null
+   *  (default): the draco/ folder beside the widget's module. */
+  static dracoDecoderUrl: string | null;
   /** A fresh wasm module instance and every <blast-view> on the page rebuilt from its
    *  attributes and the model it last loaded (what a panic does by itself). Resolves to true
    *  when every view is loaded again. */

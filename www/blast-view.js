@@ -75,7 +75,8 @@
 //   (parameter_table(): name, unit, min, max, doc, default, range, exponent), unitNames.
 //   Static: BlastViewElement.live (views alive, for leak checks); BlastViewElement.gpuRetryMs
 //   (3000: how long a view whose GPU context is lost waits before it tries again by itself,
-//   when the browser has not restored it or no new one could be had).
+//   when the browser has not restored it or no new one could be had); BlastViewElement.
+//   dracoDecoderUrl (null: the folder draco/ beside this module; see Draco below).
 // Static methods:
 //   BlastViewElement.restart()  a fresh wasm instance and every widget rebuilt (what a panic
 //                              does by itself) → Promise of true when all are loaded again.
@@ -113,6 +114,11 @@
 // starts, with detail.backend: blast-view:wasm (its build instantiated), blast-view:context (its
 // GPU context made: adapter, device, pipelines), blast-view:cut (the teapot built and cut),
 // blast-view:first-frame (the first frame drawn).
+// Draco (KHR_draco_mesh_compression): a file that declares it is decoded in the page first
+// (draco.js, with Google's decoder from the draco3d package: draco/draco_decoder.js and .wasm),
+// and the loader gets plain accessors. Both are fetched only for such a file, once per page;
+// BlastViewElement.dracoDecoderUrl points at another folder holding the two decoder files. A
+// file that cannot be decoded fails its load as any other (error event), and the model stays.
 // Two builds of one source (`make web`): ./pkg-webgpu draws with WebGPU only and is about a
 // third of the download; ./pkg adds wgpu's WebGL2 back end. A view takes the first when it
 // draws with WebGPU (backend "webgpu", or "auto" where navigator.gpu yields an adapter) and the
@@ -261,6 +267,9 @@ export class BlastViewElement extends HTMLElement {
    *  did not restore the WebGL context, or no new context could be had); a pointer or key
    *  press on the view tries at once. */
   static gpuRetryMs = 3000;
+  /** The folder (URL) the Draco decoder's files are fetched from, for files that use
+   *  KHR_draco_mesh_compression; null: ./draco/ beside the module. */
+  static dracoDecoderUrl = null;
 
   /** Re-instantiates the wasm module and rebuilds every <blast-view> on the page from its
    *  attributes and the model it last loaded (what a panic does by itself; also after repeated
@@ -483,7 +492,7 @@ export class BlastViewElement extends HTMLElement {
     try {
       if (!this._view) throw new Error('the widget is not connected');
       const generation = this._generation;
-      const file = await readSource(source, this._wasm);
+      const file = await withDracoDecoded(await readSource(source, this._wasm), this._wasm);
       return await this._install(file, generation, { src: typeof source === 'string' && source !== '' ? source : null });
     } catch (e) {
       this._fail(e);
@@ -866,24 +875,40 @@ export class BlastViewElement extends HTMLElement {
     this.setAttribute('aria-label', alt ?? DEFAULT_ALT);
   }
 
-  /** Decodes the model's base-colour image and hands it to the view; a problem → its text. */
+  /** Decodes the model's base-colour images (one per textured material), scales them to the
+   *  one layer size the view asks for, and hands them over; problems → one text, or null. */
   async _applyTexture(view) {
     if (view.gpu_lost()) return null; // handed over when the view has a GPU context again
-    try {
-      const bitmap = await createImageBitmap(new Blob([view.texture_bytes()], { type: view.texture_mime() }));
-      const c = new OffscreenCanvas(bitmap.width, bitmap.height);
-      const g = c.getContext('2d');
-      g.drawImage(bitmap, 0, 0);
-      bitmap.close();
-      const img = g.getImageData(0, 0, c.width, c.height);
-      if (this._view !== view || view.gpu_lost()) return null;
-      if (!view.set_texture(img.width, img.height, new Uint8Array(img.data.buffer))) {
-        return `the model's texture (${img.width}×${img.height}) is too large for this GPU; drawn without it`;
+    const count = view.texture_count();
+    const decoded = await Promise.all(Array.from({ length: count }, async (_, i) => {
+      try {
+        return await createImageBitmap(new Blob([view.texture_bytes(i)], { type: view.texture_mime(i) }));
+      } catch (e) {
+        return new Error(`image ${i + 1} of ${count} could not be decoded (${message(e)})`);
       }
-      return null;
-    } catch (e) {
-      return `the model's texture could not be decoded (${message(e)}); drawn without it`;
+    }));
+    const bitmaps = decoded.filter((b) => !(b instanceof Error));
+    const problems = decoded.filter((b) => b instanceof Error).map((e) => e.message);
+    try {
+      if (this._view !== view || view.gpu_lost()) return null;
+      const [w, h] = view.texture_layer_size(bitmaps.flatMap((b) => [b.width, b.height]));
+      const c = new OffscreenCanvas(w, h);
+      const g = c.getContext('2d', { willReadFrequently: true });
+      for (const [i, b] of decoded.entries()) {
+        if (b instanceof Error) continue;
+        g.clearRect(0, 0, w, h);
+        g.drawImage(b, 0, 0, w, h);
+        const img = g.getImageData(0, 0, w, h);
+        if (this._view !== view || view.gpu_lost()) return null;
+        if (!view.set_texture(i, w, h, new Uint8Array(img.data.buffer))) {
+          problems.push(`image ${i + 1} of ${count} (${b.width}×${b.height}, as ${w}×${h}) is too large for this GPU`);
+        }
+      }
+    } finally {
+      for (const b of bitmaps) b.close();
     }
+    if (problems.length === 0) return null;
+    return `the model's texture ${problems.join('; ')}; ${problems.length === 1 ? 'its material is' : 'their materials are'} drawn without it`;
   }
 
   _cut() {
@@ -1016,6 +1041,37 @@ async function readSource(source, wasm) {
   if (typeof Blob !== 'undefined' && source instanceof Blob) return { name: 'model.glb', bytes: new Uint8Array(await source.arrayBuffer()), names: [], extra: [] };
   const bytes = source instanceof Uint8Array ? source : new Uint8Array(source.buffer ?? source);
   return { name: 'model.glb', bytes, names: [], extra: [] };
+}
+
+/** `file` (as readSource() reads it) with its Draco-compressed meshes decoded, for a file that
+ *  declares KHR_draco_mesh_compression: the loader refuses those, so draco.js turns them into
+ *  plain accessors first. draco.js and the decoder are fetched only then, never for other files. */
+async function withDracoDecoded(file, wasm) {
+  if (!file || !declaresDraco(file.bytes)) return file;
+  const url = new URL('./draco.js', import.meta.url).href;
+  let draco;
+  try {
+    draco = await import('./draco.js');
+  } catch (e) {
+    throw new Error(`the Draco decoder could not be loaded from ${url}: ${message(e)}`);
+  }
+  return draco.decodeDraco(file, wasm, BlastViewElement.dracoDecoderUrl ?? undefined);
+}
+
+/** Whether the file's extensionsUsed or extensionsRequired names KHR_draco_mesh_compression.
+ *  Cheap: only the JSON (a .glb's JSON chunk) is read, and parsed only if it holds the name. A
+ *  file that cannot be read so is left to the loader, which says what is wrong with it. */
+function declaresDraco(bytes) {
+  try {
+    const data = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+    const glb = bytes.byteLength >= 20 && data.getUint32(0, true) === 0x46546c67; // "glTF"
+    const text = new TextDecoder().decode(glb ? bytes.subarray(20, 20 + data.getUint32(12, true)) : bytes);
+    if (!text.includes('KHR_draco_mesh_compression')) return false;
+    const json = JSON.parse(text);
+    return ['extensionsUsed', 'extensionsRequired'].some((k) => Array.isArray(json[k]) && json[k].includes('KHR_draco_mesh_compression'));
+  } catch {
+    return false;
+  }
 }
 
 /** A model from a URL; for a .gltf, the files it refers to too (the loader's own list of

@@ -1,6 +1,6 @@
 //! What the shaders read besides the vertices: the globals uniform, the fragment-transform
-//! texture, the base-colour texture and its sampler, the field slice; and the bind group that
-//! ties them to the layout.
+//! texture, the base-colour images (one layer of an array texture per textured material) and
+//! their sampler, the field slice; and the bind group that ties them to the layout.
 
 use super::uploads::{GlobalsRaw, TRANSFORM_TEX_WIDTH};
 use super::{MAX_SLICE, TRANSFORMS_PER_ROW};
@@ -12,16 +12,18 @@ pub(super) struct Bindings {
     pub transforms: wgpu::Texture,
     /// Fragments the transform texture has room for (whole rows).
     pub transform_capacity: u32,
+    /// The base-colour images, one layer each, all of one size (the layer count is at least
+    /// [`array_layers`] of the images held).
     pub base_texture: wgpu::Texture,
-    /// Whether `base_texture` is a model's image (else one white texel).
-    pub has_texture: bool,
+    /// Per image layer of `base_texture`: whether it holds the model's image yet.
+    pub layers_ready: Vec<bool>,
     pub slice_texture: wgpu::Texture,
     pub group: wgpu::BindGroup,
 }
 
 impl Bindings {
-    /// Resources for one row of fragments, a white base texture and an empty slice.
-    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, layout: &wgpu::BindGroupLayout) -> Self {
+    /// Resources for one row of fragments, no base-colour image and an empty slice.
+    pub fn new(device: &wgpu::Device, layout: &wgpu::BindGroupLayout) -> Self {
         let globals = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("blastfield globals"),
             size: std::mem::size_of::<GlobalsRaw>() as u64,
@@ -37,7 +39,7 @@ impl Bindings {
             ..Default::default()
         });
         let transforms = transform_texture(device, 1);
-        let base_texture = rgba_texture(device, queue, 1, 1, &[255; 4]);
+        let base_texture = layer_texture(device, 1, 1, 0);
         let slice_texture = slice_texture(device);
         let group = bind_group(
             device,
@@ -52,7 +54,7 @@ impl Bindings {
             transforms,
             transform_capacity: TRANSFORMS_PER_ROW,
             base_texture,
-            has_texture: false,
+            layers_ready: Vec::new(),
             slice_texture,
             group,
         }
@@ -70,16 +72,61 @@ impl Bindings {
         true
     }
 
-    /// Replaces the base-colour texture (`None`: one white texel).
-    pub fn set_base(
+    /// Whether any layer holds an image.
+    pub fn has_texture(&self) -> bool {
+        self.layers_ready.contains(&true)
+    }
+
+    /// Writes `rgba` (`width × height` RGBA8) into layer `layer` of `layers`; the texture is
+    /// made again, every layer empty, when its size or layer count differs. True when the
+    /// texture was made again (the bind group must follow).
+    pub fn set_layer(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        image: Option<(u32, u32, &[u8])>,
-    ) {
-        let (w, h, rgba) = image.unwrap_or((1, 1, &[255; 4]));
-        self.base_texture = rgba_texture(device, queue, w, h, rgba);
-        self.has_texture = image.is_some();
+        (layers, layer): (u32, u32),
+        (width, height): (u32, u32),
+        rgba: &[u8],
+    ) -> bool {
+        let size = self.base_texture.size();
+        let remade = size.width != width
+            || size.height != height
+            || self.layers_ready.len() != layers as usize;
+        if remade {
+            self.base_texture = layer_texture(device, width, height, layers);
+            self.layers_ready = vec![false; layers as usize];
+        }
+        queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture: &self.base_texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d {
+                    x: 0,
+                    y: 0,
+                    z: layer,
+                },
+                aspect: wgpu::TextureAspect::All,
+            },
+            rgba,
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(width * 4),
+                rows_per_image: Some(height),
+            },
+            wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+        );
+        self.layers_ready[layer as usize] = true;
+        remade
+    }
+
+    /// Drops every base-colour image.
+    pub fn clear_layers(&mut self, device: &wgpu::Device) {
+        self.base_texture = layer_texture(device, 1, 1, 0);
+        self.layers_ready.clear();
     }
 
     /// Rebuilds the bind group after a texture changed.
@@ -128,44 +175,34 @@ fn slice_texture(device: &wgpu::Device) -> wgpu::Texture {
     })
 }
 
-fn rgba_texture(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    width: u32,
-    height: u32,
-    rgba: &[u8],
-) -> wgpu::Texture {
-    let size = wgpu::Extent3d {
-        width,
-        height,
-        depth_or_array_layers: 1,
-    };
-    let texture = device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("blastfield base colour"),
-        size,
+/// Layers an array texture for `images` images gets: at least two, and never a multiple of
+/// six, because the GL back end makes a one-layer texture a `TEXTURE_2D` and a square one
+/// with 6·k layers a cube map, neither of which binds as the shader's `texture_2d_array`.
+pub(super) fn array_layers(images: u32) -> u32 {
+    let n = images.max(2);
+    if n.is_multiple_of(6) {
+        n + 1
+    } else {
+        n
+    }
+}
+
+/// An sRGB array texture for `images` base-colour images of `width × height`.
+fn layer_texture(device: &wgpu::Device, width: u32, height: u32, images: u32) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("blastfield base colours"),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: array_layers(images),
+        },
         mip_level_count: 1,
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
         format: wgpu::TextureFormat::Rgba8UnormSrgb,
         usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
         view_formats: &[],
-    });
-    queue.write_texture(
-        wgpu::TexelCopyTextureInfo {
-            texture: &texture,
-            mip_level: 0,
-            origin: wgpu::Origin3d::ZERO,
-            aspect: wgpu::TextureAspect::All,
-        },
-        rgba,
-        wgpu::TexelCopyBufferLayout {
-            offset: 0,
-            bytes_per_row: Some(width * 4),
-            rows_per_image: Some(height),
-        },
-        size,
-    );
-    texture
+    })
 }
 
 /// Bindings 0–4: globals, transforms, base colour, sampler, slice.
@@ -177,6 +214,10 @@ fn bind_group(
     sampler: &wgpu::Sampler,
 ) -> wgpu::BindGroup {
     let view = |t: &wgpu::Texture| t.create_view(&Default::default());
+    let layers = base.create_view(&wgpu::TextureViewDescriptor {
+        dimension: Some(wgpu::TextureViewDimension::D2Array),
+        ..Default::default()
+    });
     device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("blastfield globals"),
         layout,
@@ -191,7 +232,7 @@ fn bind_group(
             },
             wgpu::BindGroupEntry {
                 binding: 2,
-                resource: wgpu::BindingResource::TextureView(&view(base)),
+                resource: wgpu::BindingResource::TextureView(&layers),
             },
             wgpu::BindGroupEntry {
                 binding: 3,

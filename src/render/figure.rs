@@ -68,7 +68,7 @@ pub async fn figure(
     let (adapter, device, queue) = headless_device().await?;
     let samples = sample_count_for(&adapter, OFFSCREEN_FORMAT);
     let mut renderer = Renderer::new(&device, &queue, OFFSCREEN_FORMAT, samples);
-    renderer.set_model(&scene.fractured, None);
+    renderer.set_model(&scene.fractured, &[]);
     let target = Offscreen::new(&device, panel_width, panel_height);
     let view = View::start(scene, panel_width as f32 / panel_height.max(1) as f32);
     const GAP: u32 = 2;

@@ -56,7 +56,7 @@ pub struct VertexRaw {
     pub color: [u8; 4],
     pub crack: [f32; 3],
     pub fragment: u32,
-    /// Bits 0–1: surface kind; bit 2: uses the base texture.
+    /// Bits 0–1: surface kind; bit 2: textured; bits 8–15: the base-colour layer.
     pub flags: u32,
 }
 
@@ -68,10 +68,14 @@ impl VertexRaw {
     ];
 }
 
+/// Most base-colour images a model draws with (layers of the array texture; the vertex flags
+/// hold eight bits of layer, and every browser allows 256 layers).
+pub const MAX_TEXTURE_LAYERS: u32 = crate::session::MAX_TEXTURES as u32;
+
 /// Vertex `i` of a fractured model as the GPU reads it. Material base colours are multiplied
-/// into the vertex colours; `textured_material` (if any) is the one material whose base
-/// texture the renderer binds.
-fn vertex(model: &Fractured, textured_material: Option<u32>, i: usize) -> VertexRaw {
+/// into the vertex colours; `layers[m]` is the base-colour layer material `m` samples, where
+/// it has one that holds its image.
+fn vertex(model: &Fractured, layers: &[Option<u32>], i: usize) -> VertexRaw {
     let r = &model.render;
     let m = r.material[i] as usize;
     let factor = model
@@ -84,7 +88,11 @@ fn vertex(model: &Fractured, textured_material: Option<u32>, i: usize) -> Vertex
         SurfaceKind::Inner => 1,
         SurfaceKind::Side => 2,
     };
-    let textured = textured_material == Some(r.material[i]) && r.kind[i] == SurfaceKind::Outer;
+    let layer = layers
+        .get(m)
+        .copied()
+        .flatten()
+        .filter(|_| r.kind[i] == SurfaceKind::Outer);
     VertexRaw {
         position: r.positions[i].to_array(),
         normal: r.normals[i].to_array(),
@@ -92,7 +100,7 @@ fn vertex(model: &Fractured, textured_material: Option<u32>, i: usize) -> Vertex
         color: [c.x as u8, c.y as u8, c.z as u8, c.w as u8],
         crack: r.crack[i].to_array(),
         fragment: r.fragment[i],
-        flags: kind | if textured { 4 } else { 0 },
+        flags: kind | layer.map_or(0, |l| 4 | (l << 8)),
     }
 }
 
@@ -148,7 +156,7 @@ impl Renderer {
         sample_count: u32,
     ) -> Self {
         let pipelines = Pipelines::new(device, format, sample_count);
-        let bindings = Bindings::new(device, queue, &pipelines.layout);
+        let bindings = Bindings::new(device, &pipelines.layout);
         Self {
             device: device.clone(),
             queue: queue.clone(),
@@ -174,14 +182,20 @@ impl Renderer {
     }
 
     /// Uploads a fractured model: one vertex buffer, one index buffer, and room for its
-    /// fragments' transforms. Replaces the previous model.
-    pub fn set_model(&mut self, model: &Fractured, textured_material: Option<u32>) {
+    /// fragments' transforms. Replaces the previous model. `material_layers[m]` is the
+    /// base-colour layer ([`Renderer::set_texture_layer`]) of material `m`, if it has one;
+    /// materials whose layer holds no image yet are drawn with their base colour.
+    pub fn set_model(&mut self, model: &Fractured, material_layers: &[Option<u32>]) {
         self.drawn = None;
         self.rest_bounds = Aabb::of_points(&model.render.positions);
-        let textured = textured_material.filter(|_| self.bindings.has_texture);
+        let ready = &self.bindings.layers_ready;
+        let layers: Vec<Option<u32>> = material_layers
+            .iter()
+            .map(|l| l.filter(|&l| ready.get(l as usize) == Some(&true)))
+            .collect();
         self.model = None; // the old buffers go before the new ones are made
         self.model = Some(Model {
-            vertices: self.vertex_buffer(model, textured),
+            vertices: self.vertex_buffer(model, &layers),
             indices: buffer_init(
                 &self.device,
                 "blastfield fragment indices",
@@ -202,7 +216,7 @@ impl Renderer {
     /// The model's vertices in a vertex buffer, converted and written a slice at a time: a
     /// million-triangle cut has 1.5 M vertices (87 MB), which a whole converted copy (and the
     /// mapped copy `create_buffer_init` makes of it) would double in the wasm heap for good.
-    fn vertex_buffer(&self, model: &Fractured, textured: Option<u32>) -> wgpu::Buffer {
+    fn vertex_buffer(&self, model: &Fractured, layers: &[Option<u32>]) -> wgpu::Buffer {
         const CHUNK: usize = 1 << 15;
         let n = model.render.positions.len();
         let size = std::mem::size_of::<VertexRaw>();
@@ -215,37 +229,54 @@ impl Renderer {
         let mut chunk = Vec::with_capacity(CHUNK.min(n));
         for start in (0..n).step_by(CHUNK) {
             chunk.clear();
-            chunk.extend((start..(start + CHUNK).min(n)).map(|i| vertex(model, textured, i)));
+            chunk.extend((start..(start + CHUNK).min(n)).map(|i| vertex(model, layers, i)));
             self.queue
                 .write_buffer(&buffer, (start * size) as u64, bytemuck::cast_slice(&chunk));
         }
         buffer
     }
 
-    /// Sets the base-colour texture from decoded RGBA8 pixels (sRGB-encoded, as in glTF).
-    /// Returns false (and keeps the previous one) when the size is zero, too large for the
-    /// device, or the data has the wrong length.
-    pub fn set_base_texture(&mut self, width: u32, height: u32, rgba: &[u8]) -> bool {
-        let max = self.device.limits().max_texture_dimension_2d;
+    /// Sets base-colour image `layer` of `layers` from decoded RGBA8 pixels (sRGB-encoded,
+    /// as in glTF). Every layer has one size, `width × height`: a call with another size or
+    /// layer count starts the set again, every other layer empty. [`Renderer::set_model`]
+    /// then draws the materials of the layers set. Returns false (and keeps what it had)
+    /// when the size is zero or too large for the device, the layer is out of range
+    /// (at most [`MAX_TEXTURE_LAYERS`]), or the data has the wrong length.
+    pub fn set_texture_layer(
+        &mut self,
+        (layers, layer): (u32, u32),
+        (width, height): (u32, u32),
+        rgba: &[u8],
+    ) -> bool {
+        let limits = self.device.limits();
+        let max = limits.max_texture_dimension_2d;
+        let max_layers = MAX_TEXTURE_LAYERS.min(limits.max_texture_array_layers);
         if width == 0
             || height == 0
             || width > max
             || height > max
-            || rgba.len() != (width * height * 4) as usize
+            || layer >= layers
+            || bindings::array_layers(layers) > max_layers.max(2)
+            || rgba.len() as u64 != u64::from(width) * u64::from(height) * 4
         {
             return false;
         }
         self.drawn = None;
-        self.bindings
-            .set_base(&self.device, &self.queue, Some((width, height, rgba)));
+        self.bindings.set_layer(
+            &self.device,
+            &self.queue,
+            (layers, layer),
+            (width, height),
+            rgba,
+        );
         self.bindings.rebind(&self.device, &self.pipelines.layout);
         true
     }
 
-    /// Drops the base-colour texture.
+    /// Drops every base-colour image.
     pub fn clear_base_texture(&mut self) {
         self.drawn = None;
-        self.bindings.set_base(&self.device, &self.queue, None);
+        self.bindings.clear_layers(&self.device);
         self.bindings.rebind(&self.device, &self.pipelines.layout);
     }
 
@@ -309,7 +340,7 @@ impl Renderer {
     fn inputs(&self, size: (u32, u32)) -> FrameInputs {
         FrameInputs {
             aspect: size.0 as f32 / size.1 as f32,
-            has_texture: self.bindings.has_texture,
+            has_texture: self.bindings.has_texture(),
             slice: (self.slice.scale, self.slice.n),
             srgb_target: self.format.is_srgb(),
         }

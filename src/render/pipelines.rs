@@ -142,14 +142,14 @@ impl Common<'_> {
 }
 
 /// Group 0 of `shaders/mesh.wgsl`: 0 the globals, 1 the fragment transforms, 2 the base
-/// colour, 3 its sampler, 4 the field slice.
+/// colours (one layer per image), 3 their sampler, 4 the field slice.
 fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
-    let texture = |binding, filterable| wgpu::BindGroupLayoutEntry {
+    let texture = |binding, filterable, view_dimension| wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
         ty: wgpu::BindingType::Texture {
             sample_type: wgpu::TextureSampleType::Float { filterable },
-            view_dimension: wgpu::TextureViewDimension::D2,
+            view_dimension,
             multisampled: false,
         },
         count: None,
@@ -167,15 +167,15 @@ fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
                 },
                 count: None,
             },
-            texture(1, false),
-            texture(2, true),
+            texture(1, false, wgpu::TextureViewDimension::D2),
+            texture(2, true, wgpu::TextureViewDimension::D2Array),
             wgpu::BindGroupLayoutEntry {
                 binding: 3,
                 visibility: wgpu::ShaderStages::FRAGMENT,
                 ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
                 count: None,
             },
-            texture(4, false),
+            texture(4, false, wgpu::TextureViewDimension::D2),
         ],
     })
 }

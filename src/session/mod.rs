@@ -38,7 +38,9 @@ use std::fmt;
 
 use glam::Vec3;
 
-pub use model::{BaseTexture, Model, MAX_FILE_BYTES};
+pub use model::{
+    texture_layer_size, BaseTextures, Model, MAX_FILE_BYTES, MAX_TEXTURES, TEXTURE_BUDGET_BYTES,
+};
 pub use offload::{run_cut, CutRequest, CutResult, Source};
 pub use pick::{pick, Hit};
 pub use stats::{ModelInfo, Stats};
@@ -584,9 +586,10 @@ impl Session {
         self.revision
     }
 
-    /// The material whose base texture the renderer binds, if any.
-    pub fn textured_material(&self) -> Option<u32> {
-        self.model.texture.as_ref().map(|t| t.material)
+    /// Per material: its base-colour layer (an index into the model's
+    /// [`BaseTextures::images`]), if it has one.
+    pub fn material_layers(&self) -> &[Option<u32>] {
+        &self.model.textures.material_layers
     }
 
     /// The clock's time (ms).
@@ -631,7 +634,8 @@ impl Session {
             fragments: self.scene.fractured.fragments.len() as u32,
             requested: r.requested,
             islands: r.islands,
-            texture: self.model.texture.is_some(),
+            texture: !self.model.textures.is_empty(),
+            textures: self.model.textures.images.len() as u32,
             warnings: self.model.warnings.clone(),
         }
     }

@@ -65,6 +65,8 @@ pub struct ModelInfo {
     pub islands: u32,
     /// Whether the model has a base-colour image to decode and hand back.
     pub texture: bool,
+    /// How many base-colour images its materials are drawn with.
+    pub textures: u32,
     /// What the loader ignored or repaired.
     pub warnings: Vec<String>,
 }

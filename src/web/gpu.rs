@@ -26,6 +26,9 @@ pub struct Gpu {
     lost: Arc<AtomicBool>,
     /// What the renderer holds of the session.
     uploaded: Option<Revision>,
+    /// A base-colour layer arrived since the mesh was uploaded: the next frame uploads it
+    /// again, so that the layer's materials sample it (once for all layers handed over).
+    layers_changed: bool,
     /// Frames drawn (not counting those skipped because nothing changed).
     pub frames_drawn: u64,
 }
@@ -93,6 +96,7 @@ impl Gpu {
             max_dim,
             lost,
             uploaded: None,
+            layers_changed: false,
             frames_drawn: 0,
         })
     }
@@ -132,28 +136,40 @@ impl Gpu {
     }
 
     /// Brings the renderer up to date with `session`'s model and cut: a new model drops the
-    /// base texture, a new cut re-uploads the mesh.
+    /// base-colour images, a new cut or a new image re-uploads the mesh.
     pub fn sync(&mut self, session: &Session) {
         let now = session.revision();
         let before = self.uploaded.replace(now);
         if before.is_some_and(|b| b.model != now.model) {
             self.renderer.clear_base_texture();
         }
-        if before != Some(now) {
+        if before != Some(now) || std::mem::take(&mut self.layers_changed) {
             self.renderer
-                .set_model(session.fractured(), session.textured_material());
+                .set_model(session.fractured(), session.material_layers());
         }
     }
 
-    /// Hands the decoded base-colour image (RGBA8) to the renderer; false when the device
+    /// The largest texture side the device allows.
+    pub fn max_texture_side(&self) -> u32 {
+        self.max_dim
+    }
+
+    /// Hands decoded base-colour image `layer` (RGBA8, `width × height`, the size
+    /// [`crate::session::texture_layer_size`] gave) to the renderer; false when the device
     /// cannot hold it.
-    pub fn set_texture(&mut self, session: &Session, width: u32, height: u32, rgba: &[u8]) -> bool {
+    pub fn set_texture(
+        &mut self,
+        session: &Session,
+        layer: u32,
+        (width, height): (u32, u32),
+        rgba: &[u8],
+    ) -> bool {
         self.sync(session);
-        let ok = self.renderer.set_base_texture(width, height, rgba);
-        if ok {
-            self.renderer
-                .set_model(session.fractured(), session.textured_material());
-        }
+        let layers = session.model().textures.images.len() as u32;
+        let ok = self
+            .renderer
+            .set_texture_layer((layers, layer), (width, height), rgba);
+        self.layers_changed |= ok;
         ok
     }
 

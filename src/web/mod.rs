@@ -23,6 +23,10 @@ use crate::session::{Session, SessionError};
 use crate::sim::{ScaleMode, Units, FIELDS};
 use crate::view::Toggle;
 
+/// The texture side assumed while a view has no GPU (WebGL2 and WebGPU guarantee 2048 and
+/// 8192; the layer size is asked again once there is a device).
+const MAX_TEXTURE_SIDE: u32 = 2048;
+
 /// Installs the panic hook so that a panic, if one ever happens, reaches the console and the
 /// page (through [`last_panic`]) instead of an opaque `unreachable`.
 #[wasm_bindgen(start)]
@@ -86,6 +90,41 @@ pub fn parameter_table() -> JsValue {
 #[wasm_bindgen]
 pub fn gltf_external_uris(bytes: &[u8]) -> Result<Vec<String>, JsValue> {
     crate::model::external_uris(bytes).map_err(err)
+}
+
+/// The bytes of each buffer of a `.glb` or `.gltf` (given as its bytes, with the other files
+/// as `names` / `files`, as for [`BlastView::load_gltf`]), found as the loader finds them:
+/// an array with a `Uint8Array` per buffer, `undefined` where a buffer cannot be had. The
+/// page's Draco decoder reads the compressed data through this, so that it finds files
+/// exactly as the loader does, whatever extensions the file requires.
+///
+/// # Errors
+/// Bytes that are not glTF, with the loader's message.
+#[wasm_bindgen]
+pub fn gltf_buffers(
+    bytes: &[u8],
+    names: Vec<String>,
+    files: js_sys::Array,
+) -> Result<js_sys::Array, JsValue> {
+    let resources = resource_map(names, &files);
+    let buffers = crate::model::buffer_contents(bytes, &resources).map_err(err)?;
+    Ok(buffers
+        .into_iter()
+        .map(|b| {
+            b.map_or(JsValue::UNDEFINED, |b| {
+                js_sys::Uint8Array::from(&b[..]).into()
+            })
+        })
+        .collect())
+}
+
+/// The files the page supplies with a `.gltf`, by name.
+fn resource_map(names: Vec<String>, files: &js_sys::Array) -> HashMap<String, Vec<u8>> {
+    names
+        .into_iter()
+        .zip(files.iter())
+        .map(|(n, f)| (n, js_sys::Uint8Array::new(&f).to_vec()))
+        .collect()
 }
 
 /// The length units a model file may be declared in: `["m", "cm", "mm", "in"]`.
@@ -208,14 +247,14 @@ impl BlastView {
 
     /// Replaces the lost GPU side by `context` and goes on with the same simulation, camera
     /// and parameters; the model is uploaded again at the next frame. Returns whether the
-    /// model has a base-colour image to decode and hand back ([`BlastView::set_texture`]).
+    /// model has base-colour images to decode and hand back ([`BlastView::set_texture`]).
     pub fn restore_gpu(&mut self, context: GpuContext) -> bool {
         let gpu = context.gpu;
         self.session.set_aspect(gpu.aspect());
         self.backend.clone_from(&gpu.backend);
         self.adapter.clone_from(&gpu.adapter);
         self.gpu = Some(gpu);
-        self.session.model().texture.is_some()
+        !self.session.model().textures.is_empty()
     }
 
     /// `"webgpu"` or `"webgl"`.
@@ -247,9 +286,9 @@ impl BlastView {
 
     /// Loads a `.glb` or `.gltf` from `bytes`; `names`/`files` are the other dropped files
     /// (`.bin`, images) a `.gltf` may refer to. The current scene keeps running when this
-    /// fails. Returns `{name, triangles, fragments, warnings, texture}`; `texture` is true when
-    /// the page should decode [`BlastView::texture_bytes`] and hand it to
-    /// [`BlastView::set_texture`].
+    /// fails. Returns `{name, triangles, fragments, warnings, texture, textures}`; `textures`
+    /// images are to be decoded ([`BlastView::texture_bytes`]) and handed back
+    /// ([`BlastView::set_texture`]).
     pub fn load_gltf(
         &mut self,
         name: String,
@@ -257,11 +296,7 @@ impl BlastView {
         names: Vec<String>,
         files: js_sys::Array,
     ) -> Result<JsValue, JsValue> {
-        let resources: HashMap<String, Vec<u8>> = names
-            .into_iter()
-            .zip(files.iter())
-            .map(|(n, f)| (n, js_sys::Uint8Array::new(&f).to_vec()))
-            .collect();
+        let resources = resource_map(names, &files);
         let info = self
             .session
             .load_gltf(&name, bytes, &resources)
@@ -507,24 +542,45 @@ impl BlastView {
         self.session.grid_extent()
     }
 
-    /// The encoded base-colour image of the model (PNG/JPEG), if it has one.
-    pub fn texture_bytes(&self) -> Option<Vec<u8>> {
-        let t = self.session.model().texture.as_ref()?;
-        Some(t.image.bytes.clone())
+    /// How many base-colour images the model's materials are drawn with (0 when none has
+    /// one); the page decodes each and hands it back with [`BlastView::set_texture`].
+    pub fn texture_count(&self) -> u32 {
+        self.session.model().textures.images.len() as u32
     }
 
-    /// The MIME type of [`BlastView::texture_bytes`].
-    pub fn texture_mime(&self) -> Option<String> {
-        let t = self.session.model().texture.as_ref()?;
-        Some(t.image.mime_type.clone())
+    /// Base-colour image `index` of the model, encoded (PNG/JPEG) as the file stores it.
+    pub fn texture_bytes(&self, index: u32) -> Option<Vec<u8>> {
+        let t = self.session.model().textures.images.get(index as usize)?;
+        Some(t.bytes.clone())
     }
 
-    /// Hands over the decoded base-colour image (RGBA8, `width × height`). Returns false
-    /// when the device cannot hold it.
-    pub fn set_texture(&mut self, width: u32, height: u32, rgba: &[u8]) -> bool {
+    /// The MIME type of [`BlastView::texture_bytes`] `index`.
+    pub fn texture_mime(&self, index: u32) -> Option<String> {
+        let t = self.session.model().textures.images.get(index as usize)?;
+        Some(t.mime_type.clone())
+    }
+
+    /// The size, `[width, height]`, every decoded image is to be scaled to before
+    /// [`BlastView::set_texture`], given the decoded sizes as `[w0, h0, w1, h1, …]`: the
+    /// largest of each side within the device's limit, halved until all images together fit
+    /// 64 MiB.
+    pub fn texture_layer_size(&self, sizes: Vec<u32>) -> Vec<u32> {
+        let max_side = self
+            .gpu
+            .as_ref()
+            .map_or(MAX_TEXTURE_SIDE, Gpu::max_texture_side);
+        let sizes: Vec<(u32, u32)> = sizes.chunks_exact(2).map(|s| (s[0], s[1])).collect();
+        let (w, h) = crate::session::texture_layer_size(&sizes, max_side);
+        vec![w, h]
+    }
+
+    /// Hands over decoded base-colour image `index` (RGBA8, `width × height`, the size
+    /// [`BlastView::texture_layer_size`] gave). Returns false when the device cannot hold it
+    /// or the arguments do not fit the model's images.
+    pub fn set_texture(&mut self, index: u32, width: u32, height: u32, rgba: &[u8]) -> bool {
         self.gpu
             .as_mut()
-            .is_some_and(|gpu| gpu.set_texture(&self.session, width, height, rgba))
+            .is_some_and(|gpu| gpu.set_texture(&self.session, index, (width, height), rgba))
     }
 
     /// Bakes the current scene into a `.glb` with one node per fragment and one animation

@@ -116,12 +116,19 @@ export function octahedronGlb(scale = 1) {
       { bufferView: 1, componentType: 5123, count: 24, type: 'SCALAR' },
     ],
   };
-  let js = Buffer.from(JSON.stringify(json));
-  js = Buffer.concat([js, Buffer.alloc((4 - (js.length % 4)) % 4, 0x20)]);
+  return glb(json, bin);
+}
+
+/** `b` padded with `fill` bytes to a multiple of 4. */
+export const pad4 = (b, fill = 0) => Buffer.concat([b, Buffer.alloc((4 - (b.length % 4)) % 4, fill)]);
+
+/** A .glb of a glTF `json` object and its binary chunk `bin` (both padded to 4 bytes). */
+export function glb(json, bin) {
+  const js = pad4(Buffer.from(JSON.stringify(json)), 0x20), b = pad4(bin);
   const header = Buffer.alloc(12), jh = Buffer.alloc(8), bh = Buffer.alloc(8);
-  header.write('glTF', 0); header.writeUInt32LE(2, 4); header.writeUInt32LE(12 + 8 + js.length + 8 + bin.length, 8);
-  jh.writeUInt32LE(js.length, 0); jh.write('JSON', 4); bh.writeUInt32LE(bin.length, 0); bh.write('BIN\0', 4);
-  return Buffer.concat([header, jh, js, bh, bin]);
+  header.write('glTF', 0); header.writeUInt32LE(2, 4); header.writeUInt32LE(12 + 8 + js.length + 8 + b.length, 8);
+  jh.writeUInt32LE(js.length, 0); jh.write('JSON', 4); bh.writeUInt32LE(b.length, 0); bh.write('BIN\0', 4);
+  return Buffer.concat([header, jh, js, bh, b]);
 }
 
 /** A new page at `url` whose console errors and page errors are collected in `problems`. */

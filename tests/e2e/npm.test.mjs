@@ -42,7 +42,7 @@ test('package.json points at the module, the types and the widget', async () => 
   assert.equal(pkg.module, 'blastfield.js');
   assert.equal(pkg.types, 'blastfield.d.ts');
   assert.equal(pkg.license, 'MIT OR Apache-2.0');
-  for (const f of ['blastfield.js', 'blastfield_bg.wasm', 'blastfield.d.ts', 'blast-view.js', 'blast-view.d.ts', 'README.md', 'webgpu/blastfield.js', 'webgpu/blastfield_bg.wasm']) {
+  for (const f of ['blastfield.js', 'blastfield_bg.wasm', 'blastfield.d.ts', 'blast-view.js', 'blast-view.d.ts', 'README.md', 'webgpu/blastfield.js', 'webgpu/blastfield_bg.wasm', 'draco.js', 'draco/draco_decoder.js', 'draco/draco_decoder.wasm']) {
     assert.ok(pkg.files.includes(f), `files lacks ${f}`);
     await readFile(join(dir, f));
   }
@@ -154,7 +154,7 @@ test('blast-view.d.ts declares what the installed element has: attributes, prope
       const prop = a.replace(/-([a-z])/g, (_, c) => c.toUpperCase());
       return [a, prop, prop in el];
     });
-    return { attributes: El.observedAttributes, members, events, reflected, statics: ['live', 'gpuRetryMs', 'observedAttributes'].filter((n) => n in El) };
+    return { attributes: El.observedAttributes, members, events, reflected, statics: ['live', 'gpuRetryMs', 'dracoDecoderUrl', 'observedAttributes'].filter((n) => n in El) };
   });
   await p.close();
   const dts = await readFile(join(scratch, 'node_modules', 'blastfield', 'blast-view.d.ts'), 'utf8');

@@ -5,7 +5,7 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { mkdir, writeFile, access } from 'node:fs/promises';
 import zlib from 'node:zlib';
-import { serve, launch, octahedronGlb, decodePng, changedFraction, openPage, widgetPage } from './browser.mjs';
+import { serve, launch, octahedronGlb, glb, decodePng, changedFraction, openPage, widgetPage } from './browser.mjs';
 
 let srv, ctx;
 before(async () => {
@@ -515,46 +515,95 @@ test('methods and events: frame, detonate, pause / play / step, reset, recut, sp
   await p.close();
 });
 
-/** A 2 × 2 RGBA PNG (red, green / blue, white). */
-function tinyPng() {
+/** A `w × h` RGBA PNG whose pixel (x, y) is `rgba(x, y)`. */
+function png(w, h, rgba) {
   const chunk = (type, body) => {
     const len = Buffer.alloc(4); len.writeUInt32BE(body.length);
     const crc = Buffer.alloc(4); crc.writeUInt32BE(zlib.crc32(Buffer.concat([Buffer.from(type), body])));
     return Buffer.concat([len, Buffer.from(type), body, crc]);
   };
   const ihdr = Buffer.alloc(13);
-  ihdr.writeUInt32BE(2, 0); ihdr.writeUInt32BE(2, 4); ihdr[8] = 8; ihdr[9] = 6;
-  const rows = Buffer.from([0, 255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 0, 255, 255, 255, 255, 255, 255]);
+  ihdr.writeUInt32BE(w, 0); ihdr.writeUInt32BE(h, 4); ihdr[8] = 8; ihdr[9] = 6;
+  const rows = Buffer.from(Array.from({ length: h }, (_, y) => [0, ...Array.from({ length: w }, (_, x) => rgba(x, y)).flat()]).flat());
   return Buffer.concat([Buffer.from([137, 80, 78, 71, 13, 10, 26, 10]), chunk('IHDR', ihdr), chunk('IDAT', zlib.deflateSync(rows)), chunk('IEND', Buffer.alloc(0))]);
 }
 
-/** The octahedron with UVs and `image` as its base-colour texture, as a .glb. */
-function texturedGlb(image) {
-  const p = [1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1].map((v, i) => (i % 3 === 1 ? v * 0.2 + 0.25 : v * 0.2));
+/** A 2 × 2 RGBA PNG (red, green / blue, white). */
+const tinyPng = () => png(2, 2, (x, y) => [[[255, 0, 0, 255], [0, 255, 0, 255]], [[0, 0, 255, 255], [255, 255, 255, 255]]][y][x]);
+
+/** An octahedron per image, side by side along x, each with UVs and its own material whose
+ *  base-colour texture is that image, as a .glb. */
+function texturedGlb(...images) {
+  const n = images.length;
+  const octahedron = (k) => [1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1]
+    .map((v, i) => (i % 3 === 1 ? v * 0.2 + 0.25 : v * 0.2 + (i % 3 === 0 ? (k - (n - 1) / 2) * 0.5 : 0)));
   const uv = [1, 0.5, 0, 0.5, 0.5, 0, 0.5, 1, 0.5, 0.5, 0.5, 0.5];
   const idx = [0, 2, 4, 4, 2, 1, 1, 2, 5, 5, 2, 0, 4, 3, 0, 1, 3, 4, 5, 3, 1, 0, 3, 5];
   const pad = (b) => Buffer.concat([b, Buffer.alloc((4 - (b.length % 4)) % 4)]);
-  const parts = [Buffer.from(Float32Array.from(p).buffer), Buffer.from(Float32Array.from(uv).buffer), Buffer.from(Uint16Array.from(idx).buffer), pad(image)];
+  const positions = images.map((_, k) => Buffer.from(Float32Array.from(octahedron(k)).buffer));
+  const parts = [Buffer.from(Float32Array.from(uv).buffer), Buffer.from(Uint16Array.from(idx).buffer), ...positions, ...images.map(pad)];
+  const lengths = [uv.length * 4, idx.length * 2, ...positions.map((b) => b.length), ...images.map((b) => b.length)];
   let off = 0;
-  const views = parts.map((b, i) => { const v = { buffer: 0, byteOffset: off, byteLength: i === 3 ? image.length : b.length }; off += b.length; return v; });
+  const views = parts.map((b, i) => { const v = { buffer: 0, byteOffset: off, byteLength: lengths[i] }; off += b.length; return v; });
   const bin = Buffer.concat(parts);
+  const bounds = (k) => { const p = octahedron(k); return [0, 1, 2].map((c) => p.filter((_, i) => i % 3 === c)); };
   const json = {
     asset: { version: '2.0' }, scene: 0, scenes: [{ nodes: [0] }], nodes: [{ mesh: 0 }],
-    meshes: [{ primitives: [{ attributes: { POSITION: 0, TEXCOORD_0: 1 }, indices: 2, material: 0 }] }],
-    materials: [{ pbrMetallicRoughness: { baseColorTexture: { index: 0 } } }],
-    textures: [{ source: 0 }], images: [{ bufferView: 3, mimeType: 'image/png' }],
+    meshes: [{ primitives: images.map((_, k) => ({ attributes: { POSITION: 2 + k, TEXCOORD_0: 0 }, indices: 1, material: k })) }],
+    materials: images.map((_, k) => ({ pbrMetallicRoughness: { baseColorTexture: { index: k } } })),
+    textures: images.map((_, k) => ({ source: k })), images: images.map((_, k) => ({ bufferView: 2 + n + k, mimeType: 'image/png' })),
     buffers: [{ byteLength: bin.length }], bufferViews: views,
     accessors: [
-      { bufferView: 0, componentType: 5126, count: 6, type: 'VEC3', min: [-0.2, 0.05, -0.2], max: [0.2, 0.45, 0.2] },
-      { bufferView: 1, componentType: 5126, count: 6, type: 'VEC2' },
-      { bufferView: 2, componentType: 5123, count: 24, type: 'SCALAR' },
+      { bufferView: 0, componentType: 5126, count: 6, type: 'VEC2' },
+      { bufferView: 1, componentType: 5123, count: 24, type: 'SCALAR' },
+      ...images.map((_, k) => ({ bufferView: 2 + k, componentType: 5126, count: 6, type: 'VEC3', min: bounds(k).map((c) => Math.min(...c)), max: bounds(k).map((c) => Math.max(...c)) })),
     ],
   };
-  const js = Buffer.from(JSON.stringify(json).padEnd(Math.ceil(JSON.stringify(json).length / 4) * 4, ' '));
-  const header = Buffer.alloc(12), jh = Buffer.alloc(8), bh = Buffer.alloc(8);
-  header.write('glTF', 0); header.writeUInt32LE(2, 4); header.writeUInt32LE(12 + 8 + js.length + 8 + bin.length, 8);
-  jh.writeUInt32LE(js.length, 0); jh.write('JSON', 4); bh.writeUInt32LE(bin.length, 0); bh.write('BIN\0', 4);
-  return Buffer.concat([header, jh, js, bh, bin]);
+  return glb(json, bin);
+}
+
+for (const backend of ['webgpu', 'webgl']) {
+  test(`${backend}: every material draws its own texture (images of different sizes, one broken)`, async () => {
+    const { p, problems } = await bare();
+    const solid = (w, h, c) => png(w, h, () => c);
+    const red = solid(2, 2, [230, 20, 20, 255]), blue = solid(8, 4, [20, 20, 230, 255]);
+    const broken = Buffer.concat([red.subarray(0, 8), Buffer.from('a PNG signature, then garbage')]);
+    const shot = async (label) => {
+      await p.evaluate(async () => {
+        const w = document.querySelector('blast-view');
+        w.shadowRoot.querySelector('[part=error]').hidden = true; // only the model's pixels
+        await frames(w, 3);
+      });
+      const png = await p.locator('blast-view').screenshot();
+      await writeFile(`target/artifacts/e2e-textures-${label}-${backend}.png`, png);
+      const img = decodePng(png);
+      let r = 0, b = 0;
+      for (let i = 0; i < img.data.length; i += 4) {
+        if (img.data[i] > img.data[i + 2] + 60) r += 1;
+        else if (img.data[i + 2] > img.data[i] + 60) b += 1;
+      }
+      return { r, b };
+    };
+    const load = (glb) => p.evaluate(async ([glb, backend]) => {
+      const w = document.querySelector('blast-view') ?? await makeWidget({ backend, pieces: '1' });
+      const errors = [];
+      w.addEventListener('error', (e) => errors.push(e.detail.message));
+      const info = await w.load(new Uint8Array(glb));
+      return { textures: info.textures, texture: info.texture, errors, backend: w.stats.backend };
+    }, [[...glb], backend]);
+    const both = await load(texturedGlb(red, blue));
+    const twoShot = await shot('both');
+    const one = await load(texturedGlb(broken, blue));
+    const oneShot = await shot('one-broken');
+    assert.deepEqual([both.backend, both.textures, both.errors], [backend, 2, []]);
+    assert.ok(twoShot.r > 200 && twoShot.b > 200, `red and blue pixels: ${JSON.stringify(twoShot)}`);
+    assert.equal(one.textures, 2);
+    assert.equal(one.errors.length, 1);
+    assert.match(one.errors[0], /texture image 1 of 2 could not be decoded.*its material is drawn without it/);
+    assert.ok(oneShot.r < 20 && oneShot.b > 200, `the broken one drawn in its base colour: ${JSON.stringify(oneShot)}`);
+    assert.deepEqual(problems.filter((m) => !/could not be decoded/.test(m)), []);
+    await p.close();
+  });
 }
 
 test('drop-files loads dropped files; the widget decodes a model\'s texture and reports a broken one without failing the load', async () => {
@@ -595,7 +644,7 @@ test('drop-files loads dropped files; the widget decodes a model\'s texture and 
   assert.equal(r.textured, true);
   assert.equal(r.texturedErrors, 0);
   assert.equal(r.broken[0], 'broken-texture.glb');
-  assert.match(r.broken[1], /texture could not be decoded/);
+  assert.match(r.broken[1], /texture image 1 of 1 could not be decoded/);
   assert.equal(r.broken[2], 'broken-texture.glb');
   assert.deepEqual(problems, []);
   await p.close();

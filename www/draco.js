@@ -1,0 +1,390 @@
+// KHR_draco_mesh_compression for <blast-view>: the wasm loader refuses files that require it, so
+// the widget decodes their meshes here first, with Google's Draco decoder (the draco3d npm
+// package), and hands the loader an ordinary glTF. blast-view.js imports this module only for a
+// file that declares the extension, and the decoder (about 330 kB) is fetched only then, once
+// per page, from ./draco/ next to this module (BlastViewElement.dracoDecoderUrl overrides it).
+//
+// What decodeDraco() does to the file: every primitive with the extension has its Draco
+// bufferView decoded; the decoded attributes and indices go into ONE new buffer (each view
+// 4-byte aligned), supplied with the file's other resources under DECODED_BUFFER_NAME; the
+// primitive's accessors point at the new views (count, componentType where the indices need a
+// wider one, and min/max computed from the decoded values; `normalized` kept), and the extension
+// is removed from the primitive and from extensionsUsed / extensionsRequired. Attributes that
+// the Draco data does not hold stay as they are, as do the Draco bufferViews (now unused). A
+// .glb keeps its BIN chunk; only its JSON chunk is rewritten.
+
+/** Where the decoder files are by default: the `draco/` folder beside this module. */
+export const DEFAULT_DECODER_BASE = new URL('./draco/', import.meta.url).href;
+/** draco3d's decoder: a universal Emscripten build (browser, worker, Node) and its wasm. */
+export const DECODER_FILES = { script: 'draco_decoder.js', wasm: 'draco_decoder.wasm' };
+/** The name the decoded data is supplied under (a buffer `uri`). */
+export const DECODED_BUFFER_NAME = 'blastfield-draco-decoded.bin';
+const EXTENSION = 'KHR_draco_mesh_compression';
+
+const GLB_MAGIC = 0x46546c67; // "glTF"
+const CHUNK_JSON = 0x4e4f534a; // "JSON"
+
+// componentType → [typed array, the decoder's data type name]
+const COMPONENTS = {
+  5120: [Int8Array, 'DT_INT8'], 5121: [Uint8Array, 'DT_UINT8'], 5122: [Int16Array, 'DT_INT16'],
+  5123: [Uint16Array, 'DT_UINT16'], 5125: [Uint32Array, 'DT_UINT32'], 5126: [Float32Array, 'DT_FLOAT32'],
+};
+const WIDTH = { SCALAR: 1, VEC2: 2, VEC3: 3, VEC4: 4, MAT2: 4, MAT3: 9, MAT4: 16 };
+
+const message = (e) => (e && e.message) ? e.message : String(e);
+
+// ---- The decoder, loaded once per page -------------------------------------------------
+
+// Decoder base URL → promise of the instantiated module. A failed load is forgotten, so that
+// a later file tries again (the network may be back); so is a module that trapped.
+const decoders = new Map();
+
+/** The Draco decoder module from the folder `base` (a URL; default: ./draco/ beside this
+ *  module), instantiated once per page and base. Rejects with "the Draco decoder could not be
+ *  loaded from URL: why". */
+export function loadDecoder(base = DEFAULT_DECODER_BASE) {
+  const folder = new URL(String(base).replace(/\/?$/, '/'), document.baseURI).href;
+  let ready = decoders.get(folder);
+  if (!ready) {
+    ready = instantiate(folder);
+    decoders.set(folder, ready);
+    ready.catch(() => { if (decoders.get(folder) === ready) decoders.delete(folder); });
+  }
+  return ready;
+}
+
+async function instantiate(folder) {
+  const scriptUrl = new URL(DECODER_FILES.script, folder).href, wasmUrl = new URL(DECODER_FILES.wasm, folder).href;
+  const failed = (url, why) => new Error(`the Draco decoder could not be loaded from ${url}: ${why}`);
+  // The wasm is fetched here rather than by Emscripten, so that an HTTP error is reported as
+  // such instead of as an abort; locateFile still points Emscripten at the same folder.
+  const binary = fetch(wasmUrl).then(async (r) => {
+    if (!r.ok) throw new Error(`HTTP ${r.status}`);
+    return new Uint8Array(await r.arrayBuffer());
+  }).catch((e) => { throw failed(wasmUrl, message(e)); });
+  binary.catch(() => {}); // awaited below; a script failure must not leave it unhandled
+  const factory = await injectScript(scriptUrl).catch((e) => { throw failed(scriptUrl, message(e)); });
+  const wasmBinary = await binary;
+  try {
+    const draco = await factory({ wasmBinary, locateFile: (name) => new URL(name, folder).href });
+    if (typeof draco?.Decoder !== 'function') throw new Error('the module has no Decoder');
+    return draco;
+  } catch (e) {
+    throw failed(wasmUrl, message(e));
+  }
+}
+
+/** Runs the decoder's classic script (a UMD file that defines the global DracoDecoderModule)
+ *  and resolves to that factory; a global of the same name the page had is put back. */
+function injectScript(url) {
+  return new Promise((resolve, reject) => {
+    const before = globalThis.DracoDecoderModule;
+    const script = document.createElement('script');
+    script.src = url;
+    script.async = true;
+    script.onload = () => {
+      const factory = globalThis.DracoDecoderModule;
+      if (before !== undefined) globalThis.DracoDecoderModule = before;
+      script.remove();
+      if (typeof factory === 'function') resolve(factory);
+      else reject(new Error('the script does not define DracoDecoderModule'));
+    };
+    script.onerror = () => { script.remove(); reject(new Error('the script could not be fetched')); };
+    document.head.append(script);
+  });
+}
+
+// ---- The file ----------------------------------------------------------------------------
+
+/**
+ * `file` ({name, bytes, names, extra}, as the widget reads a model) with its Draco-compressed
+ * primitives decoded: → {name, bytes, names, extra} with the new JSON and the decoded buffer
+ * added to the resources. The buffers are found by the wasm module's own rules
+ * (`wasm.gltf_buffers`: the GLB chunk, data: URIs, the supplied files by URI), so a file loads
+ * or fails here as it would in the loader. A file without Draco primitives is returned as is.
+ */
+export async function decodeDraco(file, wasm, decoderBase = DEFAULT_DECODER_BASE) {
+  const { json, glb } = readDocument(file.bytes);
+  const primitives = dracoPrimitives(json);
+  if (!primitives.length) return file;
+  const buffers = wasm.gltf_buffers(file.bytes, file.names, file.extra);
+  const module = loadDecoder(decoderBase);
+  const draco = await module;
+  const bufferName = uniqueName(DECODED_BUFFER_NAME, file.names, json);
+  let decoded;
+  try {
+    decoded = decodeAll(draco, json, primitives, buffers, bufferName);
+  } catch (e) {
+    // A trap inside the decoder may leave its instance broken: the next file gets a new one.
+    if (e.trapped) for (const [folder, ready] of decoders) if (ready === module) decoders.delete(folder);
+    // A plain Error (the widget takes a WebAssembly.RuntimeError for its own panic), named by
+    // the file as the loader's errors are.
+    throw new Error(`${file.name}: ${message(e)}`);
+  }
+  return {
+    name: file.name,
+    bytes: glb ? writeGlb(file.bytes, glb, json) : new TextEncoder().encode(JSON.stringify(json)),
+    names: [...file.names, bufferName],
+    extra: [...file.extra, decoded],
+  };
+}
+
+/** An error in the file's data, with a message for the user; `trapped`: the decoder itself
+ *  failed (threw, or trapped on data it could not handle). */
+class DracoError extends Error {}
+
+/** The JSON of a .glb (and where its JSON chunk ends) or of a .gltf. */
+function readDocument(bytes) {
+  const data = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+  if (bytes.byteLength >= 20 && data.getUint32(0, true) === GLB_MAGIC) {
+    const length = data.getUint32(12, true);
+    if (data.getUint32(16, true) !== CHUNK_JSON || 20 + length > bytes.byteLength) throw new Error('the .glb has no JSON chunk where its header says');
+    return { json: JSON.parse(new TextDecoder().decode(bytes.subarray(20, 20 + length))), glb: { jsonEnd: 20 + length } };
+  }
+  return { json: JSON.parse(new TextDecoder().decode(bytes)), glb: null };
+}
+
+/** The same .glb with `json` as its JSON chunk; the chunks after it (BIN) are copied as they are. */
+function writeGlb(bytes, { jsonEnd }, json) {
+  let text = new TextEncoder().encode(JSON.stringify(json));
+  const padded = new Uint8Array((text.length + 3) & ~3).fill(0x20);
+  padded.set(text);
+  text = padded;
+  const rest = bytes.subarray(jsonEnd);
+  const out = new Uint8Array(20 + text.length + rest.length);
+  const view = new DataView(out.buffer);
+  out.set(bytes.subarray(0, 12));
+  view.setUint32(8, out.length, true);
+  view.setUint32(12, text.length, true);
+  view.setUint32(16, CHUNK_JSON, true);
+  out.set(text, 20);
+  out.set(rest, 20 + text.length);
+  return out;
+}
+
+/** [mesh index, primitive index, primitive] of every primitive with the extension. */
+function dracoPrimitives(json) {
+  const out = [];
+  (json.meshes ?? []).forEach((mesh, m) => (mesh?.primitives ?? []).forEach((p, i) => {
+    if (p?.extensions?.[EXTENSION]) out.push([m, i, p]);
+  }));
+  return out;
+}
+
+/** `wanted`, or wanted with a number, so that it is neither a supplied file nor a buffer URI. */
+function uniqueName(wanted, names, json) {
+  const taken = new Set([...names, ...(json.buffers ?? []).map((b) => b?.uri)]);
+  let name = wanted;
+  for (let k = 2; taken.has(name); k++) name = wanted.replace(/\.bin$/, `-${k}.bin`);
+  return name;
+}
+
+/** Decodes every primitive, rewrites `json` in place and returns the new buffer's bytes. */
+function decodeAll(draco, json, primitives, buffers, bufferName) {
+  const out = new Layout();
+  const geometries = new Map(); // Draco bufferView → its decoded geometry (decoded once)
+  const owners = new Map(); // accessor → what it now holds ("bufferView:attribute")
+  const copies = new Map(); // "accessor|what" → the copy made for a second use of an accessor
+  json.bufferViews ??= [];
+  json.accessors ??= [];
+  const buffer = (json.buffers ??= []).length;
+  /** The accessor that is to hold `key`: `index` itself, unless it already holds something
+   *  else (an accessor shared by two Draco primitives) or is absent; then a copy or a new one.
+   *  `describe` fills it in the first time. */
+  const retarget = (index, key, describe) => {
+    if (index === undefined || (owners.has(index) && owners.get(index) !== key)) {
+      const copy = `${index}|${key}`;
+      if (!copies.has(copy)) copies.set(copy, json.accessors.push(index === undefined ? {} : { ...json.accessors[index] }) - 1);
+      index = copies.get(copy);
+    }
+    if (owners.get(index) !== key) { describe(json.accessors[index]); owners.set(index, key); }
+    return index;
+  };
+  let where = '';
+  try {
+    for (const [m, i, primitive] of primitives) {
+      where = `primitive ${i} of mesh ${m}`;
+      const ext = primitive.extensions[EXTENSION];
+      if (!geometries.has(ext.bufferView)) geometries.set(ext.bufferView, decodeGeometry(draco, dracoBytes(json, buffers, ext.bufferView, where), where));
+      const geometry = geometries.get(ext.bufferView);
+      for (const [name, id] of Object.entries(ext.attributes ?? {})) {
+        if (primitive.attributes?.[name] === undefined) continue; // not a vertex attribute of this primitive
+        primitive.attributes[name] = retarget(primitive.attributes[name], `${ext.bufferView}:${id}`, (acc) => {
+          const values = geometry.attribute(id, acc, `${where}, attribute ${name}`);
+          placeAccessor(acc, out.add(values, WIDTH[acc.type], 'vertex'), values, WIDTH[acc.type], name === 'POSITION');
+        });
+      }
+      if (geometry.indices) {
+        primitive.indices = retarget(primitive.indices, `${ext.bufferView}:indices`, (acc) => {
+          const values = narrowIndices(geometry.indices, acc.componentType, geometry.points);
+          acc.type = 'SCALAR';
+          placeAccessor(acc, out.add(values, 1, 'index'), values, 1, false);
+        });
+      }
+      delete primitive.extensions[EXTENSION];
+      if (!Object.keys(primitive.extensions).length) delete primitive.extensions;
+    }
+  } catch (e) {
+    if (e instanceof DracoError) throw e;
+    const failed = new DracoError(`${where}: the Draco data could not be decoded (${message(e)})`);
+    failed.trapped = true;
+    throw failed;
+  } finally {
+    for (const g of geometries.values()) { try { g.destroy(); } catch { /* a trapped instance is dropped anyway */ } }
+  }
+  for (const key of ['extensionsUsed', 'extensionsRequired']) {
+    if (!Array.isArray(json[key])) continue;
+    json[key] = json[key].filter((n) => n !== EXTENSION);
+    if (!json[key].length) delete json[key];
+  }
+  const bytes = out.bytes();
+  const firstView = json.bufferViews.length;
+  json.buffers.push({ uri: bufferName, byteLength: bytes.byteLength });
+  json.bufferViews.push(...out.views.map((v) => ({ buffer, ...v })));
+  for (const acc of json.accessors) {
+    if (acc._view === undefined) continue;
+    acc.bufferView = firstView + acc._view;
+    delete acc._view;
+  }
+  return bytes;
+}
+
+/** The decoded data, laid out in one buffer: each view starts on a 4-byte boundary, and vertex
+ *  data whose element is not a multiple of 4 bytes (a VEC3 of bytes or shorts) gets a byteStride
+ *  that is, as glTF asks of vertex attributes. */
+class Layout {
+  constructor() { this.views = []; this.parts = []; this.length = 0; }
+
+  /** Adds `values` (`width` components per element) → the view's index among this.views. */
+  add(values, width, use) {
+    const size = values.BYTES_PER_ELEMENT * width;
+    const stride = use === 'vertex' ? (size + 3) & ~3 : size;
+    const count = values.length / width;
+    let bytes = new Uint8Array(values.buffer, values.byteOffset, values.byteLength);
+    if (stride !== size) {
+      const strided = new Uint8Array(count * stride);
+      for (let k = 0; k < count; k++) strided.set(bytes.subarray(k * size, (k + 1) * size), k * stride);
+      bytes = strided;
+    }
+    const view = { byteOffset: this.length, byteLength: bytes.byteLength, target: use === 'vertex' ? 34962 : 34963 };
+    if (stride !== size) view.byteStride = stride;
+    this.parts.push([this.length, bytes]);
+    this.length = (this.length + bytes.byteLength + 3) & ~3;
+    return this.views.push(view) - 1;
+  }
+
+  bytes() {
+    const out = new Uint8Array(this.length);
+    for (const [offset, bytes] of this.parts) out.set(bytes, offset);
+    return out;
+  }
+}
+
+/** Draco's 32-bit indices in the accessor's componentType when they fit (the file's own
+ *  choice), else as 32-bit. */
+function narrowIndices(indices, componentType, points) {
+  if (componentType === 5121 && points <= 0x100) return Uint8Array.from(indices);
+  if (componentType === 5123 && points <= 0x10000) return Uint16Array.from(indices);
+  return indices;
+}
+
+/** Points `acc` at the new view (index within the new buffer's views, fixed up at the end),
+ *  with the decoded count, and min/max of the decoded values where it had them or (POSITION,
+ *  `bounds`) glTF requires them: the bounds describe the data as decoded. */
+function placeAccessor(acc, view, values, width, bounds) {
+  acc._view = view;
+  delete acc.byteOffset;
+  acc.count = values.length / width;
+  acc.componentType = componentTypeOf(values);
+  if (acc.sparse) return; // its bounds include the sparse values: kept as they were
+  if (!bounds && acc.min === undefined && acc.max === undefined) return;
+  const min = new Array(width).fill(Infinity), max = new Array(width).fill(-Infinity);
+  for (let k = 0; k < values.length; k++) {
+    const c = k % width;
+    if (values[k] < min[c]) min[c] = values[k];
+    if (values[k] > max[c]) max[c] = values[k];
+  }
+  acc.min = min.map((v) => (Number.isFinite(v) ? v : 0));
+  acc.max = max.map((v) => (Number.isFinite(v) ? v : 0));
+}
+
+function componentTypeOf(values) {
+  return Number(Object.keys(COMPONENTS).find((t) => values instanceof COMPONENTS[t][0]));
+}
+
+/** The Draco bytes of bufferView `index`, from the buffers as the loader finds them. */
+function dracoBytes(json, buffers, index, where) {
+  const view = json.bufferViews?.[index];
+  if (!view) throw new DracoError(`${where}: the Draco data's bufferView ${index} does not exist`);
+  const data = buffers[view.buffer];
+  if (!data) {
+    const uri = json.buffers?.[view.buffer]?.uri;
+    if (uri && !uri.startsWith('data:')) {
+      throw new DracoError(`${where}: the Draco data is in the file '${decodeURIComponentSafe(uri)}', which was not supplied or is shorter than its buffer: load it together with the .gltf file`);
+    }
+    throw new DracoError(`${where}: the Draco data's buffer ${view.buffer} is missing or shorter than its byteLength`);
+  }
+  const start = view.byteOffset ?? 0, end = start + view.byteLength;
+  if (!(end <= data.byteLength)) throw new DracoError(`${where}: the Draco data's bufferView ${index} runs past the end of buffer ${view.buffer}`);
+  return data.subarray(start, end);
+}
+
+const decodeURIComponentSafe = (s) => { try { return decodeURIComponent(s); } catch { return s; } };
+
+/** Decodes one Draco bufferView → { points, indices (Uint32Array, for a mesh), attribute(id,
+ *  accessor, where) → the values as the accessor's componentType, destroy() }. The decoder and
+ *  the geometry live until destroy() (or are destroyed here when decoding fails). */
+function decodeGeometry(draco, bytes, where) {
+  const decoder = new draco.Decoder();
+  let geometry = null;
+  try {
+    const type = decoder.GetEncodedGeometryType(new Int8Array(bytes.buffer, bytes.byteOffset, bytes.byteLength));
+    const mesh = type === draco.TRIANGULAR_MESH;
+    if (!mesh && type !== draco.POINT_CLOUD) throw new DracoError(`${where}: the Draco data could not be decoded (not a Draco mesh or point cloud)`);
+    geometry = mesh ? new draco.Mesh() : new draco.PointCloud();
+    const status = mesh ? decoder.DecodeArrayToMesh(bytes, bytes.byteLength, geometry) : decoder.DecodeArrayToPointCloud(bytes, bytes.byteLength, geometry);
+    // The status is the binding's static value (WebIDL [Value]): read, not destroyed.
+    const ok = status.ok() && geometry.ptr !== 0;
+    const why = ok ? '' : status.error_msg();
+    if (!ok) throw new DracoError(`${where}: the Draco data could not be decoded (${why || 'corrupt data'})`);
+    const points = geometry.num_points();
+    const attributes = new Map();
+    const read = (id, acc, what) => {
+      const attribute = decoder.GetAttributeByUniqueId(geometry, id);
+      if (!attribute || attribute.ptr === 0) throw new DracoError(`${what}: the Draco data has no attribute ${id}`);
+      const width = WIDTH[acc.type], component = COMPONENTS[acc.componentType];
+      if (!width || !component) throw new DracoError(`${what}: accessor type ${acc.type} / componentType ${acc.componentType} is not one glTF allows`);
+      if (attribute.num_components() !== width) throw new DracoError(`${what}: the Draco data has ${attribute.num_components()} components per vertex, the accessor ${width} (${acc.type})`);
+      const [Type, dataType] = component;
+      const n = points * width, size = n * Type.BYTES_PER_ELEMENT;
+      const ptr = draco._malloc(size);
+      try {
+        if (!decoder.GetAttributeDataArrayForAllPoints(geometry, attribute, draco[dataType], size, ptr)) {
+          throw new DracoError(`${what}: the Draco data could not be decoded (attribute ${id} as ${dataType.slice(3).toLowerCase()})`);
+        }
+        return new Type(draco.HEAPF32.buffer, ptr, n).slice(); // the heap may have grown: read it now
+      } finally { draco._free(ptr); }
+    };
+    let indices = null;
+    if (mesh) {
+      const n = geometry.num_faces() * 3, ptr = draco._malloc(n * 4);
+      try {
+        decoder.GetTrianglesUInt32Array(geometry, n * 4, ptr);
+        indices = new Uint32Array(draco.HEAPF32.buffer, ptr, n).slice();
+      } finally { draco._free(ptr); }
+    }
+    return {
+      points, indices,
+      attribute: (id, acc, what) => {
+        const key = `${id}:${acc.componentType}:${acc.type}`;
+        if (!attributes.has(key)) attributes.set(key, read(id, acc, what));
+        return attributes.get(key);
+      },
+      destroy: () => { draco.destroy(geometry); draco.destroy(decoder); },
+    };
+  } catch (e) {
+    if (geometry) draco.destroy(geometry);
+    draco.destroy(decoder);
+    throw e;
+  }
+}
