@@ -52,7 +52,7 @@ tools: rust-deps
 	@command -v wasm-pack >/dev/null || $(CARGO) install wasm-pack --locked
 
 node-deps:
-	@[ -x node_modules/.bin/wasm-opt ] && [ -d node_modules/playwright-core ] && [ -d node_modules/gltf-validator ] && [ -x node_modules/.bin/tsc ] && [ -d node_modules/three ] && [ -d node_modules/draco3d ] || npm install --no-audit --no-fund
+	@[ -x node_modules/.bin/wasm-opt ] && [ -d node_modules/playwright-core ] && [ -d node_modules/gltf-validator ] && [ -x node_modules/.bin/tsc ] && [ -d node_modules/three ] && [ -d node_modules/draco3d ] && [ -d node_modules/gltfpack ] || npm install --no-audit --no-fund
 
 deps: rust-deps system-deps tools node-deps
 
