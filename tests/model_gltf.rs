@@ -432,9 +432,16 @@ fn textures_and_base_colour() {
 }
 
 /// KHR_texture_transform on the base colour texture moves the texture coordinates:
-/// uv' = offset + R(rotation) · scale · uv, R = [cos sin; −sin cos] (row by row).
+/// uv' = offset + R(rotation) · scale · uv, R = [cos sin; −sin cos] (row by row); a file that
+/// requires the extension loads the same, without a warning.
 #[test]
 fn texture_transform_moves_the_texture_coordinates() {
+    for required in [false, true] {
+        texture_transform_case(required);
+    }
+}
+
+fn texture_transform_case(required: bool) {
     let mut b = Builder::new();
     let p = b.floats(&TRI, 3);
     let uv = b.floats(&[0.0, 0.0, 1.0, 0.0, 0.0, 1.0], 2);
@@ -446,10 +453,19 @@ fn texture_transform_moves_the_texture_coordinates() {
     b.json["materials"] = json!([{"pbrMetallicRoughness": {"baseColorTexture":
         {"index": 0, "extensions": {"KHR_texture_transform": transform}}}}]);
     b.json["extensionsUsed"] = json!(["KHR_texture_transform"]);
+    if required {
+        b.json["extensionsRequired"] = json!(["KHR_texture_transform"]);
+    }
     let mesh = b.mesh(json!([{"attributes": {"POSITION": p, "TEXCOORD_0": uv}, "material": 0}]));
     let node = b.node(json!({ "mesh": mesh }));
     b.root(node);
-    let m = load(&b.glb()).mesh;
+    let model = load(&b.glb());
+    assert!(
+        model.warnings.is_empty(),
+        "required {required}: {:?}",
+        model.warnings
+    );
+    let m = model.mesh;
     for (got, want) in m.uvs.iter().zip([(0.5, 0.0), (0.5, -2.0), (1.5, 0.0)]) {
         assert!(got.distance(Vec2::from(want)) < 1e-6, "{got} vs {want:?}");
     }

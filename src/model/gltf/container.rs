@@ -17,11 +17,12 @@ const UNDECODABLE: &[(&str, &str)] = &[
     ("EXT_mesh_gpu_instancing", "GPU instancing"),
 ];
 
-/// Geometry encodings the loader decodes, which a file may require without a warning.
+/// Extensions the loader decodes or applies, which a file may require without a warning.
 const DECODED: &[&str] = &[
     "KHR_mesh_quantization",
     "EXT_meshopt_compression",
     "KHR_meshopt_compression",
+    "KHR_texture_transform",
 ];
 
 /// Extensions that store images in formats other than PNG and JPEG.
