@@ -318,14 +318,19 @@ fn buffer_views(
 }
 
 /// The root as JSON, with the meshopt extension objects the schema types cannot hold: on
-/// each compressed view, and the fallback mark on buffer 1.
+/// each compressed view, and the fallback mark on buffer 1. The root goes to bytes and back
+/// rather than through `serde_json::to_value`: the plain bake and the loader already hold
+/// those serde instantiations, and a value serialiser for every schema type would add about
+/// 50 KB to the wasm.
 fn with_extensions(
     root: &json::Root,
     decoded: &[Vec<u8>; 8],
     encoded: &[Option<(usize, usize)>; 8],
     view_of: &[Option<Index<json::buffer::View>>; 8],
 ) -> Vec<u8> {
-    let mut value = serde_json::to_value(root).expect("a root serialises");
+    let bytes = json::serialize::to_vec(root).expect("a root serialises");
+    let mut value: serde_json::Value =
+        serde_json::from_slice(&bytes).expect("serialised JSON parses");
     for (slot, view) in view_of.iter().enumerate() {
         let (Some(view), Some((offset, length))) = (view, encoded[slot]) else {
             continue;
