@@ -30,6 +30,7 @@
 use glam::{Vec3, Vec4};
 
 use super::grid::Grid;
+use super::lanes::{self, zip_update, F4};
 use super::tridiag::ThomasFactors;
 
 /// The speed field on a [`Grid`] with its Douglas stepper and the sampled speed/gradient.
@@ -199,79 +200,66 @@ impl Field {
             // S = r (δx² + δy² + δz²) vⁿ + τ c on the interior of the plane.
             for j in 1..n - 1 {
                 let row = j * n;
-                stencil_row(
+                let (r4, tc4) = (F4::splat(r), F4::splat(tc));
+                stencil_row4(
                     vb,
                     vc,
                     va,
                     row,
                     n,
                     &mut plane[row + 1..row + n - 1],
+                    |_, lap| r4.mul(lap).add(tc4),
                     |_, lap| r * lap + tc,
                 );
             }
 
             // x-lines: the recurrence runs along i, the rows j are independent lines.
-            for i in 1..n - 1 {
-                let w = inv[i - 1];
-                for j in 1..n - 1 {
-                    let p = j * n + i;
-                    plane[p] = (plane[p] + hr * plane[p - 1]) * w;
-                }
-            }
-            for i in (1..n - 2).rev() {
-                let b = back[i - 1];
-                for j in 1..n - 1 {
-                    let p = j * n + i;
-                    plane[p] += b * plane[p + 1];
-                }
-            }
+            self.factors.solve_rows(plane, n);
 
             // y-lines: whole rows at once.
             for j in 1..n - 1 {
                 let (prev, cur) = plane.split_at_mut(j * n);
-                let prev = &prev[(j - 1) * n..];
-                let w = inv[j - 1];
-                for (c, &p) in cur[..n].iter_mut().zip(prev) {
-                    *c = (*c + hr * p) * w;
-                }
+                eliminate(&mut cur[..n], &prev[(j - 1) * n..], hr, inv[j - 1]);
             }
             for j in (1..n - 2).rev() {
                 let (cur, next) = plane.split_at_mut((j + 1) * n);
-                let cur = &mut cur[j * n..];
-                let b = back[j - 1];
-                for (c, &q) in cur.iter_mut().zip(&next[..n]) {
-                    *c += b * q;
-                }
+                substitute(&mut cur[j * n..], &next[..n], back[j - 1]);
             }
 
             // z forward elimination against the plane below (zero when k = 1).
-            let prev = &below[(k - 1) * nn..];
-            let w = inv[k - 1];
-            for (c, &p) in plane.iter_mut().zip(prev) {
-                *c = (*c + hr * p) * w;
-            }
+            eliminate(plane, &below[(k - 1) * nn..], hr, inv[k - 1]);
         }
 
-        // z back-substitution, top plane down, and the update vⁿ⁺¹ = vⁿ + Δ.
+        // z back-substitution, top plane down, and the update vⁿ⁺¹ = vⁿ + Δ in the same pass
+        // (the top interior plane has nothing above it to substitute).
         let v = &mut self.v;
         for k in (1..n - 1).rev() {
-            if k < n - 2 {
-                let (cur, next) = d.split_at_mut((k + 1) * nn);
-                let cur = &mut cur[k * nn..];
-                let b = back[k - 1];
-                for (c, &q) in cur.iter_mut().zip(&next[..nn]) {
-                    *c += b * q;
-                }
-            }
-            let plane = &d[k * nn..(k + 1) * nn];
             let vk = &mut v[k * nn..(k + 1) * nn];
-            if self.clamp {
-                for (x, &dx) in vk.iter_mut().zip(plane) {
-                    *x = (*x + dx).max(0.0);
+            let (cur, next) = d.split_at_mut((k + 1) * nn);
+            let cur = &mut cur[k * nn..];
+            let above = (k < n - 2).then(|| (back[k - 1], &next[..nn]));
+            match (above, self.clamp) {
+                (Some((b, next)), true) => {
+                    for ((c, &q), x) in cur.iter_mut().zip(next).zip(vk) {
+                        *c += b * q;
+                        *x = (*x + *c).max(0.0);
+                    }
                 }
-            } else {
-                for (x, &dx) in vk.iter_mut().zip(plane) {
-                    *x += dx;
+                (Some((b, next)), false) => {
+                    for ((c, &q), x) in cur.iter_mut().zip(next).zip(vk) {
+                        *c += b * q;
+                        *x += *c;
+                    }
+                }
+                (None, true) => {
+                    for (x, &dx) in vk.iter_mut().zip(cur.iter()) {
+                        *x = (*x + dx).max(0.0);
+                    }
+                }
+                (None, false) => {
+                    for (x, &dx) in vk.iter_mut().zip(cur.iter()) {
+                        *x += dx;
+                    }
                 }
             }
         }
@@ -400,6 +388,68 @@ fn stencil_row(
     for q in 0..n - 2 {
         let lap = xm[q] + xp[q] + ym[q] + yp[q] + zm[q] + zp[q] - 6.0 * c0[q];
         out[q] = f(c0[q], lap);
+    }
+}
+
+/// The elimination step of the Thomas recurrence across whole lines at once:
+/// `cur = (cur + (r/2)·prev)·w`.
+#[inline(always)]
+fn eliminate(cur: &mut [f32], prev: &[f32], hr: f32, w: f32) {
+    let (hr4, w4) = (F4::splat(hr), F4::splat(w));
+    zip_update(
+        cur,
+        prev,
+        |c, p| c.add(hr4.mul(p)).mul(w4),
+        |c, p| (c + hr * p) * w,
+    );
+}
+
+/// The back-substitution step across whole lines at once: `cur += b·next`.
+#[inline(always)]
+fn substitute(cur: &mut [f32], next: &[f32], b: f32) {
+    let b4 = F4::splat(b);
+    zip_update(cur, next, |c, q| c.add(b4.mul(q)), |c, q| c + b * q);
+}
+
+/// [`stencil_row`] four nodes at a time in wasm (see [`lanes::EXPLICIT`]): `f4` and `f` must
+/// be the same arithmetic.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn stencil_row4(
+    vb: &[f32],
+    vc: &[f32],
+    va: &[f32],
+    row: usize,
+    n: usize,
+    out: &mut [f32],
+    f4: impl Fn(F4, F4) -> F4,
+    f: impl Fn(f32, f32) -> f32,
+) {
+    if !lanes::EXPLICIT {
+        let _ = f4;
+        return stencil_row(vb, vc, va, row, n, out, f);
+    }
+    let len = n - 2;
+    let six = F4::splat(6.0);
+    let mut q = 0;
+    while q + 4 <= len {
+        let at = row + 1 + q;
+        let c0 = F4::load(&vc[at..]);
+        let lap = F4::load(&vc[at - 1..])
+            .add(F4::load(&vc[at + 1..]))
+            .add(F4::load(&vc[at - n..]))
+            .add(F4::load(&vc[at + n..]))
+            .add(F4::load(&vb[at..]))
+            .add(F4::load(&va[at..]))
+            .sub(six.mul(c0));
+        f4(c0, lap).store(&mut out[q..]);
+        q += 4;
+    }
+    for (q, o) in out[..len].iter_mut().enumerate().skip(q) {
+        let at = row + 1 + q;
+        let lap =
+            vc[at - 1] + vc[at + 1] + vc[at - n] + vc[at + n] + vb[at] + va[at] - 6.0 * vc[at];
+        *o = f(vc[at], lap);
     }
 }
 
