@@ -13,13 +13,24 @@ use crate::sim::{BlastParams, BlastSpec, Field, FragmentShape, Grid, Simulation}
 /// Mean ms of one Douglas step on an `n`³ grid, over `iters` steps.
 #[wasm_bindgen]
 pub fn bench_douglas(n: u32, iters: u32) -> f64 {
+    field_step_ms(n, iters, Field::douglas)
+}
+
+/// Mean ms of one explicit 7-point sweep on an `n`³ grid (the memory-bound pass the Douglas
+/// step is measured against), over `iters` sweeps.
+#[wasm_bindgen]
+pub fn bench_explicit_sweep(n: u32, iters: u32) -> f64 {
+    field_step_ms(n, iters, Field::explicit_sweep)
+}
+
+fn field_step_ms(n: u32, iters: u32, step: fn(&mut Field)) -> f64 {
     let n = (n as usize | 1).clamp(5, 257);
     let mut f = Field::new(Grid::centred(Vec3::ZERO, 0.6, n), 0.2, -15.0, 0.01);
     f.set_sphere(80.0, 0.2);
-    f.douglas();
+    step(&mut f);
     let t0 = now_ms();
     for _ in 0..iters.max(1) {
-        f.douglas();
+        step(&mut f);
     }
     (now_ms() - t0) / f64::from(iters.max(1))
 }

@@ -46,6 +46,7 @@ try {
     const res = {};
     res.wasm_douglas_step_ms_21 = m.bench_douglas(21, 200);
     res.wasm_douglas_step_ms_65 = m.bench_douglas(65, 20);
+    res.wasm_explicit_sweep_ms_65 = m.bench_explicit_sweep(65, 50);
     res.wasm_paper_scene_step_ms = m.bench_paper_scene(200);
     res.wasm_fracture_teapot_86_ms = m.bench_fracture_teapot(86);
     res.wasm_fracture_teapot_1000_ms = m.bench_fracture_teapot(1000);
