@@ -94,7 +94,10 @@ impl ThomasFactors {
     /// [`ThomasFactors::solve_rows_scalar`], whose arithmetic this repeats operation for
     /// operation (so the results are bit-identical). Four rows go at a time through 4 × 4
     /// tiles turned on their side, so that each step of the recurrence is one four-lane
-    /// multiply and add (SSE natively, simd128 in wasm) instead of four strided scalar ones.
+    /// multiply and add instead of four strided scalar ones. Natively (SSE) this measured
+    /// about 12 % off the 65³ Douglas step; in Chromium the same tiles in simd128 were slower
+    /// than the scalar form (V8's code for the turning shuffles), so `field` calls the scalar
+    /// form there.
     ///
     /// # Panics
     /// If `n − 2` differs from the factored size or `plane` is shorter than n².
