@@ -262,14 +262,17 @@ impl Renderer {
             return false;
         }
         self.drawn = None;
-        self.bindings.set_layer(
+        let remade = self.bindings.set_layer(
             &self.device,
             &self.queue,
             (layers, layer),
             (width, height),
             rgba,
         );
-        self.bindings.rebind(&self.device, &self.pipelines.layout);
+        // Writing a layer of the texture already bound needs no new bind group.
+        if remade {
+            self.bindings.rebind(&self.device, &self.pipelines.layout);
+        }
         true
     }
 

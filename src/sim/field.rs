@@ -185,6 +185,7 @@ impl Field {
         let nn = n * n;
         let hr = self.factors.half_r;
         let (r, tc) = (self.r, self.tau * self.c);
+        let (r4, tc4) = (F4::splat(r), F4::splat(tc));
         let inv = &self.factors.inv_pivot;
         let back = &self.factors.back;
         let v = &self.v;
@@ -200,7 +201,6 @@ impl Field {
             // S = r (δx² + δy² + δz²) vⁿ + τ c on the interior of the plane.
             for j in 1..n - 1 {
                 let row = j * n;
-                let (r4, tc4) = (F4::splat(r), F4::splat(tc));
                 stencil_row4(
                     vb,
                     vc,
@@ -383,14 +383,28 @@ fn stencil_row(
     out: &mut [f32],
     f: impl Fn(f32, f32) -> f32,
 ) {
-    let c0 = &vc[row + 1..row + n - 1];
-    let xm = &vc[row..row + n - 2];
-    let xp = &vc[row + 2..row + n];
-    let ym = &vc[row - n + 1..row - 1];
-    let yp = &vc[row + n + 1..row + 2 * n - 1];
-    let zm = &vb[row + 1..row + n - 1];
-    let zp = &va[row + 1..row + n - 1];
-    for q in 0..n - 2 {
+    stencil_span(vb, vc, va, (row + 1, n), &mut out[..n - 2], f);
+}
+
+/// [`stencil_row`] for the `out.len()` nodes from index `at` of plane `vc` (rows `n` apart).
+#[inline(always)]
+fn stencil_span(
+    vb: &[f32],
+    vc: &[f32],
+    va: &[f32],
+    (at, n): (usize, usize),
+    out: &mut [f32],
+    f: impl Fn(f32, f32) -> f32,
+) {
+    let len = out.len();
+    let c0 = &vc[at..at + len];
+    let xm = &vc[at - 1..at - 1 + len];
+    let xp = &vc[at + 1..at + 1 + len];
+    let ym = &vc[at - n..at - n + len];
+    let yp = &vc[at + n..at + n + len];
+    let zm = &vb[at..at + len];
+    let zp = &va[at..at + len];
+    for q in 0..len {
         let lap = xm[q] + xp[q] + ym[q] + yp[q] + zm[q] + zp[q] - 6.0 * c0[q];
         out[q] = f(c0[q], lap);
     }
@@ -450,12 +464,7 @@ fn stencil_row4(
         f4(c0, lap).store(&mut out[q..]);
         q += 4;
     }
-    for (q, o) in out[..len].iter_mut().enumerate().skip(q) {
-        let at = row + 1 + q;
-        let lap =
-            vc[at - 1] + vc[at + 1] + vc[at - n] + vc[at + n] + vb[at] + va[at] - 6.0 * vc[at];
-        *o = f(vc[at], lap);
-    }
+    stencil_span(vb, vc, va, (row + 1 + q, n), &mut out[q..len], f);
 }
 
 /// Trilinear interpolation of per-node values on `grid`; zero outside it.

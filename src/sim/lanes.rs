@@ -236,9 +236,13 @@ mod tests {
         let t = F4::transpose(v);
         for (c, col) in t.iter().enumerate() {
             let mut out = [0.0; 4];
-            col.mul(F4::splat(0.3)).add(v[c]).store(&mut out);
+            col.mul(F4::splat(0.3))
+                .add(v[c])
+                .sub(F4::splat(0.7))
+                .store(&mut out);
             for m in 0..4 {
-                assert_eq!(out[m].to_bits(), (rows[m][c] * 0.3 + rows[c][m]).to_bits());
+                let want = rows[m][c] * 0.3 + rows[c][m] - 0.7;
+                assert_eq!(out[m].to_bits(), want.to_bits());
             }
         }
     }

@@ -162,12 +162,10 @@ impl ThomasFactors {
         let mut carry: [F4; G] = std::array::from_fn(|g| column(rows, n, LANES * g, 0));
         let mut i0 = 1;
         while i0 + LANES < n {
-            let w = self.inv_pivot[i0 - 1..i0 + 3]
-                .try_into()
-                .unwrap_or([0.0; 4]);
+            let w = &self.inv_pivot[i0 - 1..i0 - 1 + LANES];
             for (g, carry) in carry.iter_mut().enumerate() {
                 let mut cols = F4::transpose(load_tile(rows, n, LANES * g, i0));
-                for (col, w) in cols.iter_mut().zip(w) {
+                for (col, &w) in cols.iter_mut().zip(w) {
                     *col = col.add(hr.mul(*carry)).mul(F4::splat(w));
                     *carry = *col;
                 }
@@ -194,10 +192,10 @@ impl ThomasFactors {
         let mut end = n - 2;
         while end > LANES {
             let i0 = end - LANES;
-            let b: [f32; LANES] = self.back[i0 - 1..i0 + 3].try_into().unwrap_or([0.0; 4]);
+            let b = &self.back[i0 - 1..i0 - 1 + LANES];
             for (g, carry) in carry.iter_mut().enumerate() {
                 let mut cols = F4::transpose(load_tile(rows, n, LANES * g, i0));
-                for (col, b) in cols.iter_mut().zip(b).rev() {
+                for (col, &b) in cols.iter_mut().zip(b).rev() {
                     *col = col.add(F4::splat(b).mul(*carry));
                     *carry = *col;
                 }
