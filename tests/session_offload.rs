@@ -219,3 +219,29 @@ fn damaged_packs_are_refused_or_install_safely() {
     let bad_request = damage(request.pack_with_model(s.model()), &mut rng);
     let _ = CutRequest::unpack(bad_request);
 }
+
+/// The cut's time heads the packed result: a flipped bit that makes it NaN, infinite or
+/// negative is refused (the fuzzer found a NaN `cut_ms` reaching the stats).
+#[test]
+fn a_damaged_cut_time_is_refused_not_shown() {
+    let s = teapot();
+    let request = s.request_cut(8, 2, false).unwrap();
+    let source = Source::Model(Box::new(s.model().clone()));
+    let good = run_cut(&request, source, monotonic_ms, &mut |_| {})
+        .unwrap()
+        .pack();
+    for bit in 0..64 {
+        let mut bad = good.clone();
+        bad.meta[bit / 8] ^= 1 << (bit % 8);
+        let time = f64::from_le_bytes(bad.meta[..8].try_into().unwrap());
+        match CutResult::unpack(bad) {
+            Ok(r) => {
+                assert!(r.cut_ms.is_finite() && r.cut_ms >= 0.0, "bit {bit}: {time}");
+                let mut t = s.clone();
+                t.install_cut(&request, r).unwrap();
+                assert!(t.stats().cut_ms.is_finite());
+            }
+            Err(e) => assert_eq!(e, WireError("time"), "bit {bit}: {time}"),
+        }
+    }
+}

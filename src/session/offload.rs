@@ -141,6 +141,14 @@ impl CutRequest {
     }
 }
 
+/// Packs a model alone, as [`CutRequest::pack_with_model`] appends it: a request packed with
+/// [`CutRequest::pack`] followed by this reads as that request with this model.
+pub fn pack_model(model: &Model) -> Packed {
+    let mut w = Writer::default();
+    put_model(&mut w, model.clone());
+    w.finish()
+}
+
 fn put_model(w: &mut Writer, m: Model) {
     w.str(&m.name);
     w.len(m.warnings.len());
@@ -181,6 +189,9 @@ impl CutResult {
     pub fn unpack(packed: Packed) -> Result<Self, WireError> {
         let mut r = Reader::new(packed);
         let cut_ms = r.f64("time")?;
+        if !(cut_ms.is_finite() && cut_ms >= 0.0) {
+            return Err(WireError("time"));
+        }
         let mut corner = || -> Result<glam::Vec3, WireError> {
             Ok(glam::Vec3::new(
                 r.f32("bounds")?,
