@@ -40,10 +40,13 @@ impl FragmentShape {
         let mut area = 0.0f64;
         let mut weighted = glam::DVec3::ZERO;
         let mut normal = Vec3::ZERO;
+        let v = &self.vertices;
         for t in &self.triangles {
-            let [a, b, c] = t.map(|i| self.vertices[i as usize]);
+            let (a, b, c) = (v[t[0] as usize], v[t[1] as usize], v[t[2] as usize]);
             let n2 = (b - a).cross(c - a); // 2 × area × unit normal
-            let ai = 0.5 * f64::from(n2.length());
+                                           // The square root as the machine's instruction: glam's (libm's) is a software
+                                           // one in wasm, and both are correctly rounded, so the value is the same.
+            let ai = 0.5 * f64::from(n2.length_squared().sqrt());
             area += ai;
             weighted += ai * ((a + b + c) / 3.0).as_dvec3();
             normal += n2;

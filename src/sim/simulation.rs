@@ -645,9 +645,12 @@ fn default_extent(points: &[Vec3], blast: Vec3, size: f32) -> f32 {
         .iter()
         .fold((first, first), |(l, h), &p| (l.min(p), h.max(p)));
     let centre = 0.5 * (lo + hi);
+    // One square root for the farthest point (the same value: the root is monotonic and
+    // correctly rounded), not one per point.
     let r = points
         .iter()
-        .fold(0.0f32, |m, p| m.max((*p - centre).length()));
+        .fold(0.0f32, |m, p| m.max((*p - centre).length_squared()))
+        .sqrt();
     let reach = (lo - blast).abs().max((hi - blast).abs()).max_element();
     let e = (3.0 * r).max(1.5 * reach);
     if e > 0.0 && e.is_finite() {
@@ -671,7 +674,8 @@ fn build_fragments<S: Borrow<FragmentShape>>(params: &BlastParams, shapes: &[S])
         f.bound_radius.push(
             s.vertices
                 .iter()
-                .fold(0.0f32, |m, p| m.max((*p - props.centre).length())),
+                .fold(0.0f32, |m, p| m.max((*p - props.centre).length_squared()))
+                .sqrt(),
         );
         f.points.extend_from_slice(&s.vertices);
         f.point_start.push(f.points.len() as u32);
