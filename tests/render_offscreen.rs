@@ -407,3 +407,43 @@ fn every_material_draws_its_own_texture() {
     let (cleared, _) = hues(&mut renderer);
     assert_eq!([cleared[0], cleared[1]], [0, 0], "{cleared:?}");
 }
+
+/// The browser spreads a large model's upload over frames (`begin_model`, then
+/// `continue_model` a slice at a time): the model is drawn only when complete, and then exactly
+/// as one written whole.
+#[test]
+fn a_model_uploaded_a_slice_at_a_time_draws_as_one_written_whole() {
+    let (device, queue, _) = device();
+    let mesh = blastfield::model::teapot::teapot(40);
+    let scene = Scene::new(&mesh, &FractureParams::default(), &Settings::default(), &[]).unwrap();
+    let vertices = scene.fractured.render.positions.len();
+    assert!(
+        vertices > 1 << 16,
+        "{vertices} vertices: too few for several slices"
+    );
+    let target = Offscreen::new(&device, W, H);
+    let view = View {
+        camera: OrbitCamera::framing(scene.bounds.center(), scene.bounds.radius()),
+        show_ground: false,
+        ..View::default()
+    };
+    let mut whole = Renderer::new(&device, &queue, OFFSCREEN_FORMAT, 1);
+    whole.set_model(&scene.fractured, &[]);
+    let expected = render(&mut whole, &scene, &view, &target, &device, &queue);
+
+    let mut sliced = Renderer::new(&device, &queue, OFFSCREEN_FORMAT, 1);
+    let empty = render(&mut sliced, &scene, &view, &target, &device, &queue);
+    sliced.begin_model(&scene.fractured, &[]);
+    let mut calls = 0;
+    while !sliced.continue_model(&scene.fractured, &mut || false) {
+        calls += 1;
+        assert!(sliced.uploading());
+        let partial = render(&mut sliced, &scene, &view, &target, &device, &queue);
+        assert_eq!(partial, empty, "a part of the model was drawn");
+    }
+    assert!(!sliced.uploading());
+    assert!(calls >= 2, "{calls} calls before the last");
+    let drawn = render(&mut sliced, &scene, &view, &target, &device, &queue);
+    assert_ne!(drawn, empty);
+    assert_eq!(drawn, expected);
+}

@@ -104,6 +104,17 @@ fn vertex(model: &Fractured, layers: &[Option<u32>], i: usize) -> VertexRaw {
     }
 }
 
+/// A model being uploaded a slice at a time ([`Renderer::begin_model`]).
+struct Upload {
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    layers: Vec<Option<u32>>,
+    next_vertex: usize,
+    next_index: usize,
+    /// The bounds of the vertices written so far.
+    bounds: Option<Aabb>,
+}
+
 /// The model as uploaded.
 struct Model {
     vertices: wgpu::Buffer,
@@ -121,6 +132,8 @@ pub struct Renderer {
     pipelines: Pipelines,
     bindings: Bindings,
     model: Option<Model>,
+    /// The model being uploaded, while [`Renderer::continue_model`] has more to write.
+    upload: Option<Upload>,
     staging: Vec<FragmentRaw>,
     slice: Slice,
     targets: Option<Targets>,
@@ -165,6 +178,7 @@ impl Renderer {
             pipelines,
             bindings,
             model: None,
+            upload: None,
             staging: Vec::new(),
             slice: Slice::default(),
             targets: None,
@@ -186,54 +200,135 @@ impl Renderer {
     /// base-colour layer ([`Renderer::set_texture_layer`]) of material `m`, if it has one;
     /// materials whose layer holds no image yet are drawn with their base colour.
     pub fn set_model(&mut self, model: &Fractured, material_layers: &[Option<u32>]) {
+        self.begin_model(model, material_layers);
+        self.continue_model(model, &mut || true);
+    }
+
+    /// [`Renderer::set_model`] in steps, so that a large model's upload can be spread over
+    /// frames: this drops the old model and makes the new buffers; [`Renderer::continue_model`]
+    /// (with the same `model`) fills them. Nothing of the model is drawn until it is done.
+    pub fn begin_model(&mut self, model: &Fractured, material_layers: &[Option<u32>]) {
         self.drawn = None;
-        self.rest_bounds = Aabb::of_points(&model.render.positions);
+        self.rest_bounds = None;
         let ready = &self.bindings.layers_ready;
         let layers: Vec<Option<u32>> = material_layers
             .iter()
             .map(|l| l.filter(|&l| ready.get(l as usize) == Some(&true)))
             .collect();
-        self.model = None; // the old buffers go before the new ones are made
-        self.model = Some(Model {
-            vertices: self.vertex_buffer(model, &layers),
-            indices: buffer_init(
-                &self.device,
+        // The old buffers go before the new ones are made.
+        self.model = None;
+        self.upload = None;
+        let buffer = |label, bytes: usize, usage| {
+            self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: bytes.max(4) as u64,
+                usage: usage | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        };
+        let vertex_bytes = model.render.positions.len() * std::mem::size_of::<VertexRaw>();
+        self.upload = Some(Upload {
+            vertices: buffer(
+                "blastfield fragment vertices",
+                vertex_bytes,
+                wgpu::BufferUsages::VERTEX,
+            ),
+            indices: buffer(
                 "blastfield fragment indices",
-                bytemuck::cast_slice(&model.render.indices),
+                model.render.indices.len() * 4,
                 wgpu::BufferUsages::INDEX,
             ),
+            layers,
+            next_vertex: 0,
+            next_index: 0,
+            bounds: None,
+        });
+    }
+
+    /// Whether a model upload begun by [`Renderer::begin_model`] has more to write.
+    pub fn uploading(&self) -> bool {
+        self.upload.is_some()
+    }
+
+    /// Writes the next slices of the model [`Renderer::begin_model`] began, one slice and
+    /// then as many more as `more()` allows, and returns whether the model is complete (then
+    /// it is drawn from the next frame on). The vertices are converted a slice at a time: a
+    /// million-triangle cut has 1.5 M vertices (87 MB), which a whole converted copy would
+    /// double in the wasm heap for good.
+    pub fn continue_model(&mut self, model: &Fractured, more: &mut dyn FnMut() -> bool) -> bool {
+        let done = self.write_model(model, more);
+        if done {
+            self.finish_model(model);
+        }
+        done
+    }
+
+    fn write_model(&mut self, model: &Fractured, more: &mut dyn FnMut() -> bool) -> bool {
+        const VERTICES: usize = 1 << 15;
+        const INDICES: usize = 1 << 18;
+        let Some(up) = self.upload.as_mut() else {
+            return true;
+        };
+        let (n, indices) = (model.render.positions.len(), &model.render.indices);
+        let size = std::mem::size_of::<VertexRaw>();
+        let mut first = true;
+        let mut go_on = || std::mem::take(&mut first) || more();
+        let mut chunk = Vec::new();
+        let mut copies = Copies::new(&self.device);
+        while up.next_vertex < n {
+            if !go_on() {
+                copies.submit(&self.queue);
+                return false;
+            }
+            let (start, end) = (up.next_vertex, (up.next_vertex + VERTICES).min(n));
+            chunk.clear();
+            chunk.extend((start..end).map(|i| vertex(model, &up.layers, i)));
+            copies.add(&up.vertices, start * size, bytemuck::cast_slice(&chunk));
+            up.next_vertex = end;
+            let part = Aabb::of_points(&model.render.positions[start..end]);
+            up.bounds = match (up.bounds, part) {
+                (Some(a), Some(b)) => Some(Aabb {
+                    min: a.min.min(b.min),
+                    max: a.max.max(b.max),
+                }),
+                (a, b) => a.or(b),
+            };
+        }
+        while up.next_index < indices.len() {
+            if !go_on() {
+                copies.submit(&self.queue);
+                return false;
+            }
+            let (start, end) = (up.next_index, (up.next_index + INDICES).min(indices.len()));
+            copies.add(
+                &up.indices,
+                start * 4,
+                bytemuck::cast_slice(&indices[start..end]),
+            );
+            up.next_index = end;
+        }
+        copies.submit(&self.queue);
+        true
+    }
+
+    fn finish_model(&mut self, model: &Fractured) {
+        let Some(up) = self.upload.take() else {
+            return;
+        };
+        self.rest_bounds = up.bounds;
+        self.model = Some(Model {
+            vertices: up.vertices,
+            indices: up.indices,
             index_count: model.render.indices.len() as u32,
             fragment_count: model.fragments.len() as u32,
         });
+        self.drawn = None;
         if self
             .bindings
             .reserve(&self.device, model.fragments.len() as u32)
         {
             self.bindings.rebind(&self.device, &self.pipelines.layout);
         }
-    }
-
-    /// The model's vertices in a vertex buffer, converted and written a slice at a time: a
-    /// million-triangle cut has 1.5 M vertices (87 MB), which a whole converted copy (and the
-    /// mapped copy `create_buffer_init` makes of it) would double in the wasm heap for good.
-    fn vertex_buffer(&self, model: &Fractured, layers: &[Option<u32>]) -> wgpu::Buffer {
-        const CHUNK: usize = 1 << 15;
-        let n = model.render.positions.len();
-        let size = std::mem::size_of::<VertexRaw>();
-        let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("blastfield fragment vertices"),
-            size: (n.max(1) * size) as u64,
-            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let mut chunk = Vec::with_capacity(CHUNK.min(n));
-        for start in (0..n).step_by(CHUNK) {
-            chunk.clear();
-            chunk.extend((start..(start + CHUNK).min(n)).map(|i| vertex(model, layers, i)));
-            self.queue
-                .write_buffer(&buffer, (start * size) as u64, bytemuck::cast_slice(&chunk));
-        }
-        buffer
     }
 
     /// Sets base-colour image `layer` of `layers` from decoded RGBA8 pixels (sRGB-encoded,
@@ -414,21 +509,49 @@ impl Renderer {
     }
 }
 
-fn buffer_init(
-    device: &wgpu::Device,
-    label: &str,
-    data: &[u8],
-    usage: wgpu::BufferUsages,
-) -> wgpu::Buffer {
-    use wgpu::util::DeviceExt;
-    // Buffers must not be empty.
-    let fallback = [0u8; 4];
-    let contents = if data.is_empty() { &fallback[..] } else { data };
-    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some(label),
-        contents,
-        usage,
-    })
+/// Slices of a model upload, each through a small staging buffer mapped at creation and
+/// copied on the GPU: in a browser such a mapping is memory shared with the GPU process,
+/// whereas a queue write of a slice waited on that process (100 ms frames on SwiftShader) and
+/// a whole buffer mapped at creation took as long to allocate.
+struct Copies<'a> {
+    device: &'a wgpu::Device,
+    encoder: Option<wgpu::CommandEncoder>,
+}
+
+impl<'a> Copies<'a> {
+    fn new(device: &'a wgpu::Device) -> Self {
+        Self {
+            device,
+            encoder: None,
+        }
+    }
+
+    /// Copies `bytes` (whole 4-byte words) to byte `at` of `dest`.
+    fn add(&mut self, dest: &wgpu::Buffer, at: usize, bytes: &[u8]) {
+        if bytes.is_empty() {
+            return;
+        }
+        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("blastfield upload slice"),
+            size: bytes.len() as u64,
+            usage: wgpu::BufferUsages::MAP_WRITE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: true,
+        });
+        if let Ok(mut view) = staging.get_mapped_range_mut(..) {
+            view.copy_from_slice(bytes);
+        }
+        staging.unmap();
+        let device = self.device;
+        self.encoder
+            .get_or_insert_with(|| device.create_command_encoder(&Default::default()))
+            .copy_buffer_to_buffer(&staging, 0, dest, at as u64, bytes.len() as u64);
+    }
+
+    fn submit(self, queue: &wgpu::Queue) {
+        if let Some(e) = self.encoder {
+            queue.submit(Some(e.finish()));
+        }
+    }
 }
 
 /// Chooses 4× MSAA when the adapter supports it for `format`, else 1.
