@@ -41,7 +41,7 @@ use glam::Vec3;
 pub use model::{
     texture_layer_size, BaseTextures, Model, MAX_FILE_BYTES, MAX_TEXTURES, TEXTURE_BUDGET_BYTES,
 };
-pub use offload::{pack_model, run_cut, CutRequest, CutResult, Source};
+pub use offload::{pack_model, run_cut, BuiltCut, CutReading, CutRequest, CutResult, Source};
 pub use pick::{pick, Hit};
 pub use stats::{ModelInfo, Stats};
 pub use timing::{Smoothed, Timing, MAX_FRAME_SECONDS};
@@ -289,6 +289,12 @@ impl Session {
         resources: &dyn Resources,
     ) -> Result<ModelInfo, SessionError> {
         self.load(Model::from_gltf(name, bytes, resources)?)
+    }
+
+    /// Whether the model is cut as [`Session::set_cut`] with these values would cut it.
+    pub fn is_cut_as(&self, pieces: u32, seed: u32, use_parts: bool) -> bool {
+        let c = &self.cut;
+        c.use_parts == use_parts && (use_parts || (c.pieces == pieces && c.seed == u64::from(seed)))
     }
 
     /// Sets the cut: `pieces` cells from `seed`, or one fragment per part of the model when

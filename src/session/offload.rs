@@ -9,10 +9,19 @@
 use super::wire::{self, Packed, Reader, WireError, Writer};
 use super::{Clock, Model, ModelInfo, Session, SessionError};
 use crate::camera::OrbitCamera;
+use crate::fracture::Fractured;
 use crate::fracture::{FractureError, FractureParams, MAX_PIECES};
 use crate::model::{Aabb, Resources};
 use crate::scene::{Broken, Scene, Settings};
 use crate::sim::Units;
+
+/// A cut made elsewhere, simulated and ready to be put in place ([`Session::build_cut`]).
+pub struct BuiltCut {
+    model: Option<Model>,
+    scene: Scene,
+    cut_ms: f64,
+    reframe: bool,
+}
 
 /// What a cut made elsewhere needs besides the model: the cut and the settings.
 #[derive(Clone, Debug, PartialEq)]
@@ -187,6 +196,18 @@ impl CutResult {
     /// # Errors
     /// A malformed input.
     pub fn unpack(packed: Packed) -> Result<Self, WireError> {
+        let mut reading = Self::unpack_first(packed)?;
+        while !reading.read_next()? {}
+        reading.finish()
+    }
+
+    /// The first part of [`CutResult::unpack`]: the scalars and the fragments' arrays, read
+    /// and checked; [`CutReading::read_next`] reads the rest a part at a time (the browser reads
+    /// each in a task of its own).
+    ///
+    /// # Errors
+    /// A malformed input.
+    pub fn unpack_first(packed: Packed) -> Result<CutReading, WireError> {
         let mut r = Reader::new(packed);
         let cut_ms = r.f64("time")?;
         if !(cut_ms.is_finite() && cut_ms >= 0.0) {
@@ -221,23 +242,76 @@ impl CutResult {
         if !(target.is_finite() && finite.iter().all(|x| x.is_finite())) {
             return Err(WireError("camera"));
         }
-        let fractured = wire::get_fractured(&mut r)?;
-        let model = if r.bool("model")? {
-            Some(get_model(&mut r)?)
-        } else {
-            None
+        let parts = wire::get_fractured_parts(&mut r)?;
+        Ok(CutReading {
+            reader: r,
+            bounds,
+            start_view,
+            cut_ms,
+            part: Part::Arrays(Box::new(parts)),
+        })
+    }
+}
+
+/// A packed cut being read ([`CutResult::unpack_first`]).
+pub struct CutReading {
+    reader: Reader,
+    bounds: Aabb,
+    start_view: OrbitCamera,
+    cut_ms: f64,
+    part: Part,
+}
+
+enum Part {
+    Arrays(Box<wire::FracturedParts>),
+    Fragments(Box<Fractured>),
+    Done(Box<(Fractured, Option<Model>)>),
+    Taken,
+}
+
+impl CutReading {
+    /// Reads and checks the next part (the fragments, then the model); returns whether all
+    /// is read.
+    ///
+    /// # Errors
+    /// A malformed input.
+    pub fn read_next(&mut self) -> Result<bool, WireError> {
+        self.part = match std::mem::replace(&mut self.part, Part::Taken) {
+            Part::Arrays(parts) => Part::Fragments(Box::new(parts.assemble()?)),
+            Part::Fragments(fractured) => {
+                let r = &mut self.reader;
+                let model = if r.bool("model")? {
+                    Some(get_model(r)?)
+                } else {
+                    None
+                };
+                if !r.is_done() {
+                    return Err(WireError("trailing data"));
+                }
+                Part::Done(Box::new((*fractured, model)))
+            }
+            done => done,
         };
-        if !r.is_done() {
-            return Err(WireError("trailing data"));
-        }
-        Ok(Self {
+        Ok(matches!(self.part, Part::Done(..)))
+    }
+
+    /// The cut, once [`CutReading::read_next`] said all is read.
+    ///
+    /// # Errors
+    /// Called before that.
+    pub fn finish(self) -> Result<CutResult, WireError> {
+        let Part::Done(done) = self.part else {
+            return Err(WireError("unfinished"));
+        };
+        let (fractured, model) = *done;
+        Ok(CutResult {
             model,
             broken: Broken {
-                bounds,
+                bounds: self.bounds,
                 fractured,
-                start_view,
+                start_view: self.start_view,
             },
-            cut_ms,
+            cut_ms: self.cut_ms,
         })
     }
 }
@@ -291,7 +365,7 @@ impl Session {
 
     /// Puts a cut made elsewhere from `request` in place, as the action that asked for it
     /// would have: a new model or new units start from the default blast point and the start
-    /// view; a re-cut keeps both.
+    /// view; a re-cut keeps both. ([`Session::build_cut`] then [`Session::install_built`].)
     ///
     /// # Errors
     /// The result does not fit the request's settings; nothing changes then.
@@ -300,6 +374,21 @@ impl Session {
         request: &CutRequest,
         result: CutResult,
     ) -> Result<ModelInfo, SessionError> {
+        let built = self.build_cut(request, result)?;
+        Ok(self.install_built(request, built))
+    }
+
+    /// The first half of [`Session::install_cut`], which changes nothing: the scene of the
+    /// cut, simulated with the request's settings (the browser does the halves in two tasks,
+    /// so that neither holds the page for long).
+    ///
+    /// # Errors
+    /// The result does not fit the request's settings.
+    pub fn build_cut(
+        &self,
+        request: &CutRequest,
+        result: CutResult,
+    ) -> Result<BuiltCut, SessionError> {
         let reframe = result.model.is_some() || request.settings.units != self.settings.units;
         let blasts = if reframe { Vec::new() } else { self.blasts() };
         let name = result
@@ -308,14 +397,25 @@ impl Session {
             .map_or_else(|| self.model.name.clone(), |m| m.name.clone());
         let scene = Scene::from_broken(result.broken, &request.settings, &blasts)
             .map_err(|error| SessionError::Scene { name, error })?;
-        if let Some(model) = result.model {
+        Ok(BuiltCut {
+            model: result.model,
+            scene,
+            cut_ms: result.cut_ms,
+            reframe,
+        })
+    }
+
+    /// The second half of [`Session::install_cut`]: puts what [`Session::build_cut`] made
+    /// for `request` in place.
+    pub fn install_built(&mut self, request: &CutRequest, built: BuiltCut) -> ModelInfo {
+        if let Some(model) = built.model {
             self.model = model;
             self.revision.model += 1;
         }
-        self.timing.cut_ms = result.cut_ms;
+        self.timing.cut_ms = built.cut_ms;
         self.cut = request.cut.clone();
         self.settings = request.settings.clone();
-        self.install(scene, reframe);
-        Ok(self.model_info())
+        self.install(built.scene, built.reframe);
+        self.model_info()
     }
 }

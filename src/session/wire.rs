@@ -565,14 +565,36 @@ fn get_render(r: &mut Reader) -> Result<RenderMesh, WireError> {
 /// # Errors
 /// A malformed input.
 pub fn get_fractured(r: &mut Reader) -> Result<Fractured, WireError> {
+    get_fractured_parts(r)?.assemble()
+}
+
+/// What [`put_fractured`] wrote, read and checked array by array but not yet assembled into
+/// fragments ([`FracturedParts::assemble`]): the two halves of [`get_fractured`], which the
+/// browser runs in two tasks.
+pub struct FracturedParts {
+    materials: Vec<Material>,
+    interior_material: u32,
+    report: FractureReport,
+    heads: Vec<FragmentHead>,
+    verts: Vec<Vec3>,
+    tris: Vec<[u32; 3]>,
+    seeds: Vec<Vec3>,
+    render: RenderMesh,
+}
+
+/// The first half of [`get_fractured`].
+///
+/// # Errors
+/// A malformed input.
+pub fn get_fractured_parts(r: &mut Reader) -> Result<FracturedParts, WireError> {
     let materials = get_materials(r)?;
     let interior_material = r.u32("interior material")?;
     let report = get_report(r)?;
     let heads = (0..r.count("fragments")?)
         .map(|_| get_fragment_head(r))
         .collect::<Result<Vec<_>, _>>()?;
-    let verts: Vec<Vec3> = r.array("fragment vertices")?;
-    let tris: Vec<[u32; 3]> = r.array("fragment triangles")?;
+    let verts = r.array("fragment vertices")?;
+    let tris = r.array("fragment triangles")?;
     let seeds = r.array("seeds")?;
     let render = get_render(r)?;
     check(in_range(&render.fragment, heads.len()), "render fragments")?;
@@ -580,44 +602,73 @@ pub fn get_fractured(r: &mut Reader) -> Result<Fractured, WireError> {
         in_range(&render.material, materials.len()),
         "render materials",
     )?;
-    let (mut v0, mut t0) = (0usize, 0usize);
-    let mut fragments = Vec::with_capacity(heads.len());
-    for h in heads {
-        let (nv, nt) = h.shape;
-        let vertices = verts.get(v0..v0 + nv).ok_or(WireError("fragment shapes"))?;
-        let triangles = tris.get(t0..t0 + nt).ok_or(WireError("fragment shapes"))?;
-        check(
-            in_range(bytemuck::cast_slice(triangles), nv),
-            "fragment shapes",
-        )?;
-        (v0, t0) = (v0 + nv, t0 + nt);
-        let [v, i, o] = h.ranges;
-        let range = |(a, b): (u32, u32), len: usize, what| {
-            check(a <= b && b as usize <= len, what).map(|()| a..b)
-        };
-        fragments.push(Fragment {
-            shape: FragmentShape {
-                vertices: vertices.to_vec(),
-                triangles: triangles.to_vec(),
-            },
-            area: h.area,
-            thickness: h.thickness,
-            cell: h.cell,
-            island: h.island,
-            vertices: range(v, render.positions.len(), "fragment vertices")?,
-            indices: range(i, render.indices.len(), "fragment indices")?,
-            outer_indices: range(o, render.indices.len(), "fragment indices")?,
-        });
-    }
-    check(v0 == verts.len() && t0 == tris.len(), "fragment shapes")?;
-    Ok(Fractured {
-        render,
-        fragments,
+    Ok(FracturedParts {
         materials,
         interior_material,
-        seeds,
         report,
+        heads,
+        verts,
+        tris,
+        seeds,
+        render,
     })
+}
+
+impl FracturedParts {
+    /// The second half of [`get_fractured`]: the fragments, each checked against the arrays.
+    ///
+    /// # Errors
+    /// A malformed input.
+    pub fn assemble(self) -> Result<Fractured, WireError> {
+        let Self {
+            materials,
+            interior_material,
+            report,
+            heads,
+            verts,
+            tris,
+            seeds,
+            render,
+        } = self;
+        let (mut v0, mut t0) = (0usize, 0usize);
+        let mut fragments = Vec::with_capacity(heads.len());
+        for h in heads {
+            let (nv, nt) = h.shape;
+            let vertices = verts.get(v0..v0 + nv).ok_or(WireError("fragment shapes"))?;
+            let triangles = tris.get(t0..t0 + nt).ok_or(WireError("fragment shapes"))?;
+            check(
+                in_range(bytemuck::cast_slice(triangles), nv),
+                "fragment shapes",
+            )?;
+            (v0, t0) = (v0 + nv, t0 + nt);
+            let [v, i, o] = h.ranges;
+            let range = |(a, b): (u32, u32), len: usize, what| {
+                check(a <= b && b as usize <= len, what).map(|()| a..b)
+            };
+            fragments.push(Fragment {
+                shape: FragmentShape {
+                    vertices: vertices.to_vec(),
+                    triangles: triangles.to_vec(),
+                },
+                area: h.area,
+                thickness: h.thickness,
+                cell: h.cell,
+                island: h.island,
+                vertices: range(v, render.positions.len(), "fragment vertices")?,
+                indices: range(i, render.indices.len(), "fragment indices")?,
+                outer_indices: range(o, render.indices.len(), "fragment indices")?,
+            });
+        }
+        check(v0 == verts.len() && t0 == tris.len(), "fragment shapes")?;
+        Ok(Fractured {
+            render,
+            fragments,
+            materials,
+            interior_material,
+            seeds,
+            report,
+        })
+    }
 }
 
 #[cfg(test)]
