@@ -70,6 +70,15 @@ $(WEBGPU_PKG): $(WEB_SOURCES) | rust-deps tools node-deps
 	wasm-bindgen --target web --out-dir www/pkg-webgpu $(WASM_FILE)
 	node_modules/.bin/wasm-opt -Oz www/pkg-webgpu/blastfield_bg.wasm -o www/pkg-webgpu/blastfield_bg.wasm
 
+# The loading worker's core build (www/cut-worker.js): the loader and the cut, no wgpu.
+CORE_PKG := www/pkg-core/blastfield_bg.wasm
+
+$(CORE_PKG): $(WEB_SOURCES) | rust-deps tools node-deps
+	$(CARGO) build --profile $(WASM_PROFILE) --lib --target $(WASM_TARGET) --no-default-features --features worker
+	rm -rf www/pkg-core
+	wasm-bindgen --target web --out-dir www/pkg-core $(WASM_FILE)
+	node_modules/.bin/wasm-opt -Oz www/pkg-core/blastfield_bg.wasm -o www/pkg-core/blastfield_bg.wasm
+
 # Google's Draco decoder (the draco3d package) for www/draco.js, which the widget imports only
 # for files that use KHR_draco_mesh_compression. draco3d ships one decoder: a universal
 # Emscripten build (browser, worker, Node: draco_decoder_nodejs.js, renamed here) and its wasm.
@@ -86,16 +95,16 @@ www/draco/draco_decoder.wasm: node_modules/draco3d/draco_decoder.wasm
 	@mkdir -p $(@D)
 	cp $< $@
 
-web: rust-deps tools node-deps $(WEBGPU_PKG) $(DRACO_FILES)
+web: rust-deps tools node-deps $(WEBGPU_PKG) $(CORE_PKG) $(DRACO_FILES)
 	$(CARGO) build --profile $(WASM_PROFILE) --lib --target $(WASM_TARGET)
 	rm -rf www/pkg
 	wasm-bindgen --target web --out-dir www/pkg $(WASM_FILE)
 	node_modules/.bin/wasm-opt -Oz www/pkg/blastfield_bg.wasm -o www/pkg/blastfield_bg.wasm
-	@ls -l www/pkg/blastfield_bg.wasm www/pkg-webgpu/blastfield_bg.wasm | awk '{printf "%s: %d bytes\n", $$9, $$5}'
+	@ls -l www/pkg/blastfield_bg.wasm www/pkg-webgpu/blastfield_bg.wasm www/pkg-core/blastfield_bg.wasm | awk '{printf "%s: %d bytes\n", $$9, $$5}'
 
 # The npm package: wasm-pack's output (bindings, .d.ts, wasm) + the widget module + the
 # WebGPU-only build + the Draco module and decoder, packed.
-npm: rust-deps tools node-deps $(WEBGPU_PKG) $(DRACO_FILES)
+npm: rust-deps tools node-deps $(WEBGPU_PKG) $(CORE_PKG) $(DRACO_FILES)
 	rm -rf $(NPM_DIR)
 	wasm-pack build --target web --profile $(WASM_PROFILE) --no-opt --out-dir $(abspath $(NPM_DIR)) .
 	node_modules/.bin/wasm-opt -Oz $(NPM_DIR)/blastfield_bg.wasm -o $(NPM_DIR)/blastfield_bg.wasm
@@ -125,6 +134,7 @@ lint:
 	$(CARGO) clippy --release --all-targets -- $(CLIPPY_DENY)
 	$(CARGO) clippy --release --lib --target $(WASM_TARGET) -- $(CLIPPY_DENY)
 	$(CARGO) clippy --release --lib --target $(WASM_TARGET) --no-default-features --features web -- $(CLIPPY_DENY)
+	$(CARGO) clippy --release --lib --target $(WASM_TARGET) --no-default-features --features worker -- $(CLIPPY_DENY)
 	$(CARGO) clippy --release --all-targets --no-default-features -- $(CLIPPY_DENY)
 
 test-native:

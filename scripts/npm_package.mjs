@@ -1,13 +1,15 @@
 // Completes the npm package that `wasm-pack build --target web` wrote into DIR: adds the
 // <blast-view> widget module and its TypeScript declarations (both importing the generated
 // bindings beside them), the WebGPU-only build the widget prefers (webgpu/, from www/pkg-webgpu),
-// the Draco decoding module and Google's decoder it loads on demand (draco.js, draco/, from
-// `make web`'s www/draco), and the package.json fields a consumer needs.
+// the loading worker with the core build it runs (cutter.js, cut-worker.js, core/, from
+// www/pkg-core), the Draco decoding module and Google's decoder it loads on demand (draco.js,
+// draco/, from `make web`'s www/draco), and the package.json fields a consumer needs.
 // Usage: node scripts/npm_package.mjs DIR
 import { readFile, writeFile, mkdir, copyFile } from 'node:fs/promises';
 import { join } from 'node:path';
 
 const WEBGPU_FILES = ['blastfield.js', 'blastfield_bg.wasm', 'blastfield.d.ts', 'blastfield_bg.wasm.d.ts'];
+const CORE_FILES = WEBGPU_FILES;
 const DRACO_FILES = ['draco.js', 'draco/draco_decoder.js', 'draco/draco_decoder.wasm'];
 const dir = process.argv[2];
 if (!dir) throw new Error('usage: node scripts/npm_package.mjs DIR');
@@ -19,6 +21,15 @@ await writeFile(join(dir, 'blast-view.js'), widget.replaceAll("'./pkg/blastfield
 // The WebGPU-only build (`make web`'s www/pkg-webgpu), which the widget loads where WebGPU works.
 await mkdir(join(dir, 'webgpu'), { recursive: true });
 for (const f of WEBGPU_FILES) await copyFile(join('www/pkg-webgpu', f), join(dir, 'webgpu', f));
+// The loading worker: blast-view.js imports ./cutter.js, which starts ./cut-worker.js, which
+// imports the core build (www/pkg-core → core/).
+if (!widget.includes("from './cutter.js'")) throw new Error('www/blast-view.js no longer imports ./cutter.js');
+const worker = await readFile('www/cut-worker.js', 'utf8');
+if (!worker.includes("'./pkg-core/blastfield.js'")) throw new Error('www/cut-worker.js no longer loads ./pkg-core/blastfield.js');
+await writeFile(join(dir, 'cut-worker.js'), worker.replaceAll("'./pkg-core/blastfield.js'", "'./core/blastfield.js'"));
+await copyFile('www/cutter.js', join(dir, 'cutter.js'));
+await mkdir(join(dir, 'core'), { recursive: true });
+for (const f of CORE_FILES) await copyFile(join('www/pkg-core', f), join(dir, 'core', f));
 // KHR_draco_mesh_compression: the widget imports ./draco.js for such files, which loads the
 // decoder from ./draco/ beside it.
 if (!widget.includes("import('./draco.js')")) throw new Error('www/blast-view.js no longer imports ./draco.js');
@@ -35,7 +46,7 @@ pkg.license = 'MIT OR Apache-2.0';
 pkg.type = 'module';
 pkg.module = 'blastfield.js';
 pkg.types = 'blastfield.d.ts';
-pkg.files = [...new Set([...(pkg.files || []), 'blastfield.js', 'blastfield_bg.wasm', 'blastfield.d.ts', 'blastfield_bg.wasm.d.ts', 'blast-view.js', 'blast-view.d.ts', 'README.md', ...WEBGPU_FILES.map((f) => `webgpu/${f}`), ...DRACO_FILES])];
+pkg.files = [...new Set([...(pkg.files || []), 'blastfield.js', 'blastfield_bg.wasm', 'blastfield.d.ts', 'blastfield_bg.wasm.d.ts', 'blast-view.js', 'blast-view.d.ts', 'cutter.js', 'cut-worker.js', 'README.md', ...CORE_FILES.map((f) => `core/${f}`), ...WEBGPU_FILES.map((f) => `webgpu/${f}`), ...DRACO_FILES])];
 pkg.exports = {
   '.': { types: './blastfield.d.ts', default: './blastfield.js' },
   './blast-view.js': { types: './blast-view.d.ts', default: './blast-view.js' },

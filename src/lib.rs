@@ -28,5 +28,5 @@ pub mod scene;
 pub mod session;
 pub mod sim;
 pub mod view;
-#[cfg(all(target_arch = "wasm32", feature = "web"))]
+#[cfg(all(target_arch = "wasm32", any(feature = "web", feature = "worker")))]
 pub mod web;

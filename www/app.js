@@ -284,8 +284,14 @@ function wirePanel() {
     clearError();
     await paint('Cutting…');
     el.removeAttribute('blast'); // a model in other units is another size: its own default point
+    // Re-cut in the loading worker: the load event refreshes the panel; the URL follows then.
+    const cut = new Promise((res) => {
+      const done = () => { for (const t of ['load', 'error', 'cancel']) el.removeEventListener(t, done); res(); };
+      for (const t of ['load', 'error', 'cancel']) el.addEventListener(t, done);
+    });
     el.units = $('units').value;
-    refreshParams(); showPlayback(); syncUrl(); statusLine();
+    await cut;
+    syncUrl(); statusLine();
   };
   $('place').onclick = () => {
     clearError();
@@ -311,8 +317,8 @@ function wirePanel() {
     clearError();
     await paint('Cutting…');
     try {
-      el.recut({ pieces: Number($('pieces').value), seed: Number($('seed').value) >>> 0, parts: $('use-parts').checked });
-    } catch { /* shown through the error event */ }
+      await el.recut({ pieces: Number($('pieces').value), seed: Number($('seed').value) >>> 0, parts: $('use-parts').checked });
+    } catch { /* shown through the error event (a cancel is no error) */ }
     syncUrl(); statusLine();
   };
   const toggles = [...document.querySelectorAll('[data-toggle]')];

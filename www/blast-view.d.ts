@@ -77,8 +77,13 @@ export interface BlastChangeDetail {
 
 /** The element's events; each is a CustomEvent that does not bubble. */
 export interface BlastViewEventMap {
-  /** A model was loaded or re-cut. */
+  /** A model was loaded or re-cut (pieces, seed, parts or units). */
   load: CustomEvent<BlastViewModelInfo>;
+  /** A load or re-cut running in the loading worker got further; `fraction` from 0 to 1. */
+  progress: CustomEvent<{ action: 'load' | 'cut' | 'units'; fraction: number }>;
+  /** A load was cancelled (cancelLoad(), the Cancel button, a newer load); the scene shown
+   *  stays as it was. */
+  cancel: CustomEvent<{ message: string }>;
   /** Cancelable: preventDefault() keeps the element's own error box hidden. `panic`: the
    *  wasm module panicked; the element is being rebuilt on a fresh instance. */
   error: CustomEvent<{ message: string; panic?: boolean }>;
@@ -183,10 +188,16 @@ export declare class BlastViewElement extends HTMLElement {
   play(): void;
   /** Pauses and advances one fixed step (τ). */
   step(): void;
-  /** Loads a model; resolves to its info, rejects (and fires `error`) on failure. */
+  /** Loads a model (parsed and cut in the loading worker; the old scene runs meanwhile);
+   *  resolves to its info, rejects (and fires `error`) on failure, or with an AbortError
+   *  (and fires `cancel`) when cancelled. */
   load(source: BlastViewSource): Promise<BlastViewModelInfo>;
-  /** Sets the given cut attributes and re-cuts once. */
-  recut(options?: { pieces?: number; seed?: number; parts?: boolean }): BlastViewModelInfo | null;
+  /** Sets the given cut attributes and re-cuts once, in the loading worker; null before the
+   *  view has started. */
+  recut(options?: { pieces?: number; seed?: number; parts?: boolean }): Promise<BlastViewModelInfo | null>;
+  /** Stops the loads and re-cuts in progress or waiting (what the Cancel button does); their
+   *  promises reject with an AbortError and the scene stays as it was. */
+  cancelLoad(reason?: string): void;
   /** Bakes the blast into a .glb (one node per fragment, one animation); resets the view. */
   bake(seconds?: number, fps?: number): Promise<Blob>;
   /** Camera back to the start view of the model. */

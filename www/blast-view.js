@@ -88,14 +88,19 @@
 //                              one fixed step (τ). Rendering and the camera go on.
 //   load(source)               a URL, bytes, a Blob or File, or several Files (a .gltf with its
 //                              .bin and images); null: the teapot. → Promise of the model info.
-//   recut({pieces, seed, parts})  sets the attributes given and cuts once → the model info.
+//   recut({pieces, seed, parts})  sets the attributes given and cuts once → Promise of the
+//                              model info.
+//   cancelLoad()               stops the loads and re-cuts running or waiting (the Cancel
+//                              button): they reject with an AbortError, the scene stays.
 //   bake(seconds = 3, fps = 30)   → Promise of a Blob: a .glb with one node per fragment and
 //                              the blast as an animation (the view is reset).
 //   frameModel()               the camera back to the start view.
 //   speedProfile(samples = 96) → {speeds, extent}: the air speed v(r) (m/s) along +x from the
 //                              blast point out to `extent` (m); null before the start.
 // Events (CustomEvent, not bubbling):
-//   load           detail: the model info; also after a re-cut.
+//   load           detail: the model info; also after a re-cut and a change of units.
+//   progress       a load or re-cut in the worker got further; detail: {action, fraction}.
+//   cancel         a load or re-cut was cancelled (or superseded); detail.message.
 //   error          detail.message; cancelable: preventDefault() keeps the widget's own error
 //                  box hidden, for a page that shows errors itself. detail.panic: true when the
 //                  module panicked (the widget is being rebuilt; see above).
@@ -109,7 +114,14 @@
 //                  changed); detail.time: the frame's timestamp.
 // Pointer: drag orbits, right- or shift-drag pans, the wheel zooms; pointercancel (the browser
 // took the pointer) ends a drag without a click.
-// Parts: canvas, controls, pace, drop-hint, notice (the GPU-loss notice), error.
+// Parts: canvas, controls, pace, drop-hint, notice (the GPU-loss notice), progress (the bar
+// of a cut that takes a moment), cancel (its button), error.
+// Loading off the page's thread: a load, a re-cut and a change of units are parsed and cut in
+// the page's one loading worker (cutter.js, cut-worker.js, the core build ./pkg-core), one at
+// a time per view, each from the view as the one before left it; the old scene runs until the
+// new one is in. The cut is copied in, checked, simulated and uploaded a slice at a time, each
+// its own task. A newer load supersedes one still waiting or running. Where no module worker
+// can run, the same actions run on this thread.
 // Performance marks (DevTools' timeline, performance.getEntriesByType('mark')), each time a view
 // starts, with detail.backend: blast-view:wasm (its build instantiated), blast-view:context (its
 // GPU context made: adapter, device, pipelines), blast-view:cut (the teapot built and cut),
@@ -123,6 +135,8 @@
 // third of the download; ./pkg adds wgpu's WebGL2 back end. A view takes the first when it
 // draws with WebGPU (backend "webgpu", or "auto" where navigator.gpu yields an adapter) and the
 // second otherwise, so a page whose views all draw with WebGPU never fetches the WebGL2 build.
+import { cutter, cancelled } from './cutter.js';
+
 const BUILD_URLS = {
   webgpu: new URL('./pkg-webgpu/blastfield.js', import.meta.url).href,
   webgl: new URL('./pkg/blastfield.js', import.meta.url).href,
@@ -237,7 +251,9 @@ const STYLE = `
 canvas { display: block; width: 100%; height: 100%; touch-action: none; outline: none; }
 .bar { position: absolute; left: 8px; bottom: 8px; display: flex; gap: 6px; align-items: center; }
 .pace { font: 11px system-ui, sans-serif; color: #ddd; text-shadow: 0 0 2px #000; }
-.bar[hidden], .err[hidden], .drop[hidden], .notice[hidden] { display: none; }
+.bar[hidden], .err[hidden], .drop[hidden], .notice[hidden], .progress[hidden] { display: none; }
+.progress { position: absolute; left: 50%; bottom: 44px; transform: translateX(-50%); display: flex; gap: 8px; align-items: center; padding: 6px 10px; font: 12px system-ui, sans-serif; color: #eee; background: #20242bdd; border: 1px solid #777; border-radius: 4px; }
+.progress progress { width: 120px; }
 button { font: 12px system-ui, sans-serif; padding: 3px 9px; border-radius: 4px; border: 1px solid #888; background: #2b2f36cc; color: #eee; cursor: pointer; }
 .err { position: absolute; inset: auto 8px 8px 8px; padding: 6px 8px; font: 12px system-ui, sans-serif; color: #fff; background: #6b1f24e6; border-radius: 4px; white-space: pre-wrap; }
 .notice { position: absolute; left: 50%; top: 12px; transform: translateX(-50%); max-width: calc(100% - 24px); padding: 6px 10px; font: 12px system-ui, sans-serif; color: #eee; background: #20242bdd; border: 1px solid #777; border-radius: 4px; }
@@ -255,6 +271,19 @@ const NUMBERS = { pieces: ['pieces', 86], seed: ['seed', 1], speed: ['speed', 1]
 const BOOLEANS = { parts: 'parts', autoplay: 'autoplay', controls: 'controls', placeOnClick: 'place-on-click', dropFiles: 'drop-files' };
 
 const message = (e) => (e && e.message) ? e.message : String(e);
+let nextSlot = 1;
+// A cut taking longer than this shows its progress bar (a quick one would only flicker).
+const PROGRESS_AFTER_MS = 150;
+const STAGE = { load: 'Loading', cut: 'Cutting', units: 'Cutting' };
+// A cut from the worker is copied in slices of this many words, for at most STAGE_MS at a time.
+const STAGE_SLICE = 1 << 19;
+const STAGE_MS = 8;
+/** A turn of the event loop (a task, not a timer clamped to 4 ms). */
+const yieldToPage = () => (globalThis.scheduler?.yield ? globalThis.scheduler.yield() : new Promise((res) => {
+  const ch = new MessageChannel();
+  ch.port1.onmessage = () => res();
+  ch.port2.postMessage(null);
+}));
 const reducedMotion = () => typeof matchMedia === 'function' && matchMedia('(prefers-reduced-motion: reduce)').matches;
 
 export class BlastViewElement extends HTMLElement {
@@ -270,6 +299,10 @@ export class BlastViewElement extends HTMLElement {
   /** The folder (URL) the Draco decoder's files are fetched from, for files that use
    *  KHR_draco_mesh_compression; null: ./draco/ beside the module. */
   static dracoDecoderUrl = null;
+
+  /** Bytes of the loading worker's wasm memory after its last cut (0 before the first): the
+   *  page's own instance is `view`'s; the worker serves every view on the page. */
+  static get workerMemoryBytes() { return cutter.memoryBytes; }
 
   /** Re-instantiates the wasm module and rebuilds every <blast-view> on the page from its
    *  attributes and the model it last loaded (what a panic does by itself; also after repeated
@@ -302,12 +335,15 @@ export class BlastViewElement extends HTMLElement {
       <div class="bar" part="controls" hidden><button data-act="detonate">Detonate</button><button data-act="reset">Reset</button><span class="pace" part="pace"></span></div>
       <div class="drop" part="drop-hint" hidden>Drop a .glb, or a .gltf with its .bin and images</div>
       <div class="notice" part="notice" role="status" hidden></div>
+      <div class="progress" part="progress" hidden><progress max="100" value="0"></progress><span class="ptext" role="status"></span><button data-act="cancel" part="cancel">Cancel</button></div>
       <div class="err" part="error" role="alert" hidden></div>`;
     this._bar = root.querySelector('.bar');
     this._err = root.querySelector('.err');
     this._pace = root.querySelector('.pace');
     this._drop = root.querySelector('.drop');
     this._notice = root.querySelector('.notice');
+    this._progress = root.querySelector('.progress');
+    this._progress.querySelector('button').addEventListener('click', () => this.cancelLoad());
     this._bar.addEventListener('click', (e) => {
       const act = e.target?.dataset?.act;
       if (act === 'detonate') this.detonate();
@@ -336,6 +372,9 @@ export class BlastViewElement extends HTMLElement {
     this._quiet = null; // the attribute being written by the element itself (not to be applied)
     this._batch = false;
     this._point = null;
+    this._slot = nextSlot++; // this view's name for the loading worker
+    this._cuts = new Set(); // the cut actions asked for and not yet finished (tickets)
+    this._cutChain = Promise.resolve();
   }
 
   /** The BlastView once the element is ready, else null. */
@@ -407,13 +446,12 @@ export class BlastViewElement extends HTMLElement {
     if (name === 'backend') { if (this._connected) { this._stop(); this._restart(); } return; }
     if (!this._view) return; // read when the view starts
     else if (name === 'src') { this._ready = this.load(value ?? null); this._ready.catch(() => {}); }
-    else if (name === 'pieces' || name === 'seed' || name === 'parts') { if (!this._batch) this._attempt(() => this._recut()); }
+    else if (name === 'pieces' || name === 'seed' || name === 'parts') { if (!this._batch) this._attemptLater(this._recut()); }
     else if (name === 'blast') this._attempt(() => { this._applyBlast(); this._blastMoved('attribute'); });
     else if (name === 'params') this._attempt(() => this._applyParams(parseParams(value ?? '')));
     else if (name === 'mode') this._attempt(() => { this._view.set_mode(value || 'relative'); this._reflectParams(); });
-    else if (name === 'units') {
-      this._attempt(() => { this._view.set_units(value || 'm'); this._applyBlast(); this._applyPace(); this._blastMoved('units'); });
-    } else if (name === 'time-scale' || name === 'speed') this._attempt(() => this._applyPace());
+    else if (name === 'units') this._attemptLater(this._setUnits(value || 'm'));
+    else if (name === 'time-scale' || name === 'speed') this._attempt(() => this._applyPace());
     else if (name === 'show') this._attempt(() => this._applyShow());
   }
 
@@ -466,8 +504,9 @@ export class BlastViewElement extends HTMLElement {
     return { speeds: this._view.speed_profile(samples), extent: this._view.grid_extent() };
   }
 
-  /** Sets the cut's attributes that are given and re-cuts once; returns the model info. */
-  recut({ pieces, seed, parts } = {}) {
+  /** Sets the cut's attributes that are given and re-cuts once, in the loading worker (the
+   *  old scene runs meanwhile); resolves to the model info (null before the start). */
+  async recut({ pieces, seed, parts } = {}) {
     this._batch = true;
     try {
       if (pieces !== undefined) this.pieces = pieces;
@@ -475,7 +514,12 @@ export class BlastViewElement extends HTMLElement {
       if (parts !== undefined) this.parts = parts;
     } finally { this._batch = false; }
     if (!this._view) return null;
-    return this._guard(() => this._recut());
+    try {
+      return await this._recut();
+    } catch (e) {
+      this._failOrCancel(e);
+      throw e;
+    }
   }
 
   /** Bakes `seconds` of the blast at `fps` into a .glb Blob (the view is reset afterwards). */
@@ -495,18 +539,146 @@ export class BlastViewElement extends HTMLElement {
       const file = await withDracoDecoded(await readSource(source, this._wasm), this._wasm);
       return await this._install(file, generation, { src: typeof source === 'string' && source !== '' ? source : null });
     } catch (e) {
-      this._fail(e);
+      this._failOrCancel(e);
       throw e;
     }
   }
 
+  /** Stops the loads and cuts this view has asked for and not finished (the Cancel button):
+   *  the scene it shows stays as it is, and their promises reject with an AbortError. */
+  cancelLoad(why = 'the load was cancelled') {
+    for (const ticket of [...this._cuts]) {
+      ticket.cancelled = why;
+      if (ticket.job) cutter.cancel(ticket.job, why);
+    }
+  }
+
+  /** A cut action, done in the loading worker (in place where none can run), one at a time
+   *  per view, each from the view as the one before left it: `action` 'load' (`file`, or the
+   *  teapot), 'cut' (the cut attributes) or 'units'. A load supersedes what is still waiting.
+   *  Resolves to the model info once installed; the old scene runs until then. */
+  _cutAction(action, { file = null, units = '', here = false } = {}) {
+    if (action === 'load') this.cancelLoad('superseded by a newer load');
+    const ticket = { cancelled: null, job: null, here };
+    this._cuts.add(ticket);
+    const run = () => this._cutNow(action, file, units, ticket);
+    const done = this._cutChain.then(run, run);
+    this._cutChain = done.catch(() => {});
+    const end = () => { this._cuts.delete(ticket); this._showProgress(); };
+    done.then(end, end);
+    return done;
+  }
+
+  async _cutNow(action, file, units, ticket) {
+    const info = await this._cutInstalled(action, file, units, ticket);
+    await this._shown(this._view);
+    return info;
+  }
+
+  /** Resolves once the view's current cut is drawn (uploaded over as many frames as it takes),
+   *  or at once while the view is not drawing (out of sight, no GPU context). */
+  _shown(view) {
+    return new Promise((res) => {
+      const k = () => {
+        if (this._view !== view || !this._raf || view.model_ready()) res();
+        else setTimeout(k, 16);
+      };
+      k();
+    });
+  }
+
+  async _cutInstalled(action, file, units, ticket) {
+    const view = this._view;
+    if (ticket.cancelled) throw cancelled(ticket.cancelled);
+    if (!view) throw new Error('the widget was restarted while loading');
+    if (action === 'load') this._configureCut();
+    const request = view.cut_request(action, ...this._cut(), units);
+    const kind = action === 'load' ? (file ? 'gltf' : 'teapot') : 'recut';
+    ticket.action = action;
+    ticket.since = performance.now();
+    ticket.fraction = 0;
+    const timer = setTimeout(() => { ticket.late = true; this._showProgress(); }, PROGRESS_AFTER_MS);
+    let result = null;
+    try {
+      const onProgress = (f) => {
+        ticket.fraction = f;
+        this.dispatchEvent(new CustomEvent('progress', { detail: { action, fraction: f } }));
+        this._showProgress();
+      };
+      if (ticket.here) throw Object.assign(new Error('asked for here'), { inPlace: true });
+      const { id, done } = cutter.run({ slot: this._slot, kind, request, file, model: () => view.packed_model(), onProgress });
+      ticket.job = id;
+      result = await done;
+    } catch (e) {
+      if (!e.inPlace) throw e;
+    } finally {
+      clearTimeout(timer);
+      ticket.job = null;
+    }
+    if (ticket.cancelled) throw cancelled(ticket.cancelled);
+    if (this._view !== view) throw new Error('the widget was restarted while loading');
+    if (result) {
+      const stage = await this._stage(result, () => !ticket.cancelled && this._view === view);
+      if (ticket.cancelled) throw cancelled(ticket.cancelled);
+      if (this._view !== view) throw new Error('the widget was restarted while loading');
+      // Checking (the arrays, the fragments, the model), simulating and putting in place: five
+      // tasks after the copying's.
+      const gone = () => (ticket.cancelled ? cancelled(ticket.cancelled) : this._view !== view ? new Error('the widget was restarted while loading') : null);
+      for (const step of [() => stage.check(), () => stage.check(), () => stage.check(), () => view.build_cut(request, stage)]) {
+        await yieldToPage();
+        const why = gone();
+        if (why) { stage.free(); throw why; }
+        try { step(); } catch (e) { stage.free(); throw e; }
+      }
+      await yieldToPage();
+      const why = gone();
+      if (why) { stage.free(); throw why; }
+      return view.install_cut(request, stage);
+    }
+    // No worker here: the same action on this thread.
+    if (action === 'load') return file ? view.load_gltf(file.name, file.bytes, file.names, file.extra) : view.load_teapot();
+    if (action === 'units') { view.set_units(units); return view.model_info(); }
+    return view.set_pieces(...this._cut());
+  }
+
+  /** Copies a packed cut from the worker into the view's instance a slice at a time, giving
+   *  the page's thread back between slices (a million-triangle cut is about 200 MB); stops
+   *  early (the stage freed) once `wanted()` is false. */
+  async _stage(result, wanted) {
+    const stage = new this._wasm.CutStage(result[0]);
+    let t = performance.now();
+    for (let i = 1; i < result.length; i++) {
+      const words = result[i];
+      result[i] = null; // each slice copied in can be collected
+      stage.section(words.length);
+      for (let at = 0; at < words.length; at += STAGE_SLICE) {
+        if (performance.now() - t > STAGE_MS) {
+          await yieldToPage();
+          t = performance.now();
+          if (!wanted()) { stage.free(); return null; }
+        }
+        stage.append(words.subarray(at, at + STAGE_SLICE));
+      }
+    }
+    return stage;
+  }
+
+  /** The progress bar: the oldest cut still running, once it has taken a moment. */
+  _showProgress() {
+    const ticket = [...this._cuts].find((t) => t.since !== undefined);
+    if (!ticket?.late) { this._progress.hidden = true; return; }
+    const pct = Math.round(100 * ticket.fraction);
+    this._progress.querySelector('progress').value = pct;
+    this._progress.querySelector('.ptext').textContent = `${STAGE[ticket.action]}… ${pct} %`;
+    this._progress.hidden = false;
+  }
+
   /** Puts a read model into the view. `resume`: a rebuild after a panic, which keeps the src
    *  attribute and the error box as they are and puts the blast back where it was. */
-  async _install(file, generation, { src = null, resume = null } = {}) {
+  async _install(file, generation, { src = null, resume = null, cut = true } = {}) {
     const view = this._view;
     if (generation !== this._generation || !view) throw new Error('the widget was restarted while loading');
-    this._configureCut();
-    const info = file ? view.load_gltf(file.name, file.bytes, file.names, file.extra) : view.load_teapot();
+    const info = cut ? await this._cutAction('load', { file, here: cut === 'here' }) : view.model_info();
     if (!resume) this._err.hidden = true;
     const textureProblem = info.texture ? await this._applyTexture(view) : null;
     if (this._view !== view) throw new Error('the widget was restarted while loading');
@@ -581,7 +753,16 @@ export class BlastViewElement extends HTMLElement {
     if (resume && resume.file !== undefined) {
       try { return await this._install(resume.file, generation, { resume }); } catch (e) { this._fail(e); throw e; }
     }
-    return this.load(this.getAttribute('src')); // reports its own failure
+    // The view starts with the teapot cut by default: cut again only if the attributes ask for
+    // another cut (a detonate() meanwhile would be undone by the new cut).
+    // Another cut of it is made here, before the view is ready, as a load done then would
+    // otherwise undo a detonate() called meanwhile.
+    const src = this.getAttribute('src');
+    if (!src) {
+      const cut = this._view.is_cut_as(...this._cut()) ? false : 'here';
+      try { return await this._install(null, generation, { cut }); } catch (e) { this._fail(e); throw e; }
+    }
+    return this.load(src); // reports its own failure
   }
 
   /** The frame loop, while the view has a GPU context: draws, watches for a lost device and
@@ -617,6 +798,8 @@ export class BlastViewElement extends HTMLElement {
 
   _stop() {
     this._generation++;
+    this.cancelLoad('the widget was removed');
+    cutter.forget(this._slot);
     this._halt();
     this._observer?.disconnect();
     this._observer = null;
@@ -634,6 +817,7 @@ export class BlastViewElement extends HTMLElement {
   _crash(text) {
     if (this._view || this._loaded !== undefined) this._resumeState = { file: this._loaded, point: this._point };
     this._generation++;
+    this.cancelLoad('the widget was restarted');
     this._halt();
     this._observer?.disconnect();
     this._observer = null;
@@ -919,11 +1103,19 @@ export class BlastViewElement extends HTMLElement {
     this._view.configure_cut(...this._cut());
   }
 
-  _recut() {
-    const info = this._view.set_pieces(...this._cut());
+  async _recut() {
+    const info = await this._cutAction('cut');
     this.dispatchEvent(new CustomEvent('load', { detail: info }));
     this._blastMoved('load');
     return info;
+  }
+
+  async _setUnits(units) {
+    const info = await this._cutAction('units', { units });
+    this._applyBlast();
+    this._applyPace();
+    this.dispatchEvent(new CustomEvent('load', { detail: info }));
+    this._blastMoved('units');
   }
 
   _applyBlast() {
@@ -993,6 +1185,17 @@ export class BlastViewElement extends HTMLElement {
 
   _guard(f) {
     try { return f(); } catch (e) { this._fail(e); throw e; }
+  }
+
+  /** For attribute changes done later: a failure is reported, not thrown; a cancel is not one. */
+  _attemptLater(promise) {
+    promise.catch((e) => this._failOrCancel(e));
+  }
+
+  /** A cancelled cut fires `cancel`; anything else is a failure. */
+  _failOrCancel(e) {
+    if (e?.name === 'AbortError') this.dispatchEvent(new CustomEvent('cancel', { detail: { message: e.message } }));
+    else this._fail(e);
   }
 
   /** For attribute changes: a failure is reported (error event, error box), not thrown. */

@@ -7,9 +7,16 @@ use std::sync::Arc;
 use wasm_bindgen::JsValue;
 use web_sys::HtmlCanvasElement;
 
-use super::err;
+use super::{err, now_ms};
 use crate::render::{self, Renderer};
 use crate::session::{Revision, Session};
+
+/// Milliseconds of a frame a model upload may take (a million-triangle cut is about 100 MB:
+/// written whole, it held the page's thread for a third of a second).
+const UPLOAD_MS: f64 = 12.0;
+
+/// Slices (about 2 MB each) a model upload may write per frame, however fast they go.
+const UPLOAD_SLICES: u32 = 8;
 
 /// A canvas's surface, device and renderer.
 pub struct Gpu {
@@ -136,7 +143,8 @@ impl Gpu {
     }
 
     /// Brings the renderer up to date with `session`'s model and cut: a new model drops the
-    /// base-colour images, a new cut or a new image re-uploads the mesh.
+    /// base-colour images, a new cut or a new image re-uploads the mesh ([`Gpu::draw`] writes
+    /// it over as many frames as it takes).
     pub fn sync(&mut self, session: &Session) {
         let now = session.revision();
         let before = self.uploaded.replace(now);
@@ -145,8 +153,16 @@ impl Gpu {
         }
         if before != Some(now) || std::mem::take(&mut self.layers_changed) {
             self.renderer
-                .set_model(session.fractured(), session.material_layers());
+                .begin_model(session.fractured(), session.material_layers());
         }
+    }
+
+    /// Whether the renderer holds `session`'s current cut in full (a large one is uploaded
+    /// over several frames).
+    pub fn model_ready(&self, session: &Session) -> bool {
+        self.uploaded == Some(session.revision())
+            && !self.layers_changed
+            && !self.renderer.uploading()
     }
 
     /// The largest texture side the device allows.
@@ -179,6 +195,21 @@ impl Gpu {
     /// The canvas cannot provide a frame.
     pub fn draw(&mut self, session: &Session) -> Result<(), JsValue> {
         self.sync(session);
+        // A model upload takes at most UPLOAD_MS of each frame; until it is complete the
+        // canvas keeps showing the last frame drawn. A canvas that shows nothing yet (a new
+        // view, a new context) gets the whole model at once.
+        if self.renderer.uploading() {
+            let t0 = now_ms();
+            let first = self.frames_drawn == 0;
+            let mut slices = 0;
+            let mut more = || {
+                slices += 1;
+                first || (slices < UPLOAD_SLICES && now_ms() - t0 < UPLOAD_MS)
+            };
+            if !self.renderer.continue_model(session.fractured(), &mut more) {
+                return Ok(());
+            }
+        }
         let (w, h) = (self.config.width, self.config.height);
         let (sim, view) = (&session.scene().sim, session.view());
         // Nothing new to show (paused, settled, untouched): the canvas keeps the last frame.

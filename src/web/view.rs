@@ -1,50 +1,24 @@
 //! The browser handle: one `#[wasm_bindgen]` type, [`BlastView`], that holds a
 //! [`Session`] (everything the user does) and a [`Gpu`] (the canvas's surface and renderer),
-//! and only translates between JavaScript and them. Plain scalars, typed arrays and plain
-//! objects cross the boundary; every fallible call returns `Result<_, JsValue>` whose error is
-//! a message a user can read.
-
-#[cfg(feature = "bench-exports")]
-pub mod bench;
-mod gpu;
-
-use std::collections::HashMap;
-use std::sync::Mutex;
+//! and only translates between JavaScript and them.
 
 use glam::Vec3;
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
 use web_sys::HtmlCanvasElement;
 
-use gpu::Gpu;
+use super::gpu::Gpu;
+use super::{err, now_ms, packed_from_js, packed_to_js, resource_map, to_js};
 
 use crate::bake::BakeOptions;
-use crate::session::{Session, SessionError};
+use crate::session::wire::Packed;
+use crate::session::{BuiltCut, CutReading, CutRequest, CutResult, Session, SessionError};
 use crate::sim::{ScaleMode, Units, FIELDS};
 use crate::view::Toggle;
 
 /// The texture side assumed while a view has no GPU (WebGL2 and WebGPU guarantee 2048 and
 /// 8192; the layer size is asked again once there is a device).
 const MAX_TEXTURE_SIDE: u32 = 2048;
-
-/// Installs the panic hook so that a panic, if one ever happens, reaches the console and the
-/// page (through [`last_panic`]) instead of an opaque `unreachable`.
-#[wasm_bindgen(start)]
-pub fn start() {
-    std::panic::set_hook(Box::new(|info| {
-        let msg = info.to_string();
-        *PANIC.lock().unwrap_or_else(|e| e.into_inner()) = Some(msg.clone());
-        web_sys::console::error_1(&JsValue::from_str(&format!("blastfield panicked: {msg}")));
-    }));
-}
-
-static PANIC: Mutex<Option<String>> = Mutex::new(None);
-
-/// The message of the last panic, if any.
-#[wasm_bindgen]
-pub fn last_panic() -> Option<String> {
-    PANIC.lock().unwrap_or_else(|e| e.into_inner()).clone()
-}
 
 /// One row of [`parameter_table`].
 #[derive(Serialize)]
@@ -80,83 +54,10 @@ pub fn parameter_table() -> JsValue {
     to_js(&rows)
 }
 
-/// The files a `.gltf` (given as its bytes) refers to and the loader will ask for, as
-/// [`crate::model::external_uris`] lists them: percent-decoded, relative to the `.gltf`'s
-/// folder, `data:` and absolute URIs left out. The page and the widget fetch these; the command
-/// line reads the same list from disk.
-///
-/// # Errors
-/// Bytes that are not glTF, with the loader's message.
-#[wasm_bindgen]
-pub fn gltf_external_uris(bytes: &[u8]) -> Result<Vec<String>, JsValue> {
-    crate::model::external_uris(bytes).map_err(err)
-}
-
-/// The bytes of each buffer of a `.glb` or `.gltf` (given as its bytes, with the other files
-/// as `names` / `files`, as for [`BlastView::load_gltf`]), found as the loader finds them:
-/// an array with a `Uint8Array` per buffer, `undefined` where a buffer cannot be had. The
-/// page's Draco decoder reads the compressed data through this, so that it finds files
-/// exactly as the loader does, whatever extensions the file requires.
-///
-/// # Errors
-/// Bytes that are not glTF, with the loader's message.
-#[wasm_bindgen]
-pub fn gltf_buffers(
-    bytes: &[u8],
-    names: Vec<String>,
-    files: js_sys::Array,
-) -> Result<js_sys::Array, JsValue> {
-    let resources = resource_map(names, &files);
-    let buffers = crate::model::buffer_contents(bytes, &resources).map_err(err)?;
-    Ok(buffers
-        .into_iter()
-        .map(|b| {
-            b.map_or(JsValue::UNDEFINED, |b| {
-                js_sys::Uint8Array::from(&b[..]).into()
-            })
-        })
-        .collect())
-}
-
-/// The files the page supplies with a `.gltf`, by name.
-fn resource_map(names: Vec<String>, files: &js_sys::Array) -> HashMap<String, Vec<u8>> {
-    names
-        .into_iter()
-        .zip(files.iter())
-        .map(|(n, f)| (n, js_sys::Uint8Array::new(&f).to_vec()))
-        .collect()
-}
-
 /// The length units a model file may be declared in: `["m", "cm", "mm", "in"]`.
 #[wasm_bindgen]
 pub fn unit_names() -> Vec<String> {
     Units::ALL.iter().map(|u| u.symbol().to_owned()).collect()
-}
-
-/// A plain JavaScript object (or array) of `value`'s fields.
-fn to_js<T: Serialize>(value: &T) -> JsValue {
-    serde_json::to_string(value)
-        .ok()
-        .and_then(|text| js_sys::JSON::parse(&text).ok())
-        .unwrap_or(JsValue::NULL)
-}
-
-/// A JavaScript `Error` with `msg`.
-fn err(msg: impl std::fmt::Display) -> JsValue {
-    js_sys::Error::new(&msg.to_string()).into()
-}
-
-fn now_ms() -> f64 {
-    web_sys::window()
-        .and_then(|w| w.performance())
-        .map_or(0.0, |p| p.now())
-}
-
-/// Panics with `message`: the page's and the widget's recovery from a panic is tested with
-/// it (a panic poisons the module instance; they start a fresh one and rebuild their views).
-#[wasm_bindgen]
-pub fn self_test_panic(message: String) {
-    panic!("{message}");
 }
 
 /// A canvas's GPU side, made ready apart from any view: after a lost device or WebGL context
@@ -176,6 +77,76 @@ impl GpuContext {
         Ok(GpuContext {
             gpu: Gpu::new(canvas, &backend).await?,
         })
+    }
+}
+
+/// A packed cut from the loading worker, copied into this instance a slice at a time: a
+/// million-triangle cut is about 200 MB, and copied in one go it held the page's thread for
+/// a quarter of a second. The page makes one with the `meta` bytes, then for each section
+/// calls [`CutStage::section`] and [`CutStage::append`] (yielding between slices), and hands
+/// it to [`BlastView::install_cut`], which checks it all.
+#[wasm_bindgen]
+pub struct CutStage {
+    packed: Packed,
+    /// The cut being read from `packed`, then read in full ([`CutStage::check`]).
+    reading: Option<CutReading>,
+    checked: Option<CutResult>,
+    /// The cut simulated ([`BlastView::build_cut`]).
+    built: Option<BuiltCut>,
+}
+
+#[wasm_bindgen]
+impl CutStage {
+    /// A stage holding `meta` and no section yet.
+    #[wasm_bindgen(constructor)]
+    pub fn new(meta: &[u8]) -> CutStage {
+        CutStage {
+            packed: Packed {
+                meta: meta.to_vec(),
+                sections: Vec::new(),
+            },
+            reading: None,
+            checked: None,
+            built: None,
+        }
+    }
+
+    /// Starts the next section, of `len` words (reserved; a wrong length is found when the
+    /// stage is installed).
+    pub fn section(&mut self, len: u32) {
+        self.packed
+            .sections
+            .push(Vec::with_capacity((len as usize).min(1 << 28)));
+    }
+
+    /// Appends `words` to the section last started.
+    pub fn append(&mut self, words: &[u32]) {
+        if let Some(s) = self.packed.sections.last_mut() {
+            s.extend_from_slice(words);
+        }
+    }
+
+    /// Reads and checks the next part of the cut (the arrays, the fragments, the model);
+    /// returns whether it is all read. The page calls it in tasks of their own before
+    /// [`BlastView::build_cut`] and [`BlastView::install_cut`], which otherwise do it.
+    ///
+    /// # Errors
+    /// A malformed cut.
+    pub fn check(&mut self) -> Result<bool, JsValue> {
+        if self.checked.is_some() {
+            return Ok(true);
+        }
+        if let Some(mut reading) = self.reading.take() {
+            if reading.read_next().map_err(err)? {
+                self.checked = Some(reading.finish().map_err(err)?);
+                return Ok(true);
+            }
+            self.reading = Some(reading);
+            return Ok(false);
+        }
+        let packed = std::mem::take(&mut self.packed);
+        self.reading = Some(CutResult::unpack_first(packed).map_err(err)?);
+        Ok(false)
     }
 }
 
@@ -257,6 +228,14 @@ impl BlastView {
         !self.session.model().textures.is_empty()
     }
 
+    /// Whether the current cut is on the GPU in full, so the next frame drawn shows it (a large
+    /// one is uploaded over several frames); also true while the view has no GPU side.
+    pub fn model_ready(&self) -> bool {
+        self.gpu
+            .as_ref()
+            .is_none_or(|g| g.is_lost() || g.model_ready(&self.session))
+    }
+
     /// `"webgpu"` or `"webgl"`.
     pub fn backend(&self) -> String {
         self.backend.clone()
@@ -318,6 +297,84 @@ impl BlastView {
         Ok(self.model_info())
     }
 
+    /// The request for a cut made in the loading worker, packed for `postMessage` (see
+    /// `worker_cut`): `action` `"load"` (a new model with the cut and settings in force),
+    /// `"cut"` (a re-cut into `pieces` with `seed`, or the model's parts) or `"units"` (the
+    /// model declared in `units`). The view is not changed; [`BlastView::install_cut`] puts
+    /// the result in place.
+    ///
+    /// # Errors
+    /// An unknown action or unit, or a piece count out of range.
+    pub fn cut_request(
+        &self,
+        action: &str,
+        pieces: u32,
+        seed: u32,
+        use_parts: bool,
+        units: &str,
+    ) -> Result<js_sys::Array, JsValue> {
+        let request = match action {
+            "load" => self.session.request_load(),
+            "cut" => self
+                .session
+                .request_cut(pieces, seed, use_parts)
+                .map_err(err)?,
+            "units" => self.session.request_units(parse_units(units)?),
+            other => return Err(err(format!("unknown cut action \"{other}\""))),
+        };
+        Ok(packed_to_js(request.pack()))
+    }
+
+    /// The view's model, packed for a loading worker that holds none (after it was restarted).
+    pub fn packed_model(&self) -> js_sys::Array {
+        packed_to_js(crate::session::pack_model(self.session.model()))
+    }
+
+    /// Simulates the checked cut in `stage` for `request` ([`BlastView::cut_request`]),
+    /// changing nothing yet: the page does it as a task of its own before
+    /// [`BlastView::install_cut`], so that neither holds its thread for long.
+    ///
+    /// # Errors
+    /// A malformed request or cut, or one that does not fit the request's settings.
+    pub fn build_cut(&self, request: &js_sys::Array, stage: &mut CutStage) -> Result<(), JsValue> {
+        if stage.built.is_some() {
+            return Ok(());
+        }
+        let request = unpack_request(request)?;
+        while !stage.check()? {}
+        let result = stage
+            .checked
+            .take()
+            .ok_or_else(|| err("the cut was not checked"))?;
+        stage.built = Some(self.session.build_cut(&request, result).map_err(err)?);
+        Ok(())
+    }
+
+    /// Puts a cut made in the loading worker for `request` ([`BlastView::cut_request`]) in
+    /// place, as the action done here would have; `stage` holds what the worker sent,
+    /// copied in by the page ([`CutStage`]). Returns the model info as
+    /// [`BlastView::load_gltf`] does.
+    ///
+    /// # Errors
+    /// A malformed request or cut, or one that does not fit the request's settings; the
+    /// scene is unchanged then.
+    pub fn install_cut(
+        &mut self,
+        request: &js_sys::Array,
+        mut stage: CutStage,
+    ) -> Result<JsValue, JsValue> {
+        self.build_cut(request, &mut stage)?;
+        let built = stage.built.ok_or_else(|| err("the cut was not built"))?;
+        let info = self.session.install_built(&unpack_request(request)?, built);
+        Ok(to_js(&info))
+    }
+
+    /// Whether the model is already cut into `pieces` with `seed` (or into the model's parts
+    /// when `use_parts`), so a re-cut with them would change nothing.
+    pub fn is_cut_as(&self, pieces: u32, seed: u32, use_parts: bool) -> bool {
+        self.session.is_cut_as(pieces, seed, use_parts)
+    }
+
     /// Sets how the next loaded model is cut (pieces, seed, the model's own parts) without
     /// re-cutting the current one. Rejects a piece count of 0.
     pub fn configure_cut(
@@ -366,14 +423,7 @@ impl BlastView {
 
     /// Declares the unit the model file was authored in (`m`, `cm`, `mm`, `in`) and re-cuts.
     pub fn set_units(&mut self, units: &str) -> Result<(), JsValue> {
-        let units = Units::parse(units).ok_or_else(|| {
-            err(SessionError::unknown(
-                "units",
-                units,
-                "one of m, cm, mm, in",
-            ))
-        })?;
-        self.session.set_units(units).map_err(err)
+        self.session.set_units(parse_units(units)?).map_err(err)
     }
 
     /// The declared unit of the model file.
@@ -601,4 +651,19 @@ impl BlastView {
     pub fn model_info(&self) -> JsValue {
         to_js(&self.session.model_info())
     }
+}
+
+fn unpack_request(request: &js_sys::Array) -> Result<CutRequest, JsValue> {
+    let (request, _) = CutRequest::unpack(packed_from_js(&[request])?).map_err(err)?;
+    Ok(request)
+}
+
+fn parse_units(units: &str) -> Result<Units, JsValue> {
+    Units::parse(units).ok_or_else(|| {
+        err(SessionError::unknown(
+            "units",
+            units,
+            "one of m, cm, mm, in",
+        ))
+    })
 }

@@ -81,7 +81,9 @@ async function run(file: File, files: FileList): Promise<void> {
   const info: BlastViewModelInfo = await el.load('model.glb');
   await el.load(file); await el.load(files); await el.load(new Uint8Array(4)); await el.load(null);
   const blob: Blob = await el.bake(3, 30);
-  el.recut({ pieces: 40, seed: 1 });
+  const recut: BlastViewModelInfo | null = await el.recut({ pieces: 40, seed: 1 });
+  el.cancelLoad();
+  el.addEventListener('progress', (e) => { const f: number = e.detail.fraction; });
   el.detonate(); el.pause(); el.play(); el.step(); el.reset(); el.frameModel();
   const profile = el.speedProfile(96);
   const speeds: Float32Array | undefined = profile?.speeds;

@@ -173,7 +173,8 @@ test('a 1 cm model plays in slow motion at the teapot\'s pace, real time is one 
   await page.waitForFunction(() => window.blastfield.view.stats().units === 'mm', null, { timeout: 60_000 });
   const s2 = await stats(page);
   assert.ok(Math.abs(s2.diagonal - s.diagonal / 1000) < 1e-3 * s.diagonal, `mm diagonal ${s2.diagonal}`);
-  assert.match(page.url(), /units=mm/);
+  // The re-cut runs in the loading worker; the URL follows once it is drawn.
+  await page.waitForURL(/units=mm/, { timeout: 60_000 });
   // Absolute mode keeps the blast: the values shown become the effective SI ones.
   const tauRel = await page.evaluate(() => window.blastfield.view.effective_param('tau'));
   await page.selectOption('#mode', 'absolute');

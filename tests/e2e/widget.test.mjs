@@ -80,7 +80,9 @@ test('attribute changes take effect and a bad src fires the error event', async 
   await p.waitForFunction(() => document.getElementById('log').textContent.includes('right: loaded'), null, { timeout: 60_000 });
   const r = await p.evaluate(async () => {
     const w = document.getElementById('right');
-    w.setAttribute('pieces', '20');
+    const recut = new Promise((res) => w.addEventListener('load', res, { once: true }));
+    w.setAttribute('pieces', '20'); // re-cut in the loading worker
+    await recut;
     const fragments = w.view.stats().fragments;
     w.setAttribute('params', 'u=200');
     const u = w.params.u;
@@ -121,7 +123,9 @@ test('a widget plays any model at the teapot\'s pace, says so, and time-scale / 
     out.quarter = w.view.time_scale();
     w.removeAttribute('time-scale');
     out.back = w.view.time_scale();
-    w.setAttribute('units', 'cm');
+    const inCm = new Promise((res) => w.addEventListener('load', res, { once: true }));
+    w.setAttribute('units', 'cm'); // re-cut in the loading worker
+    await inCm;
     out.cm = w.view.stats().diagonal;
     w.setAttribute('mode', 'absolute');
     out.mode = w.view.mode();
@@ -477,7 +481,7 @@ test('methods and events: frame, detonate, pause / play / step, reset, recut, sp
     out.reset = w.stats.detonated;
     out.sequence = seen.filter((x) => x !== 'settled');
     seen.length = 0;
-    const info = w.recut({ pieces: 30, seed: 3 });
+    const info = await w.recut({ pieces: 30, seed: 3 });
     out.recut = [info.fragments, w.getAttribute('pieces'), w.getAttribute('seed'), seen.filter((x) => x === 'load').length];
     const blob = await w.bake(0.5, 10);
     const bytes = new Uint8Array(await blob.arrayBuffer());

@@ -1,0 +1,170 @@
+//! What JavaScript calls, in two kinds of build from one source:
+//!
+//! - the view builds (feature `web`): one `#[wasm_bindgen]` type, [`BlastView`], that holds a
+//!   [`crate::session::Session`] (everything the user does) and a GPU side (the canvas's
+//!   surface and renderer), and only translates between JavaScript and them;
+//! - the core build (feature `worker`, no wgpu): the loading worker's [`worker_cut`], which
+//!   parses, decodes and cuts a model off the page's thread and hands it back packed.
+//!
+//! Plain scalars, typed arrays and plain objects cross the boundary; every fallible call
+//! returns `Result<_, JsValue>` whose error is a message a user can read.
+
+#[cfg(all(feature = "bench-exports", feature = "web"))]
+pub mod bench;
+#[cfg(feature = "web")]
+mod gpu;
+#[cfg(feature = "web")]
+mod view;
+#[cfg(feature = "worker")]
+mod worker;
+
+use std::collections::HashMap;
+use std::sync::Mutex;
+
+use wasm_bindgen::prelude::*;
+use wasm_bindgen::JsCast;
+
+use crate::session::wire::Packed;
+
+#[cfg(feature = "web")]
+pub use view::{parameter_table, unit_names, BlastView, CutStage, GpuContext};
+#[cfg(feature = "worker")]
+pub use worker::{worker_cut, worker_forget, worker_has_model};
+
+#[wasm_bindgen]
+extern "C" {
+    #[wasm_bindgen(js_namespace = console, js_name = error)]
+    fn console_error(message: &str);
+    /// `performance.now()`: a page and a worker both have it.
+    #[wasm_bindgen(js_namespace = performance, js_name = now)]
+    fn performance_now() -> f64;
+}
+
+/// Milliseconds from the page's (or the worker's) time origin.
+fn now_ms() -> f64 {
+    performance_now()
+}
+
+/// Installs the panic hook so that a panic, if one ever happens, reaches the console and the
+/// page (through [`last_panic`]) instead of an opaque `unreachable`.
+#[wasm_bindgen(start)]
+pub fn start() {
+    std::panic::set_hook(Box::new(|info| {
+        let msg = info.to_string();
+        *PANIC.lock().unwrap_or_else(|e| e.into_inner()) = Some(msg.clone());
+        console_error(&format!("blastfield panicked: {msg}"));
+    }));
+}
+
+static PANIC: Mutex<Option<String>> = Mutex::new(None);
+
+/// The message of the last panic, if any.
+#[wasm_bindgen]
+pub fn last_panic() -> Option<String> {
+    PANIC.lock().unwrap_or_else(|e| e.into_inner()).clone()
+}
+
+/// Panics with `message`: the page's and the widget's recovery from a panic is tested with
+/// it (a panic poisons the module instance; they start a fresh one and rebuild their views).
+#[wasm_bindgen]
+pub fn self_test_panic(message: String) {
+    panic!("{message}");
+}
+
+/// The files a `.gltf` (given as its bytes) refers to and the loader will ask for, as
+/// [`crate::model::external_uris`] lists them: percent-decoded, relative to the `.gltf`'s
+/// folder, `data:` and absolute URIs left out. The page and the widget fetch these; the command
+/// line reads the same list from disk.
+///
+/// # Errors
+/// Bytes that are not glTF, with the loader's message.
+#[wasm_bindgen]
+pub fn gltf_external_uris(bytes: &[u8]) -> Result<Vec<String>, JsValue> {
+    crate::model::external_uris(bytes).map_err(err)
+}
+
+/// The bytes of each buffer of a `.glb` or `.gltf` (given as its bytes, with the other files
+/// as `names` / `files`, as for loading it), found as the loader finds them: an array with a
+/// `Uint8Array` per buffer, `undefined` where a buffer cannot be had. The page's Draco decoder
+/// reads the compressed data through this, so that it finds files exactly as the loader does,
+/// whatever extensions the file requires.
+///
+/// # Errors
+/// Bytes that are not glTF, with the loader's message.
+#[wasm_bindgen]
+pub fn gltf_buffers(
+    bytes: &[u8],
+    names: Vec<String>,
+    files: js_sys::Array,
+) -> Result<js_sys::Array, JsValue> {
+    let resources = resource_map(names, &files);
+    let buffers = crate::model::buffer_contents(bytes, &resources).map_err(err)?;
+    Ok(buffers
+        .into_iter()
+        .map(|b| {
+            b.map_or(JsValue::UNDEFINED, |b| {
+                js_sys::Uint8Array::from(&b[..]).into()
+            })
+        })
+        .collect())
+}
+
+/// The files the page supplies with a `.gltf`, by name.
+fn resource_map(names: Vec<String>, files: &js_sys::Array) -> HashMap<String, Vec<u8>> {
+    names
+        .into_iter()
+        .zip(files.iter())
+        .map(|(n, f)| (n, js_sys::Uint8Array::new(&f).to_vec()))
+        .collect()
+}
+
+/// A plain JavaScript object (or array) of `value`'s fields.
+#[cfg(feature = "web")]
+fn to_js<T: serde::Serialize>(value: &T) -> JsValue {
+    serde_json::to_string(value)
+        .ok()
+        .and_then(|text| js_sys::JSON::parse(&text).ok())
+        .unwrap_or(JsValue::NULL)
+}
+
+/// A JavaScript `Error` with `msg`.
+fn err(msg: impl std::fmt::Display) -> JsValue {
+    js_sys::Error::new(&msg.to_string()).into()
+}
+
+/// A [`Packed`] as JavaScript holds it between the page and the worker: an array whose first
+/// element is the `meta` bytes (`Uint8Array`) and whose others are the sections
+/// (`Uint32Array`s), each with its own buffer, so that `postMessage` can transfer them.
+fn packed_to_js(packed: Packed) -> js_sys::Array {
+    let out = js_sys::Array::new_with_length(1 + packed.sections.len() as u32);
+    out.set(0, js_sys::Uint8Array::from(&packed.meta[..]).into());
+    for (i, s) in packed.sections.into_iter().enumerate() {
+        out.set(1 + i as u32, js_sys::Uint32Array::from(&s[..]).into());
+    }
+    out
+}
+
+/// Reads what [`packed_to_js`] made (after a trip through `postMessage`), and appends `more`
+/// (a second packed part written after the first, such as the model of a re-cut).
+///
+/// # Errors
+/// Anything else than a `Uint8Array` followed by `Uint32Array`s.
+fn packed_from_js(parts: &[&js_sys::Array]) -> Result<Packed, JsValue> {
+    let malformed = || err("the prepared model is malformed (not the typed arrays it was sent as)");
+    let mut packed = Packed::default();
+    for part in parts {
+        let meta = part
+            .get(0)
+            .dyn_into::<js_sys::Uint8Array>()
+            .map_err(|_| malformed())?;
+        packed.meta.extend(meta.to_vec());
+        for i in 1..part.length() {
+            let s = part
+                .get(i)
+                .dyn_into::<js_sys::Uint32Array>()
+                .map_err(|_| malformed())?;
+            packed.sections.push(s.to_vec());
+        }
+    }
+    Ok(packed)
+}

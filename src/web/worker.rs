@@ -1,0 +1,89 @@
+//! The loading worker's side (the core build: no wgpu, no canvas): a model is parsed, decoded
+//! and cut here, off the page's thread, and handed back packed for
+//! [`crate::session::Session::install_cut`] in the page's instance. The worker keeps the last
+//! model it made for each view (a `slot`), so a re-cut needs no model sent over.
+
+use std::cell::RefCell;
+use std::collections::HashMap;
+
+use wasm_bindgen::prelude::*;
+
+use super::{err, now_ms, packed_from_js, packed_to_js, resource_map};
+use crate::session::{run_cut, CutRequest, Model, Source};
+
+thread_local! {
+    /// The last model made or received for each view.
+    static MODELS: RefCell<HashMap<u32, Model>> = RefCell::new(HashMap::new());
+}
+
+/// Whether the worker holds a model for `slot` (a re-cut sent without one needs it).
+#[wasm_bindgen]
+pub fn worker_has_model(slot: u32) -> bool {
+    MODELS.with(|m| m.borrow().contains_key(&slot))
+}
+
+/// Forgets the model of `slot` (its view is gone).
+#[wasm_bindgen]
+pub fn worker_forget(slot: u32) {
+    MODELS.with(|m| m.borrow_mut().remove(&slot));
+}
+
+/// Carries out a cut request for view `slot`. `kind`: `"gltf"` (the file `name`, `bytes`,
+/// with the other files as `names` / `files`), `"teapot"`, or `"recut"` (the model in `model`,
+/// packed by the page, or else the one this worker made last for `slot`). `request` is the
+/// packed [`CutRequest`]; `progress` hears the fraction done (0 to 1) now and then. Returns the
+/// packed [`crate::session::CutResult`].
+///
+/// # Errors
+/// A malformed request, an unknown `kind`, a re-cut with no model, a file the loader rejects,
+/// or a model that cannot be cut with these settings: each as a readable message.
+#[allow(clippy::too_many_arguments)]
+#[wasm_bindgen]
+pub fn worker_cut(
+    slot: u32,
+    kind: &str,
+    request: &js_sys::Array,
+    model: Option<js_sys::Array>,
+    name: String,
+    bytes: &[u8],
+    names: Vec<String>,
+    files: js_sys::Array,
+    progress: &js_sys::Function,
+) -> Result<js_sys::Array, JsValue> {
+    let parts: Vec<&js_sys::Array> = std::iter::once(request).chain(model.as_ref()).collect();
+    let (request, sent) = CutRequest::unpack(packed_from_js(&parts)?).map_err(err)?;
+    let resources = resource_map(names, &files);
+    let source = match kind {
+        "gltf" => Source::Gltf {
+            name: &name,
+            bytes,
+            resources: &resources,
+        },
+        "teapot" => Source::Teapot,
+        "recut" => {
+            let m = sent.or_else(|| MODELS.with(|m| m.borrow_mut().remove(&slot)));
+            Source::Model(Box::new(m.ok_or_else(|| {
+                err("the loading worker holds no model for this view")
+            })?))
+        }
+        other => return Err(err(format!("unknown cut kind \"{other}\""))),
+    };
+    let keep = match &source {
+        Source::Model(m) => Some((**m).clone()),
+        _ => None,
+    };
+    // A message per percent at most: each one is a postMessage to the page.
+    let mut last = -1.0f32;
+    let mut tell = |f: f32| {
+        if f >= 1.0 || f - last >= 0.01 {
+            last = f;
+            let _ = progress.call1(&JsValue::NULL, &JsValue::from_f64(f64::from(f)));
+        }
+    };
+    let result = run_cut(&request, source, now_ms, &mut tell).map_err(err)?;
+    let made = result.model.clone().or(keep);
+    if let Some(m) = made {
+        MODELS.with(|models| models.borrow_mut().insert(slot, m));
+    }
+    Ok(packed_to_js(result.pack()))
+}
