@@ -1,11 +1,12 @@
 // Browser benchmark (`make bench`): sizes of the shipped wasm builds (www/pkg: WebGPU + the
-// WebGL2 fallback, which the `wasm_webgl_*` keys also name; www/pkg-webgpu: WebGPU only),
+// WebGL2 fallback, which the `wasm_webgl_*` keys also name; www/pkg-webgpu: WebGPU only;
+// www/pkg-core: the loading worker's),
 // time to the first frame, and
 // the core's workloads in wasm, in headless Chromium on this machine. Writes
 // target/bench-browser.json, which scripts/bench_summary.py merges into the summary.
 import { readFile, writeFile, mkdir } from 'node:fs/promises';
 import zlib, { gzipSync, brotliCompressSync } from 'node:zlib';
-import { serve, launch, widgetPage } from './browser.mjs';
+import { serve, launch, widgetPage, gridGlb, defineInPage } from './browser.mjs';
 
 const wasm = await readFile('www/pkg/blastfield_bg.wasm');
 const sizes = (bytes) => ({
@@ -15,10 +16,12 @@ const sizes = (bytes) => ({
 });
 const both = sizes(wasm);
 const webgpu = sizes(await readFile('www/pkg-webgpu/blastfield_bg.wasm'));
+const core = sizes(await readFile('www/pkg-core/blastfield_bg.wasm'));
 const out = {
   wasm_bytes: both.raw, wasm_gzip_bytes: both.gzip, wasm_brotli_bytes: both.brotli,
   wasm_webgl_bytes: both.raw, wasm_webgl_gzip_bytes: both.gzip,
   wasm_webgpu_bytes: webgpu.raw, wasm_webgpu_gzip_bytes: webgpu.gzip, wasm_webgpu_brotli_bytes: webgpu.brotli,
+  wasm_core_bytes: core.raw, wasm_core_gzip_bytes: core.gzip,
 };
 const srv = await serve('www');
 const ctx = await launch();
@@ -84,7 +87,12 @@ try {
   // with what follows.
   await page.evaluate(() => { window.spinning = false; window.blastfield.view.set_paused(true); });
   Object.assign(out, await restoration(ctx));
-  // Last: it replaces the teapot by a 1 M-triangle model.
+  Object.assign(out, await workerRecuts(page));
+  // The teapot replaced by a 1 M-triangle model in the worker (the old scene a teapot: a
+  // million triangles drawn by SwiftShader hold the GPU process, and with it the page, for
+  // seconds per frame), the teapot back, then the same model in place.
+  Object.assign(out, await workerLoad(page));
+  await page.evaluate(async () => { await document.querySelector('blast-view').load(null); window.blastfield.view.set_paused(true); });
   Object.assign(out, await memory(page));
 } finally {
   await ctx.close();
@@ -142,6 +150,7 @@ async function restoration(ctx) {
  * cuts.
  */
 async function memory(page) {
+  await defineInPage(page, gridGlb);
   return page.evaluate(async () => {
     const mb = (x) => +(x / 1048576).toFixed(1);
     const wasm = await (await import('./pkg/blastfield.js')).default();
@@ -156,44 +165,82 @@ async function memory(page) {
     res.wasm_memory_after_150_recuts_mb = mb(now());
     res.wasm_memory_growth_50_to_150_recuts_mb = +(res.wasm_memory_after_150_recuts_mb - res.wasm_memory_after_50_recuts_mb).toFixed(1);
     res.wasm_memory_growth_5_to_50_recuts_mb = +(res.wasm_memory_after_50_recuts_mb - res.wasm_memory_after_5_recuts_mb).toFixed(1);
-    const n = 708; // (n - 1)² × 2 ≈ 1 M triangles
-    const pos = new Float32Array(n * n * 3);
-    for (let j = 0; j < n; j++) for (let i = 0; i < n; i++) {
-      const k = 3 * (j * n + i);
-      pos[k] = i / (n - 1); pos[k + 1] = 0.05 * Math.sin(i * 0.05) * Math.cos(j * 0.05); pos[k + 2] = j / (n - 1);
-    }
-    const idx = new Uint32Array((n - 1) * (n - 1) * 6);
-    let o = 0;
-    for (let j = 0; j < n - 1; j++) for (let i = 0; i < n - 1; i++) {
-      const a = j * n + i, b = a + 1, c = a + n, d = c + 1;
-      idx.set([a, c, b, b, c, d], o); o += 6;
-    }
-    const bin = new Uint8Array(pos.byteLength + idx.byteLength);
-    bin.set(new Uint8Array(pos.buffer), 0);
-    bin.set(new Uint8Array(idx.buffer), pos.byteLength);
-    const json = JSON.stringify({
-      asset: { version: '2.0' }, scene: 0, scenes: [{ nodes: [0] }], nodes: [{ mesh: 0 }],
-      meshes: [{ primitives: [{ attributes: { POSITION: 0 }, indices: 1 }] }],
-      buffers: [{ byteLength: bin.byteLength }],
-      bufferViews: [{ buffer: 0, byteLength: pos.byteLength }, { buffer: 0, byteOffset: pos.byteLength, byteLength: idx.byteLength }],
-      accessors: [
-        { bufferView: 0, componentType: 5126, count: n * n, type: 'VEC3', min: [0, -0.05, 0], max: [1, 0.05, 1] },
-        { bufferView: 1, componentType: 5125, count: idx.length, type: 'SCALAR' },
-      ],
-    });
-    const pad = (len) => (4 - (len % 4)) % 4;
-    const jsonBytes = new TextEncoder().encode(json + ' '.repeat(pad(json.length)));
-    const total = 12 + 8 + jsonBytes.length + 8 + bin.length;
-    const glb = new Uint8Array(total);
-    const dv = new DataView(glb.buffer);
-    dv.setUint32(0, 0x46546c67, true); dv.setUint32(4, 2, true); dv.setUint32(8, total, true);
-    dv.setUint32(12, jsonBytes.length, true); dv.setUint32(16, 0x4e4f534a, true); glb.set(jsonBytes, 20);
-    const b0 = 20 + jsonBytes.length;
-    dv.setUint32(b0, bin.length, true); dv.setUint32(b0 + 4, 0x004e4942, true); glb.set(bin, b0 + 8);
+    const glb = gridGlb(708); // (n - 1)² × 2 ≈ 1 M triangles
     const info = view.load_gltf('grid-1m.glb', glb, [], []);
     res.wasm_memory_peak_1m_tris_mb = mb(now());
     res.wasm_memory_1m_tris_triangles = info.triangles;
     return res;
+  });
+}
+
+/**
+ * 50 re-cuts of the page's teapot at 86 pieces as the widget does them: cut in the loading
+ * worker, installed in the page's instance. The memory of each instance after the 5th and the
+ * 50th (target: ≤ 4 MB of growth in between, in each).
+ */
+async function workerRecuts(page) {
+  return page.evaluate(async () => {
+    const mb = (x) => +(x / 1048576).toFixed(1);
+    const el = document.querySelector('blast-view');
+    const pageMemory = (await (await import('./pkg/blastfield.js')).default()).memory;
+    const worker = () => customElements.get('blast-view').workerMemoryBytes;
+    const res = {};
+    for (let i = 1; i <= 50; i++) {
+      await el.recut({ pieces: 86, seed: 1 });
+      if (i === 5) [res.wasm_memory_page_after_5_worker_recuts_mb, res.wasm_memory_worker_after_5_recuts_mb] = [mb(pageMemory.buffer.byteLength), mb(worker())];
+    }
+    res.wasm_memory_page_after_50_worker_recuts_mb = mb(pageMemory.buffer.byteLength);
+    res.wasm_memory_worker_after_50_recuts_mb = mb(worker());
+    res.wasm_memory_page_growth_5_to_50_worker_recuts_mb = +(res.wasm_memory_page_after_50_worker_recuts_mb - res.wasm_memory_page_after_5_worker_recuts_mb).toFixed(1);
+    res.wasm_memory_worker_growth_5_to_50_recuts_mb = +(res.wasm_memory_worker_after_50_recuts_mb - res.wasm_memory_worker_after_5_recuts_mb).toFixed(1);
+    return res;
+  });
+}
+
+/**
+ * The 1 M-triangle model loaded as the widget loads it: parsed and cut in the loading worker,
+ * copied in and uploaded a slice at a time. How long until load() resolves (the model uploaded)
+ * and until it is drawn, how many frames the page drew meanwhile, its longest main-thread task
+ * until load() resolved and after (longtask entries: 0 means none over 50 ms; target 0), and
+ * the worker's memory after the cut (its peak; target ≤ 512 MB).
+ */
+async function workerLoad(page) {
+  await defineInPage(page, gridGlb);
+  return page.evaluate(async () => {
+    const mb = (x) => +(x / 1048576).toFixed(1);
+    const el = document.querySelector('blast-view');
+    const glb = gridGlb(708);
+    const tasks = [];
+    const obs = new PerformanceObserver((list) => { for (const e of list.getEntries()) tasks.push([e.startTime, e.duration]); });
+    obs.observe({ type: 'longtask' });
+    let frames = 0;
+    const count = () => { frames++; };
+    el.addEventListener('frame', count);
+    el.view.set_paused(false);
+    const t0 = performance.now();
+    const info = await el.load(glb);
+    const loaded = performance.now() - t0;
+    const end = performance.now();
+    const drawn0 = el.stats.framesDrawn;
+    await new Promise((res) => {
+      const k = () => { el.view.orbit(0.5, 0); if (el.stats.framesDrawn > drawn0 + 1 || performance.now() - t0 > 120_000) res(); else requestAnimationFrame(k); };
+      requestAnimationFrame(k);
+    });
+    const drawn = performance.now() - t0;
+    await new Promise((res) => setTimeout(res, 200));
+    obs.disconnect();
+    el.removeEventListener('frame', count);
+    return {
+      worker_load_1m_tris_ms: Math.round(loaded),
+      worker_load_1m_tris_drawn_ms: Math.round(drawn),
+      worker_load_1m_tris_frames: frames,
+      // Until load() resolved: read, cut, copied in, checked, simulated, uploaded. After
+      // that SwiftShader draws a million triangles at seconds a frame and holds the page.
+      worker_load_1m_tris_longest_task_ms: Math.round(Math.max(0, ...tasks.filter(([t]) => t < end).map(([, d]) => d))),
+      worker_load_1m_tris_longest_task_after_ms: Math.round(Math.max(0, ...tasks.filter(([t]) => t >= end).map(([, d]) => d))),
+      worker_load_1m_tris_triangles: info.triangles,
+      wasm_memory_worker_peak_1m_tris_mb: mb(customElements.get('blast-view').workerMemoryBytes),
+    };
   });
 }
 
