@@ -605,40 +605,50 @@ export class BlastViewElement extends HTMLElement {
         this.dispatchEvent(new CustomEvent('progress', { detail: { action, fraction: f } }));
         this._showProgress();
       };
-      if (ticket.here) throw Object.assign(new Error('asked for here'), { inPlace: true });
-      const { id, done } = cutter.run({ slot: this._slot, kind, request, file, model: () => view.packed_model(), onProgress });
-      ticket.job = id;
-      result = await done;
+      if (!ticket.here) {
+        const { id, done } = cutter.run({ slot: this._slot, kind, request, file, model: () => view.packed_model(), onProgress });
+        ticket.job = id;
+        result = await done;
+      }
     } catch (e) {
       if (!e.inPlace) throw e;
     } finally {
       clearTimeout(timer);
       ticket.job = null;
     }
-    if (ticket.cancelled) throw cancelled(ticket.cancelled);
-    if (this._view !== view) throw new Error('the widget was restarted while loading');
+    this._stillWanted(ticket, view);
     if (result) {
       const stage = await this._stage(result, () => !ticket.cancelled && this._view === view);
-      if (ticket.cancelled) throw cancelled(ticket.cancelled);
-      if (this._view !== view) throw new Error('the widget was restarted while loading');
-      // Checking (the arrays, the fragments, the model), simulating and putting in place: five
-      // tasks after the copying's.
-      const gone = () => (ticket.cancelled ? cancelled(ticket.cancelled) : this._view !== view ? new Error('the widget was restarted while loading') : null);
-      for (const step of [() => stage.check(), () => stage.check(), () => stage.check(), () => view.build_cut(request, stage)]) {
-        await yieldToPage();
-        const why = gone();
-        if (why) { stage.free(); throw why; }
-        try { step(); } catch (e) { stage.free(); throw e; }
+      this._stillWanted(ticket, view);
+      try {
+        // Checking (a part at a time), simulating and putting in place: each its own task.
+        do { await this._turn(ticket, view); } while (!stage.check());
+        await this._turn(ticket, view);
+        view.build_cut(request, stage);
+        await this._turn(ticket, view);
+      } catch (e) {
+        stage.free();
+        throw e;
       }
-      await yieldToPage();
-      const why = gone();
-      if (why) { stage.free(); throw why; }
       return view.install_cut(request, stage);
     }
     // No worker here: the same action on this thread.
     if (action === 'load') return file ? view.load_gltf(file.name, file.bytes, file.names, file.extra) : view.load_teapot();
     if (action === 'units') { view.set_units(units); return view.model_info(); }
     return view.set_pieces(...this._cut());
+  }
+
+  /** Throws when the cut `ticket` stands for is no longer wanted in `view`. */
+  _stillWanted(ticket, view) {
+    if (ticket.cancelled) throw cancelled(ticket.cancelled);
+    if (this._view !== view) throw new Error('the widget was restarted while loading');
+  }
+
+  /** A turn of the event loop between two steps of putting a cut in place; throws when the
+   *  cut is no longer wanted then. */
+  async _turn(ticket, view) {
+    await yieldToPage();
+    this._stillWanted(ticket, view);
   }
 
   /** Copies a packed cut from the worker into the view's instance a slice at a time, giving
