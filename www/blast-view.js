@@ -356,6 +356,7 @@ export class BlastViewElement extends HTMLElement {
     this._view = null;
     this._wasm = null; // the bindings (build and instance) the view lives in
     this._raf = 0;
+    this._readyWaiters = new Set(); // _shown's checks, asked after each frame
     this._loopToken = 0;
     this._generation = 0;
     this._gpu = null; // 'active' | 'lost' (waiting for a new context) | 'released' (out of sight)
@@ -564,7 +565,7 @@ export class BlastViewElement extends HTMLElement {
     const run = () => this._cutNow(action, file, units, ticket);
     const done = this._cutChain.then(run, run);
     this._cutChain = done.catch(() => {});
-    const end = () => { this._cuts.delete(ticket); this._showProgress(); };
+    const end = () => { clearTimeout(ticket.timer); this._cuts.delete(ticket); this._showProgress(); };
     done.then(end, end);
     return done;
   }
@@ -580,9 +581,14 @@ export class BlastViewElement extends HTMLElement {
   _shown(view) {
     return new Promise((res) => {
       const k = () => {
-        if (this._view !== view || !this._raf || view.model_ready()) res();
-        else setTimeout(k, 16);
+        if (this._view === view && this._raf && !view.model_ready()) return;
+        this._readyWaiters.delete(k);
+        res();
       };
+      // Asked again right after each frame (the one that completes an upload does not draw,
+      // so this resolves before the first, possibly long, draw of the new cut) and when the
+      // loop halts.
+      this._readyWaiters.add(k);
       k();
     });
   }
@@ -597,7 +603,9 @@ export class BlastViewElement extends HTMLElement {
     ticket.action = action;
     ticket.since = performance.now();
     ticket.fraction = 0;
-    const timer = setTimeout(() => { ticket.late = true; this._showProgress(); }, PROGRESS_AFTER_MS);
+    // Until the cut is in: copying, checking and uploading a large one take a while after
+    // the worker is done.
+    ticket.timer = setTimeout(() => { ticket.late = true; this._showProgress(); }, PROGRESS_AFTER_MS);
     let result = null;
     try {
       const onProgress = (f) => {
@@ -613,7 +621,6 @@ export class BlastViewElement extends HTMLElement {
     } catch (e) {
       if (!e.inPlace) throw e;
     } finally {
-      clearTimeout(timer);
       ticket.job = null;
     }
     this._stillWanted(ticket, view);
@@ -790,6 +797,7 @@ export class BlastViewElement extends HTMLElement {
         view.frame(t - this._clockOffset);
         const panic = this._wasm.last_panic();
         if (panic) { panicked(panic); return; }
+        for (const k of [...this._readyWaiters]) k();
         if (this._firstFrame) { this._firstFrame = false; mark('first-frame', view.backend()); }
       } catch (e) { this._fail(e); return; }
       this._raf = requestAnimationFrame(loop);
@@ -804,6 +812,7 @@ export class BlastViewElement extends HTMLElement {
     this._loopToken++;
     cancelAnimationFrame(this._raf);
     this._raf = 0;
+    for (const k of [...this._readyWaiters]) k();
   }
 
   _stop() {

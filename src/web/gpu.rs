@@ -38,6 +38,12 @@ pub struct Gpu {
     layers_changed: bool,
     /// Frames drawn (not counting those skipped because nothing changed).
     pub frames_drawn: u64,
+    /// The GPU has not yet done the upload work last submitted (the new model's buffers, a
+    /// frame's slices): no more is written until it has. Writing on regardless queues work
+    /// faster than the GPU process takes it, and the page's thread then waits for it: on
+    /// WebGL (SwiftShader) making a million-triangle model's buffers held the next frame
+    /// that wrote slices for half a second.
+    upload_pending: Arc<AtomicBool>,
 }
 
 impl Gpu {
@@ -105,6 +111,7 @@ impl Gpu {
             uploaded: None,
             layers_changed: false,
             frames_drawn: 0,
+            upload_pending: Arc::new(AtomicBool::new(false)),
         })
     }
 
@@ -154,7 +161,18 @@ impl Gpu {
         if before != Some(now) || std::mem::take(&mut self.layers_changed) {
             self.renderer
                 .begin_model(session.fractured(), session.material_layers());
+            self.renderer.queue().submit([]);
+            self.await_upload();
         }
+    }
+
+    /// Marks the upload work submitted so far pending until the GPU reports it done.
+    fn await_upload(&self) {
+        let pending = Arc::clone(&self.upload_pending);
+        pending.store(true, Ordering::Relaxed);
+        self.renderer
+            .queue()
+            .on_submitted_work_done(move || pending.store(false, Ordering::Relaxed));
     }
 
     /// Whether the renderer holds `session`'s current cut in full (a large one is uploaded
@@ -195,18 +213,31 @@ impl Gpu {
     /// The canvas cannot provide a frame.
     pub fn draw(&mut self, session: &Session) -> Result<(), JsValue> {
         self.sync(session);
-        // A model upload takes at most UPLOAD_MS of each frame; until it is complete the
-        // canvas keeps showing the last frame drawn. A canvas that shows nothing yet (a new
-        // view, a new context) gets the whole model at once.
+        // A model upload takes at most UPLOAD_MS of each frame, and waits for the GPU to
+        // have done the last frame's part; until it is complete, and in the frame that
+        // completes it, the canvas keeps showing the last frame drawn. A canvas that shows
+        // nothing yet (a new view, a new context) gets the whole model at once.
         if self.renderer.uploading() {
-            let t0 = now_ms();
             let first = self.frames_drawn == 0;
+            if !first && self.upload_pending.load(Ordering::Relaxed) {
+                // Without a submission this frame, only a poll lets WebGL's wgpu-core see the
+                // work done (WebGPU reports it from the browser's event loop).
+                let _ = self.device.poll(wgpu::PollType::Poll);
+                return Ok(());
+            }
+            let t0 = now_ms();
             let mut slices = 0;
             let mut more = || {
                 slices += 1;
                 first || (slices < UPLOAD_SLICES && now_ms() - t0 < UPLOAD_MS)
             };
-            if !self.renderer.continue_model(session.fractured(), &mut more) {
+            // The frame that completes the upload does not also draw: the page learns that
+            // the model is in (`model_ready`) before its first draw, which can be long.
+            let done = self.renderer.continue_model(session.fractured(), &mut more);
+            if !done {
+                self.await_upload();
+            }
+            if !done || !first {
                 return Ok(());
             }
         }

@@ -23,7 +23,7 @@ async function page() {
   await out.p.evaluate(() => {
     window.watch = (w) => {
       const seen = { tasks: [], frames: 0, progress: [], barShown: false, barText: '' };
-      const obs = new PerformanceObserver((list) => { for (const e of list.getEntries()) seen.tasks.push(Math.round(e.duration)); });
+      const obs = new PerformanceObserver((list) => { for (const e of list.getEntries()) seen.tasks.push([e.startTime, Math.round(e.duration)]); });
       obs.observe({ type: 'longtask' });
       const frame = () => { seen.frames++; };
       const bar = w.shadowRoot.querySelector('[part=progress]');
@@ -50,15 +50,15 @@ for (const backend of ['webgl', 'webgpu']) {
       await frames(w, 3);
       const seen = watch(w);
       const t0 = performance.now();
-      const info = await w.load(glb); // resolves once the model is uploaded
-      const ms = performance.now() - t0;
+      const info = await w.load(glb); // resolves once the model is uploaded, before it is drawn
+      const t1 = performance.now();
       await new Promise((res) => setTimeout(res, 100)); // the observer's last entries
       seen.stop();
       // Then SwiftShader draws a million triangles in software, which holds the page for the
-      // GPU process: not the load's work, so not watched.
+      // GPU process: not the load's work, so only tasks begun before the load resolved count.
       await frames(w, 3);
       return {
-        ms, info, tasks: seen.tasks, frames: seen.frames, progress: seen.progress, barShown: seen.barShown, barText: seen.barText,
+        ms: t1 - t0, info, tasks: seen.tasks.filter(([at]) => at < t1).map(([, d]) => d), frames: seen.frames, progress: seen.progress, barShown: seen.barShown, barText: seen.barText,
         barAfter: w.shadowRoot.querySelector('[part=progress]').hidden, drawn: w.stats.fragments, worker: customElements.get('blast-view').workerMemoryBytes,
       };
     }, backend);
