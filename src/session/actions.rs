@@ -5,8 +5,9 @@
 //! refusal is an `Err` with a message.
 //!
 //! Sizes that would only make a run slow (grids above [`MAX_SCRIPT_GRID`] nodes, cuts above
-//! [`MAX_SCRIPT_PIECES`] pieces, long bakes) are skipped rather than run: the session accepts
-//! them, and they are tested elsewhere at full size.
+//! [`MAX_SCRIPT_PIECES`] pieces, long bakes, more than [`MAX_SCRIPT_CUTS`] cuts in one script)
+//! are skipped rather than run: the session accepts them, and they are tested elsewhere at full
+//! size. A script then takes a fraction of a millisecond, so that a fuzz run reaches millions.
 
 use glam::Vec3;
 
@@ -21,9 +22,13 @@ pub const MAX_SCRIPT_GRID: f32 = 17.0;
 /// The most steps per frame (`max_steps_per_advance`) a script runs.
 pub const MAX_SCRIPT_STEPS: f32 = 16.0;
 /// The longest bake a script runs (simulated seconds).
-pub const MAX_SCRIPT_BAKE_SECONDS: f32 = 0.5;
+pub const MAX_SCRIPT_BAKE_SECONDS: f32 = 0.125;
 /// The largest cut a script runs.
-pub const MAX_SCRIPT_PIECES: u32 = 64;
+pub const MAX_SCRIPT_PIECES: u32 = 8;
+/// The most actions that cut the model (loads, re-cuts, unit changes, a new shell thickness,
+/// bakes) one script runs: the cut is what costs, and a grown corpus repeats loads (a script
+/// of forty loads took 150 ms).
+pub const MAX_SCRIPT_CUTS: usize = 2;
 /// The most actions decoded from one input.
 pub const MAX_SCRIPT_ACTIONS: usize = 64;
 
@@ -46,7 +51,7 @@ const HOSTILE: [f32; 12] = [
 /// One thing a user can do.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Action {
-    /// Load a small teapot with this many segments per patch (1–3).
+    /// Load a small teapot with this many segments per patch (1–2).
     LoadSmallTeapot(u32),
     /// Load these bytes as a glTF file.
     LoadBytes(Vec<u8>),
@@ -93,6 +98,22 @@ pub enum Action {
     /// Re-cut as a worker would (pieces, seed, use parts): request, cut, pack, unpack,
     /// install; a non-zero last value flips a bit of the packed form on the way.
     CutElsewhere(u32, u32, bool, u32),
+}
+
+impl Action {
+    /// Whether the action cuts the model (or, for a bake, simulates a run).
+    pub fn cuts(&self) -> bool {
+        match *self {
+            Self::LoadSmallTeapot(_)
+            | Self::LoadBytes(_)
+            | Self::SetUnits(_)
+            | Self::Bake(..)
+            | Self::CutElsewhere(..) => true,
+            Self::SetCut(_, _, _, recut) => recut,
+            Self::SetParam(i, _) => FIELDS[i % FIELDS.len()].name == "thickness",
+            _ => false,
+        }
+    }
 }
 
 /// Reads actions from bytes; any bytes give a script (at most [`MAX_SCRIPT_ACTIONS`]).
@@ -196,7 +217,7 @@ impl Reader<'_> {
 pub fn perform(s: &mut Session, action: &Action) -> Result<bool, SessionError> {
     match *action {
         Action::LoadSmallTeapot(segments) => {
-            let mesh = model::teapot(segments.clamp(1, 3));
+            let mesh = model::teapot(segments.clamp(1, 2));
             s.load(Model::new(mesh, "small teapot", Vec::new()))?;
         }
         Action::LoadBytes(ref bytes) => {
@@ -346,7 +367,7 @@ pub fn check(s: &Session) -> Result<(), String> {
 pub fn script_session(clock: super::Clock) -> Result<Session, SessionError> {
     let model = Model::new(model::teapot(1), "small teapot", Vec::new());
     let cut = crate::fracture::FractureParams {
-        pieces: 12,
+        pieces: 6,
         ..Default::default()
     };
     let mut settings = crate::scene::Settings::default();
@@ -362,7 +383,15 @@ pub fn script_session(clock: super::Clock) -> Result<Session, SessionError> {
 pub fn run_script_on(start: &Session, bytes: &[u8]) -> Result<usize, String> {
     let mut s = start.clone();
     let actions = decode(bytes);
+    let (mut cuts, mut run) = (0, 0);
     for (k, a) in actions.iter().enumerate() {
+        if a.cuts() {
+            if cuts == MAX_SCRIPT_CUTS {
+                continue;
+            }
+            cuts += 1;
+        }
+        run += 1;
         if let Err(e) = perform(&mut s, a) {
             if e.to_string().trim().is_empty() {
                 return Err(format!("action {k} {a:?} was refused without a message"));
@@ -370,7 +399,7 @@ pub fn run_script_on(start: &Session, bytes: &[u8]) -> Result<usize, String> {
         }
         check(&s).map_err(|e| format!("after action {k} {a:?}: {e}"))?;
     }
-    Ok(actions.len())
+    Ok(run)
 }
 
 /// [`run_script_on`] a fresh [`script_session`].
