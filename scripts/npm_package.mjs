@@ -30,9 +30,10 @@ await writeFile(join(dir, 'cut-worker.js'), worker.replaceAll("'./pkg-core/blast
 await copyFile('www/cutter.js', join(dir, 'cutter.js'));
 await mkdir(join(dir, 'core'), { recursive: true });
 for (const f of CORE_FILES) await copyFile(join('www/pkg-core', f), join(dir, 'core', f));
-// KHR_draco_mesh_compression: the widget imports ./draco.js for such files, which loads the
-// decoder from ./draco/ beside it.
+// KHR_draco_mesh_compression: the loading worker (and the widget, where no worker runs)
+// imports ./draco.js for such files, which loads the decoder from ./draco/ beside it.
 if (!widget.includes("import('./draco.js')")) throw new Error('www/blast-view.js no longer imports ./draco.js');
+if (!worker.includes("import('./draco.js')")) throw new Error('www/cut-worker.js no longer imports ./draco.js');
 await mkdir(join(dir, 'draco'), { recursive: true });
 for (const f of DRACO_FILES) await copyFile(join('www', f), join(dir, f));
 const types = await readFile('www/blast-view.d.ts', 'utf8');

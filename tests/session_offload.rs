@@ -108,6 +108,44 @@ fn a_recut_and_a_unit_change_done_elsewhere_equal_them_done_in_place() {
 }
 
 #[test]
+fn a_new_shell_thickness_cut_elsewhere_equals_it_set_in_place_and_keeps_what_was_set_meanwhile() {
+    let mut here = teapot();
+    let mut there = teapot();
+    // Not a cut parameter: no request, set in place.
+    assert_eq!(there.request_param("u", 90.0).unwrap(), None);
+    assert!(there.request_param("thickness", -1.0).is_err());
+    assert!(there.request_param("no such", 1.0).is_err());
+
+    here.set_param("thickness", 0.012).unwrap();
+    let request = there
+        .request_param("thickness", 0.012)
+        .unwrap()
+        .expect("a re-cut");
+    let packed = worker(request.pack_with_model(there.model()), None).unwrap();
+    there
+        .install_cut(&request, CutResult::unpack(packed).unwrap())
+        .unwrap();
+    assert_eq!(there.param("thickness"), Some(0.012));
+    same_blast(&mut here, &mut there);
+
+    // A parameter set while the worker cuts survives the cut's arrival.
+    let request = there
+        .request_param("thickness", 0.02)
+        .unwrap()
+        .expect("a re-cut");
+    let packed = worker(request.pack_with_model(there.model()), None).unwrap();
+    there.set_param("u", 90.0).unwrap();
+    there
+        .install_cut(&request, CutResult::unpack(packed).unwrap())
+        .unwrap();
+    here.set_param("thickness", 0.02).unwrap();
+    here.set_param("u", 90.0).unwrap();
+    assert_eq!(there.param("u"), Some(90.0));
+    assert_eq!(there.param("thickness"), Some(0.02));
+    same_blast(&mut here, &mut there);
+}
+
+#[test]
 fn the_packed_forms_round_trip_unchanged() {
     let s = teapot();
     let request = s.request_cut(12, 3, false).unwrap();

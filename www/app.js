@@ -73,7 +73,13 @@ function buildParams() {
     eff.id = `e-${p.name}`;
     const msg = document.createElement('div');
     msg.className = 'msg';
-    input.addEventListener('change', () => { setParam(p.name, input.value, row, msg); syncUrl(); });
+    input.addEventListener('change', () => {
+      setParam(p.name, input.value, row, msg);
+      syncUrl();
+      // A value that re-cuts (the shell thickness) is in once the worker's cut is: then again.
+      const asked = Number(input.value);
+      if (Number.isFinite(asked) && Math.abs(el.params[p.name] - asked) > 1e-6 * Math.max(1, Math.abs(asked))) el.addEventListener('load', syncUrl, { once: true });
+    });
     row.append(label, input, eff, msg);
     form.append(row);
   }

@@ -98,7 +98,8 @@
 //   speedProfile(samples = 96) → {speeds, extent}: the air speed v(r) (m/s) along +x from the
 //                              blast point out to `extent` (m); null before the start.
 // Events (CustomEvent, not bubbling):
-//   load           detail: the model info; also after a re-cut and a change of units.
+//   load           detail: the model info; also after a re-cut, a change of units and one of
+//                  the shell thickness (which re-cuts).
 //   progress       a load or re-cut in the worker got further; detail: {action, fraction}.
 //   cancel         a load or re-cut was cancelled (or superseded); detail.message.
 //   error          detail.message; cancelable: preventDefault() keeps the widget's own error
@@ -116,8 +117,9 @@
 // took the pointer) ends a drag without a click.
 // Parts: canvas, controls, pace, drop-hint, notice (the GPU-loss notice), progress (the bar
 // of a cut that takes a moment), cancel (its button), error.
-// Loading off the page's thread: a load, a re-cut and a change of units are parsed and cut in
-// the page's one loading worker (cutter.js, cut-worker.js, the core build ./pkg-core), one at
+// Loading off the page's thread: a load (a Draco file decoded there too), a re-cut, a change of
+// units and one of the shell thickness are parsed and cut in the page's one loading worker
+// (cutter.js, cut-worker.js, the core build ./pkg-core), one at
 // a time per view, each from the view as the one before left it; the old scene runs until the
 // new one is in. The cut is copied in, checked, simulated and uploaded a slice at a time, each
 // its own task. A newer load supersedes one still waiting or running. Where no module worker
@@ -126,9 +128,10 @@
 // starts, with detail.backend: blast-view:wasm (its build instantiated), blast-view:context (its
 // GPU context made: adapter, device, pipelines), blast-view:cut (the teapot built and cut),
 // blast-view:first-frame (the first frame drawn).
-// Draco (KHR_draco_mesh_compression): a file that declares it is decoded in the page first
-// (draco.js, with Google's decoder from the draco3d package: draco/draco_decoder.js and .wasm),
-// and the loader gets plain accessors. Both are fetched only for such a file, once per page;
+// Draco (KHR_draco_mesh_compression): a file that declares it is decoded first, in the loading
+// worker (in the page where no worker runs), by draco.js with Google's decoder from the draco3d
+// package (draco/draco_decoder.js and .wasm), and the loader gets plain accessors. Both are
+// fetched only for such a file, once per worker (or page);
 // BlastViewElement.dracoDecoderUrl points at another folder holding the two decoder files. A
 // file that cannot be decoded fails its load as any other (error event), and the model stays.
 // Two builds of one source (`make web`): ./pkg-webgpu draws with WebGPU only and is about a
@@ -274,7 +277,7 @@ const message = (e) => (e && e.message) ? e.message : String(e);
 let nextSlot = 1;
 // A cut taking longer than this shows its progress bar (a quick one would only flicker).
 const PROGRESS_AFTER_MS = 150;
-const STAGE = { load: 'Loading', cut: 'Cutting', units: 'Cutting' };
+const STAGE = { load: 'Loading', cut: 'Cutting', units: 'Cutting', param: 'Cutting' };
 // A cut from the worker is copied in slices of this many words, for at most STAGE_MS at a time.
 const STAGE_SLICE = 1 << 19;
 const STAGE_MS = 8;
@@ -357,6 +360,8 @@ export class BlastViewElement extends HTMLElement {
     this._wasm = null; // the bindings (build and instance) the view lives in
     this._raf = 0;
     this._readyWaiters = new Set(); // _shown's checks, asked after each frame
+    this._paramCut = null; // [name, value] of a parameter re-cut waiting for the worker
+    this._paramAction = null; // the cut that will take it
     this._loopToken = 0;
     this._generation = 0;
     this._gpu = null; // 'active' | 'lost' (waiting for a new context) | 'released' (out of sight)
@@ -537,7 +542,7 @@ export class BlastViewElement extends HTMLElement {
     try {
       if (!this._view) throw new Error('the widget is not connected');
       const generation = this._generation;
-      const file = await withDracoDecoded(await readSource(source, this._wasm), this._wasm);
+      const file = await readSource(source, this._wasm);
       return await this._install(file, generation, { src: typeof source === 'string' && source !== '' ? source : null });
     } catch (e) {
       this._failOrCancel(e);
@@ -598,7 +603,19 @@ export class BlastViewElement extends HTMLElement {
     if (ticket.cancelled) throw cancelled(ticket.cancelled);
     if (!view) throw new Error('the widget was restarted while loading');
     if (action === 'load') this._configureCut();
-    const request = view.cut_request(action, ...this._cut(), units);
+    let request;
+    if (action === 'param') {
+      // The value asked for last; none once the chain got here, or one that no longer re-cuts.
+      ticket.param = this._paramCut;
+      this._paramCut = null;
+      request = ticket.param && view.param_request(...ticket.param);
+      if (!request) {
+        if (ticket.param) view.set_param(...ticket.param);
+        return view.model_info();
+      }
+    } else {
+      request = view.cut_request(action, ...this._cut(), units);
+    }
     const kind = action === 'load' ? (file ? 'gltf' : 'teapot') : 'recut';
     ticket.action = action;
     ticket.since = performance.now();
@@ -614,7 +631,8 @@ export class BlastViewElement extends HTMLElement {
         this._showProgress();
       };
       if (!ticket.here) {
-        const { id, done } = cutter.run({ slot: this._slot, kind, request, file, model: () => view.packed_model(), onProgress });
+        const draco = file && declaresDraco(file.bytes) ? { decoder: dracoBase() } : null;
+        const { id, done } = cutter.run({ slot: this._slot, kind, request, file, draco, model: () => view.packed_model(), onProgress });
         ticket.job = id;
         result = await done;
       }
@@ -640,8 +658,14 @@ export class BlastViewElement extends HTMLElement {
       return view.install_cut(request, stage);
     }
     // No worker here: the same action on this thread.
-    if (action === 'load') return file ? view.load_gltf(file.name, file.bytes, file.names, file.extra) : view.load_teapot();
+    if (action === 'load' && file) {
+      const plain = await withDracoDecoded(file, this._wasm);
+      this._stillWanted(ticket, view);
+      return view.load_gltf(plain.name, plain.bytes, plain.names, plain.extra);
+    }
+    if (action === 'load') return view.load_teapot();
     if (action === 'units') { view.set_units(units); return view.model_info(); }
+    if (action === 'param') { view.set_param(...ticket.param); return view.model_info(); }
     return view.set_pieces(...this._cut());
   }
 
@@ -1172,19 +1196,46 @@ export class BlastViewElement extends HTMLElement {
     for (const t of TOGGLES) this._view.set_toggle(t, on.includes(t));
   }
 
-  /** Sets each value; when one is rejected, puts back those already set and throws. */
+  /** Sets each value; when one is rejected, puts back those already set and throws. A value
+   *  that re-cuts (the shell thickness) is checked here and cut in the loading worker, after
+   *  which `load` fires; the others apply at once. */
   _applyParams(entries) {
-    const done = [];
+    const done = [], recut = [];
     try {
-      for (const [name, value] of entries) {
+      for (const [name, text] of entries) {
+        const value = text.trim() === '' ? NaN : Number(text);
+        if (this._view.param_request(name, value)) { recut.push([name, value]); continue; }
         const before = this._view.param(name);
-        this._view.set_param(name, value.trim() === '' ? NaN : Number(value));
+        this._view.set_param(name, value);
         done.push([name, before]);
       }
     } catch (e) {
       for (const [name, before] of done.reverse()) this._view.set_param(name, before);
       throw e;
     }
+    for (const [name, value] of recut) this._recutParam(name, value);
+  }
+
+  /** Cuts again for parameter `name` = `value` in the worker; a newer value asked for before
+   *  that cut began replaces this one (a dragged slider cuts once per pause, not per step). */
+  _recutParam(name, value) {
+    const queued = this._paramCut !== null;
+    this._paramCut = [name, value];
+    if (queued) return;
+    const cut = this._cutAction('param');
+    this._paramAction = cut;
+    this._attemptLater((async () => {
+      let info;
+      try {
+        info = await cut;
+      } catch (e) {
+        // Failed before it took the value: the next value must start a cut of its own.
+        if (this._paramAction === cut) this._paramCut = null;
+        throw e;
+      }
+      this.dispatchEvent(new CustomEvent('load', { detail: info }));
+      this._blastMoved('load');
+    })());
   }
 
   /** Rewrites the params attribute's values as the view now holds them (after a mode switch). */
@@ -1277,7 +1328,14 @@ async function withDracoDecoded(file, wasm) {
   } catch (e) {
     throw new Error(`the Draco decoder could not be loaded from ${url}: ${message(e)}`);
   }
-  return draco.decodeDraco(file, wasm, BlastViewElement.dracoDecoderUrl ?? undefined);
+  return draco.decodeDraco(file, wasm, dracoBase() ?? undefined);
+}
+
+/** BlastViewElement.dracoDecoderUrl as an absolute URL (the worker resolves against its own
+ *  location), or null for the default folder. */
+function dracoBase() {
+  const url = BlastViewElement.dracoDecoderUrl;
+  return url == null ? null : new URL(String(url), document.baseURI).href;
 }
 
 /** Whether the file's extensionsUsed or extensionsRequired names KHR_draco_mesh_compression.

@@ -3,7 +3,9 @@
 // block the page's thread; blast-view.js sends it a packed request and installs the packed
 // result it hands back (its arrays transferred, not copied).
 //
-// Messages in:  { id, slot, kind: 'gltf' | 'teapot' | 'recut', request, model?, file? }
+// Messages in:  { id, slot, kind: 'gltf' | 'teapot' | 'recut', request, model?, file?, draco? }
+//               (draco: {decoder}, for a file whose meshes are Draco-compressed; draco.js
+//               decodes them here first, with the decoder in folder `decoder` or in ./draco/)
 //               { forget: slot }
 // Messages out: { id, progress }           now and then, the fraction done (0 to 1)
 //               { id, result, memory }     the packed cut (a Uint8Array, then Uint32Arrays) and
@@ -13,6 +15,15 @@
 import init, * as core from './pkg-core/blastfield.js';
 
 const message = (e) => (e && e.message) ? e.message : String(e);
+
+/** draco.js, imported for the first file that needs it. */
+async function dracoModule() {
+  try {
+    return await import('./draco.js');
+  } catch (e) {
+    throw new Error(`the Draco decoder could not be loaded from ${new URL('./draco.js', import.meta.url).href}: ${message(e)}`);
+  }
+}
 const ready = init();
 ready.catch(() => {}); // reported with the first job
 
@@ -21,7 +32,8 @@ self.onmessage = async ({ data }) => {
     try { await ready; core.worker_forget(data.forget); } catch { /* nothing held */ }
     return;
   }
-  const { id, slot, kind, request, model = null, file = null } = data;
+  const { id, slot, kind, request, model = null, draco = null } = data;
+  let { file = null } = data;
   let exports;
   try {
     exports = await ready;
@@ -34,6 +46,7 @@ self.onmessage = async ({ data }) => {
     return;
   }
   try {
+    if (file && draco) file = await (await dracoModule()).decodeDraco(file, core, draco.decoder ?? undefined);
     const progress = (f) => self.postMessage({ id, progress: f });
     const result = core.worker_cut(slot, kind, request, model, file?.name ?? '', file?.bytes ?? new Uint8Array(0),
       file?.names ?? [], file?.extra ?? [], progress);

@@ -27,10 +27,12 @@ class Cutter {
   }
 
   /** Runs a cut in the worker: `slot` names the view, `kind` 'gltf' | 'teapot' | 'recut',
-   *  `request` the packed request, `file` {name, bytes, names, extra} for 'gltf',
+   *  `request` the packed request, `file` {name, bytes, names, extra} for 'gltf' (`draco`:
+   *  {decoder}, to decode its Draco meshes first with the decoder in folder `decoder`, or null
+   *  for ./draco/),
    *  `model()` the packed model, asked for only when the worker holds none for the slot;
    *  `onProgress(fraction)`. Returns {id, done: Promise of the packed result}. */
-  run({ slot, kind, request, file = null, model = null, onProgress = () => {} }) {
+  run({ slot, kind, request, file = null, draco = null, model = null, onProgress = () => {} }) {
     const id = this.nextId++;
     let resolve, reject;
     const done = new Promise((res, rej) => { resolve = res; reject = rej; });
@@ -38,7 +40,7 @@ class Cutter {
       reject(Object.assign(new Error(this.unusable), { inPlace: true }));
       return { id, done };
     }
-    const job = { id, slot, kind, request, file, model, onProgress, resolve, reject, sentModel: false };
+    const job = { id, slot, kind, request, file, draco, model, onProgress, resolve, reject, sentModel: false };
     this.jobs.set(id, job);
     this._send(job);
     return { id, done };
@@ -78,7 +80,7 @@ class Cutter {
     const w = this.worker ?? this._spawn();
     if (!w) return;
     const model = job.sentModel ? job.model() : null;
-    const msg = { id: job.id, slot: job.slot, kind: job.kind, request: job.request, model, file: job.file };
+    const msg = { id: job.id, slot: job.slot, kind: job.kind, request: job.request, model, file: job.file, draco: job.draco };
     w.postMessage(msg, model ? model.map((a) => a.buffer) : []);
   }
 

@@ -1,8 +1,9 @@
 // KHR_draco_mesh_compression for <blast-view>: the wasm loader refuses files that require it, so
-// the widget decodes their meshes here first, with Google's Draco decoder (the draco3d npm
-// package), and hands the loader an ordinary glTF. blast-view.js imports this module only for a
-// file that declares the extension, and the decoder (about 330 kB) is fetched only then, once
-// per page, from ./draco/ next to this module (BlastViewElement.dracoDecoderUrl overrides it).
+// their meshes are decoded here first, with Google's Draco decoder (the draco3d npm package),
+// and the loader gets an ordinary glTF. The loading worker (cut-worker.js) imports this module
+// only for a file that declares the extension (blast-view.js does, where no worker runs), and
+// the decoder (about 330 kB) is fetched only then, once per worker or page, from ./draco/ next
+// to this module (BlastViewElement.dracoDecoderUrl overrides it).
 //
 // What decodeDraco() does to the file: every primitive with the extension has its Draco
 // bufferView decoded; the decoded attributes and indices go into ONE new buffer (each view
@@ -43,7 +44,7 @@ const decoders = new Map();
  *  module), instantiated once per page and base. Rejects with "the Draco decoder could not be
  *  loaded from URL: why". */
 export function loadDecoder(base = DEFAULT_DECODER_BASE) {
-  const folder = new URL(String(base).replace(/\/?$/, '/'), document.baseURI).href;
+  const folder = new URL(String(base).replace(/\/?$/, '/'), globalThis.document?.baseURI ?? globalThis.location.href).href;
   let ready = decoders.get(folder);
   if (!ready) {
     ready = instantiate(folder);
@@ -63,7 +64,8 @@ async function instantiate(folder) {
     return new Uint8Array(await r.arrayBuffer());
   }).catch((e) => { throw failed(wasmUrl, message(e)); });
   binary.catch(() => {}); // awaited below; a script failure must not leave it unhandled
-  const factory = await injectScript(scriptUrl).catch((e) => { throw failed(scriptUrl, message(e)); });
+  const load = typeof document === 'undefined' ? evaluateScript : injectScript;
+  const factory = await load(scriptUrl).catch((e) => { throw failed(scriptUrl, message(e)); });
   const wasmBinary = await binary;
   try {
     const draco = await factory({ wasmBinary, locateFile: (name) => new URL(name, folder).href });
@@ -92,6 +94,18 @@ function injectScript(url) {
     script.onerror = () => { script.remove(); reject(new Error('the script could not be fetched')); };
     document.head.append(script);
   });
+}
+
+/** In a worker (no document to add a script to; a module worker has no importScripts): runs
+ *  the decoder's classic script as a function body and resolves to the factory it defines. */
+async function evaluateScript(url) {
+  const r = await fetch(url);
+  if (!r.ok) throw new Error(`HTTP ${r.status}`);
+  const text = await r.text();
+  // eslint-disable-next-line no-new-func
+  const factory = new Function(`${text}\n;return typeof DracoDecoderModule === 'undefined' ? undefined : DracoDecoderModule;`)();
+  if (typeof factory !== 'function') throw new Error('the script does not define DracoDecoderModule');
+  return factory;
 }
 
 // ---- The file ----------------------------------------------------------------------------

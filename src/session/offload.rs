@@ -19,6 +19,7 @@ use crate::sim::Units;
 pub struct BuiltCut {
     model: Option<Model>,
     scene: Scene,
+    settings: Settings,
     cut_ms: f64,
     reframe: bool,
 }
@@ -363,6 +364,43 @@ impl Session {
         }
     }
 
+    /// The request [`Session::set_param`] would carry out when the value changes the cut (the
+    /// shell thickness); `None` when it does not (set it in place then).
+    ///
+    /// # Errors
+    /// As [`Session::set_param`]: an unknown name or a value out of range.
+    pub fn request_param(
+        &self,
+        name: &str,
+        value: f32,
+    ) -> Result<Option<CutRequest>, SessionError> {
+        let mut settings = self.settings.clone();
+        settings
+            .set(name, value, &self.scene.scale)
+            .map_err(SessionError::Param)?;
+        Ok(self.scene.needs_recut(&settings).then(|| CutRequest {
+            cut: self.cut.clone(),
+            settings,
+        }))
+    }
+
+    /// The settings a cut for `request` is put in place with: what the cut depends on (the
+    /// units, the shell thickness) from the request, the rest as the session holds it now, so
+    /// that a parameter set while the cut was made elsewhere is kept. (With another mode the
+    /// values mean other things: the request's, whole.)
+    fn settings_for(&self, request: &CutRequest) -> Settings {
+        let asked = &request.settings;
+        if asked.mode != self.settings.mode {
+            return asked.clone();
+        }
+        let mut params = self.settings.params.clone();
+        params.thickness = asked.params.thickness;
+        Settings {
+            params,
+            ..asked.clone()
+        }
+    }
+
     /// Puts a cut made elsewhere from `request` in place, as the action that asked for it
     /// would have: a new model or new units start from the default blast point and the start
     /// view; a re-cut keeps both. ([`Session::build_cut`] then [`Session::install_built`].)
@@ -389,17 +427,19 @@ impl Session {
         request: &CutRequest,
         result: CutResult,
     ) -> Result<BuiltCut, SessionError> {
-        let reframe = result.model.is_some() || request.settings.units != self.settings.units;
+        let settings = self.settings_for(request);
+        let reframe = result.model.is_some() || settings.units != self.settings.units;
         let blasts = if reframe { Vec::new() } else { self.blasts() };
         let name = result
             .model
             .as_ref()
             .map_or_else(|| self.model.name.clone(), |m| m.name.clone());
-        let scene = Scene::from_broken(result.broken, &request.settings, &blasts)
+        let scene = Scene::from_broken(result.broken, &settings, &blasts)
             .map_err(|error| SessionError::Scene { name, error })?;
         Ok(BuiltCut {
             model: result.model,
             scene,
+            settings,
             cut_ms: result.cut_ms,
             reframe,
         })
@@ -414,7 +454,7 @@ impl Session {
         }
         self.timing.cut_ms = built.cut_ms;
         self.cut = request.cut.clone();
-        self.settings = request.settings.clone();
+        self.settings = built.settings;
         self.install(built.scene, built.reframe);
         self.model_info()
     }

@@ -325,6 +325,20 @@ impl BlastView {
         Ok(packed_to_js(request.pack()))
     }
 
+    /// The packed request for setting parameter `name` to `value` when that re-cuts (the
+    /// shell thickness), for [`BlastView::install_cut`] with a cut from the loading worker;
+    /// `null` when it does not (call [`BlastView::set_param`]).
+    ///
+    /// # Errors
+    /// An unknown name or a value out of range.
+    pub fn param_request(&self, name: &str, value: f64) -> Result<Option<js_sys::Array>, JsValue> {
+        let request = self
+            .session
+            .request_param(name, value as f32)
+            .map_err(err)?;
+        Ok(request.map(|r| packed_to_js(r.pack())))
+    }
+
     /// The view's model, packed for a loading worker that holds none (after it was restarted).
     pub fn packed_model(&self) -> js_sys::Array {
         packed_to_js(crate::session::pack_model(self.session.model()))

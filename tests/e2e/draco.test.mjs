@@ -150,6 +150,9 @@ after(async () => { await ctx?.close(); await srv?.close(); });
 /** The decoder's files (and draco.js) among the requests a page made. */
 const dracoRequests = (urls) => urls.map((u) => new URL(u).pathname).filter((p) => /\/draco(\.js|\/)/.test(p));
 
+/** What the page's own thread fetched (its resource timing; a worker keeps its own). */
+const pageResources = (p) => p.evaluate(() => performance.getEntriesByType('resource').map((e) => e.name));
+
 /** The widget page, with every request it makes recorded in `requests`. */
 async function bare() {
   const page = await widgetPage(ctx, srv.url);
@@ -179,6 +182,8 @@ test('a Draco .glb loads in the widget: the source\'s triangles and size, the de
   assert.deepEqual(afterPlain, [], 'a plain .glb fetched the Draco decoder');
   assert.deepEqual(afterDraco.sort(), ['/draco.js', '/draco/draco_decoder.js', '/draco/draco_decoder.wasm']);
   assert.deepEqual(again.sort(), afterDraco, 'the decoder was fetched again for a second file');
+  // Decoded in the loading worker: the page's own thread fetched none of it.
+  assert.deepEqual(dracoRequests(await pageResources(p)), [], 'the page\'s thread fetched the decoder');
   assert.equal(plain.triangles, mesh.indices.length / 3);
   assert.equal(draco.triangles, plain.triangles);
   // 14-bit positions over a 0.4 m range: each coordinate within 2⁻¹⁴ × 0.4 m of the source, so
@@ -256,6 +261,23 @@ test('failures say what went wrong and keep the previous model: corrupt Draco da
   // The decoder's missing files are the only console errors allowed.
   assert.deepEqual(problems.filter((x) => !/404/.test(x)), []);
   await p.close();
+});
+
+test('where no worker can run, the page decodes Draco itself', async () => {
+  await ctx.route('**/cut-worker.js', (route) => route.fulfill({ status: 404, body: 'not here' }));
+  try {
+    const { p, problems } = await bare();
+    const triangles = await p.evaluate(async (b) => {
+      const w = await makeWidget({});
+      return (await w.load(new Uint8Array(b))).triangles;
+    }, [...files.draco]);
+    assert.equal(triangles, enc.faces);
+    assert.deepEqual(dracoRequests(await pageResources(p)).sort(), ['/draco.js', '/draco/draco_decoder.js', '/draco/draco_decoder.wasm']);
+    assert.deepEqual(problems.filter((x) => !/404/.test(x)), []);
+    await p.close();
+  } finally {
+    await ctx.unroute('**/cut-worker.js');
+  }
 });
 
 test('the page on WebGPU: a Draco .gltf with its .bin from the file input loads; the decoder was not fetched before', async () => {

@@ -143,6 +143,37 @@ test('Cancel, a newer load and a failed load leave the scene as it was; a re-cut
   assert.deepEqual(problems, []);
 });
 
+test('a new shell thickness is cut in the worker: the slider\'s last value wins, a parameter set meanwhile stays, a bad value throws at once', async () => {
+  const { p, problems } = await page();
+  const r = await p.evaluate(async () => {
+    const w = await makeWidget({ id: 'w', pieces: '30' });
+    const loads = [], progress = [];
+    w.addEventListener('load', (e) => loads.push(e.detail.fragments));
+    w.addEventListener('progress', (e) => progress.push(e.detail.action));
+    const loaded = new Promise((res) => w.addEventListener('load', res, { once: true }));
+    const before = w.params.thickness;
+    // A slider dragged through three values in one task, then another parameter.
+    for (const t of [0.006, 0.008, 0.011]) w.params = { thickness: t };
+    w.params = { u: 90 };
+    const meanwhile = { thickness: w.params.thickness, u: w.params.u };
+    await loaded;
+    await frames(w, 2);
+    let bad = null;
+    try { w.params = { thickness: -1 }; } catch (e) { bad = e.message; }
+    return { before, meanwhile, after: w.params, loads, progress, bad, fragments: w.stats.fragments, attr: w.getAttribute('params') };
+  });
+  assert.equal(r.meanwhile.thickness, r.before, 'the thickness changed before its cut arrived');
+  assert.equal(r.meanwhile.u, 90, 'a parameter that does not re-cut applies at once');
+  assert.ok(Math.abs(r.after.thickness - 0.011) < 1e-7, `thickness ${r.after.thickness}`);
+  assert.equal(r.after.u, 90, 'the cut put back a parameter set while it ran');
+  assert.equal(r.loads.length, 1, `one cut for the three values: ${r.loads}`);
+  assert.ok(r.progress.length > 0 && r.progress.every((a) => a === 'param'), `progress ${r.progress}`);
+  assert.ok(r.fragments >= 30);
+  assert.match(r.bad ?? '', /thickness/);
+  assert.match(r.attr, /thickness=0\.011/);
+  assert.deepEqual(problems, []);
+});
+
 test('where no worker can run, loads, re-cuts and unit changes run in place', async () => {
   await ctx.route('**/cut-worker.js', (route) => route.fulfill({ status: 404, body: 'not here' }));
   try {
@@ -154,8 +185,12 @@ test('where no worker can run, loads, re-cuts and unit changes run in place', as
       const units = new Promise((res) => w.addEventListener('load', (e) => res(e.detail), { once: true }));
       w.units = 'cm';
       const inCm = await units;
-      return { recut: recut.fragments, loaded: [loaded.triangles, loaded.fragments], cm: [w.stats.units, inCm.diagonal < loaded.diagonal], worker: customElements.get('blast-view').workerMemoryBytes };
+      const thick = new Promise((res) => w.addEventListener('load', res, { once: true }));
+      w.params = { thickness: 0.009 };
+      await thick;
+      return { recut: recut.fragments, loaded: [loaded.triangles, loaded.fragments], cm: [w.stats.units, inCm.diagonal < loaded.diagonal], thickness: w.params.thickness, worker: customElements.get('blast-view').workerMemoryBytes };
     });
+    assert.ok(Math.abs(r.thickness - 0.009) < 1e-7, `thickness ${r.thickness}`);
     assert.ok(r.recut >= 25, `re-cut into ${r.recut}`);
     assert.deepEqual(r.loaded, [2 * 39 * 39, r.loaded[1]]);
     assert.ok(r.loaded[1] >= 10);
