@@ -784,7 +784,9 @@ export class BlastViewElement extends HTMLElement {
       this._observer.observe(this);
       if (this.hasAttribute('units')) view.set_units(this.getAttribute('units'));
       if (this.hasAttribute('mode')) view.set_mode(this.getAttribute('mode'));
-      this._applyParams(parseParams(this.getAttribute('params') ?? ''));
+      // In place: the view is not ready until the attribute's thickness is cut (a cut after
+      // `ready` would undo a detonate() called then).
+      this._applyParams(parseParams(this.getAttribute('params') ?? ''), { here: true });
       if (!this._inReach) this._hide(); // it went far out of sight while the context was made
       else if (this._visible) this._run();
     } catch (e) {
@@ -1198,13 +1200,13 @@ export class BlastViewElement extends HTMLElement {
 
   /** Sets each value; when one is rejected, puts back those already set and throws. A value
    *  that re-cuts (the shell thickness) is checked here and cut in the loading worker, after
-   *  which `load` fires; the others apply at once. */
-  _applyParams(entries) {
+   *  which `load` fires; the others apply at once. `here`: every value at once, re-cuts too. */
+  _applyParams(entries, { here = false } = {}) {
     const done = [], recut = [];
     try {
       for (const [name, text] of entries) {
         const value = text.trim() === '' ? NaN : Number(text);
-        if (this._view.param_request(name, value)) { recut.push([name, value]); continue; }
+        if (!here && this._view.param_request(name, value)) { recut.push([name, value]); continue; }
         const before = this._view.param(name);
         this._view.set_param(name, value);
         done.push([name, before]);

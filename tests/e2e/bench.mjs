@@ -206,10 +206,13 @@ async function workerRecuts(page) {
  */
 async function workerLoad(page) {
   await defineInPage(page, gridGlb);
+  // Made in a task of its own: generating the file is the test's work, not the load's.
+  await page.evaluate(() => { window.bigGlb = gridGlb(708); });
   return page.evaluate(async () => {
     const mb = (x) => +(x / 1048576).toFixed(1);
     const el = document.querySelector('blast-view');
-    const glb = gridGlb(708);
+    const glb = window.bigGlb;
+    delete window.bigGlb;
     const tasks = [];
     const obs = new PerformanceObserver((list) => { for (const e of list.getEntries()) tasks.push([e.startTime, e.duration]); });
     obs.observe({ type: 'longtask' });
@@ -217,6 +220,8 @@ async function workerLoad(page) {
     const count = () => { frames++; };
     el.addEventListener('frame', count);
     el.view.set_paused(false);
+    // The load starts in a fresh task: only tasks from then on are counted.
+    await new Promise((res) => setTimeout(res, 0));
     const t0 = performance.now();
     const info = await el.load(glb);
     const loaded = performance.now() - t0;
@@ -236,7 +241,7 @@ async function workerLoad(page) {
       worker_load_1m_tris_frames: frames,
       // Until load() resolved: read, cut, copied in, checked, simulated, uploaded. After
       // that SwiftShader draws a million triangles at seconds a frame and holds the page.
-      worker_load_1m_tris_longest_task_ms: Math.round(Math.max(0, ...tasks.filter(([t]) => t < end).map(([, d]) => d))),
+      worker_load_1m_tris_longest_task_ms: Math.round(Math.max(0, ...tasks.filter(([t]) => t >= t0 - 1 && t < end).map(([, d]) => d))),
       worker_load_1m_tris_longest_task_after_ms: Math.round(Math.max(0, ...tasks.filter(([t]) => t >= end).map(([, d]) => d))),
       worker_load_1m_tris_triangles: info.triangles,
       wasm_memory_worker_peak_1m_tris_mb: mb(customElements.get('blast-view').workerMemoryBytes),
