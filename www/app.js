@@ -198,7 +198,10 @@ function drawProfile() {
   const profile = el.speedProfile(96);
   if (!profile) return;
   const c = $('profile');
-  const g = c.getContext('2d');
+  // A software canvas (willReadFrequently): an accelerated one waits, every 100 ms, for the
+  // GPU process to finish what it has queued ("GPU backpressure"), which held the page's thread
+  // for up to a second while a large model was uploaded or drawn.
+  const g = c.getContext('2d', { willReadFrequently: true });
   const v = profile.speeds;
   const max = Math.max(1e-3, ...v);
   g.clearRect(0, 0, c.width, c.height);
