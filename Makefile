@@ -173,13 +173,14 @@ soak: rust-deps
 	BLASTFIELD_SOAK_SETS=$(SOAK_SETS) BLASTFIELD_SOAK_SECONDS=$(SOAK_SECONDS) \
 	  $(CARGO) test --release --test sim_params_property -- --nocapture
 
-# cargo-fuzz (nightly) on the session's action scripts (safe Rust: no sanitizer, for speed) and on
+# cargo-fuzz (nightly) on the session's action scripts (safe Rust: no sanitizer, and no
+# comparison tracing, which cost two thirds of the rate on this numeric code) and on
 # the glTF loader, FUZZ_SECONDS each.
 FUZZ_SECONDS ?= 600
 fuzz: rust-deps
 	@command -v cargo-fuzz >/dev/null || $(CARGO) install cargo-fuzz --locked
 	@rustup toolchain list | grep -q '^nightly' || rustup toolchain install nightly --profile minimal
-	cd fuzz && $(CARGO) +nightly fuzz run --sanitizer none session_actions -- -max_total_time=$(FUZZ_SECONDS)
+	cd fuzz && $(CARGO) +nightly fuzz run --sanitizer none --no-trace-compares session_actions -- -max_total_time=$(FUZZ_SECONDS)
 	cd fuzz && $(CARGO) +nightly fuzz run load_gltf -- -max_total_time=$(FUZZ_SECONDS)
 
 # docs/parameters.md from the parameter table; docs/fig3.png: the teapot at the paper's

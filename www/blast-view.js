@@ -1233,6 +1233,8 @@ export class BlastViewElement extends HTMLElement {
       } catch (e) {
         // Failed before it took the value: the next value must start a cut of its own.
         if (this._paramAction === cut) this._paramCut = null;
+        // The params attribute says what the view holds, not the value that was not cut.
+        if (this._view && this._paramCut === null) this._reflectParams();
         throw e;
       }
       this.dispatchEvent(new CustomEvent('load', { detail: info }));

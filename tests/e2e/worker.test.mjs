@@ -160,12 +160,21 @@ test('a new shell thickness is cut in the worker: the slider\'s last value wins,
     await frames(w, 2);
     let bad = null;
     try { w.params = { thickness: -1 }; } catch (e) { bad = e.message; }
+    // A cancelled thickness leaves the view's value, and the attribute says so.
+    const held = w.params.thickness;
+    const cancelled = new Promise((res) => w.addEventListener('cancel', res, { once: true }));
+    w.params = { thickness: 0.017 };
+    w.cancelLoad();
+    await cancelled;
+    const afterCancel = [w.params.thickness === held, w.getAttribute('params')];
     // The attribute's thickness at the start is cut before `ready`.
     const started = await makeWidget({ id: 'v', params: 'thickness=0.013' });
     const atReady = started.params.thickness;
-    return { before, meanwhile, after: w.params, loads, progress, bad, fragments: w.stats.fragments, attr: w.getAttribute('params'), atReady };
+    return { before, meanwhile, after: w.params, loads, progress, bad, fragments: w.stats.fragments, attr: w.getAttribute('params'), atReady, afterCancel };
   });
   assert.ok(Math.abs(r.atReady - 0.013) < 1e-7, `thickness at ready ${r.atReady}`);
+  assert.equal(r.afterCancel[0], true, 'a cancelled thickness was applied');
+  assert.match(r.afterCancel[1], /thickness=0\.011/, `the attribute after the cancel: ${r.afterCancel[1]}`);
   assert.equal(r.meanwhile.thickness, r.before, 'the thickness changed before its cut arrived');
   assert.equal(r.meanwhile.u, 90, 'a parameter that does not re-cut applies at once');
   assert.ok(Math.abs(r.after.thickness - 0.011) < 1e-7, `thickness ${r.after.thickness}`);
