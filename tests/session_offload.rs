@@ -283,3 +283,39 @@ fn a_damaged_cut_time_is_refused_not_shown() {
         }
     }
 }
+
+#[test]
+fn a_damaged_start_view_is_refused_or_frames_finitely() {
+    // Found by the fuzzer: a flipped bit made the packed start view's distance about 1e38,
+    // finite, so it was taken; framing it for a narrow canvas overflowed to infinity.
+    let s = teapot();
+    let request = s.request_cut(8, 2, false).unwrap();
+    let source = Source::Model(Box::new(s.model().clone()));
+    let good = run_cut(&request, source, monotonic_ms, &mut |_| {})
+        .unwrap()
+        .pack();
+    // The time (8 bytes), the bounds (6 × 4), then the camera: target (3 × 4), yaw, pitch,
+    // distance, field of view.
+    for bit in 8 * 32..8 * 60 {
+        let mut bad = good.clone();
+        bad.meta[bit / 8] ^= 1 << (bit % 8);
+        match CutResult::unpack(bad) {
+            Ok(r) => {
+                let mut t = s.clone();
+                if t.install_cut(&request, r).is_err() {
+                    continue;
+                }
+                for aspect in [7e-6, 1.0, 1e6] {
+                    t.set_aspect(aspect);
+                    t.frame_model();
+                    let cam = &t.view().camera;
+                    assert!(
+                        cam.eye().is_finite() && cam.distance.is_finite(),
+                        "bit {bit}, aspect {aspect}: {cam:?}"
+                    );
+                }
+            }
+            Err(e) => assert_eq!(e, WireError("camera"), "bit {bit}"),
+        }
+    }
+}

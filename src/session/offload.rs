@@ -15,6 +15,10 @@ use crate::model::{Aabb, Resources};
 use crate::scene::{Broken, Scene, Settings};
 use crate::sim::Units;
 
+/// The farthest start view a packed cut may hold (m): a camera a thousand million kilometres
+/// away is damage, not a view of a model.
+const MAX_CAMERA_DISTANCE: f32 = 1e12;
+
 /// A cut made elsewhere, simulated and ready to be put in place ([`Session::build_cut`]).
 pub struct BuiltCut {
     model: Option<Model>,
@@ -240,7 +244,13 @@ impl CutResult {
             start_view.distance,
             start_view.fov_y,
         ];
-        if !(target.is_finite() && finite.iter().all(|x| x.is_finite())) {
+        // Finite is not enough: a distance near f32::MAX overflows once the view is widened
+        // for a narrow canvas, and a field of view outside (0, π) has no projection.
+        let sane = start_view.distance > 0.0
+            && start_view.distance < MAX_CAMERA_DISTANCE
+            && start_view.fov_y > 0.0
+            && start_view.fov_y < std::f32::consts::PI;
+        if !(target.is_finite() && finite.iter().all(|x| x.is_finite()) && sane) {
             return Err(WireError("camera"));
         }
         let parts = wire::get_fractured_parts(&mut r)?;
