@@ -258,16 +258,22 @@ fn damaged_packs_are_refused_or_install_safely() {
     let _ = CutRequest::unpack(bad_request);
 }
 
+/// The teapot session, an 8-piece re-cut request of it and that cut, packed.
+fn small_recut() -> (Session, CutRequest, Packed) {
+    let s = teapot();
+    let request = s.request_cut(8, 2, false).unwrap();
+    let source = Source::Model(Box::new(s.model().clone()));
+    let packed = run_cut(&request, source, monotonic_ms, &mut |_| {})
+        .unwrap()
+        .pack();
+    (s, request, packed)
+}
+
 /// The cut's time heads the packed result: a flipped bit that makes it NaN, infinite or
 /// negative is refused (the fuzzer found a NaN `cut_ms` reaching the stats).
 #[test]
 fn a_damaged_cut_time_is_refused_not_shown() {
-    let s = teapot();
-    let request = s.request_cut(8, 2, false).unwrap();
-    let source = Source::Model(Box::new(s.model().clone()));
-    let good = run_cut(&request, source, monotonic_ms, &mut |_| {})
-        .unwrap()
-        .pack();
+    let (s, request, good) = small_recut();
     for bit in 0..64 {
         let mut bad = good.clone();
         bad.meta[bit / 8] ^= 1 << (bit % 8);
@@ -288,12 +294,7 @@ fn a_damaged_cut_time_is_refused_not_shown() {
 fn a_damaged_start_view_is_refused_or_frames_finitely() {
     // Found by the fuzzer: a flipped bit made the packed start view's distance about 1e38,
     // finite, so it was taken; framing it for a narrow canvas overflowed to infinity.
-    let s = teapot();
-    let request = s.request_cut(8, 2, false).unwrap();
-    let source = Source::Model(Box::new(s.model().clone()));
-    let good = run_cut(&request, source, monotonic_ms, &mut |_| {})
-        .unwrap()
-        .pack();
+    let (s, request, good) = small_recut();
     // The time (8 bytes), the bounds (6 × 4), then the camera: target (3 × 4), yaw, pitch,
     // distance, field of view.
     for bit in 8 * 32..8 * 60 {
