@@ -161,6 +161,27 @@ impl Broken {
             start_view,
         })
     }
+
+    /// `mesh` (in `settings.units`) as it stands, one fragment with no inner shell
+    /// ([`fracture::whole`]): what a view draws at once while the real cut is made. It looks
+    /// the same from outside and costs a copy of the mesh.
+    ///
+    /// # Errors
+    /// An empty mesh or a position that is not finite.
+    pub fn whole(mesh: &Mesh, settings: &Settings) -> Result<Self, SceneError> {
+        let mesh = in_metres(mesh, settings.units);
+        let bounds = mesh
+            .bounds()
+            .filter(|_| !mesh.triangles.is_empty())
+            .ok_or(SceneError::Empty)?;
+        let fractured = fracture::whole(&mesh).map_err(SceneError::Fracture)?;
+        let start_view = OrbitCamera::start_view(&fractured.render.positions);
+        Ok(Self {
+            bounds,
+            fractured,
+            start_view,
+        })
+    }
 }
 
 impl Scene {

@@ -5,7 +5,8 @@
 mod meshes;
 
 use blastfield::fracture::{
-    fracture, FractureError, FractureParams, Fractured, SurfaceKind, DEGENERATE_AREA_REL, NO_CRACK,
+    fracture, whole, FractureError, FractureParams, Fractured, SurfaceKind, DEGENERATE_AREA_REL,
+    NO_CRACK,
 };
 use blastfield::model::{Material, Mesh};
 use glam::{DVec3, Vec3, Vec4};
@@ -361,6 +362,54 @@ fn close_sheets_islands_reported() {
     let m = meshes::close_sheets(16);
     let f = check(&m, &params(20, 0.0));
     assert!(f.report.islands >= 10, "{:?}", f.report);
+}
+
+#[test]
+fn whole_is_the_mesh_in_one_fragment_with_a_vertex_per_material() {
+    let mut m = meshes::subdivide(&meshes::cuboid(Vec3::ZERO, Vec3::ONE), 2);
+    m.materials.push(Material {
+        name: "second".into(),
+        ..Material::default()
+    });
+    m.triangle_material
+        .iter_mut()
+        .skip(1)
+        .step_by(2)
+        .for_each(|t| *t = 1);
+    let f = whole(&m).expect("whole");
+    check_area_and_winding(&m, &f, 0.0);
+    check_vertices(&f);
+    check_fragments(&f, &params(1, 0.0));
+    assert_eq!(f.fragments.len(), 1);
+    let r = &f.render;
+    assert!(r.kind.iter().all(|&k| k == SurfaceKind::Outer));
+    assert!(r.crack.iter().all(|c| c.min_element() == NO_CRACK));
+    assert_eq!(
+        r.triangle_source,
+        (0..m.triangles.len() as u32).collect::<Vec<_>>()
+    );
+    // Each corner is the mesh's vertex, with its triangle's material; vertices where the two
+    // materials meet are split, the others shared.
+    for (t, tri) in m.triangles.iter().enumerate() {
+        for (k, &v) in tri.iter().enumerate() {
+            let at = r.indices[3 * t + k] as usize;
+            assert_eq!(r.positions[at], m.positions[v as usize]);
+            assert_eq!(r.material[at], m.triangle_material[t]);
+        }
+    }
+    assert!(r.vertex_count() > m.positions.len() && r.vertex_count() < 2 * m.positions.len());
+    assert_eq!(f.interior_material, 2);
+
+    let mut bad = m.clone();
+    bad.positions[3].x = f32::NAN;
+    assert!(matches!(
+        whole(&bad),
+        Err(FractureError::NonFinitePosition { vertex: 3 })
+    ));
+    assert!(matches!(
+        whole(&Mesh::default()),
+        Err(FractureError::EmptyMesh)
+    ));
 }
 
 #[test]

@@ -1,9 +1,10 @@
 //! Any sequence of user actions with any arguments, on the platform-independent session: no
 //! panic, every refusal a message, every state finite (`blastfield::session::actions`). The
 //! fuzz target `session_actions` runs the same scripts unbounded; this is its fixed-seed share
-//! in `make test` (`BLASTFIELD_ACTION_SCRIPTS` sets how many).
+//! in `make test` (`BLASTFIELD_ACTION_SCRIPTS` sets how many). A script starts on the teapot
+//! cut or shown whole (`start_of`).
 
-use blastfield::session::actions::{decode, run_script, Action};
+use blastfield::session::actions::{decode, run_script, start_of, Action};
 use blastfield::session::monotonic_ms;
 
 #[path = "support/rng.rs"]
@@ -17,10 +18,11 @@ fn random_action_scripts_never_panic_and_keep_the_state_finite() {
         .and_then(|v| v.parse().ok())
         .unwrap_or(2000);
     let mut rng = Rng(0x5eed_b1a5_7f1e_1d00);
-    let mut actions = 0;
+    let (mut actions, mut whole) = (0, 0);
     for k in 0..scripts {
         let len = 8 + (rng.next() % 120) as usize;
         let bytes = rng.bytes(len);
+        whole += start_of(&bytes);
         match run_script(&bytes, monotonic_ms) {
             Ok(n) => actions += n,
             Err(e) => panic!("script {k} ({bytes:02x?}): {e}"),
@@ -29,6 +31,11 @@ fn random_action_scripts_never_panic_and_keep_the_state_finite() {
     assert!(
         actions > scripts * 4,
         "{actions} actions in {scripts} scripts"
+    );
+    // Both starts: the teapot cut, and shown whole as a view starts.
+    assert!(
+        whole > scripts / 4 && whole < scripts * 3 / 4,
+        "{whole} whole starts"
     );
 }
 

@@ -6,6 +6,7 @@ mod model_support;
 #[path = "support/rng.rs"]
 mod rng;
 
+use blastfield::fracture::{FractureParams, Fractured, SurfaceKind};
 use blastfield::model::NoResources;
 use blastfield::session::wire::{Packed, WireError};
 use blastfield::session::{
@@ -105,6 +106,96 @@ fn a_recut_and_a_unit_change_done_elsewhere_equal_them_done_in_place() {
         .unwrap();
     assert_eq!(there.settings().units, Units::Millimetre);
     same_blast(&mut here, &mut there);
+}
+
+#[test]
+fn a_teapot_shown_whole_then_cut_elsewhere_equals_the_teapot_cut_at_once() {
+    let mut cut = teapot();
+    let mut whole = Session::new_whole(monotonic_ms).unwrap();
+    let d = FractureParams::default();
+    let seed = u32::try_from(d.seed).unwrap();
+    assert!(whole.is_whole() && !cut.is_whole());
+    assert!(cut.is_cut_as(d.pieces, seed, false));
+    assert!(
+        !whole.is_cut_as(d.pieces, seed, false),
+        "a whole model asks to be cut"
+    );
+
+    // Whole: the outer surface only, in one piece, framed as the cut one will be, so nothing
+    // jumps when the cut comes.
+    let (w, c) = (whole.fractured(), cut.fractured());
+    assert!(w.render.kind.iter().all(|k| *k == SurfaceKind::Outer));
+    // Every input triangle is drawn (the cut drops only degenerate ones).
+    let outer = |f: &Fractured| {
+        let r = &f.render;
+        let mut sources: Vec<u32> = (0..r.triangle_source.len())
+            .filter(|&t| r.kind[r.indices[3 * t] as usize] == SurfaceKind::Outer)
+            .map(|t| r.triangle_source[t])
+            .collect();
+        sources.sort_unstable();
+        sources.dedup();
+        sources
+    };
+    let every: Vec<u32> = (0..whole.model().mesh.triangles.len() as u32).collect();
+    assert_eq!(outer(w), every);
+    let (kept, dropped) = (outer(c), c.report.degenerate_dropped as usize);
+    assert_eq!(kept.len() + dropped, every.len());
+    assert_eq!(w.fragments.len(), 1);
+    let (a, b) = (whole.view().camera, cut.view().camera);
+    assert!((a.target - b.target).length() <= 0.01 * b.distance);
+    assert!((a.distance / b.distance - 1.0).abs() <= 0.01);
+    assert_eq!(whole.blast_point(), cut.blast_point());
+    assert_eq!(whole.model_info().name, cut.model_info().name);
+
+    // It simulates like any scene (a detonate() before the cut is in does something).
+    whole.detonate();
+    for _ in 0..40 {
+        whole.step_once();
+    }
+    assert!(whole.scene().sim.time() > 0.0);
+    whole.reset();
+
+    // A parameter that needs no new cut keeps it whole; the cut from elsewhere breaks it.
+    whole.set_param("u", 90.0).unwrap();
+    cut.set_param("u", 90.0).unwrap();
+    assert!(whole.is_whole());
+    let request = whole.request_load();
+    let packed = worker(request.pack(), None).unwrap();
+    whole
+        .install_cut(&request, CutResult::unpack(packed).unwrap())
+        .unwrap();
+    assert!(!whole.is_whole() && whole.is_cut_as(d.pieces, seed, false));
+    same_blast(&mut cut, &mut whole);
+
+    // In place: a re-cut or the teapot loaded again breaks it too.
+    let mut whole = Session::new_whole(monotonic_ms).unwrap();
+    whole.set_cut(12, 3, false, true).unwrap();
+    assert!(!whole.is_whole() && whole.is_cut_as(12, 3, false));
+    let mut whole = Session::new_whole(monotonic_ms).unwrap();
+    whole.load_teapot().unwrap();
+    assert!(!whole.is_whole());
+
+    // A new unit or thickness before the cut keep it whole (the cut takes them from the
+    // settings), and the cut made then equals one made with them from the start.
+    let mut whole = Session::new_whole(monotonic_ms).unwrap();
+    whole.set_param("thickness", 0.01).unwrap();
+    whole.set_units(Units::Centimetre).unwrap();
+    assert!(whole.is_whole());
+    assert!(whole
+        .fractured()
+        .render
+        .kind
+        .iter()
+        .all(|k| *k == SurfaceKind::Outer));
+    let request = whole.request_load();
+    let packed = worker(request.pack(), None).unwrap();
+    whole
+        .install_cut(&request, CutResult::unpack(packed).unwrap())
+        .unwrap();
+    let mut cut = teapot();
+    cut.set_param("thickness", 0.01).unwrap();
+    cut.set_units(Units::Centimetre).unwrap();
+    same_blast(&mut cut, &mut whole);
 }
 
 #[test]

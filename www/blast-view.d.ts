@@ -163,9 +163,9 @@ export declare class BlastViewElement extends HTMLElement {
   // ---- Read-only state -----------------------------------------------------------------
   /** The underlying BlastView once started, else null. */
   readonly view: BlastView | null;
-  /** Resolves to the model info when the current model is loaded; rejects on failure. A src
-   *  or backend change, or a rebuild after a panic, renews it. A view starts when it first
-   *  comes into sight. */
+  /** Resolves to the model info when the current model is loaded and cut (a view draws the
+   *  teapot whole before); rejects on failure. A src or backend change, or a rebuild after a
+   *  panic, renews it. A view starts when it first comes into sight. */
   readonly ready: Promise<BlastViewModelInfo | undefined>;
   readonly stats: BlastViewStats | null;
   readonly modelInfo: BlastViewModelInfo | null;

@@ -63,8 +63,9 @@
 //
 // Read-only properties:
 //   view           the underlying BlastView once started, else null (an escape hatch).
-//   ready          a promise: resolves to the model info when the current model is loaded,
-//                  rejects on failure; a src or backend change renews it.
+//   ready          a promise: resolves to the model info when the current model is loaded
+//                  and cut (the view draws the teapot whole before), rejects on failure; a src
+//                  or backend change renews it.
 //   stats          view.stats(): fps, stepMs, frameMs, cutMs, moving, resting, fragments,
 //                  triangles, grid, time, timeScale, modelTimeScale, diagonal, mode, units,
 //                  backend, adapter, framesDrawn (a view redraws only when its picture
@@ -124,10 +125,14 @@
 // new one is in. The cut is copied in, checked, simulated and uploaded a slice at a time, each
 // its own task. A newer load supersedes one still waiting or running. Where no module worker
 // can run, the same actions run on this thread.
+// A view starts with the teapot whole (no cells, no shell: a fraction of a cut's time) and draws
+// it at once; then it cuts the teapot, or loads the src attribute's model in the loading worker,
+// and `ready` waits for that.
 // Performance marks (DevTools' timeline, performance.getEntriesByType('mark')), each time a view
 // starts, with detail.backend: blast-view:wasm (its build instantiated), blast-view:context (its
-// GPU context made: adapter, device, pipelines), blast-view:cut (the teapot built and cut),
-// blast-view:first-frame (the first frame drawn).
+// GPU context made: adapter, device, pipelines), blast-view:model (the teapot built, whole),
+// blast-view:first-frame (the first frame drawn), blast-view:ready (the model cut and in: `ready`
+// resolves).
 // Draco (KHR_draco_mesh_compression): a file that declares it is decoded first, in the loading
 // worker (in the page where no worker runs), by draco.js with Google's decoder from the draco3d
 // package (draco/draco_decoder.js and .wasm), and the loader gets plain accessors. Both are
@@ -581,6 +586,15 @@ export class BlastViewElement extends HTMLElement {
     return info;
   }
 
+  /** Resolves once the view has drawn a frame (at once while it is not drawing). */
+  _drawnOnce() {
+    return new Promise((res) => {
+      if (!this._raf) { res(); return; }
+      const k = () => { this._readyWaiters.delete(k); res(); };
+      this._readyWaiters.add(k);
+    });
+  }
+
   /** Resolves once the view's current cut is drawn (uploaded over as many frames as it takes),
    *  or at once while the view is not drawing (out of sight, no GPU context). */
   _shown(view) {
@@ -714,12 +728,15 @@ export class BlastViewElement extends HTMLElement {
     this._progress.hidden = false;
   }
 
-  /** Puts a read model into the view. `resume`: a rebuild after a panic, which keeps the src
-   *  attribute and the error box as they are and puts the blast back where it was. */
+  /** Puts a read model into the view. `cut`: true (a load, in the loading worker where one
+   *  runs), 'recut' (the model it has, cut again on this thread) or false (as it is). `resume`: a rebuild after a panic, which keeps the src attribute and the
+   *  error box as they are and puts the blast back where it was. */
   async _install(file, generation, { src = null, resume = null, cut = true } = {}) {
     const view = this._view;
     if (generation !== this._generation || !view) throw new Error('the widget was restarted while loading');
-    const info = cut ? await this._cutAction('load', { file, here: cut === 'here' }) : view.model_info();
+    const info = !cut ? view.model_info()
+      : cut === 'recut' ? await this._cutAction('cut', { here: true }) // the model it has, here
+        : await this._cutAction('load', { file });
     if (!resume) this._err.hidden = true;
     const textureProblem = info.texture ? await this._applyTexture(view) : null;
     if (this._view !== view) throw new Error('the widget was restarted while loading');
@@ -769,9 +786,11 @@ export class BlastViewElement extends HTMLElement {
         context = await oneAtATime(() => wasm.GpuContext.create(canvas, 'webgl'));
       }
       mark('context', drawn);
+      // A model to load: the loading worker's build compiles while this one draws the teapot.
+      if (this.getAttribute('src') || resume?.file) cutter.warm();
       await nextTask();
-      const view = wasm.BlastView.with_gpu(context);
-      mark('cut', view.backend());
+      const view = wasm.BlastView.with_gpu_whole(context);
+      mark('model', view.backend());
       this._firstFrame = true;
       if (generation !== this._generation || !this.isConnected || !liveBindings().includes(wasm)) { view.free(); return undefined; }
       this._wasm = wasm;
@@ -784,8 +803,8 @@ export class BlastViewElement extends HTMLElement {
       this._observer.observe(this);
       if (this.hasAttribute('units')) view.set_units(this.getAttribute('units'));
       if (this.hasAttribute('mode')) view.set_mode(this.getAttribute('mode'));
-      // In place: the view is not ready until the attribute's thickness is cut (a cut after
-      // `ready` would undo a detonate() called then).
+      // In place: a thickness rebuilds the whole teapot (no cut yet), and the cut to come, or
+      // the src attribute's, takes it.
       this._applyParams(parseParams(this.getAttribute('params') ?? ''), { here: true });
       if (!this._inReach) this._hide(); // it went far out of sight while the context was made
       else if (this._visible) this._run();
@@ -793,19 +812,22 @@ export class BlastViewElement extends HTMLElement {
       this._fail(e);
       throw e;
     }
+    const started = (info) => { if (generation === this._generation) mark('ready', this._view?.backend()); return info; };
     if (resume && resume.file !== undefined) {
-      try { return await this._install(resume.file, generation, { resume }); } catch (e) { this._fail(e); throw e; }
+      try { return started(await this._install(resume.file, generation, { resume })); } catch (e) { this._fail(e); throw e; }
     }
-    // The view starts with the teapot cut by default: cut again only if the attributes ask for
-    // another cut (a detonate() meanwhile would be undone by the new cut).
-    // Another cut of it is made here, before the view is ready, as a load done then would
-    // otherwise undo a detonate() called meanwhile.
+    // The teapot, whole until now, is cut here once it is on screen, before the view is ready
+    // (a cut done after would undo a detonate() called at ready): the first cut of a fresh
+    // instance takes about as long here as in a worker, which would first have to start.
     const src = this.getAttribute('src');
     if (!src) {
-      const cut = this._view.is_cut_as(...this._cut()) ? false : 'here';
-      try { return await this._install(null, generation, { cut }); } catch (e) { this._fail(e); throw e; }
+      try {
+        const cut = !this._view.is_cut_as(...this._cut()) && 'recut';
+        if (cut) { await this._drawnOnce(); await nextTask(); }
+        return started(await this._install(null, generation, { cut }));
+      } catch (e) { this._fail(e); throw e; }
     }
-    return this.load(src); // reports its own failure
+    return started(await this.load(src)); // reports its own failure
   }
 
   /** The frame loop, while the view has a GPU context: draws, watches for a lost device and

@@ -46,6 +46,12 @@ class Cutter {
     return { id, done };
   }
 
+  /** Starts the worker before its first job, so that fetching and compiling its build
+   *  overlap the page's own start (nothing happens where no worker can run). */
+  warm() {
+    if (!this.unusable && !this.worker) this._spawn();
+  }
+
   /** Cancels job `id` (if it is still to finish): it rejects with an AbortError. */
   cancel(id, why) {
     const job = this.jobs.get(id);

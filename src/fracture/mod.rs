@@ -33,6 +33,7 @@ mod hash;
 mod kdtree;
 mod seeds;
 mod weld;
+mod whole;
 
 use std::fmt;
 use std::ops::Range;
@@ -41,6 +42,8 @@ use glam::{Vec2, Vec3, Vec4};
 
 use crate::model::{Aabb, Material, Mesh};
 use crate::sim::FragmentShape;
+
+pub use whole::whole;
 
 /// Most pieces one call may ask for.
 pub const MAX_PIECES: u32 = 100_000;

@@ -359,12 +359,13 @@ pub fn check(s: &Session) -> Result<(), String> {
     Ok(())
 }
 
-/// The session scripts start from: the smallest teapot (64 triangles in 12 pieces) on a
-/// 9-node grid, so that a script takes well under a millisecond (actions may raise both).
+/// The sessions scripts start from: the smallest teapot (64 triangles in 12 pieces) on a
+/// 9-node grid, so that a script takes well under a millisecond (actions may raise both), and
+/// the same teapot shown whole, not cut yet, as a view starts ([`Session::open_whole`]).
 ///
 /// # Errors
 /// Not expected (the model and settings are valid).
-pub fn script_session(clock: super::Clock) -> Result<Session, SessionError> {
+pub fn script_sessions(clock: super::Clock) -> Result<[Session; 2], SessionError> {
     let model = Model::new(model::teapot(1), "small teapot", Vec::new());
     let cut = crate::fracture::FractureParams {
         pieces: 6,
@@ -372,11 +373,20 @@ pub fn script_session(clock: super::Clock) -> Result<Session, SessionError> {
     };
     let mut settings = crate::scene::Settings::default();
     settings.params.grid_nodes = 9;
-    Session::open(model, cut, settings, clock)
+    Ok([
+        Session::open(model.clone(), cut.clone(), settings.clone(), clock)?,
+        Session::open_whole(model, cut, settings, clock)?,
+    ])
 }
 
-/// Runs `bytes` as a script on a copy of `start` (see [`script_session`]); the number of
-/// actions run.
+/// Which of [`script_sessions`] `bytes` runs on: the whole one when the high bit of its first
+/// byte is set (the byte is still read as the script's first).
+pub fn start_of(bytes: &[u8]) -> usize {
+    usize::from(bytes.first().is_some_and(|b| b & 0x80 != 0))
+}
+
+/// Runs `bytes` as a script on a copy of `start` (one of [`script_sessions`], by
+/// [`start_of`]); the number of actions run.
 ///
 /// # Errors
 /// A broken invariant or a refusal without a message, with the action.
@@ -402,11 +412,11 @@ pub fn run_script_on(start: &Session, bytes: &[u8]) -> Result<usize, String> {
     Ok(run)
 }
 
-/// [`run_script_on`] a fresh [`script_session`].
+/// [`run_script_on`] its start of fresh [`script_sessions`].
 ///
 /// # Errors
 /// As [`run_script_on`].
 pub fn run_script(bytes: &[u8], clock: super::Clock) -> Result<usize, String> {
-    let start = script_session(clock).map_err(|e| e.to_string())?;
-    run_script_on(&start, bytes)
+    let starts = script_sessions(clock).map_err(|e| e.to_string())?;
+    run_script_on(&starts[start_of(bytes)], bytes)
 }

@@ -49,7 +49,7 @@ pub use timing::{Smoothed, Timing, MAX_FRAME_SECONDS};
 use crate::bake::{self, BakeError, BakeOptions, BakeStats};
 use crate::fracture::{FractureError, FractureParams, Fractured, MAX_PIECES};
 use crate::model::{LoadError, Resources};
-use crate::scene::{Scene, SceneError, Settings};
+use crate::scene::{Broken, Scene, SceneError, Settings};
 use crate::sim::{BlastSpec, FragmentState, ParamError, ScaleMode, Units};
 use crate::view::{Toggle, View};
 
@@ -209,6 +209,8 @@ pub struct Session {
     timing: Timing,
     clock: Clock,
     revision: Revision,
+    /// The model is shown whole ([`Session::open_whole`]) and not cut yet.
+    whole: bool,
 }
 
 impl Session {
@@ -218,6 +220,19 @@ impl Session {
     /// None in practice (the teapot and the defaults are valid); typed for the general case.
     pub fn new(clock: Clock) -> Result<Self, SessionError> {
         Self::open(
+            Model::teapot(),
+            FractureParams::default(),
+            Settings::default(),
+            clock,
+        )
+    }
+
+    /// [`Session::new`]'s teapot shown whole, not cut yet ([`Session::open_whole`]).
+    ///
+    /// # Errors
+    /// As [`Session::new`].
+    pub fn new_whole(clock: Clock) -> Result<Self, SessionError> {
+        Self::open_whole(
             Model::teapot(),
             FractureParams::default(),
             Settings::default(),
@@ -237,10 +252,47 @@ impl Session {
         clock: Clock,
     ) -> Result<Self, SessionError> {
         let (scene, cut_ms) = build(&model, &cut, &settings, &[], clock)?;
+        Ok(Self::with_scene(model, cut, settings, scene, cut_ms, clock))
+    }
+
+    /// A session on `model` shown whole, not cut yet ([`Broken::whole`]: a fraction of a
+    /// cut's time), so that a view can draw it at once and have it cut elsewhere; `cut` and
+    /// `settings` are what it is to be cut and simulated with. It simulates like any scene,
+    /// but [`Session::is_cut_as`] is false until a cut is put in ([`Session::install_cut`],
+    /// [`Session::set_cut`] with `recut`, a load). A new unit or shell thickness meanwhile
+    /// rebuilds it whole, as the cut to come takes them from the settings.
+    ///
+    /// # Errors
+    /// As [`Session::open`].
+    pub fn open_whole(
+        model: Model,
+        cut: FractureParams,
+        settings: Settings,
+        clock: Clock,
+    ) -> Result<Self, SessionError> {
+        let (scene, ms) = build_whole(&model, &settings, &[], clock)?;
+        let mut session = Self::with_scene(model, cut, settings, scene, ms, clock);
+        session.whole = true;
+        Ok(session)
+    }
+
+    /// Whether the model is shown whole, not cut yet ([`Session::open_whole`]).
+    pub fn is_whole(&self) -> bool {
+        self.whole
+    }
+
+    fn with_scene(
+        model: Model,
+        cut: FractureParams,
+        settings: Settings,
+        scene: Scene,
+        cut_ms: f64,
+        clock: Clock,
+    ) -> Self {
         let mut timing = Timing::default();
         timing.cut_ms = cut_ms;
         let aspect = 16.0 / 9.0;
-        Ok(Self {
+        Self {
             view: View::start(&scene, aspect),
             model,
             cut,
@@ -251,7 +303,8 @@ impl Session {
             timing,
             clock,
             revision: Revision::default(),
-        })
+            whole: false,
+        }
     }
 
     // ---- model and cut ------------------------------------------------------------------
@@ -294,7 +347,9 @@ impl Session {
     /// Whether the model is cut as [`Session::set_cut`] with these values would cut it.
     pub fn is_cut_as(&self, pieces: u32, seed: u32, use_parts: bool) -> bool {
         let c = &self.cut;
-        c.use_parts == use_parts && (use_parts || (c.pieces == pieces && c.seed == u64::from(seed)))
+        !self.whole
+            && c.use_parts == use_parts
+            && (use_parts || (c.pieces == pieces && c.seed == u64::from(seed)))
     }
 
     /// Sets the cut: `pieces` cells from `seed`, or one fragment per part of the model when
@@ -340,10 +395,10 @@ impl Session {
             units,
             ..self.settings.clone()
         };
-        let (scene, ms) = build(&self.model, &self.cut, &next, &[], self.clock)?;
+        let (scene, ms) = self.build_as_now(&self.cut, &next, &[])?;
         self.timing.cut_ms = ms;
         self.settings = next;
-        self.install(scene, true);
+        self.install_as_now(scene, true);
         Ok(())
     }
 
@@ -710,7 +765,11 @@ impl Session {
     /// change); nothing changes when it fails.
     fn apply(&mut self, next: Settings) -> Result<(), SessionError> {
         if self.scene.needs_recut(&next) {
-            return self.rebuild(self.cut.clone(), next, &self.blasts());
+            let (scene, ms) = self.build_as_now(&self.cut, &next, &self.blasts())?;
+            self.timing.cut_ms = ms;
+            self.settings = next;
+            self.install_as_now(scene, false);
+            return Ok(());
         }
         self.scene
             .resimulate(&next, &self.blasts())
@@ -720,9 +779,32 @@ impl Session {
         Ok(())
     }
 
+    /// The scene of the model with `settings`: cut with `cut`, or whole again while the
+    /// session shows it whole (a new unit or thickness need no cut before the first one).
+    fn build_as_now(
+        &self,
+        cut: &FractureParams,
+        settings: &Settings,
+        blasts: &[BlastSpec],
+    ) -> Result<(Scene, f64), SessionError> {
+        if self.whole {
+            build_whole(&self.model, settings, blasts, self.clock)
+        } else {
+            build(&self.model, cut, settings, blasts, self.clock)
+        }
+    }
+
+    /// [`Session::install`] of a scene [`Session::build_as_now`] made: whole stays whole.
+    fn install_as_now(&mut self, scene: Scene, reframe: bool) {
+        let whole = self.whole;
+        self.install(scene, reframe);
+        self.whole = whole;
+    }
+
     /// Makes `scene` current; `reframe`: back to the start view, cracks sized to the model.
     fn install(&mut self, scene: Scene, reframe: bool) {
         self.scene = scene;
+        self.whole = false;
         self.revision.cut += 1;
         self.run.detonated = false;
         if reframe {
@@ -732,6 +814,23 @@ impl Session {
             }
         }
     }
+}
+
+/// [`build`] with `model` whole ([`Broken::whole`]): no cells, no shell.
+fn build_whole(
+    model: &Model,
+    settings: &Settings,
+    blasts: &[BlastSpec],
+    clock: Clock,
+) -> Result<(Scene, f64), SessionError> {
+    let t0 = clock();
+    let scene = Broken::whole(&model.mesh, settings)
+        .and_then(|whole| Scene::from_broken(whole, settings, blasts))
+        .map_err(|error| SessionError::Scene {
+            name: model.name.clone(),
+            error,
+        })?;
+    Ok((scene, clock() - t0))
 }
 
 /// The scene of `model` cut with `cut` and simulated with `settings`, and the milliseconds

@@ -44,6 +44,12 @@ pub struct Gpu {
     /// WebGL (SwiftShader) making a million-triangle model's buffers held the next frame
     /// that wrote slices for half a second.
     upload_pending: Arc<AtomicBool>,
+    /// The model being uploaded goes in whole in one frame, as on a canvas that shows
+    /// nothing yet: the first model, or the first cut of a model shown whole
+    /// (`Session::open_whole`), which the page had on screen for a moment only.
+    at_once: bool,
+    /// What the renderer holds is a model shown whole.
+    holds_whole: bool,
 }
 
 impl Gpu {
@@ -112,6 +118,8 @@ impl Gpu {
             layers_changed: false,
             frames_drawn: 0,
             upload_pending: Arc::new(AtomicBool::new(false)),
+            at_once: true,
+            holds_whole: false,
         })
     }
 
@@ -159,6 +167,11 @@ impl Gpu {
             self.renderer.clear_base_texture();
         }
         if before != Some(now) || std::mem::take(&mut self.layers_changed) {
+            // The whole teapot's cut replaces it at once: paced, its upload took 0.25–0.4 s
+            // more in SwiftShader than in one frame (0.1 s). A new model is still paced.
+            let recut_whole = self.holds_whole && before.is_some_and(|b| b.model == now.model);
+            self.at_once = self.frames_drawn == 0 || recut_whole;
+            self.holds_whole = session.is_whole();
             self.renderer
                 .begin_model(session.fractured(), session.material_layers());
             self.renderer.queue().submit([]);
@@ -216,9 +229,10 @@ impl Gpu {
         // A model upload takes at most UPLOAD_MS of each frame, and waits for the GPU to
         // have done the last frame's part; until it is complete, and in the frame that
         // completes it, the canvas keeps showing the last frame drawn. A canvas that shows
-        // nothing yet (a new view, a new context) gets the whole model at once.
+        // nothing yet (a new view, a new context) gets the whole model at once, and so does
+        // the first cut of a model shown whole (see `at_once`).
         if self.renderer.uploading() {
-            let first = self.frames_drawn == 0;
+            let first = self.at_once;
             if !first && self.upload_pending.load(Ordering::Relaxed) {
                 // Without a submission this frame, only a poll lets WebGL's wgpu-core see the
                 // work done (WebGPU reports it from the browser's event loop).

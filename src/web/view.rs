@@ -177,8 +177,27 @@ impl BlastView {
     /// # Errors
     /// Not expected (the teapot and the defaults are valid).
     pub fn with_gpu(context: GpuContext) -> Result<BlastView, JsValue> {
+        Self::on_gpu(context, Session::new(now_ms).map_err(err)?)
+    }
+
+    /// A view with the built-in teapot shown whole, not cut yet, on a context made by
+    /// [`GpuContext::create`]: it draws at once, and a cut put in later (in a worker:
+    /// [`BlastView::cut_request`] with `"load"`) breaks it. [`BlastView::is_cut_as`] is false
+    /// until then.
+    ///
+    /// # Errors
+    /// Not expected (the teapot and the defaults are valid).
+    pub fn with_gpu_whole(context: GpuContext) -> Result<BlastView, JsValue> {
+        Self::on_gpu(context, Session::new_whole(now_ms).map_err(err)?)
+    }
+
+    /// Whether the model is shown whole, not cut yet ([`BlastView::with_gpu_whole`]).
+    pub fn is_whole(&self) -> bool {
+        self.session.is_whole()
+    }
+
+    fn on_gpu(context: GpuContext, mut session: Session) -> Result<BlastView, JsValue> {
         let gpu = context.gpu;
-        let mut session = Session::new(now_ms).map_err(err)?;
         session.set_aspect(gpu.aspect());
         session.frame_model();
         Ok(BlastView {

@@ -29,13 +29,11 @@ try {
   const page = await ctx.newPage();
   await page.goto(`${srv.url}?backend=webgl`);
   await page.waitForFunction(() => window.blastfield.ready, null, { timeout: 90_000 });
-  out.first_frame_ms = Math.round(await page.evaluate(() => window.blastfield.firstFrameMs));
   Object.assign(out, await firstFrameParts(page, ''));
   // The same on the default URL, where WebGPU works: the WebGPU-only build.
   const auto = await ctx.newPage();
   await auto.goto(srv.url);
   await auto.waitForFunction(() => window.blastfield.ready, null, { timeout: 90_000 });
-  out.first_frame_ms_webgpu = Math.round(await auto.evaluate(() => window.blastfield.firstFrameMs));
   Object.assign(out, await firstFrameParts(auto, '_webgpu'));
   const drawn = await auto.evaluate(() => window.blastfield.view.stats().backend);
   if (drawn !== 'webgpu') throw new Error(`first_frame_ms_webgpu: the default page drew with ${drawn}`);
@@ -99,19 +97,23 @@ try {
   await srv.close();
 }
 /**
- * Where the first frame's time goes, from the widget's performance marks (ms): until its wasm
- * build is instantiated (the page, the scripts and the wasm fetched and compiled), then making
- * the GPU context (adapter, device, pipelines), building and cutting the teapot, and drawing.
+ * The first frame (page load → the teapot drawn, whole) and `ready` (its cut in), and where
+ * the time goes, from the widget's performance marks (ms): until its wasm build is
+ * instantiated (the page, the scripts and the wasm fetched and compiled), then making the GPU
+ * context (adapter, device, pipelines), building the teapot whole, drawing it, and the cut
+ * (made in the loading worker, then copied in, checked and uploaded).
  */
 async function firstFrameParts(page, suffix) {
   const at = await page.evaluate(() => Object.fromEntries(performance.getEntriesByType('mark')
     .filter((m) => m.name.startsWith('blast-view:')).map((m) => [m.name.slice('blast-view:'.length), m.startTime])));
-  for (const k of ['wasm', 'context', 'cut', 'first-frame']) if (!(k in at)) throw new Error(`no blast-view:${k} mark`);
+  for (const k of ['wasm', 'context', 'model', 'first-frame', 'ready']) if (!(k in at)) throw new Error(`no blast-view:${k} mark`);
   return {
+    [`first_frame_ms${suffix}`]: Math.round(at['first-frame']),
+    [`ready_ms${suffix}`]: Math.round(at.ready),
     [`first_frame_wasm_ms${suffix}`]: Math.round(at.wasm),
     [`first_frame_context_ms${suffix}`]: Math.round(at.context - at.wasm),
-    [`first_frame_cut_ms${suffix}`]: Math.round(at.cut - at.context),
-    [`first_frame_draw_ms${suffix}`]: Math.round(at['first-frame'] - at.cut),
+    [`first_frame_model_ms${suffix}`]: Math.round(at.model - at.context),
+    [`first_frame_draw_ms${suffix}`]: Math.round(at['first-frame'] - at.model),
   };
 }
 

@@ -50,7 +50,8 @@ test('auto draws with the WebGPU-only build and never fetches the WebGL2 one; ?b
     // The widget's performance marks, in order, name the backend drawn with.
     const marks = await page.evaluate(() => performance.getEntriesByType('mark')
       .filter((m) => m.name.startsWith('blast-view:')).map((m) => [m.name, m.detail.backend]));
-    assert.deepEqual(marks, ['wasm', 'context', 'cut', 'first-frame'].map((k) => [`blast-view:${k}`, drawn]), backend);
+    // The teapot is drawn whole first, and ready once its cut is in.
+    assert.deepEqual(marks, ['wasm', 'context', 'model', 'first-frame', 'ready'].map((k) => [`blast-view:${k}`, drawn]), backend);
     assert.deepEqual(problems, []);
     await page.close();
   }
