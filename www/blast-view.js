@@ -568,11 +568,12 @@ export class BlastViewElement extends HTMLElement {
    *  per view, each from the view as the one before left it: `action` 'load' (`file`, or the
    *  teapot), 'cut' (the cut attributes) or 'units'. A load supersedes what is still waiting.
    *  Resolves to the model info once installed; the old scene runs until then. */
-  _cutAction(action, { file = null, units = '', here = false } = {}) {
+  _cutAction(action, { file = null, units = '', here = false, after = null } = {}) {
     if (action === 'load') this.cancelLoad('superseded by a newer load');
     const ticket = { cancelled: null, job: null, here };
     this._cuts.add(ticket);
-    const run = () => this._cutNow(action, file, units, ticket);
+    // `after`: a promise to wait for first (a load asked for meanwhile supersedes this one).
+    const run = () => (after ?? Promise.resolve()).then(() => this._cutNow(action, file, units, ticket));
     const done = this._cutChain.then(run, run);
     this._cutChain = done.catch(() => {});
     const end = () => { clearTimeout(ticket.timer); this._cuts.delete(ticket); this._showProgress(); };
@@ -731,11 +732,11 @@ export class BlastViewElement extends HTMLElement {
   /** Puts a read model into the view. `cut`: true (a load, in the loading worker where one
    *  runs), 'recut' (the model it has, cut again on this thread) or false (as it is). `resume`: a rebuild after a panic, which keeps the src attribute and the
    *  error box as they are and puts the blast back where it was. */
-  async _install(file, generation, { src = null, resume = null, cut = true } = {}) {
+  async _install(file, generation, { src = null, resume = null, cut = true, after = null } = {}) {
     const view = this._view;
     if (generation !== this._generation || !view) throw new Error('the widget was restarted while loading');
     const info = !cut ? view.model_info()
-      : cut === 'recut' ? await this._cutAction('cut', { here: true }) // the model it has, here
+      : cut === 'recut' ? await this._cutAction('cut', { here: true, after }) // the model it has, here
         : await this._cutAction('load', { file });
     if (!resume) this._err.hidden = true;
     const textureProblem = info.texture ? await this._applyTexture(view) : null;
@@ -823,9 +824,14 @@ export class BlastViewElement extends HTMLElement {
     if (!src) {
       try {
         const cut = !this._view.is_cut_as(...this._cut()) && 'recut';
-        if (cut) { await this._drawnOnce(); await nextTask(); }
-        return started(await this._install(null, generation, { cut }));
-      } catch (e) { this._fail(e); throw e; }
+        return started(await this._install(null, generation, { cut, after: this._drawnOnce().then(nextTask) }));
+      } catch (e) {
+        if (generation !== this._generation) return undefined; // removed or restarted meanwhile
+        // A load asked for before the teapot was cut supersedes its cut: ready follows it.
+        if (e?.name === 'AbortError') { await this._cutChain; return started(this._view?.model_info()); }
+        this._fail(e);
+        throw e;
+      }
     }
     return started(await this.load(src)); // reports its own failure
   }

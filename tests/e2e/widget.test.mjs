@@ -74,6 +74,48 @@ test('lifecycle: 20 add/detonate/remove cycles leak no contexts, listeners or lo
   await p.close();
 });
 
+test('the teapot is drawn whole first and cut before ready; a load asked for meanwhile supersedes that cut', async () => {
+  const { p, problems } = await widgetPage(ctx, srv.url);
+  const bytes = [...octahedronGlb()];
+  const r = await p.evaluate(async (bytes) => {
+    const make = () => {
+      const w = document.createElement('blast-view');
+      w.setAttribute('backend', 'webgl');
+      w.style.width = '400px'; w.style.height = '300px';
+      document.body.prepend(w);
+      return w;
+    };
+    // A plain start: whole at its first frame, cut at ready.
+    const w = make();
+    let wholeAtFirstFrame = null;
+    w.addEventListener('frame', () => { wholeAtFirstFrame ??= w.view.is_whole(); });
+    const info = await w.ready;
+    const plain = { wholeAtFirstFrame, wholeAtReady: w.view.is_whole(), fragments: info.fragments };
+    w.remove();
+    // A load at the first frame, before the teapot's cut began.
+    const v = make();
+    const errors = [];
+    v.addEventListener('error', (e) => errors.push(e.detail.message));
+    const loaded = new Promise((res, rej) => v.addEventListener('frame', () => v.load(new Uint8Array(bytes)).then(res, rej), { once: true }));
+    const [ready, load] = await Promise.all([v.ready, loaded]);
+    return {
+      plain, errors, readyName: ready?.name, loadName: load.name, src: v.getAttribute('src'),
+      whole: v.view.is_whole(), shown: v.modelInfo.name,
+    };
+  }, bytes);
+  assert.equal(r.plain.wholeAtFirstFrame, true, 'the first frame shows the teapot whole');
+  assert.equal(r.plain.wholeAtReady, false, 'ready once it is cut');
+  assert.ok(r.plain.fragments >= 40, `${r.plain.fragments} fragments at ready`);
+  assert.deepEqual(r.errors, [], 'a superseded start cut is no error');
+  assert.equal(r.loadName, 'model.glb');
+  assert.equal(r.readyName, 'model.glb', 'ready follows the load that superseded the cut');
+  assert.equal(r.shown, 'model.glb');
+  assert.equal(r.src, null, 'the src attribute is left alone');
+  assert.equal(r.whole, false);
+  assert.deepEqual(problems, []);
+  await p.close();
+});
+
 test('attribute changes take effect and a bad src fires the error event', async () => {
   const { p, problems } = await page('embed.html');
   await p.waitForFunction(() => document.getElementById('right').view, null, { timeout: 90_000 });
