@@ -730,8 +730,9 @@ export class BlastViewElement extends HTMLElement {
   }
 
   /** Puts a read model into the view. `cut`: true (a load, in the loading worker where one
-   *  runs), 'recut' (the model it has, cut again on this thread) or false (as it is). `resume`: a rebuild after a panic, which keeps the src attribute and the
-   *  error box as they are and puts the blast back where it was. */
+   *  runs), 'recut' (the model it has, cut again on this thread, once `after` resolves) or
+   *  false (as it is). `resume`: a rebuild after a panic, which keeps the src attribute and
+   *  the error box as they are and puts the blast back where it was. */
   async _install(file, generation, { src = null, resume = null, cut = true, after = null } = {}) {
     const view = this._view;
     if (generation !== this._generation || !view) throw new Error('the widget was restarted while loading');
