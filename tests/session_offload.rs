@@ -147,12 +147,14 @@ fn a_teapot_shown_whole_then_cut_elsewhere_equals_the_teapot_cut_at_once() {
     assert_eq!(whole.blast_point(), cut.blast_point());
     assert_eq!(whole.model_info().name, cut.model_info().name);
 
-    // It simulates like any scene (a detonate() before the cut is in does something).
+    // It simulates like any scene and stays finite. Its one piece had not moved after 0.3 s
+    // (measured), so a detonate() before the cut is in shows nothing.
     whole.detonate();
-    for _ in 0..40 {
+    while whole.scene().sim.time() < 0.3 {
         whole.step_once();
     }
-    assert!(whole.scene().sim.time() > 0.0);
+    let f = whole.scene().sim.fragments();
+    assert!(f.position[0].is_finite() && f.velocity[0].is_finite());
     whole.reset();
 
     // A parameter that needs no new cut keeps it whole; the cut from elsewhere breaks it.

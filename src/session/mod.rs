@@ -823,13 +823,23 @@ fn build_whole(
     blasts: &[BlastSpec],
     clock: Clock,
 ) -> Result<(Scene, f64), SessionError> {
+    timed(model, clock, || {
+        Broken::whole(&model.mesh, settings)
+            .and_then(|whole| Scene::from_broken(whole, settings, blasts))
+    })
+}
+
+/// `make()`'s scene of `model` and the milliseconds it took by `clock`.
+fn timed(
+    model: &Model,
+    clock: Clock,
+    make: impl FnOnce() -> Result<Scene, SceneError>,
+) -> Result<(Scene, f64), SessionError> {
     let t0 = clock();
-    let scene = Broken::whole(&model.mesh, settings)
-        .and_then(|whole| Scene::from_broken(whole, settings, blasts))
-        .map_err(|error| SessionError::Scene {
-            name: model.name.clone(),
-            error,
-        })?;
+    let scene = make().map_err(|error| SessionError::Scene {
+        name: model.name.clone(),
+        error,
+    })?;
     Ok((scene, clock() - t0))
 }
 
@@ -842,11 +852,7 @@ fn build(
     blasts: &[BlastSpec],
     clock: Clock,
 ) -> Result<(Scene, f64), SessionError> {
-    let t0 = clock();
-    let scene =
-        Scene::new(&model.mesh, cut, settings, blasts).map_err(|error| SessionError::Scene {
-            name: model.name.clone(),
-            error,
-        })?;
-    Ok((scene, clock() - t0))
+    timed(model, clock, || {
+        Scene::new(&model.mesh, cut, settings, blasts)
+    })
 }
