@@ -6,11 +6,13 @@ mod model_support;
 #[path = "support/rng.rs"]
 mod rng;
 
+use blastfield::bake::BakeOptions;
 use blastfield::fracture::{FractureParams, Fractured, SurfaceKind};
 use blastfield::model::NoResources;
 use blastfield::session::wire::{Packed, WireError};
 use blastfield::session::{
-    monotonic_ms, run_cut, CutRequest, CutResult, Model, Session, SessionError, Source,
+    monotonic_ms, run_bake, run_cut, BakeRequest, CutRequest, CutResult, Model, Session,
+    SessionError, Source,
 };
 use blastfield::sim::Units;
 use rng::Rng;
@@ -412,4 +414,99 @@ fn a_damaged_start_view_is_refused_or_frames_finitely() {
             Err(e) => assert_eq!(e, WireError("camera"), "bit {bit}"),
         }
     }
+}
+
+/// A short bake: 0.4 s at 10 samples per second.
+fn short_bake() -> BakeOptions {
+    BakeOptions {
+        seconds: 0.4,
+        fps: 10.0,
+        ..Default::default()
+    }
+}
+
+/// What the worker does with a bake: unpack the request and bake it.
+fn bake_elsewhere(s: &Session, opts: &BakeOptions) -> Vec<u8> {
+    let request = BakeRequest::unpack(s.request_bake().pack()).expect("a well-formed request");
+    let (bytes, _) = run_bake(request, opts).expect("the bake");
+    bytes
+}
+
+#[test]
+fn a_bake_made_elsewhere_is_the_bake_made_in_place_byte_for_byte() {
+    let opts = short_bake();
+    // The teapot with a new cut, a parameter set in place, the blast moved and the blast
+    // under way: the bake starts from the beginning either way.
+    let mut s = teapot();
+    s.set_cut(12, 3, false, true).unwrap();
+    s.set_param("u", 140.0).unwrap();
+    let p = s.blast_point() + glam::Vec3::new(0.01, 0.02, 0.0);
+    s.set_blast(p).unwrap();
+    s.detonate();
+    for _ in 0..7 {
+        s.step_once();
+    }
+    let there = bake_elsewhere(&s, &opts);
+    let (here, _) = s.bake(&opts).unwrap();
+    assert_eq!(there, here, "the teapot");
+    assert_eq!(bake_elsewhere(&s, &opts), here, "after the bake in place");
+
+    // A model in centimetres, in relative mode's other half (absolute values).
+    let mut m = teapot();
+    m.set_units(Units::Centimetre).unwrap();
+    m.load_gltf("box.glb", &small_box_glb(), &NoResources)
+        .unwrap();
+    m.set_mode(blastfield::sim::ScaleMode::Absolute).unwrap();
+    let there = bake_elsewhere(&m, &opts);
+    assert_eq!(there, m.bake(&opts).unwrap().0, "the box in cm");
+
+    // The teapot shown whole (before its cut).
+    let mut w = Session::new_whole(monotonic_ms).unwrap();
+    let there = bake_elsewhere(&w, &opts);
+    assert_eq!(there, w.bake(&opts).unwrap().0, "the whole teapot");
+}
+
+#[test]
+fn a_bake_request_out_of_range_or_damaged_is_refused_with_a_message() {
+    let mut s = teapot();
+    s.set_cut(8, 1, false, true).unwrap();
+    for (seconds, fps) in [(0.0, 30.0), (f32::NAN, 30.0), (3.0, 0.0), (1e9, 1e9)] {
+        let opts = BakeOptions {
+            seconds,
+            fps,
+            ..Default::default()
+        };
+        let e = run_bake(s.request_bake(), &opts).unwrap_err().to_string();
+        assert!(!e.is_empty());
+    }
+    let mut far = s.request_bake();
+    far.blast = glam::Vec3::splat(f32::NAN);
+    assert!(
+        BakeRequest::unpack(far.pack()).is_err(),
+        "a NaN blast point"
+    );
+
+    let good = s.request_bake().pack();
+    let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+    let opts = BakeOptions {
+        seconds: 0.05,
+        fps: 20.0,
+        ..Default::default()
+    };
+    let (mut refused, mut baked) = (0, 0);
+    for _ in 0..400 {
+        match BakeRequest::unpack(damage(good.clone(), &mut rng)) {
+            Err(WireError(what)) => {
+                assert!(!what.is_empty());
+                refused += 1;
+            }
+            // A flipped value can still be well formed: it bakes or is refused, never panics.
+            Ok(request) if baked < 40 => {
+                baked += 1;
+                let _ = run_bake(request, &opts);
+            }
+            Ok(_) => {}
+        }
+    }
+    assert!(refused > 200, "refused {refused}, baked {baked}");
 }

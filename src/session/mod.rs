@@ -41,7 +41,9 @@ use glam::Vec3;
 pub use model::{
     texture_layer_size, BaseTextures, Model, MAX_FILE_BYTES, MAX_TEXTURES, TEXTURE_BUDGET_BYTES,
 };
-pub use offload::{pack_model, run_cut, BuiltCut, CutReading, CutRequest, CutResult, Source};
+pub use offload::{
+    pack_model, run_bake, run_cut, BakeRequest, BuiltCut, CutReading, CutRequest, CutResult, Source,
+};
 pub use pick::{pick, Hit};
 pub use stats::{ModelInfo, Stats};
 pub use timing::{Smoothed, Timing, MAX_FRAME_SECONDS};

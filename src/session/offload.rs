@@ -5,15 +5,21 @@
 //! [`Source`] for the worker, which runs [`run_cut`] and packs the [`CutResult`] back; the
 //! page's session then puts it in place with [`Session::install_cut`], exactly as the same
 //! action done in place would have left it.
+//!
+//! A bake goes the same way: [`Session::request_bake`] packs the scene as the session shows it
+//! (its fragments, settings and blast point) into a [`BakeRequest`], from which [`run_bake`]
+//! writes the same file as [`Session::bake`], so the page's own build needs no baker.
 
 use super::wire::{self, Packed, Reader, WireError, Writer};
 use super::{Clock, Model, ModelInfo, Session, SessionError};
+use crate::bake::{self, BakeOptions, BakeStats};
 use crate::camera::OrbitCamera;
 use crate::fracture::Fractured;
 use crate::fracture::{FractureError, FractureParams, MAX_PIECES};
 use crate::model::{Aabb, Resources};
 use crate::scene::{Broken, Scene, Settings};
-use crate::sim::Units;
+use crate::sim::{BlastSpec, Units};
+use glam::Vec3;
 
 /// The farthest start view a packed cut may hold (m): a camera a thousand million kilometres
 /// away is damage, not a view of a model.
@@ -213,7 +219,11 @@ impl CutResult {
     /// # Errors
     /// A malformed input.
     pub fn unpack_first(packed: Packed) -> Result<CutReading, WireError> {
-        let mut r = Reader::new(packed);
+        Self::read_first(Reader::new(packed))
+    }
+
+    /// [`CutResult::unpack_first`] from where `r` stands.
+    fn read_first(mut r: Reader) -> Result<CutReading, WireError> {
         let cut_ms = r.f64("time")?;
         if !(cut_ms.is_finite() && cut_ms >= 0.0) {
             return Err(WireError("time"));
@@ -327,7 +337,101 @@ impl CutReading {
     }
 }
 
+/// A bake to be made elsewhere ([`run_bake`]): the scene as a session shows it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BakeRequest {
+    /// The model's name (for messages).
+    pub name: String,
+    /// Parameters, mode and units.
+    pub settings: Settings,
+    /// The blast point (world, m).
+    pub blast: Vec3,
+    /// The fragments.
+    pub broken: Broken,
+}
+
+impl BakeRequest {
+    /// Packs the request, moving its arrays.
+    pub fn pack(self) -> Packed {
+        let mut w = Writer::default();
+        w.str(&self.name);
+        wire::put_settings(&mut w, &self.settings);
+        w.floats(&self.blast.to_array());
+        let cut = CutResult {
+            model: None,
+            broken: self.broken,
+            cut_ms: 0.0,
+        }
+        .pack();
+        let mut packed = w.finish();
+        packed.meta.extend(cut.meta);
+        packed.sections.extend(cut.sections);
+        packed
+    }
+
+    /// Reads what [`BakeRequest::pack`] wrote.
+    ///
+    /// # Errors
+    /// A malformed input.
+    pub fn unpack(packed: Packed) -> Result<Self, WireError> {
+        let mut r = Reader::new(packed);
+        let name = r.str("model name")?;
+        let settings = wire::get_settings(&mut r)?;
+        let blast = Vec3::new(r.f32("blast")?, r.f32("blast")?, r.f32("blast")?);
+        if !blast.is_finite() {
+            return Err(WireError("blast"));
+        }
+        let mut reading = CutResult::read_first(r)?;
+        while !reading.read_next()? {}
+        let cut = reading.finish()?;
+        if cut.model.is_some() {
+            return Err(WireError("a model in a bake"));
+        }
+        Ok(Self {
+            name,
+            settings,
+            blast,
+            broken: cut.broken,
+        })
+    }
+}
+
+/// Bakes what `request` holds as [`Session::bake`] bakes the session it came from: the same
+/// bytes.
+///
+/// # Errors
+/// Options out of range, or a scene that cannot be simulated with these settings.
+pub fn run_bake(
+    request: BakeRequest,
+    opts: &BakeOptions,
+) -> Result<(Vec<u8>, BakeStats), SessionError> {
+    let BakeRequest {
+        name,
+        settings,
+        blast,
+        broken,
+    } = request;
+    let mut scene = Scene::from_broken(broken, &settings, &[BlastSpec::at(blast)])
+        .map_err(|error| SessionError::Scene { name, error })?;
+    bake::bake_glb_with_stats(&mut scene, opts).map_err(SessionError::Bake)
+}
+
 impl Session {
+    /// What [`run_bake`] needs to bake this session as [`Session::bake`] would (the
+    /// fragments are copied).
+    pub fn request_bake(&self) -> BakeRequest {
+        BakeRequest {
+            name: self.model.name.clone(),
+            settings: self.settings.clone(),
+            blast: self.blast_point(),
+            broken: Broken {
+                bounds: self.scene.bounds,
+                fractured: self.scene.fractured.clone(),
+                start_view: self.scene.start_view,
+            },
+        }
+    }
+
     /// The request for loading a new model with the cut and settings in force.
     pub fn request_load(&self) -> CutRequest {
         CutRequest {
