@@ -59,7 +59,7 @@ deps: rust-deps system-deps tools node-deps
 # ---- browser build ----------------------------------------------------------------------
 
 # Two builds from one source: www/pkg-webgpu (WebGPU only, without wgpu's GL back end: about a
-# third of the size; the widget takes it where WebGPU works) and www/pkg (WebGPU with the WebGL2
+# fifth of the size; the widget takes it where WebGPU works) and www/pkg (WebGPU with the WebGL2
 # fallback). The first is remade only when a source changed, as `make npm` ships it too.
 WEBGPU_PKG := www/pkg-webgpu/blastfield_bg.wasm
 WEB_SOURCES := Cargo.toml Cargo.lock $(shell find src shaders -type f 2>/dev/null)

@@ -198,7 +198,8 @@ export declare class BlastViewElement extends HTMLElement {
   /** Stops the loads and re-cuts in progress or waiting (what the Cancel button does); their
    *  promises reject with an AbortError and the scene stays as it was. */
   cancelLoad(reason?: string): void;
-  /** Bakes the blast into a .glb (one node per fragment, one animation); resets the view. */
+  /** Bakes the blast from the start into a .glb (one node per fragment, one animation), in the
+   *  loading worker: the view keeps running. Rejects (and fires `error`) with the reason. */
   bake(seconds?: number, fps?: number): Promise<Blob>;
   /** Camera back to the start view of the model. */
   frameModel(): void;

@@ -123,8 +123,9 @@
 // (cutter.js, cut-worker.js, the core build ./pkg-core), one at
 // a time per view, each from the view as the one before left it; the old scene runs until the
 // new one is in. The cut is copied in, checked, simulated and uploaded a slice at a time, each
-// its own task. A newer load supersedes one still waiting or running. Where no module worker
-// can run, the same actions run on this thread.
+// its own task. A newer load supersedes one still waiting or running. Bakes run there too, from
+// the scene the view packs. The view builds hold no loader and no baker (half their size):
+// where no module worker can run, the core build runs the same jobs on this thread.
 // A view starts with the teapot whole (no cells, no shell: a fraction of a cut's time) and draws
 // it at once; then it cuts the teapot, or loads the src attribute's model in the loading worker,
 // and `ready` waits for that.
@@ -134,13 +135,13 @@
 // blast-view:first-frame (the first frame drawn), blast-view:ready (the model cut and in: `ready`
 // resolves).
 // Draco (KHR_draco_mesh_compression): a file that declares it is decoded first, in the loading
-// worker (in the page where no worker runs), by draco.js with Google's decoder from the draco3d
+// worker (on the page's thread where no worker runs), by draco.js with Google's decoder from the draco3d
 // package (draco/draco_decoder.js and .wasm), and the loader gets plain accessors. Both are
 // fetched only for such a file, once per worker (or page);
 // BlastViewElement.dracoDecoderUrl points at another folder holding the two decoder files. A
 // file that cannot be decoded fails its load as any other (error event), and the model stays.
 // Two builds of one source (`make web`): ./pkg-webgpu draws with WebGPU only and is about a
-// third of the download; ./pkg adds wgpu's WebGL2 back end. A view takes the first when it
+// fifth of the download; ./pkg adds wgpu's WebGL2 back end. A view takes the first when it
 // draws with WebGPU (backend "webgpu", or "auto" where navigator.gpu yields an adapter) and the
 // second otherwise, so a page whose views all draw with WebGPU never fetches the WebGL2 build.
 import { cutter, cancelled } from './cutter.js';
@@ -533,11 +534,19 @@ export class BlastViewElement extends HTMLElement {
     }
   }
 
-  /** Bakes `seconds` of the blast at `fps` into a .glb Blob (the view is reset afterwards). */
+  /** Bakes `seconds` of the blast at `fps` into a .glb Blob, from the start, in the loading
+   *  worker (the core build on this thread where no worker runs): the view keeps running. */
   async bake(seconds = 3, fps = 30) {
     if (!this._view) throw new Error('the widget is not started');
-    const bytes = this._guard(() => this._view.bake_glb(seconds, fps));
-    this._settled = false;
+    const request = this._guard(() => this._view.bake_request());
+    let bytes;
+    try {
+      bytes = await cutter.run({ kind: 'bake', request, bake: { seconds: Number(seconds), fps: Number(fps) } }).done;
+    } catch (e) {
+      const failure = new Error(e.inPlace ? `the blast cannot be baked: ${message(e)}` : message(e));
+      this._fail(failure);
+      throw failure;
+    }
     return new Blob([bytes], { type: 'model/gltf-binary' });
   }
 
@@ -547,7 +556,7 @@ export class BlastViewElement extends HTMLElement {
     try {
       if (!this._view) throw new Error('the widget is not connected');
       const generation = this._generation;
-      const file = await readSource(source, this._wasm);
+      const file = await readSource(source);
       return await this._install(file, generation, { src: typeof source === 'string' && source !== '' ? source : null });
     } catch (e) {
       this._failOrCancel(e);
@@ -564,7 +573,8 @@ export class BlastViewElement extends HTMLElement {
     }
   }
 
-  /** A cut action, done in the loading worker (in place where none can run), one at a time
+  /** A cut action, done in the loading worker (or the core build on this thread where none
+   *  can run; in place, a file excepted, where not even that can), one at a time
    *  per view, each from the view as the one before left it: `action` 'load' (`file`, or the
    *  teapot), 'cut' (the cut attributes) or 'units'. A load supersedes what is still waiting.
    *  Resolves to the model info once installed; the old scene runs until then. */
@@ -639,6 +649,7 @@ export class BlastViewElement extends HTMLElement {
     // the worker is done.
     ticket.timer = setTimeout(() => { ticket.late = true; this._showProgress(); }, PROGRESS_AFTER_MS);
     let result = null;
+    let inPlaceWhy = 'the loader runs only in the core build';
     try {
       const onProgress = (f) => {
         ticket.fraction = f;
@@ -653,6 +664,7 @@ export class BlastViewElement extends HTMLElement {
       }
     } catch (e) {
       if (!e.inPlace) throw e;
+      inPlaceWhy = message(e);
     } finally {
       ticket.job = null;
     }
@@ -672,12 +684,8 @@ export class BlastViewElement extends HTMLElement {
       }
       return view.install_cut(request, stage);
     }
-    // No worker here: the same action on this thread.
-    if (action === 'load' && file) {
-      const plain = await withDracoDecoded(file, this._wasm);
-      this._stillWanted(ticket, view);
-      return view.load_gltf(plain.name, plain.bytes, plain.names, plain.extra);
-    }
+    // Not even the core build could run: what needs no loader is done on this thread.
+    if (action === 'load' && file) throw new Error(`${file.name} cannot be loaded: ${inPlaceWhy}`);
     if (action === 'load') return view.load_teapot();
     if (action === 'units') { view.set_units(units); return view.model_info(); }
     if (action === 'param') { view.set_param(...ticket.param); return view.model_info(); }
@@ -1339,29 +1347,14 @@ for (const [prop, attr] of Object.entries(BOOLEANS)) {
 }
 
 /** Reads a load() source: null for the teapot, else {name, bytes, names, extra}. */
-async function readSource(source, wasm) {
+async function readSource(source) {
   if (source === null || source === undefined || source === '') return null;
-  if (typeof source === 'string') return fetchModel(source, wasm);
+  if (typeof source === 'string') return fetchModel(source);
   if (typeof File !== 'undefined' && source instanceof File) return readFiles([source]);
   if (typeof source[Symbol.iterator] === 'function' && !ArrayBuffer.isView(source)) return readFiles([...source]);
   if (typeof Blob !== 'undefined' && source instanceof Blob) return { name: 'model.glb', bytes: new Uint8Array(await source.arrayBuffer()), names: [], extra: [] };
   const bytes = source instanceof Uint8Array ? source : new Uint8Array(source.buffer ?? source);
   return { name: 'model.glb', bytes, names: [], extra: [] };
-}
-
-/** `file` (as readSource() reads it) with its Draco-compressed meshes decoded, for a file that
- *  declares KHR_draco_mesh_compression: the loader refuses those, so draco.js turns them into
- *  plain accessors first. draco.js and the decoder are fetched only then, never for other files. */
-async function withDracoDecoded(file, wasm) {
-  if (!file || !declaresDraco(file.bytes)) return file;
-  const url = new URL('./draco.js', import.meta.url).href;
-  let draco;
-  try {
-    draco = await import('./draco.js');
-  } catch (e) {
-    throw new Error(`the Draco decoder could not be loaded from ${url}: ${message(e)}`);
-  }
-  return draco.decodeDraco(file, wasm, dracoBase() ?? undefined);
 }
 
 /** BlastViewElement.dracoDecoderUrl as an absolute URL (the worker resolves against its own
@@ -1389,7 +1382,7 @@ function declaresDraco(bytes) {
 
 /** A model from a URL; for a .gltf, the files it refers to too (the loader's own list of
  *  them: percent-decoded paths relative to the .gltf, fetched relative to its URL). */
-async function fetchModel(source, wasm) {
+async function fetchModel(source) {
   const url = new URL(source, document.baseURI);
   const res = await fetch(url);
   if (!res.ok) throw new Error(`${source}: HTTP ${res.status}`);
@@ -1397,7 +1390,7 @@ async function fetchModel(source, wasm) {
   const name = decodeURIComponent(url.pathname.split('/').pop() || 'model.glb');
   let names = [], extra = [];
   if (/\.gltf$/i.test(name)) {
-    names = wasm.gltf_external_uris(bytes);
+    names = await cutter.externalUris(bytes);
     extra = await Promise.all(names.map(async (u) => {
       // Each decoded segment encoded again, so that "#", "?" or "%" in a file name stay in it.
       const r = await fetch(new URL(u.split('/').map(encodeURIComponent).join('/'), url));

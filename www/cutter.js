@@ -4,11 +4,54 @@
 // arrive transferred. Cancelling the job the worker is running ends that worker (a running
 // wasm call cannot be interrupted) and hands the other jobs to a fresh one.
 //
-// Where no worker can run (no Worker, no module workers, the core build cannot be fetched) a
-// job rejects with `inPlace: true` and the widget does the action on its own thread, as before.
+// Where no worker can run (no Worker, no module workers, the worker's script cannot be
+// fetched) the same jobs run on the page's own thread, on the core build (cut-job.js): the
+// view builds hold no loader and no baker. Only where the core build cannot be had there
+// either does a job reject with `inPlace: true`; the widget then cuts the model it shows on its
+// own thread, and a file or a bake fails with that reason.
 
 const WORKER_URL = new URL('./cut-worker.js', import.meta.url).href;
 const message = (e) => (e && e.message) ? e.message : String(e);
+
+// The core build on the page's thread (cut-job.js with its loadCore()), instantiated for the
+// first job that needs it; after a panic the next job gets a fresh instance.
+let hereBuilt = null;
+let hereInstances = 0;
+const coreHere = () => (hereBuilt ??= import('./cut-job.js').then(async (job) => ({ job, ...(await job.loadCore(hereInstances)) })));
+
+/** A worker's stand-in on the page's thread: the jobs posted to it run one after another on
+ *  the core build (its failure to load: `onfail(why)`). */
+class HereWorker {
+  constructor(onfail) {
+    this.onmessage = null;
+    this.onfail = onfail;
+    this.chain = Promise.resolve();
+    this.ended = false;
+  }
+
+  postMessage(data) {
+    if (data.forget !== undefined) {
+      this.chain = this.chain.then(() => hereBuilt?.then((b) => b.core.worker_forget(data.forget)).catch(() => {}));
+      return;
+    }
+    this.chain = this.chain.then(async () => {
+      if (this.ended) return;
+      let built;
+      try {
+        built = await coreHere();
+      } catch (e) {
+        this.onfail(`no loading worker can run here and the core build could not be loaded on the page: ${message(e)}`);
+        return;
+      }
+      // A turn first, so that the page paints what it said before the job holds it.
+      await new Promise((r) => setTimeout(r, 0));
+      if (this.ended) return;
+      await built.job.runJob(built, data, (reply) => { if (!this.ended) this.onmessage?.({ data: reply }); }, { here: true });
+    });
+  }
+
+  terminate() { this.ended = true; }
+}
 
 /** The error a cancelled job rejects with (name "AbortError", as fetch's). */
 export function cancelled(why = 'the load was cancelled') {
@@ -24,6 +67,7 @@ class Cutter {
     this.nextId = 1;
     this.memoryBytes = 0; // the worker's wasm memory after its last cut (0: none yet)
     this.unusable = typeof Worker === 'function' ? null : 'this browser has no Web Workers';
+    this.failed = null; // why not even the core build on the page's thread can run
   }
 
   /** Runs a cut in the worker: `slot` names the view, `kind` 'gltf' | 'teapot' | 'recut',
@@ -31,19 +75,26 @@ class Cutter {
    *  {decoder}, to decode its Draco meshes first with the decoder in folder `decoder`, or null
    *  for ./draco/),
    *  `model()` the packed model, asked for only when the worker holds none for the slot;
-   *  `onProgress(fraction)`. Returns {id, done: Promise of the packed result}. */
-  run({ slot, kind, request, file = null, draco = null, model = null, onProgress = () => {} }) {
+   *  `onProgress(fraction)`; or `kind` 'bake' with the view's packed scene as `request` and
+   *  `bake` {seconds, fps}; or 'uris' with a .gltf as `file`. Returns {id, done: Promise of
+   *  the packed result, the .glb's bytes or the list of names}. */
+  run({ slot = 0, kind, request = null, file = null, draco = null, model = null, bake = null, onProgress = () => {} }) {
     const id = this.nextId++;
     let resolve, reject;
     const done = new Promise((res, rej) => { resolve = res; reject = rej; });
-    if (this.unusable) {
-      reject(Object.assign(new Error(this.unusable), { inPlace: true }));
+    if (this.failed) {
+      reject(Object.assign(new Error(this.failed), { inPlace: true }));
       return { id, done };
     }
-    const job = { id, slot, kind, request, file, draco, model, onProgress, resolve, reject, sentModel: false };
+    const job = { id, slot, kind, request, file, draco, model, bake, onProgress, resolve, reject, sentModel: false };
     this.jobs.set(id, job);
     this._send(job);
     return { id, done };
+  }
+
+  /** The files the .gltf in `bytes` refers to, as the loader lists them (a promise). */
+  externalUris(bytes) {
+    return this.run({ kind: 'uris', file: { name: '', bytes, names: [], extra: [] } }).done;
   }
 
   /** Starts the worker before its first job, so that fetching and compiling its build
@@ -68,6 +119,12 @@ class Cutter {
   }
 
   _spawn() {
+    if (this.unusable) {
+      const here = new HereWorker((why) => { if (this.worker === here) this._failed(why); });
+      here.onmessage = (e) => this._heard(here, e.data);
+      this.worker = here;
+      return here;
+    }
     let w;
     try {
       w = new Worker(WORKER_URL, { type: 'module' });
@@ -86,7 +143,7 @@ class Cutter {
     const w = this.worker ?? this._spawn();
     if (!w) return;
     const model = job.sentModel ? job.model() : null;
-    const msg = { id: job.id, slot: job.slot, kind: job.kind, request: job.request, model, file: job.file, draco: job.draco };
+    const msg = { id: job.id, slot: job.slot, kind: job.kind, request: job.request, model, file: job.file, draco: job.draco, bake: job.bake };
     w.postMessage(msg, model ? model.map((a) => a.buffer) : []);
   }
 
@@ -97,9 +154,15 @@ class Cutter {
     for (const job of this.jobs.values()) { job.sentModel = false; this._send(job); }
   }
 
-  /** No worker here: every job waiting is done in place instead. */
+  /** No worker here: every job waiting goes to the page's own thread instead. */
   _unusable(why) {
     this.unusable = why;
+    this._restart();
+  }
+
+  /** Not even the core build runs here: every job waiting rejects with `inPlace`. */
+  _failed(why) {
+    this.failed = why;
     this.worker?.terminate();
     this.worker = null;
     const waiting = [...this.jobs.values()];
@@ -117,7 +180,10 @@ class Cutter {
     if (data.result) { this.memoryBytes = data.memory ?? 0; job.resolve(data.result); return; }
     if (data.start) { this.jobs.set(job.id, job); this._unusable(data.error); return; }
     job.reject(new Error(data.error));
-    if (data.panic) this._restart(); // that instance is poisoned
+    if (data.panic) { // that instance is poisoned
+      if (w instanceof HereWorker) { hereBuilt = null; hereInstances++; }
+      this._restart();
+    }
   }
 }
 

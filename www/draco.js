@@ -1,7 +1,7 @@
 // KHR_draco_mesh_compression for <blast-view>: the wasm loader refuses files that require it, so
 // their meshes are decoded here first, with Google's Draco decoder (the draco3d npm package),
-// and the loader gets an ordinary glTF. The loading worker (cut-worker.js) imports this module
-// only for a file that declares the extension (blast-view.js does, where no worker runs), and
+// and the loader gets an ordinary glTF. The loading worker's jobs (cut-job.js, on the page's
+// thread where no worker runs) import this module only for a file that declares it, and
 // the decoder (about 330 kB) is fetched only then, once per worker or page, from ./draco/ next
 // to this module (BlastViewElement.dracoDecoderUrl overrides it).
 //
@@ -114,7 +114,7 @@ async function evaluateScript(url) {
  * `file` ({name, bytes, names, extra}, as the widget reads a model) with its Draco-compressed
  * primitives decoded: → {name, bytes, names, extra} with the new JSON and the decoded buffer
  * added to the resources. The buffers are found by the wasm module's own rules
- * (`wasm.gltf_buffers`: the GLB chunk, data: URIs, the supplied files by URI), so a file loads
+ * (the core build's `gltf_buffers`: the GLB chunk, data: URIs, the supplied files by URI), so a file loads
  * or fails here as it would in the loader. A file without Draco primitives is returned as is.
  */
 export async function decodeDraco(file, wasm, decoderBase = DEFAULT_DECODER_BASE) {

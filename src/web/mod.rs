@@ -4,7 +4,9 @@
 //!   [`crate::session::Session`] (everything the user does) and a GPU side (the canvas's
 //!   surface and renderer), and only translates between JavaScript and them;
 //! - the core build (feature `worker`, no wgpu): the loading worker's [`worker_cut`], which
-//!   parses, decodes and cuts a model off the page's thread and hands it back packed.
+//!   parses, decodes and cuts a model off the page's thread and hands it back packed, and
+//!   [`worker_bake`]. It holds the loader and the baker, which the view builds leave out (half
+//!   their size); where no worker can run, the page runs this build on its own thread.
 //!
 //! Plain scalars, typed arrays and plain objects cross the boundary; every fallible call
 //! returns `Result<_, JsValue>` whose error is a message a user can read.
@@ -18,7 +20,6 @@ mod view;
 #[cfg(feature = "worker")]
 mod worker;
 
-use std::collections::HashMap;
 use std::sync::Mutex;
 
 use wasm_bindgen::prelude::*;
@@ -29,7 +30,9 @@ use crate::session::wire::Packed;
 #[cfg(feature = "web")]
 pub use view::{parameter_table, unit_names, BlastView, CutStage, GpuContext};
 #[cfg(feature = "worker")]
-pub use worker::{worker_cut, worker_forget, worker_has_model};
+pub use worker::{
+    gltf_buffers, gltf_external_uris, worker_bake, worker_cut, worker_forget, worker_has_model,
+};
 
 #[wasm_bindgen]
 extern "C" {
@@ -69,53 +72,6 @@ pub fn last_panic() -> Option<String> {
 #[wasm_bindgen]
 pub fn self_test_panic(message: String) {
     panic!("{message}");
-}
-
-/// The files a `.gltf` (given as its bytes) refers to and the loader will ask for, as
-/// [`crate::model::external_uris`] lists them: percent-decoded, relative to the `.gltf`'s
-/// folder, `data:` and absolute URIs left out. The page and the widget fetch these; the command
-/// line reads the same list from disk.
-///
-/// # Errors
-/// Bytes that are not glTF, with the loader's message.
-#[wasm_bindgen]
-pub fn gltf_external_uris(bytes: &[u8]) -> Result<Vec<String>, JsValue> {
-    crate::model::external_uris(bytes).map_err(err)
-}
-
-/// The bytes of each buffer of a `.glb` or `.gltf` (given as its bytes, with the other files
-/// as `names` / `files`, as for loading it), found as the loader finds them: an array with a
-/// `Uint8Array` per buffer, `undefined` where a buffer cannot be had. The page's Draco decoder
-/// reads the compressed data through this, so that it finds files exactly as the loader does,
-/// whatever extensions the file requires.
-///
-/// # Errors
-/// Bytes that are not glTF, with the loader's message.
-#[wasm_bindgen]
-pub fn gltf_buffers(
-    bytes: &[u8],
-    names: Vec<String>,
-    files: js_sys::Array,
-) -> Result<js_sys::Array, JsValue> {
-    let resources = resource_map(names, &files);
-    let buffers = crate::model::buffer_contents(bytes, &resources).map_err(err)?;
-    Ok(buffers
-        .into_iter()
-        .map(|b| {
-            b.map_or(JsValue::UNDEFINED, |b| {
-                js_sys::Uint8Array::from(&b[..]).into()
-            })
-        })
-        .collect())
-}
-
-/// The files the page supplies with a `.gltf`, by name.
-fn resource_map(names: Vec<String>, files: &js_sys::Array) -> HashMap<String, Vec<u8>> {
-    names
-        .into_iter()
-        .zip(files.iter())
-        .map(|(n, f)| (n, js_sys::Uint8Array::new(&f).to_vec()))
-        .collect()
 }
 
 /// A plain JavaScript object (or array) of `value`'s fields.

@@ -8,9 +8,8 @@ use wasm_bindgen::prelude::*;
 use web_sys::HtmlCanvasElement;
 
 use super::gpu::Gpu;
-use super::{err, now_ms, packed_from_js, packed_to_js, resource_map, to_js};
+use super::{err, now_ms, packed_from_js, packed_to_js, to_js};
 
-use crate::bake::BakeOptions;
 use crate::session::wire::Packed;
 use crate::session::{BuiltCut, CutReading, CutRequest, CutResult, Session, SessionError};
 use crate::sim::{ScaleMode, Units, FIELDS};
@@ -279,26 +278,6 @@ impl BlastView {
     /// Loads the built-in teapot and cuts it with the current fragment settings.
     pub fn load_teapot(&mut self) -> Result<JsValue, JsValue> {
         let info = self.session.load_teapot().map_err(err)?;
-        Ok(to_js(&info))
-    }
-
-    /// Loads a `.glb` or `.gltf` from `bytes`; `names`/`files` are the other dropped files
-    /// (`.bin`, images) a `.gltf` may refer to. The current scene keeps running when this
-    /// fails. Returns `{name, triangles, fragments, warnings, texture, textures}`; `textures`
-    /// images are to be decoded ([`BlastView::texture_bytes`]) and handed back
-    /// ([`BlastView::set_texture`]).
-    pub fn load_gltf(
-        &mut self,
-        name: String,
-        bytes: &[u8],
-        names: Vec<String>,
-        files: js_sys::Array,
-    ) -> Result<JsValue, JsValue> {
-        let resources = resource_map(names, &files);
-        let info = self
-            .session
-            .load_gltf(&name, bytes, &resources)
-            .map_err(err)?;
         Ok(to_js(&info))
     }
 
@@ -666,17 +645,11 @@ impl BlastView {
             .is_some_and(|gpu| gpu.set_texture(&self.session, index, (width, height), rgba))
     }
 
-    /// Bakes the current scene into a `.glb` with one node per fragment and one animation
-    /// (`seconds` long, `fps` samples per second), running the blast from the start; the view
-    /// is reset afterwards.
-    pub fn bake_glb(&mut self, seconds: f32, fps: f32) -> Result<Vec<u8>, JsValue> {
-        let opts = BakeOptions {
-            seconds,
-            fps,
-            ..Default::default()
-        };
-        let (bytes, _) = self.session.bake(&opts).map_err(err)?;
-        Ok(bytes)
+    /// The scene as it is now (its fragments, settings and blast point), packed for the
+    /// loading worker's [`crate::web::worker_bake`], which bakes it as an animated `.glb`: the
+    /// view's own build holds no baker, and the view keeps running meanwhile.
+    pub fn bake_request(&self) -> js_sys::Array {
+        packed_to_js(self.session.request_bake().pack())
     }
 
     /// `{name, diagonal, timeScale, triangles, parts, fragments, requested, islands,

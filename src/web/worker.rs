@@ -1,15 +1,17 @@
 //! The loading worker's side (the core build: no wgpu, no canvas): a model is parsed, decoded
 //! and cut here, off the page's thread, and handed back packed for
 //! [`crate::session::Session::install_cut`] in the page's instance. The worker keeps the last
-//! model it made for each view (a `slot`), so a re-cut needs no model sent over.
+//! model it made for each view (a `slot`), so a re-cut needs no model sent over. Bakes are
+//! made here too, from the scene a view packs ([`worker_bake`]).
 
 use std::cell::RefCell;
 use std::collections::HashMap;
 
 use wasm_bindgen::prelude::*;
 
-use super::{err, now_ms, packed_from_js, packed_to_js, resource_map};
-use crate::session::{run_cut, CutRequest, Model, Source};
+use super::{err, now_ms, packed_from_js, packed_to_js};
+use crate::bake::BakeOptions;
+use crate::session::{run_bake, run_cut, BakeRequest, CutRequest, Model, Source};
 
 thread_local! {
     /// The last model made or received for each view.
@@ -86,4 +88,69 @@ pub fn worker_cut(
         MODELS.with(|models| models.borrow_mut().insert(slot, m));
     }
     Ok(packed_to_js(result.pack()))
+}
+
+/// Bakes the scene a view packed ([`crate::web::BlastView::bake_request`]) into an animated
+/// `.glb` (`seconds` long, `fps` samples per second), as the view's session would have baked
+/// it: the same bytes.
+///
+/// # Errors
+/// A malformed request, options out of range, or a scene that cannot be simulated.
+#[wasm_bindgen]
+pub fn worker_bake(request: &js_sys::Array, seconds: f32, fps: f32) -> Result<Vec<u8>, JsValue> {
+    let request = BakeRequest::unpack(packed_from_js(&[request])?).map_err(err)?;
+    let opts = BakeOptions {
+        seconds,
+        fps,
+        ..Default::default()
+    };
+    let (bytes, _) = run_bake(request, &opts).map_err(err)?;
+    Ok(bytes)
+}
+
+/// The files a `.gltf` (given as its bytes) refers to and the loader will ask for, as
+/// [`crate::model::external_uris`] lists them: percent-decoded, relative to the `.gltf`'s
+/// folder, `data:` and absolute URIs left out. The widget fetches these (it asks the loading
+/// worker for the list); the command line reads the same list from disk.
+///
+/// # Errors
+/// Bytes that are not glTF, with the loader's message.
+#[wasm_bindgen]
+pub fn gltf_external_uris(bytes: &[u8]) -> Result<Vec<String>, JsValue> {
+    crate::model::external_uris(bytes).map_err(err)
+}
+
+/// The bytes of each buffer of a `.glb` or `.gltf` (given as its bytes, with the other files
+/// as `names` / `files`, as for loading it), found as the loader finds them: an array with a
+/// `Uint8Array` per buffer, `undefined` where a buffer cannot be had. The Draco decoder
+/// (draco.js, in the loading worker) reads the compressed data through this, so that it finds
+/// files exactly as the loader does, whatever extensions the file requires.
+///
+/// # Errors
+/// Bytes that are not glTF, with the loader's message.
+#[wasm_bindgen]
+pub fn gltf_buffers(
+    bytes: &[u8],
+    names: Vec<String>,
+    files: js_sys::Array,
+) -> Result<js_sys::Array, JsValue> {
+    let resources = resource_map(names, &files);
+    let buffers = crate::model::buffer_contents(bytes, &resources).map_err(err)?;
+    Ok(buffers
+        .into_iter()
+        .map(|b| {
+            b.map_or(JsValue::UNDEFINED, |b| {
+                js_sys::Uint8Array::from(&b[..]).into()
+            })
+        })
+        .collect())
+}
+
+/// The files the page supplies with a `.gltf`, by name.
+fn resource_map(names: Vec<String>, files: &js_sys::Array) -> HashMap<String, Vec<u8>> {
+    names
+        .into_iter()
+        .zip(files.iter())
+        .map(|(n, f)| (n, js_sys::Uint8Array::new(&f).to_vec()))
+        .collect()
 }

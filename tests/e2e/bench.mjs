@@ -91,6 +91,7 @@ try {
   // seconds per frame), the teapot back, then the same model in place.
   Object.assign(out, await workerLoad(page));
   await page.evaluate(async () => { await document.querySelector('blast-view').load(null); window.blastfield.view.set_paused(true); });
+  Object.assign(out, await workerBake(page));
   Object.assign(out, await memory(page));
 } finally {
   await ctx.close();
@@ -101,7 +102,7 @@ try {
  * the time goes, from the widget's performance marks (ms): until its wasm build is
  * instantiated (the page, the scripts and the wasm fetched and compiled), then making the GPU
  * context (adapter, device, pipelines), building the teapot whole, drawing it, and the cut
- * (made in the loading worker, then copied in, checked and uploaded).
+ * (made on the page's thread after the first frame, then uploaded).
  */
 async function firstFrameParts(page, suffix) {
   const at = await page.evaluate(() => Object.fromEntries(performance.getEntriesByType('mark')
@@ -148,11 +149,10 @@ async function restoration(ctx) {
 /**
  * The page instance's wasm memory (it only grows, so each figure is also the peak so far; the
  * figure after start is taken when the page is ready): after 5, 50 and 150 re-cuts of the teapot at
- * 86 pieces, and after a 1 M-triangle model (a 708 × 708 grid as a .glb built here) loads and
- * cuts.
+ * 86 pieces, in place (the 1 M-triangle model's peak is taken by workerLoad, as the widget
+ * loads it).
  */
 async function memory(page) {
-  await defineInPage(page, gridGlb);
   return page.evaluate(async () => {
     const mb = (x) => +(x / 1048576).toFixed(1);
     const wasm = await (await import('./pkg/blastfield.js')).default();
@@ -167,10 +167,6 @@ async function memory(page) {
     res.wasm_memory_after_150_recuts_mb = mb(now());
     res.wasm_memory_growth_50_to_150_recuts_mb = +(res.wasm_memory_after_150_recuts_mb - res.wasm_memory_after_50_recuts_mb).toFixed(1);
     res.wasm_memory_growth_5_to_50_recuts_mb = +(res.wasm_memory_after_50_recuts_mb - res.wasm_memory_after_5_recuts_mb).toFixed(1);
-    const glb = gridGlb(708); // (n - 1)² × 2 ≈ 1 M triangles
-    const info = view.load_gltf('grid-1m.glb', glb, [], []);
-    res.wasm_memory_peak_1m_tris_mb = mb(now());
-    res.wasm_memory_1m_tris_triangles = info.triangles;
     return res;
   });
 }
@@ -199,12 +195,39 @@ async function workerRecuts(page) {
   });
 }
 
+/** The Download button's bake (3 s at 30 fps of the page's teapot, cut as the page cuts it)
+ *  in the loading worker, while the page's blast runs: how long until the .glb is in hand, and
+ *  the page's longest task meanwhile (ms). */
+async function workerBake(page) {
+  return page.evaluate(async () => {
+    const el = document.querySelector('blast-view');
+    el.view.set_paused(false);
+    el.detonate();
+    const tasks = [];
+    const obs = new PerformanceObserver((list) => { for (const e of list.getEntries()) tasks.push([e.startTime, e.duration]); });
+    obs.observe({ type: 'longtask' });
+    await new Promise((res) => setTimeout(res, 0));
+    const t0 = performance.now();
+    const blob = await el.bake(3, 30);
+    const ms = performance.now() - t0;
+    await new Promise((res) => setTimeout(res, 200));
+    obs.disconnect();
+    el.view.set_paused(true);
+    return {
+      worker_bake_teapot_3s_ms: Math.round(ms),
+      worker_bake_teapot_3s_longest_task_ms: Math.round(Math.max(0, ...tasks.filter(([t]) => t >= t0 - 1 && t < t0 + ms).map(([, d]) => d))),
+      worker_bake_teapot_3s_bytes: blob.size,
+    };
+  });
+}
+
 /**
  * The 1 M-triangle model loaded as the widget loads it: parsed and cut in the loading worker,
  * copied in and uploaded a slice at a time. How long until load() resolves (the model uploaded)
  * and until it is drawn, how many frames the page drew meanwhile, its longest main-thread task
- * until load() resolved and after (longtask entries: 0 means none over 50 ms; target 0), and
- * the worker's memory after the cut (its peak; target ≤ 512 MB).
+ * until load() resolved and after (longtask entries: 0 means none over 50 ms; target 0), the
+ * worker's memory after the cut (its peak; target ≤ 512 MB) and the page's once the model is
+ * in and drawn (its peak: the cut copied in beside the old scene; target ≤ 512 MB).
  */
 async function workerLoad(page) {
   await defineInPage(page, gridGlb);
@@ -234,6 +257,7 @@ async function workerLoad(page) {
       requestAnimationFrame(k);
     });
     const drawn = performance.now() - t0;
+    const pageMemory = (await (await import('./pkg/blastfield.js')).default()).memory.buffer.byteLength;
     await new Promise((res) => setTimeout(res, 200));
     obs.disconnect();
     el.removeEventListener('frame', count);
@@ -247,6 +271,8 @@ async function workerLoad(page) {
       worker_load_1m_tris_longest_task_after_ms: Math.round(Math.max(0, ...tasks.filter(([t]) => t >= end).map(([, d]) => d))),
       worker_load_1m_tris_triangles: info.triangles,
       wasm_memory_worker_peak_1m_tris_mb: mb(customElements.get('blast-view').workerMemoryBytes),
+      wasm_memory_peak_1m_tris_mb: mb(pageMemory),
+      wasm_memory_1m_tris_triangles: info.triangles,
     };
   });
 }

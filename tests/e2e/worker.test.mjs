@@ -2,9 +2,16 @@
 // parsed and cut in the loading worker while the old scene keeps drawing, with a progress bar;
 // Cancel (and a failed load) leave the old scene untouched; a re-cut works after the worker was
 // restarted (it is sent the model); where no worker can run, the same actions run in place.
+// A bake is made there too, from the scene the view packs, while the view keeps drawing: the
+// same bytes as `blastfield bake` of the same cut (the CLI from BLASTFIELD_BIN, else
+// $CARGO_TARGET_DIR/release/blastfield).
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { access } from 'node:fs/promises';
+import { access, readFile, mkdtemp, rm } from 'node:fs/promises';
+import { existsSync } from 'node:fs';
+import { execFileSync } from 'node:child_process';
+import { join } from 'node:path';
+import { tmpdir } from 'node:os';
 import { serve, launch, widgetPage, gridGlb, defineInPage } from './browser.mjs';
 
 let srv, ctx;
@@ -208,6 +215,79 @@ test('where no worker can run, loads, re-cuts and unit changes run in place', as
     assert.deepEqual(r.loaded, [2 * 39 * 39, r.loaded[1]]);
     assert.ok(r.loaded[1] >= 10);
     assert.deepEqual(r.cm, ['cm', true]);
+    assert.equal(r.worker, 0, 'a worker ran');
+  } finally {
+    await ctx.unroute('**/cut-worker.js');
+  }
+});
+
+const bin = process.env.BLASTFIELD_BIN || join(process.env.CARGO_TARGET_DIR || 'target', 'release', 'blastfield');
+
+/** `blastfield bake teapot` of `pieces` / `seed`, `seconds` at `fps`: its bytes. */
+async function cliBake(pieces, seed, seconds, fps) {
+  assert.ok(existsSync(bin), `no blastfield binary at ${bin} (cargo build --release, or set BLASTFIELD_BIN)`);
+  const dir = await mkdtemp(join(tmpdir(), 'blastfield-bake-'));
+  try {
+    const out = join(dir, 'blast.glb');
+    execFileSync(bin, ['bake', 'teapot', '--pieces', String(pieces), '--seed', String(seed), '--seconds', String(seconds), '--fps', String(fps), '--out', out], { stdio: ['ignore', 'ignore', 'inherit'] });
+    return [...await readFile(out)];
+  } finally {
+    await rm(dir, { recursive: true, force: true });
+  }
+}
+
+/** Bakes the teapot cut into 24 pieces with seed 5 (seconds at fps) in a widget whose blast
+ *  runs meanwhile, watching the page's long tasks; then asks for a bake out of range. */
+async function widgetBake(p, backend, seconds, fps) {
+  return p.evaluate(async ({ backend, seconds, fps }) => {
+    const w = await makeWidget({ id: 'w', backend, pieces: '24', seed: '5' });
+    w.detonate();
+    await frames(w, 3);
+    const seen = watch(w);
+    const t0 = w.stats.time;
+    const since = performance.now();
+    const blob = await w.bake(seconds, fps);
+    const until = performance.now();
+    await new Promise((res) => setTimeout(res, 100)); // the observer's last entries
+    seen.stop();
+    await frames(w, 2);
+    const bad = await w.bake(-1, 30).then(() => 'baked', (e) => e.message);
+    return {
+      bytes: [...new Uint8Array(await blob.arrayBuffer())], ms: until - since, frames: seen.frames,
+      tasks: seen.tasks.filter(([at]) => at >= since && at < until).map(([, d]) => d),
+      ran: w.stats.time > t0, detonated: w.stats.detonated, bad, worker: customElements.get('blast-view').workerMemoryBytes,
+    };
+  }, { backend, seconds, fps });
+}
+
+/** Whether two byte arrays are equal. */
+const same = (a, b) => a.length === b.length && a.every((x, i) => x === b[i]);
+
+for (const backend of ['webgl', 'webgpu']) {
+  test(`${backend}: a bake is made in the loading worker while the view keeps drawing, byte for byte the CLI's`, async () => {
+    const { p, problems } = await page();
+    const r = await widgetBake(p, backend, 3, 30);
+    const cli = await cliBake(24, 5, 3, 30);
+    console.log(`${backend}: bake of 3 s at 30 fps in ${Math.round(r.ms)} ms, ${r.frames} frames meanwhile, long tasks ${JSON.stringify(r.tasks)}, ${r.bytes.length} bytes`);
+    assert.equal(r.bytes.length, cli.length, 'the bake\'s size');
+    assert.ok(same(r.bytes, cli), 'the bake differs from the CLI\'s');
+    // Baked in the page's thread it was one task as long as the bake; each task stays short.
+    assert.deepEqual(r.tasks.filter((d) => d > 250), [], `main-thread tasks while baking: ${r.tasks}`);
+    assert.ok(r.ran && r.detonated, 'the view\'s blast stopped or was reset by the bake');
+    assert.match(r.bad, /seconds|duration|-1/i);
+    assert.ok(r.worker > 0, 'no worker ran');
+    assert.deepEqual(problems, []);
+  });
+}
+
+test('where no worker can run, a bake is made on the page\'s thread by the core build', async () => {
+  await ctx.route('**/cut-worker.js', (route) => route.fulfill({ status: 404, body: 'not here' }));
+  try {
+    const { p } = await page();
+    const r = await widgetBake(p, 'webgl', 3, 30);
+    const cli = await cliBake(24, 5, 3, 30);
+    console.log(`on the page's thread: bake in ${Math.round(r.ms)} ms, long tasks ${JSON.stringify(r.tasks)}`);
+    assert.ok(same(r.bytes, cli), 'the bake differs from the CLI\'s');
     assert.equal(r.worker, 0, 'a worker ran');
   } finally {
     await ctx.unroute('**/cut-worker.js');
