@@ -20,7 +20,7 @@ export PATH := $(HOME)/.cargo/bin:$(PATH)
 
 NPM_DIR := $(TARGET_DIR)/npm/blastfield
 
-.PHONY: all deps rust-deps tools node-deps system-deps test test-native test-nogpu test-wasm test-e2e lint wasm-check web web-bench npm demo bench soak fuzz docs clean
+.PHONY: all deps rust-deps tools node-deps system-deps test test-native test-nogpu test-wasm test-e2e lint wasm-check web web-bench npm demo bench bench-gpu soak fuzz docs clean
 
 all: test
 
@@ -164,6 +164,12 @@ test-e2e: node-deps system-deps
 bench: deps web web-bench
 	$(CARGO) bench --benches
 	node tests/e2e/bench.mjs
+	python3 scripts/bench_summary.py
+
+# Only the GPU's figures (compute shaders), on whatever adapter this machine has: a machine
+# with a real GPU takes them in one command. Merged into target/bench-summary.json.
+bench-gpu: rust-deps system-deps
+	$(CARGO) bench --bench gpu
 	python3 scripts/bench_summary.py
 
 # The parameter property of `make test` at full size: every accepted set must stay finite.

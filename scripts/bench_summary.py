@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Collects criterion results into one JSON object (milliseconds), printed and written to
 target/bench-summary.json. Keys are the benchmark ids with '/' replaced by '_'. Browser
-figures, when present in target/bench-browser.json, and the baked file's size, when present in
-target/bake-size.json (written by the `model` bench), are merged in."""
+figures, when present in target/bench-browser.json, the baked file's size, when present in
+target/bake-size.json (written by the `model` bench), and the GPU's figures with their adapter,
+when present in target/bench-gpu.json (the `gpu` bench, `make bench-gpu`), are merged in."""
 import json
 import os
 import pathlib
@@ -20,7 +21,7 @@ for bench in sorted(root.glob("**/new/benchmark.json")):
 if "douglas_step_ms_65" in summary and "explicit_sweep_ms_65" in summary:
     summary["douglas_over_explicit_65"] = round(summary["douglas_step_ms_65"] / summary["explicit_sweep_ms_65"], 3)
 
-for extra in ("bench-browser.json", "bake-size.json"):
+for extra in ("bench-browser.json", "bake-size.json", "bench-gpu.json"):
     path = target / extra
     if path.exists():
         summary.update(json.loads(path.read_text()))

@@ -15,10 +15,14 @@
 //! - [`view`]: the camera and display options a renderer draws with.
 //! - [`session`]: one blast view's state and every user action on it, without GPU or web.
 //! - `render` (feature `gpu`): the wgpu renderer, offscreen pictures.
+//! - `compute` (feature `gpu`): the simulation's steps in compute shaders, checked against
+//!   [`sim`].
 //! - `web` (feature `web`, wasm32 only): the browser handle, a thin layer over a session.
 
 pub mod bake;
 pub mod camera;
+#[cfg(feature = "gpu")]
+pub mod compute;
 pub mod fracture;
 pub mod model;
 #[cfg(feature = "gpu")]

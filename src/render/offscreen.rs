@@ -104,6 +104,40 @@ impl Offscreen {
     }
 }
 
+/// Copies `source` (a buffer with `COPY_SRC`) into a mapped buffer and returns its bytes.
+///
+/// # Errors
+/// When mapping the read-back buffer fails (device lost).
+pub async fn read_buffer(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    source: &wgpu::Buffer,
+) -> Result<Vec<u8>, String> {
+    let size = source.size();
+    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("blastfield buffer read-back"),
+        size,
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    let mut encoder = device.create_command_encoder(&Default::default());
+    encoder.copy_buffer_to_buffer(source, 0, &buffer, 0, size);
+    queue.submit(Some(encoder.finish()));
+    let done = OneShot::default();
+    let signal = done.clone();
+    buffer.map_async(wgpu::MapMode::Read, .., move |r| {
+        signal.set(r.map_err(|e| e.to_string()))
+    });
+    wait(device, &done).await?;
+    let bytes = buffer
+        .slice(..)
+        .get_mapped_range()
+        .map_err(|e| e.to_string())?
+        .to_vec();
+    buffer.unmap();
+    Ok(bytes)
+}
+
 /// The result slot and the waker of a [`OneShot`].
 type Slot = (Option<Result<(), String>>, Option<Waker>);
 

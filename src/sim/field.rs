@@ -152,6 +152,21 @@ impl Field {
         self.r
     }
 
+    /// The source term per step, τ c (m/s).
+    pub fn source_per_step(&self) -> f32 {
+        self.tau * self.c
+    }
+
+    /// Whether speeds are clamped at 0 after each step.
+    pub fn clamps(&self) -> bool {
+        self.clamp
+    }
+
+    /// The Thomas factors of the line solves, shared by every line.
+    pub fn factors(&self) -> &ThomasFactors {
+        &self.factors
+    }
+
     /// Steps taken since the initial condition.
     pub fn steps(&self) -> u64 {
         self.steps
