@@ -49,8 +49,12 @@ try {
     res.wasm_douglas_step_ms_65 = m.bench_douglas(65, 20);
     res.wasm_explicit_sweep_ms_65 = m.bench_explicit_sweep(65, 50);
     res.wasm_paper_scene_step_ms = m.bench_paper_scene(200);
-    res.wasm_fracture_teapot_86_ms = m.bench_fracture_teapot(86);
-    res.wasm_fracture_teapot_1000_ms = m.bench_fracture_teapot(1000);
+    // The first cut in the instance (its memory grown, V8's optimising tier not yet in), then
+    // the median of five more (as the native criterion figure, warm).
+    const median = (f, k) => { const xs = Array.from({ length: k }, f).sort((a, b) => a - b); return xs[k >> 1]; };
+    res.wasm_fracture_teapot_86_first_ms = m.bench_fracture_teapot(86);
+    res.wasm_fracture_teapot_86_ms = median(() => m.bench_fracture_teapot(86), 5);
+    res.wasm_fracture_teapot_1000_ms = median(() => m.bench_fracture_teapot(1000), 3);
     let best = 0;
     for (const n of [1000, 2000, 5000, 10000, 20000, 50000, 100000, 200000]) {
       const ms = m.bench_fragments_step(n);
