@@ -1,11 +1,13 @@
 //! Browser tests (`wasm-pack test --headless --chrome`, run by `make test`): the core runs in
-//! wasm with the same bits as natively, and the renderer draws the teapot on WebGL2 and on
-//! WebGPU, read back from an offscreen texture.
+//! wasm with the same bits as natively, the renderer draws the teapot on WebGL2 and on
+//! WebGPU, read back from an offscreen texture, and the Douglas step in compute shaders equals
+//! the CPU's on WebGPU.
 #![cfg(target_arch = "wasm32")]
 
 #[path = "support/golden.rs"]
 mod golden;
 
+use blastfield::compute::GpuField;
 use blastfield::fracture::FractureParams;
 use blastfield::model::teapot_default;
 use blastfield::render::{Offscreen, OrbitCamera, Renderer, View, OFFSCREEN_FORMAT};
@@ -133,4 +135,56 @@ async fn teapot_renders_on_webgpu() {
     let (backend, coverage) = render_teapot(wgpu::Backends::BROWSER_WEBGPU).await;
     assert_eq!(backend, "BrowserWebGpu");
     assert!((0.08..0.6).contains(&coverage), "coverage {coverage}");
+}
+
+/// The Douglas step in compute shaders (`blastfield::compute::GpuField`) on Chromium's WebGPU
+/// (SwiftShader here) against the CPU field in wasm: after 100 steps at 65³ the speed and
+/// `(v, ∇v)` agree within 1e-4 of their peaks, as natively on lavapipe (`tests/compute.rs`).
+#[wasm_bindgen_test]
+async fn douglas_in_compute_shaders_equals_the_cpu_on_webgpu() {
+    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
+        backends: wgpu::Backends::BROWSER_WEBGPU,
+        ..wgpu::InstanceDescriptor::new_without_display_handle()
+    });
+    let adapter = instance
+        .request_adapter(&wgpu::RequestAdapterOptions::default())
+        .await
+        .expect("a WebGPU adapter");
+    let (device, queue) = adapter
+        .request_device(&wgpu::DeviceDescriptor::default())
+        .await
+        .expect("device");
+    let grid = Grid::centred(Vec3::new(0.3, -1.0, 2.0), 0.6, 65);
+    let mut cpu = Field::new(grid, 0.1, -10.0, 0.002);
+    cpu.set_sphere(60.0, 0.2);
+    let mut gpu = GpuField::new(&device, &cpu);
+    let perf = web_sys::window().unwrap().performance().unwrap();
+    let t0 = perf.now();
+    gpu.step(&device, &queue, 100);
+    let speed = gpu.read_speed(&device, &queue).await.expect("read back");
+    let ms = (perf.now() - t0) / 100.0;
+    let sampled = gpu.read_sampled(&device, &queue).await.expect("read back");
+    for _ in 0..100 {
+        cpu.step();
+    }
+    let worst = |a: &[f32], b: &[f32]| {
+        a.iter().zip(b).fold((0.0f32, 0.0f32), |(e, m), (x, y)| {
+            (e.max((x - y).abs()), m.max(y.abs()))
+        })
+    };
+    let (e, peak) = worst(&speed, cpu.speed());
+    let flat = |s: &[glam::Vec4]| s.iter().flat_map(|q| [q.y, q.z, q.w]).collect::<Vec<_>>();
+    let (eg, gpeak) = worst(&flat(&sampled), &flat(cpu.sampled()));
+    web_sys::console::log_1(
+        &format!(
+            "WebGPU adapter {:?}: 65³, 100 steps, {ms:.2} ms a step (read-back included): speed error {:.2e} of {peak:.3}, gradient {:.2e} of {gpeak:.3}",
+            adapter.get_info().name,
+            e / peak,
+            eg / gpeak
+        )
+        .into(),
+    );
+    assert!(peak > 1.0, "the CPU field vanished: peak {peak}");
+    assert!(e <= 1e-4 * peak, "speed error {e} of {peak}");
+    assert!(eg <= 1e-4 * gpeak, "gradient error {eg} of {gpeak}");
 }
