@@ -133,15 +133,15 @@ impl Pass<'_> {
     fn overlays(&self, pass: &mut wgpu::RenderPass<'_>, view: &View) {
         let arrows = self.geometry.as_ref().map_or(0, |g| g.arrows);
         if view.show_arrows && arrows > 0 {
-            pass.set_pipeline(&self.pipelines.arrows);
+            pass.set_pipeline(self.pipelines.arrows());
             pass.draw(0..2, 0..arrows);
         }
         if view.show_slice && self.slice_nodes > 0 {
-            pass.set_pipeline(&self.pipelines.slice);
+            pass.set_pipeline(self.pipelines.slice());
             pass.draw(0..6, 0..1);
         }
         if view.show_front && self.front_radius > 0.0 {
-            pass.set_pipeline(&self.pipelines.front);
+            pass.set_pipeline(self.pipelines.front());
             // 16 × 32 quads of a UV sphere.
             pass.draw(0..16 * 32 * 6, 0..1);
         }

@@ -1,5 +1,12 @@
 //! The render pipelines: one shader module (`shaders/mesh.wgsl`), one bind-group layout, and
 //! a pipeline per thing drawn (fragments, ground, wave front, field slice, velocity lines).
+//!
+//! The overlays' pipelines (wave front, field slice, velocity lines) are built the first time
+//! one is drawn: a view shows none of them by default, and on WebGL2 each pipeline is a GLSL
+//! program translated, compiled and linked while the GPU context is made (all five took
+//! 110–190 ms of a 190–290 ms context in headless Chromium, 2026-12-20).
+
+use std::sync::OnceLock;
 
 use super::{VertexRaw, DEPTH_FORMAT, MESH_WGSL};
 
@@ -8,9 +15,10 @@ pub(super) struct Pipelines {
     pub layout: wgpu::BindGroupLayout,
     pub mesh: wgpu::RenderPipeline,
     pub ground: wgpu::RenderPipeline,
-    pub front: wgpu::RenderPipeline,
-    pub slice: wgpu::RenderPipeline,
-    pub arrows: wgpu::RenderPipeline,
+    front: OnceLock<wgpu::RenderPipeline>,
+    slice: OnceLock<wgpu::RenderPipeline>,
+    arrows: OnceLock<wgpu::RenderPipeline>,
+    common: Common,
 }
 
 /// One pipeline's shader entry points and fixed-function state.
@@ -25,8 +33,8 @@ struct Stage<'a> {
 }
 
 /// What every pipeline shares.
-struct Common<'a> {
-    device: &'a wgpu::Device,
+struct Common {
+    device: wgpu::Device,
     shader: wgpu::ShaderModule,
     layout: wgpu::PipelineLayout,
     format: wgpu::TextureFormat,
@@ -38,7 +46,7 @@ impl Pipelines {
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat, samples: u32) -> Self {
         let layout = bind_group_layout(device);
         let common = Common {
-            device,
+            device: device.clone(),
             shader: device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some("blastfield mesh.wgsl"),
                 source: wgpu::ShaderSource::Wgsl(MESH_WGSL.into()),
@@ -57,43 +65,68 @@ impl Pipelines {
             step_mode: wgpu::VertexStepMode::Vertex,
             attributes: &vertex_attributes,
         };
-        let triangles = wgpu::PrimitiveTopology::TriangleList;
-        let stage = |label, vs, fs, translucent| Stage {
-            label,
-            topology: triangles,
-            vs,
-            fs,
-            buffers: &[],
-            translucent,
-        };
         Self {
             mesh: common.build(&Stage {
                 buffers: &[Some(vertex_layout)],
                 ..stage("blastfield fragments", "vs_main", "fs_main", false)
             }),
             ground: common.build(&stage("blastfield ground", "vs_ground", "fs_ground", false)),
-            front: common.build(&stage(
+            front: OnceLock::new(),
+            slice: OnceLock::new(),
+            arrows: OnceLock::new(),
+            common,
+            layout,
+        }
+    }
+
+    /// The translucent wave front (built on first use).
+    pub fn front(&self) -> &wgpu::RenderPipeline {
+        self.front.get_or_init(|| {
+            self.common.build(&stage(
                 "blastfield wave front",
                 "vs_front",
                 "fs_front",
                 true,
-            )),
-            slice: common.build(&stage(
+            ))
+        })
+    }
+
+    /// The translucent field slice (built on first use).
+    pub fn slice(&self) -> &wgpu::RenderPipeline {
+        self.slice.get_or_init(|| {
+            self.common.build(&stage(
                 "blastfield field slice",
                 "vs_slice",
                 "fs_slice",
                 true,
-            )),
-            arrows: common.build(&Stage {
+            ))
+        })
+    }
+
+    /// The velocity lines (built on first use).
+    pub fn arrows(&self) -> &wgpu::RenderPipeline {
+        self.arrows.get_or_init(|| {
+            self.common.build(&Stage {
                 topology: wgpu::PrimitiveTopology::LineList,
                 ..stage("blastfield velocity arrows", "vs_arrow", "fs_arrow", false)
-            }),
-            layout,
-        }
+            })
+        })
     }
 }
 
-impl Common<'_> {
+/// A triangle-list stage without vertex buffers.
+fn stage<'a>(label: &'a str, vs: &'a str, fs: &'a str, translucent: bool) -> Stage<'a> {
+    Stage {
+        label,
+        topology: wgpu::PrimitiveTopology::TriangleList,
+        vs,
+        fs,
+        buffers: &[],
+        translucent,
+    }
+}
+
+impl Common {
     fn build(&self, stage: &Stage<'_>) -> wgpu::RenderPipeline {
         let blend = stage
             .translucent
