@@ -20,8 +20,10 @@ const message = (e) => (e && e.message) ? e.message : String(e);
 /** The core build, instantiated: {core: the module, exports: the instance's (`memory` among
  *  them)}. `instance` > 0 asks for a module of its own (after a panic poisoned the last). */
 export async function loadCore(instance = 0) {
-  const url = new URL('./pkg-core/blastfield.js', import.meta.url).href;
-  const core = await import(instance > 0 ? `${url}?instance=${instance}` : url);
+  // A literal specifier for the first, so that bundlers follow it.
+  const core = instance > 0
+    ? await import(`${new URL('./pkg-core/blastfield.js', import.meta.url).href}?instance=${instance}`)
+    : await import('./pkg-core/blastfield.js');
   const exports = await core.default();
   return { core, exports };
 }
@@ -36,16 +38,17 @@ async function dracoModule() {
 }
 
 /** Runs job `data` on `{core, exports}` (from loadCore), replying through `post(reply,
- *  transfer)`. `here`: on the page's thread (the reply tells no worker's memory then). */
-export async function runJob({ core, exports }, data, post, { here = false } = {}) {
+ *  transfer)`. `here`: on the page's thread (the reply tells no worker's memory then);
+ *  `live()`: whether the job is still wanted after a wait (the Draco decoder's loading). */
+export async function runJob({ core, exports }, data, post, { here = false, live = () => true } = {}) {
   const { id, slot, kind, request, model = null, draco = null } = data;
   let { file = null } = data;
-  if (kind === 'recut' && !model && !core.worker_has_model(slot)) {
-    post({ id, needModel: true });
-    return;
-  }
   const done = (result, transfer) => post({ id, result, ...(here ? {} : { memory: exports.memory.buffer.byteLength }) }, transfer);
   try {
+    if (kind === 'recut' && !model && !core.worker_has_model(slot)) {
+      post({ id, needModel: true });
+      return;
+    }
     if (kind === 'uris') {
       done(core.gltf_external_uris(file.bytes), []);
       return;
@@ -56,6 +59,7 @@ export async function runJob({ core, exports }, data, post, { here = false } = {
       return;
     }
     if (file && draco) file = await (await dracoModule()).decodeDraco(file, core, draco.decoder ?? undefined);
+    if (!live()) return;
     const progress = (f) => post({ id, progress: f });
     const result = core.worker_cut(slot, kind, request, model, file?.name ?? '', file?.bytes ?? new Uint8Array(0),
       file?.names ?? [], file?.extra ?? [], progress);

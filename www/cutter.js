@@ -20,22 +20,28 @@ let hereInstances = 0;
 const coreHere = () => (hereBuilt ??= import('./cut-job.js').then(async (job) => ({ job, ...(await job.loadCore(hereInstances)) })));
 
 /** A worker's stand-in on the page's thread: the jobs posted to it run one after another on
- *  the core build (its failure to load: `onfail(why)`). */
+ *  the core build (its failure to load: `onfail(why)`). `wanted(id)` says whether job `id` is
+ *  still to be done: a cancelled or superseded one is skipped, not run for nothing (here it
+ *  would hold the page), and one cancelled while its Draco decoder loads stops there. */
 class HereWorker {
-  constructor(onfail) {
+  constructor(onfail, wanted) {
     this.onmessage = null;
     this.onfail = onfail;
+    this.wanted = wanted;
     this.chain = Promise.resolve();
     this.ended = false;
   }
 
   postMessage(data) {
+    // Each link catches what it throws, so that one failure cannot stop the jobs after it.
+    const then = (f) => { this.chain = this.chain.then(f).catch(() => {}); };
     if (data.forget !== undefined) {
-      this.chain = this.chain.then(() => hereBuilt?.then((b) => b.core.worker_forget(data.forget)).catch(() => {}));
+      then(() => hereBuilt?.then((b) => b.core.worker_forget(data.forget)));
       return;
     }
-    this.chain = this.chain.then(async () => {
-      if (this.ended) return;
+    const live = () => !this.ended && this.wanted(data.id);
+    then(async () => {
+      if (!live()) return;
       let built;
       try {
         built = await coreHere();
@@ -45,8 +51,8 @@ class HereWorker {
       }
       // A turn first, so that the page paints what it said before the job holds it.
       await new Promise((r) => setTimeout(r, 0));
-      if (this.ended) return;
-      await built.job.runJob(built, data, (reply) => { if (!this.ended) this.onmessage?.({ data: reply }); }, { here: true });
+      if (!live()) return;
+      await built.job.runJob(built, data, (reply) => { if (live()) this.onmessage?.({ data: reply }); }, { here: true, live });
     });
   }
 
@@ -120,7 +126,7 @@ class Cutter {
 
   _spawn() {
     if (this.unusable) {
-      const here = new HereWorker((why) => { if (this.worker === here) this._failed(why); });
+      const here = new HereWorker((why) => { if (this.worker === here) this._failed(why); }, (id) => this.jobs.has(id));
       here.onmessage = (e) => this._heard(here, e.data);
       this.worker = here;
       return here;
@@ -175,7 +181,16 @@ class Cutter {
     const job = this.jobs.get(data.id);
     if (!job) return; // cancelled meanwhile
     if (data.progress !== undefined) { try { job.onProgress(data.progress); } catch { /* the page's handler */ } return; }
-    if (data.needModel) { job.sentModel = true; this._send(job); return; }
+    if (data.needModel) {
+      job.sentModel = true;
+      try {
+        this._send(job);
+      } catch (e) { // packing the model failed (out of memory, say)
+        this.jobs.delete(data.id);
+        job.reject(e);
+      }
+      return;
+    }
     this.jobs.delete(data.id);
     if (data.result) { this.memoryBytes = data.memory ?? 0; job.resolve(data.result); return; }
     if (data.start) { this.jobs.set(job.id, job); this._unusable(data.error); return; }
