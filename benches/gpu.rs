@@ -48,7 +48,7 @@ fn main() {
         let grid = Grid::centred(Vec3::ZERO, 0.6, n);
         let mut field = Field::new(grid, 0.5, -10.0, 0.004);
         field.set_sphere(60.0, 0.2);
-        let mut gpu = GpuField::new(&device, &field);
+        let mut gpu = GpuField::new(&device, &field).expect("a GPU field");
         let wait = || {
             device
                 .poll(wgpu::PollType::wait_indefinitely())

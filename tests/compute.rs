@@ -44,7 +44,7 @@ fn worst(a: impl Iterator<Item = f32>, b: impl Iterator<Item = f32>) -> (f32, f3
 /// gradient's largest error, each relative to its peak on the CPU.
 fn compare(field: &Field, steps: u32) -> (f32, f32) {
     let (device, queue, adapter) = device();
-    let mut gpu = GpuField::new(&device, field);
+    let mut gpu = GpuField::new(&device, field).expect("a GPU field");
     gpu.step(&device, &queue, steps);
     let mut cpu = field.clone();
     for _ in 0..steps {
@@ -88,7 +88,7 @@ fn the_gpu_douglas_step_is_the_cpu_one_on_the_paper_sphere_at_65_cubed() {
 #[test]
 fn the_gpu_douglas_step_follows_the_cpu_on_hostile_fields() {
     let mut rng = Rng(0x5eed_0fd0_4a4a_9e37);
-    for (n, clamp) in [(5, false), (21, true), (33, false), (49, true)] {
+    for (n, clamp) in [(3, true), (5, false), (21, true), (33, false), (49, true)] {
         let grid = Grid::centred(Vec3::ZERO, 1.0 + n as f32 * 0.1, n);
         // A large mesh ratio (r ≫ 1: stable for the implicit scheme) and a source term.
         let a = 0.2 + (rng.below(1000) as f32) * 0.01;
@@ -130,7 +130,7 @@ fn a_gpu_field_keeps_stepping_where_it_left_off() {
         f.step();
     }
     // Made from a field already under way: it continues from that state.
-    let mut gpu = GpuField::new(&device, &f);
+    let mut gpu = GpuField::new(&device, &f).expect("a GPU field");
     assert_eq!(gpu.steps(), 7);
     gpu.step(&device, &queue, 3);
     gpu.step(&device, &queue, 2);
@@ -141,4 +141,13 @@ fn a_gpu_field_keeps_stepping_where_it_left_off() {
     let (e, peak) = worst(speed.iter().copied(), f.speed().iter().copied());
     assert!(e <= 1e-4 * peak, "error {e} of {peak}");
     assert_eq!(gpu.steps(), 12);
+}
+
+#[test]
+fn a_grid_too_large_for_the_device_is_refused_not_a_panic() {
+    let (device, _, _) = device();
+    // (v, ∇v) at 205³ is 137.8 MB in one binding: over the 128 MiB the test device asks for.
+    let f = Field::new(Grid::centred(Vec3::ZERO, 1.0, 205), 0.1, 0.0, 0.01);
+    let e = GpuField::new(&device, &f).err().expect("refused");
+    assert!(e.contains("205³"), "{e}");
 }

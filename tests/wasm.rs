@@ -157,7 +157,7 @@ async fn douglas_in_compute_shaders_equals_the_cpu_on_webgpu() {
     let grid = Grid::centred(Vec3::new(0.3, -1.0, 2.0), 0.6, 65);
     let mut cpu = Field::new(grid, 0.1, -10.0, 0.002);
     cpu.set_sphere(60.0, 0.2);
-    let mut gpu = GpuField::new(&device, &cpu);
+    let mut gpu = GpuField::new(&device, &cpu).expect("a GPU field");
     let perf = web_sys::window().unwrap().performance().unwrap();
     let t0 = perf.now();
     gpu.step(&device, &queue, 100);

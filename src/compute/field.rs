@@ -108,7 +108,22 @@ pub struct GpuField {
 impl GpuField {
     /// Uploads `field`'s speed and Thomas factors; the GPU field then steps as `field` would
     /// (the same r, τ c, clamping and faces).
-    pub fn new(device: &wgpu::Device, field: &Field) -> Self {
+    ///
+    /// # Errors
+    /// The grid is too large for the device: `(v, ∇v)` takes 16 bytes a node in one storage
+    /// binding (129³: 34 MB; the 128 MiB WebGPU guarantees hold grids up to 203³).
+    pub fn new(device: &wgpu::Device, field: &Field) -> Result<Self, String> {
+        let limits = device.limits();
+        let need = field.sampled().len() as u64 * 16;
+        let most = limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size);
+        if need > most {
+            return Err(format!(
+                "a {n}³ grid needs {need} bytes in one storage buffer; this device allows {most}",
+                n = field.grid().n
+            ));
+        }
         let params = ParamsRaw::of(field);
         let n = params.n;
         let storage = |label: &str, contents: &[u8], copy: bool| {
@@ -171,14 +186,14 @@ impl GpuField {
                 })
                 .collect::<Vec<_>>(),
         });
-        Self {
+        Ok(Self {
             n,
             steps: field.steps(),
             speed,
             sampled,
             bind_group,
             passes,
-        }
+        })
     }
 
     /// Nodes per axis.

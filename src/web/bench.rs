@@ -94,3 +94,51 @@ pub fn bench_fragments_step(count: u32) -> f64 {
     }
     (now_ms() - t0) / f64::from(iters)
 }
+
+/// Mean ms of one Douglas step with its gradient in compute shaders
+/// ([`crate::compute::GpuField`]) on an `n`³ grid, on the browser's WebGPU: `steps` steps
+/// recorded in one submission, waited for by reading the speed back (included). Resolves to
+/// `[ms, adapter]`; rejects where WebGPU yields no adapter or device.
+#[wasm_bindgen]
+pub async fn bench_gpu_douglas(n: u32, steps: u32) -> Result<js_sys::Array, JsValue> {
+    let fail = |what: &str, e: &dyn std::fmt::Display| JsValue::from_str(&format!("{what}: {e}"));
+    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
+        backends: wgpu::Backends::BROWSER_WEBGPU,
+        ..wgpu::InstanceDescriptor::new_without_display_handle()
+    });
+    let adapter = instance
+        .request_adapter(&wgpu::RequestAdapterOptions::default())
+        .await
+        .map_err(|e| fail("no WebGPU adapter", &e))?;
+    let (device, queue) = adapter
+        .request_device(&wgpu::DeviceDescriptor::default())
+        .await
+        .map_err(|e| fail("no WebGPU device", &e))?;
+    let n = (n as usize | 1).clamp(5, 257);
+    let mut f = Field::new(Grid::centred(Vec3::ZERO, 0.6, n), 0.2, -15.0, 0.01);
+    f.set_sphere(80.0, 0.2);
+    let mut gpu =
+        crate::compute::GpuField::new(&device, &f).map_err(|e| fail("no GPU field", &e))?;
+    gpu.step(&device, &queue, 5);
+    gpu.read_speed(&device, &queue)
+        .await
+        .map_err(|e| fail("read-back", &e))?;
+    let steps = steps.max(1);
+    let t0 = now_ms();
+    gpu.step(&device, &queue, steps);
+    gpu.read_speed(&device, &queue)
+        .await
+        .map_err(|e| fail("read-back", &e))?;
+    let ms = (now_ms() - t0) / f64::from(steps);
+    let info = adapter.get_info();
+    let name = format!("{} {}", info.name, info.driver).trim().to_owned();
+    let name = if name.is_empty() {
+        "WebGPU (the browser hides the adapter's name)".to_owned()
+    } else {
+        name
+    };
+    Ok(js_sys::Array::of2(
+        &JsValue::from_f64(ms),
+        &JsValue::from_str(&name),
+    ))
+}

@@ -62,6 +62,13 @@ try {
       if (ms <= 4) best = n; else break;
     }
     res.wasm_max_fragments_within_4ms = best;
+    // The Douglas step in compute shaders on Chromium's WebGPU (SwiftShader here: recorded, not
+    // judged), the read-back that waits for it included.
+    for (const [n, steps] of [[65, 20], [129, 5]]) {
+      const [ms, adapter] = await m.bench_gpu_douglas(n, steps);
+      res[`wasm_gpu_douglas_step_ms_${n}`] = ms;
+      res.wasm_gpu_adapter = adapter;
+    }
     return res;
   });
   Object.assign(out, r);
