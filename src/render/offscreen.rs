@@ -83,23 +83,12 @@ impl Offscreen {
             },
         );
         queue.submit(Some(encoder.finish()));
-        let done = OneShot::default();
-        let signal = done.clone();
-        buffer.map_async(wgpu::MapMode::Read, .., move |r| {
-            signal.set(r.map_err(|e| e.to_string()))
-        });
-        wait(device, &done).await?;
-        let mapped = buffer
-            .slice(..)
-            .get_mapped_range()
-            .map_err(|e| e.to_string())?;
+        let mapped = map_read(device, &buffer).await?;
         let mut out = Vec::with_capacity((row * self.height) as usize);
         for y in 0..self.height {
             let start = (y * padded) as usize;
             out.extend_from_slice(&mapped[start..start + row as usize]);
         }
-        drop(mapped);
-        buffer.unmap();
         Ok(out)
     }
 }
@@ -123,6 +112,12 @@ pub async fn read_buffer(
     let mut encoder = device.create_command_encoder(&Default::default());
     encoder.copy_buffer_to_buffer(source, 0, &buffer, 0, size);
     queue.submit(Some(encoder.finish()));
+    map_read(device, &buffer).await
+}
+
+/// Maps `buffer` (`MAP_READ`, its copy already submitted) once the GPU is done with it, and
+/// returns its bytes, unmapping it.
+async fn map_read(device: &wgpu::Device, buffer: &wgpu::Buffer) -> Result<Vec<u8>, String> {
     let done = OneShot::default();
     let signal = done.clone();
     buffer.map_async(wgpu::MapMode::Read, .., move |r| {
