@@ -3,6 +3,8 @@
 //! 100 steps the speed and `(v, ∇v)` agree within 1e-4 of their peaks, on the paper's sphere
 //! at 65³ and on hostile fields (negative values without the clamp, a source term, odd sizes).
 
+#[path = "support/gpu.rs"]
+mod gpu;
 #[path = "support/rng.rs"]
 mod rng;
 
@@ -11,26 +13,10 @@ use blastfield::sim::{Field, Grid};
 use glam::{Vec3, Vec4};
 use rng::Rng;
 
-/// A compute-capable device (lavapipe when there is no GPU), and its adapter's name.
+/// A device with the least limits a WebGL2-class device offers (four storage buffers): the
+/// Douglas passes fit them.
 fn device() -> (wgpu::Device, wgpu::Queue, String) {
-    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
-        backends: wgpu::Backends::VULKAN | wgpu::Backends::METAL | wgpu::Backends::DX12,
-        ..wgpu::InstanceDescriptor::new_without_display_handle()
-    });
-    let adapter = pollster::block_on(
-        instance.request_adapter(&wgpu::RequestAdapterOptions::default()),
-    )
-    .expect(
-        "a wgpu adapter with compute (install mesa-vulkan-drivers for lavapipe; `make test` does)",
-    );
-    let info = adapter.get_info();
-    let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-        label: Some("blastfield compute test device"),
-        required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
-        ..Default::default()
-    }))
-    .expect("device");
-    (device, queue, format!("{} ({:?})", info.name, info.backend))
+    gpu::device(wgpu::Limits::downlevel_defaults())
 }
 
 /// Largest |a − b| over the pairs, and largest |b|.

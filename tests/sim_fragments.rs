@@ -473,3 +473,52 @@ fn the_launch_does_not_depend_on_the_step() {
         assert!(rel < 0.05, "fragment {i}: {a} vs {b} ({rel})");
     }
 }
+
+#[test]
+fn a_checkpoint_restored_steps_on_bit_for_bit_as_the_run_it_was_taken_from() {
+    // Three plates, two blasts (one delayed past the checkpoint), the ground: the checkpoint
+    // falls while some pieces are still, some moving, the second front not yet off.
+    let shapes: Vec<_> = (0..24)
+        .map(|i| {
+            let dir = Quat::from_rotation_y(i as f32 * 0.9) * Vec3::X;
+            plate(dir * (0.05 + 0.02 * i as f32) + Vec3::Y * 0.2, dir, 0.015)
+        })
+        .collect();
+    let blasts = [
+        BlastSpec::at(Vec3::new(0.0, 0.2, 0.0)),
+        BlastSpec {
+            point: Vec3::new(0.3, 0.1, 0.0),
+            delay: 0.2,
+        },
+    ];
+    let fresh = Simulation::new(BlastParams::default(), &shapes, &blasts).unwrap();
+    let mut run = fresh.clone();
+    for _ in 0..7 {
+        run.step();
+    }
+    let f = run.fragments();
+    assert!(f.count(FragmentState::Still) > 0 && f.count(FragmentState::Moving) > 0);
+    let checkpoint = run.checkpoint();
+    let mut resumed = fresh.clone();
+    resumed.restore(&checkpoint).unwrap();
+    assert_eq!(resumed.state_hash(), run.state_hash());
+    assert_eq!(resumed.time().to_bits(), run.time().to_bits());
+    for _ in 0..80 {
+        run.step();
+        resumed.step();
+    }
+    assert_eq!(resumed.state_hash(), run.state_hash(), "the runs parted");
+
+    // A checkpoint of another simulation is refused, and changes nothing.
+    let before = resumed.state_hash();
+    let other = Simulation::new(BlastParams::default(), &shapes[..5], &blasts).unwrap();
+    let e = resumed.restore(&other.checkpoint()).unwrap_err();
+    assert!(e.contains("fragments"), "{e}");
+    let mut bad = run.checkpoint();
+    bad.speeds.pop();
+    assert!(resumed.restore(&bad).unwrap_err().contains("fields"));
+    let mut bad = run.checkpoint();
+    bad.position[3].x = f32::NAN;
+    assert!(resumed.restore(&bad).unwrap_err().contains("non-finite"));
+    assert_eq!(resumed.state_hash(), before);
+}

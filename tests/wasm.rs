@@ -1,18 +1,18 @@
 //! Browser tests (`wasm-pack test --headless --chrome`, run by `make test`): the core runs in
 //! wasm with the same bits as natively, the renderer draws the teapot on WebGL2 and on
-//! WebGPU, read back from an offscreen texture, and the Douglas step in compute shaders equals
-//! the CPU's on WebGPU.
+//! WebGPU, read back from an offscreen texture, and the Douglas step and the whole simulation
+//! step in compute shaders follow the CPU's on WebGPU.
 #![cfg(target_arch = "wasm32")]
 
 #[path = "support/golden.rs"]
 mod golden;
 
-use blastfield::compute::GpuField;
+use blastfield::compute::{GpuField, GpuSimulation};
 use blastfield::fracture::FractureParams;
 use blastfield::model::teapot_default;
 use blastfield::render::{Offscreen, OrbitCamera, Renderer, View, OFFSCREEN_FORMAT};
 use blastfield::scene::{Scene, Settings};
-use blastfield::sim::{Field, Grid};
+use blastfield::sim::{Field, FragmentState, Grid};
 use glam::Vec3;
 use wasm_bindgen::JsCast;
 use wasm_bindgen_test::*;
@@ -137,11 +137,8 @@ async fn teapot_renders_on_webgpu() {
     assert!((0.08..0.6).contains(&coverage), "coverage {coverage}");
 }
 
-/// The Douglas step in compute shaders (`blastfield::compute::GpuField`) on Chromium's WebGPU
-/// (SwiftShader here) against the CPU field in wasm: after 100 steps at 65³ the speed and
-/// `(v, ∇v)` agree within 1e-4 of their peaks, as natively on lavapipe (`tests/compute.rs`).
-#[wasm_bindgen_test]
-async fn douglas_in_compute_shaders_equals_the_cpu_on_webgpu() {
+/// Chromium's WebGPU adapter (SwiftShader here), and a device with WebGPU's default limits.
+async fn webgpu() -> (wgpu::Adapter, wgpu::Device, wgpu::Queue) {
     let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
         backends: wgpu::Backends::BROWSER_WEBGPU,
         ..wgpu::InstanceDescriptor::new_without_display_handle()
@@ -154,6 +151,69 @@ async fn douglas_in_compute_shaders_equals_the_cpu_on_webgpu() {
         .request_device(&wgpu::DeviceDescriptor::default())
         .await
         .expect("device");
+    (adapter, device, queue)
+}
+
+/// A whole step in compute shaders (`blastfield::compute::GpuSimulation`: wake-up, Douglas,
+/// gradient, the fragments' motion) on Chromium's WebGPU against `Simulation::step` in wasm, on
+/// the default teapot after 100 steps: the same wake-up time and state for every fragment,
+/// positions within 1e-4 of the diagonal, orientations within 1e-3 rad (`tests/compute_sim.rs`
+/// natively).
+#[wasm_bindgen_test]
+async fn the_whole_step_in_compute_shaders_follows_the_cpu_on_webgpu() {
+    let (_, device, queue) = webgpu().await;
+    let scene = Scene::new(
+        &teapot_default(),
+        &FractureParams::default(),
+        &Settings::default(),
+        &[],
+    )
+    .expect("the default scene");
+    let mut gpu = GpuSimulation::new(&device, &scene.sim).expect("a GPU simulation");
+    gpu.step(&device, &queue, 100);
+    let got = gpu
+        .read_checkpoint(&device, &queue)
+        .await
+        .expect("read back");
+    let mut cpu = scene.sim.clone();
+    for _ in 0..100 {
+        cpu.step();
+    }
+    let f = cpu.fragments();
+    let diagonal = scene.scale.diagonal;
+    let (mut position, mut angle) = (0.0f32, 0.0f64);
+    for i in 0..f.len() {
+        assert_eq!(f.state[i], got.state[i], "fragment {i}'s state");
+        assert_eq!(
+            f.wake_time[i].to_bits(),
+            got.wake_time[i].to_bits(),
+            "fragment {i}'s wake-up"
+        );
+        position = position.max((got.position[i] - f.position[i]).length() / diagonal);
+        let r = f.rotation[i].conjugate().as_dquat() * got.rotation[i].as_dquat();
+        angle = angle.max(2.0 * glam::DVec3::new(r.x, r.y, r.z).length().atan2(r.w.abs()));
+    }
+    web_sys::console::log_1(
+        &format!(
+            "WebGPU: {} fragments, 100 whole steps: position {position:.2e} of the diagonal, orientation {angle:.2e} rad",
+            f.len()
+        )
+        .into(),
+    );
+    assert!(f.count(FragmentState::Resting) > 0, "nothing came to rest");
+    assert!(
+        position <= 1e-4,
+        "position error {position:e} of the diagonal"
+    );
+    assert!(angle <= 1e-3, "orientation error {angle:e} rad");
+}
+
+/// The Douglas step in compute shaders (`blastfield::compute::GpuField`) on Chromium's WebGPU
+/// (SwiftShader here) against the CPU field in wasm: after 100 steps at 65³ the speed and
+/// `(v, ∇v)` agree within 1e-4 of their peaks, as natively on lavapipe (`tests/compute.rs`).
+#[wasm_bindgen_test]
+async fn douglas_in_compute_shaders_equals_the_cpu_on_webgpu() {
+    let (adapter, device, queue) = webgpu().await;
     let grid = Grid::centred(Vec3::new(0.3, -1.0, 2.0), 0.6, 65);
     let mut cpu = Field::new(grid, 0.1, -10.0, 0.002);
     cpu.set_sphere(60.0, 0.2);

@@ -206,6 +206,11 @@ impl GpuField {
         self.steps
     }
 
+    /// The `(v, ∇v)` buffer, 16 bytes a node (bound by the fragment passes).
+    pub(super) fn sampled_buffer(&self) -> &wgpu::Buffer {
+        &self.sampled
+    }
+
     /// Records `count` Douglas steps, each with its gradient, into `encoder`.
     pub fn encode_steps(&mut self, encoder: &mut wgpu::CommandEncoder, count: u32) {
         let m = self.n - 2;

@@ -120,6 +120,26 @@ impl Field {
         self.update_gradient();
     }
 
+    /// Puts the field back to a state it had after `steps` steps: `speed` at every node
+    /// ([`Grid::index`] order, as [`Field::speed`] gives it). Refreshes the gradient.
+    ///
+    /// # Errors
+    /// `speed` has not one value per node.
+    pub fn restore(&mut self, speed: &[f32], steps: u64) -> Result<(), String> {
+        if speed.len() != self.v.len() {
+            return Err(format!(
+                "a field of {} nodes cannot take {} values",
+                self.v.len(),
+                speed.len()
+            ));
+        }
+        self.v.copy_from_slice(speed);
+        self.steps = steps;
+        self.spare.clear();
+        self.update_gradient();
+        Ok(())
+    }
+
     /// Sets the speed at every node, faces included, from a function of the node position
     /// (for tests and custom sources). Face values act as fixed Dirichlet data: the Douglas
     /// step never changes them (Δ = 0 on the faces). Refreshes the gradient.

@@ -91,9 +91,9 @@ struct BlastState {
 const MIN_MASS: f32 = 1e-12;
 /// Largest relative change of speed the drag may make within one fragment sub-step
 /// (k/m)·|v|·dt; steps where it would be larger are split (up to [`MAX_SUBSTEPS`]).
-const DRAG_STEP: f32 = 0.05;
+pub const DRAG_STEP: f32 = 0.05;
 /// Most sub-steps per step.
-const MAX_SUBSTEPS: u32 = 64;
+pub const MAX_SUBSTEPS: u32 = 64;
 /// Speeds (m/s) and spin rates (rad/s) are capped here: hostile parameters give absurd but
 /// finite motion, never an infinity or NaN.
 pub const MAX_SPEED: f32 = 1e6;
@@ -231,7 +231,7 @@ impl Simulation {
     /// 5. **move fragments** ([`Simulation::move_fragments`]).
     pub fn step(&mut self) {
         let start = self.time;
-        let end = ((self.steps + 1) as f64 * f64::from(self.params.tau)) as f32;
+        let end = step_end(self.steps, self.params.tau);
         let b = self.params.torque_b;
 
         for blast in &mut self.blasts {
@@ -250,14 +250,7 @@ impl Simulation {
                 if frags.state[i] != FragmentState::Still {
                     continue;
                 }
-                let t = tumble(
-                    frags.points_of(i),
-                    frags.rest_centre[i],
-                    frags.normal[i],
-                    blast.spec.point,
-                    b,
-                );
-                frags.omega[i] = clamp_length(t.omega());
+                frags.omega[i] = spin_at_wake(frags, i, blast.spec.point, b);
                 frags.state[i] = FragmentState::Moving;
                 frags.wake_time[i] = reached_at.clamp(start, end);
                 frags.push[i] = Vec3::NAN;
@@ -428,6 +421,27 @@ impl Simulation {
         self.blasts[i].spec
     }
 
+    /// The front of blast `i` (its radius law).
+    pub fn front(&self, i: usize) -> Front {
+        self.blasts[i].front
+    }
+
+    /// How blast `blast` wakes fragment `fragment` (see [`Wake`]): the same values
+    /// [`Simulation::step`] uses, for a solver that decides the wake-up elsewhere.
+    ///
+    /// # Panics
+    /// If either index is out of range.
+    pub fn wake(&self, fragment: usize, blast: usize) -> Wake {
+        let b = &self.blasts[blast];
+        let f = &self.fragments;
+        let distance = (f.rest_centre[fragment] - b.spec.point).length();
+        Wake {
+            distance,
+            time: b.spec.delay + b.front.time_to_reach(distance),
+            omega: spin_at_wake(f, fragment, b.spec.point, self.params.torque_b),
+        }
+    }
+
     /// Current front radius of blast `i` (m); the source radius before it goes off.
     pub fn front_radius(&self, i: usize) -> f32 {
         let b = &self.blasts[i];
@@ -470,6 +484,87 @@ impl Simulation {
             && (0..f.len()).all(|i| f.state[i] != FragmentState::Moving || f.position[i].y < floor)
     }
 
+    /// The state stepping has changed, to [`Simulation::restore`] later.
+    pub fn checkpoint(&self) -> Checkpoint {
+        let f = &self.fragments;
+        Checkpoint {
+            steps: self.steps,
+            position: f.position.clone(),
+            velocity: f.velocity.clone(),
+            rotation: f.rotation.clone(),
+            omega: f.omega.clone(),
+            state: f.state.clone(),
+            wake_time: f.wake_time.clone(),
+            push: f.push.clone(),
+            speeds: self
+                .blasts
+                .iter()
+                .map(|b| b.field.speed().to_vec())
+                .collect(),
+        }
+    }
+
+    /// Puts the simulation in the state of `c`, taken from this simulation or one built
+    /// alike (the same fragments, blasts and parameters) after `c.steps` steps: the time and
+    /// the fronts' wake-up cursors follow from the step count. The clock's carried remainder
+    /// is kept. Stepping on then runs as it would have from there.
+    ///
+    /// # Errors
+    /// `c` has other counts of fragments, blasts or grid nodes, or a non-finite position or
+    /// velocity; nothing changes then.
+    pub fn restore(&mut self, c: &Checkpoint) -> Result<(), String> {
+        let n = self.fragments.len();
+        let lengths = [
+            c.position.len(),
+            c.velocity.len(),
+            c.rotation.len(),
+            c.omega.len(),
+            c.state.len(),
+            c.wake_time.len(),
+            c.push.len(),
+        ];
+        if lengths.iter().any(|&l| l != n) {
+            return Err(format!(
+                "a checkpoint of {lengths:?} fragments for a simulation of {n}"
+            ));
+        }
+        if c.speeds.len() != self.blasts.len()
+            || c.speeds
+                .iter()
+                .zip(&self.blasts)
+                .any(|(s, b)| s.len() != b.field.speed().len())
+        {
+            return Err("the checkpoint's fields do not match this simulation's grids".into());
+        }
+        if !c.position.iter().chain(&c.velocity).all(|v| v.is_finite()) {
+            return Err("the checkpoint holds a non-finite position or velocity".into());
+        }
+        let f = &mut self.fragments;
+        f.position.clone_from(&c.position);
+        f.velocity.clone_from(&c.velocity);
+        f.rotation.clone_from(&c.rotation);
+        f.omega.clone_from(&c.omega);
+        f.state.clone_from(&c.state);
+        f.wake_time.clone_from(&c.wake_time);
+        f.push.clone_from(&c.push);
+        self.steps = c.steps;
+        self.time = match c.steps {
+            0 => 0.0,
+            s => step_end(s - 1, self.params.tau),
+        };
+        for (blast, speed) in self.blasts.iter_mut().zip(&c.speeds) {
+            blast.field.restore(speed, c.steps)?;
+            let local = self.time - blast.spec.delay;
+            blast.reached = if c.steps == 0 || local < 0.0 {
+                0
+            } else {
+                let radius = blast.front.radius(local);
+                blast.distance.partition_point(|&d| d <= radius)
+            };
+        }
+        Ok(())
+    }
+
     /// FNV-1a hash over the bits of every fragment's pose and velocity, its state, and every
     /// field value: equal hashes mean bit-identical state.
     pub fn state_hash(&self) -> u64 {
@@ -488,6 +583,56 @@ impl Simulation {
         h.floats(&[self.time]);
         h.0
     }
+}
+
+/// What stepping changes in a [`Simulation`], at a whole step: the fragments' motion state and
+/// every blast's speed field. [`Simulation::checkpoint`] takes one, [`Simulation::restore`]
+/// puts it back; a solver that steps elsewhere (the GPU) hands its state back as one.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Checkpoint {
+    /// Steps taken.
+    pub steps: u64,
+    /// Fragment centres (m).
+    pub position: Vec<Vec3>,
+    /// Fragment velocities (m/s).
+    pub velocity: Vec<Vec3>,
+    /// Orientations relative to the rest pose.
+    pub rotation: Vec<Quat>,
+    /// Angular velocities (rad/s).
+    pub omega: Vec<Vec3>,
+    /// Life-cycle states.
+    pub state: Vec<FragmentState>,
+    /// When each fragment woke (s), NaN while still.
+    pub wake_time: Vec<f32>,
+    /// The push at the end of the last step (m/s²), NaN before the first after waking.
+    pub push: Vec<Vec3>,
+    /// Every blast's speed at every node.
+    pub speeds: Vec<Vec<f32>>,
+}
+
+/// How a blast wakes a fragment ([`Simulation::wake`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Wake {
+    /// Distance from the blast point to the fragment's rest centre (m): the front reaches it
+    /// when its radius is at least this.
+    pub distance: f32,
+    /// Simulation time at which the front reaches it (s).
+    pub time: f32,
+    /// Its spin from then on (rad/s, world frame): the torque rule's ω, capped.
+    pub omega: Vec3,
+}
+
+/// The time at the end of step `steps` + 1 of `tau` (in f64, so that a long run does not
+/// drift).
+pub fn step_end(steps: u64, tau: f32) -> f32 {
+    ((steps + 1) as f64 * f64::from(tau)) as f32
+}
+
+/// The spin fragment `i` of `f` takes when the front of a blast at `point` reaches it (the
+/// torque rule with coefficient `b`), capped at [`MAX_SPEED`].
+fn spin_at_wake(f: &Fragments, i: usize, point: Vec3, b: f32) -> Vec3 {
+    let t = tumble(f.points_of(i), f.rest_centre[i], f.normal[i], point, b);
+    clamp_length(t.omega())
 }
 
 /// The number of steps of `tau` that first reaches time `t` (a time within 0.1 % of a step

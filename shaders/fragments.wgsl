@@ -1,0 +1,390 @@
+// The fragments' part of a simulation step on the GPU (src/compute/simulation.rs), the same
+// rules as src/sim/simulation.rs and src/sim/fragment.rs (docs/method.md §4), one invocation
+// per fragment:
+//
+//   wake:  before the fields step. A STILL fragment that a blast's front has reached by the
+//          end of the step (its distance to the point ≤ the front's radius, blasts in order)
+//          turns MOVING at the moment the front crossed it, with that blast's spin. The
+//          distances, crossing times and spins are the CPU's, computed once per (fragment,
+//          blast) when the simulation is uploaded: they depend on the rest pose only.
+//   move:  after the fields step. A MOVING fragment samples every blast's (v, ∇v) at the
+//          predicted end of the step (trilinear), turns it into the push, interpolates the
+//          push in time, integrates with exact drag (sub-steps where the drag is strong) and
+//          gravity, rotates by ω h, and resolves ground contact against its rotated vertices.
+//          Then every fragment's transform goes to `transforms`, in the layout of the
+//          renderer's transform texture (src/render/uploads.rs, `FragmentRaw`).
+//
+// NaN is never relied on (WGSL lets an implementation assume there is none): "no push yet" is
+// a flag, and "finite" is tested on the bits.
+
+const MAX_BLASTS: u32 = 8u;
+const STILL: u32 = 0u;
+const MOVING: u32 = 1u;
+const RESTING: u32 = 2u;
+
+struct Grid {
+  origin: vec3<f32>,
+  inv_h: f32,
+  n: u32,
+  offset: u32, // first node of this blast's grid in `fields`
+  _pad0: u32,
+  _pad1: u32,
+}
+
+struct Law {
+  gravity: vec3<f32>,
+  alpha: f32,
+  drag_k: f32,
+  push_sum: u32,      // 1: P = α g + s, 0: P = α g s
+  ground: u32,        // 1: a ground plane at y = ground_y
+  ground_y: f32,
+  restitution: f32,
+  friction: f32,
+  spin_damping: f32,
+  rest_speed: f32,
+  rest_accel: f32,    // half of |gravity|
+  inv_tau: f32,
+  count: u32,         // fragments
+  blasts: u32,
+  max_speed: f32,
+  drag_step: f32,     // largest (k/m)|v| dt of one sub-step
+  max_substeps: f32,
+  _pad: u32,
+  grids: array<Grid, MAX_BLASTS>,
+}
+
+// What changes from step to step (one block per step, at a dynamic offset).
+struct Step {
+  start: f32,
+  end: f32,
+  live: u32,          // bit b: blast b has gone off by `end`
+  _pad: u32,
+  radius: array<vec4<f32>, 2>, // front radius of blast b at `end`: radius[b / 4][b % 4]
+}
+
+struct Frag {
+  position: vec3<f32>,
+  wake_time: f32,
+  velocity: vec3<f32>,
+  state: u32,
+  rotation: vec4<f32>,
+  omega: vec3<f32>,
+  has_push: u32,      // 0: no push yet (the first step after waking takes the new one)
+  push: vec3<f32>,
+  _pad: f32,
+}
+
+struct Body {
+  rest_centre: vec3<f32>,
+  load: f32,          // outer area per unit mass (m²/kg)
+  bound: f32,         // largest distance from the rest centre to a vertex
+  first: u32,         // the fragment's vertices: points[first .. end]
+  end: u32,
+  _pad: u32,
+}
+
+struct Wake {
+  omega: vec3<f32>,
+  distance: f32,
+  time: f32,
+  _pad0: f32,
+  _pad1: f32,
+  _pad2: f32,
+}
+
+struct Transform {
+  translation: vec4<f32>,
+  rotation: vec4<f32>,
+  centre: vec4<f32>,  // w: 1 while moving
+  velocity: vec4<f32>,
+}
+
+@group(0) @binding(0) var<uniform> law: Law;
+@group(0) @binding(1) var<uniform> now: Step;
+@group(0) @binding(2) var<storage, read_write> frags: array<Frag>;
+@group(0) @binding(3) var<storage, read> bodies: array<Body>;
+@group(0) @binding(4) var<storage, read> wakes: array<Wake>; // fragment i, blast b: i·blasts + b
+@group(0) @binding(5) var<storage, read> points: array<vec4<f32>>;
+@group(0) @binding(6) var<storage, read> fields: array<vec4<f32>>;
+@group(0) @binding(7) var<storage, read_write> transforms: array<Transform>;
+
+fn finite(x: f32) -> bool {
+  return (bitcast<u32>(x) & 0x7f800000u) != 0x7f800000u;
+}
+
+fn finite3(v: vec3<f32>) -> bool {
+  return finite(v.x) && finite(v.y) && finite(v.z);
+}
+
+fn gone_off(b: u32) -> bool {
+  return (now.live & (1u << b)) != 0u;
+}
+
+@compute @workgroup_size(64, 1, 1)
+fn wake(@builtin(global_invocation_id) g: vec3<u32>) {
+  let i = g.x;
+  if (i >= law.count || frags[i].state != STILL) {
+    return;
+  }
+  for (var b = 0u; b < law.blasts; b++) {
+    let w = wakes[i * law.blasts + b];
+    if (gone_off(b) && w.distance <= now.radius[b / 4u][b % 4u]) {
+      frags[i].omega = w.omega;
+      frags[i].state = MOVING;
+      frags[i].wake_time = clamp(w.time, now.start, now.end);
+      frags[i].has_push = 0u;
+      return;
+    }
+  }
+}
+
+// a + (b − a) t, as the CPU's trilinear sample writes it (WGSL's mix is a (1 − t) + b t).
+fn lerp4(a: vec4<f32>, b: vec4<f32>, t: f32) -> vec4<f32> {
+  return a + (b - a) * t;
+}
+
+// (v, ∇v) of blast b at p: trilinear, zero outside its grid (src/sim/field.rs,
+// `sample_trilinear`).
+fn sample(b: u32, p: vec3<f32>) -> vec4<f32> {
+  let grid = law.grids[b];
+  let n = grid.n;
+  let gp = (p - grid.origin) * grid.inv_h;
+  let top = f32(n - 1u);
+  if (!(finite3(gp) && all(gp >= vec3(0.0)) && all(gp <= vec3(top)))) {
+    return vec4(0.0);
+  }
+  let i = min(u32(gp.x), n - 2u);
+  let j = min(u32(gp.y), n - 2u);
+  let k = min(u32(gp.z), n - 2u);
+  let f = gp - vec3<f32>(f32(i), f32(j), f32(k));
+  let base = grid.offset + i + n * (j + n * k);
+  let nn = n * n;
+  let c00 = lerp4(fields[base], fields[base + 1u], f.x);
+  let c10 = lerp4(fields[base + n], fields[base + n + 1u], f.x);
+  let c01 = lerp4(fields[base + nn], fields[base + nn + 1u], f.x);
+  let c11 = lerp4(fields[base + nn + n], fields[base + nn + n + 1u], f.x);
+  return lerp4(lerp4(c00, c10, f.y), lerp4(c01, c11, f.y), f.z);
+}
+
+fn sample_all(p: vec3<f32>) -> vec4<f32> {
+  var s = vec4(0.0);
+  for (var b = 0u; b < law.blasts; b++) {
+    if (gone_off(b)) {
+      s += sample(b, p);
+    }
+  }
+  return s;
+}
+
+// The push as an acceleration for a fragment with area per mass `load` (MotionLaw::push_accel).
+fn push_accel(load: f32, s: vec4<f32>) -> vec3<f32> {
+  let grad = s.yzw;
+  var a = vec3(0.0);
+  if (law.push_sum == 0u) {
+    a = grad * (-law.alpha * s.x * load);
+  } else {
+    let gl = length(grad);
+    if (gl > 0.0) {
+      a = -grad * ((law.alpha * gl + s.x) * load / gl);
+    }
+  }
+  return select(vec3(0.0), a, finite3(a));
+}
+
+// `v` with its length capped at the largest speed; non-finite becomes zero.
+fn clamp_length(v: vec3<f32>) -> vec3<f32> {
+  let l2 = dot(v, v);
+  if (!finite(l2)) {
+    return vec3(0.0);
+  }
+  if (l2 <= law.max_speed * law.max_speed) {
+    return v;
+  }
+  return v * (law.max_speed / sqrt(l2));
+}
+
+// Quadratic drag over t: v / (1 + β|v| t).
+fn drag(v: vec3<f32>, beta: f32, t: f32) -> vec3<f32> {
+  let s = 1.0 + beta * length(v) * t;
+  return select(vec3(0.0), v / s, finite(s));
+}
+
+struct Motion {
+  x: vec3<f32>,
+  v: vec3<f32>,
+}
+
+// h seconds of push rising linearly from pa to pb, gravity and drag β (simulation.rs, `translate`).
+fn translate(x0: vec3<f32>, v0: vec3<f32>, h: f32, pa: vec3<f32>, pb: vec3<f32>, beta: f32) -> Motion {
+  var x = x0;
+  var v = v0;
+  let gravity = law.gravity;
+  let drag_step = beta * length(v) * h;
+  if (drag_step <= law.drag_step) {
+    let coast = v / (1.0 + drag_step);
+    let mid = 1.0 / (1.0 + 0.5 * drag_step);
+    x += (v * mid) * h + (h * h) * (pa * (1.0 / 3.0) + pb * (1.0 / 6.0) + 0.5 * gravity);
+    v = clamp_length(coast + (h * mid) * (0.5 * (pa + pb) + gravity));
+    return Motion(x, v);
+  }
+  let count = select(1.0, clamp(ceil(drag_step / law.drag_step), 1.0, law.max_substeps), finite(drag_step));
+  let n = u32(count);
+  let dt = h / count;
+  let slope = (pb - pa) / count;
+  var a0 = pa;
+  for (var q = 0u; q < n; q++) {
+    let a1 = a0 + slope;
+    v = drag(v, beta, 0.5 * dt);
+    x += v * dt + (dt * dt) * (a0 * (1.0 / 3.0) + a1 * (1.0 / 6.0) + 0.5 * gravity);
+    v += dt * (0.5 * (a0 + a1) + gravity);
+    v = clamp_length(drag(v, beta, 0.5 * dt));
+    a0 = a1;
+  }
+  return Motion(x, v);
+}
+
+// Hamilton product a b.
+fn quat_mul(a: vec4<f32>, b: vec4<f32>) -> vec4<f32> {
+  return vec4(
+    a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+    a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
+    a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w,
+    a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
+  );
+}
+
+// q v q⁻¹ for a unit q.
+fn rotate(q: vec4<f32>, v: vec3<f32>) -> vec3<f32> {
+  let b = q.xyz;
+  return v * (q.w * q.w - dot(b, b)) + b * (dot(v, b) * 2.0) + cross(b, v) * (q.w * 2.0);
+}
+
+// (sin a, cos a) within a few ulp (Cephes' sinf/cosf: the argument reduced by π/4 in three
+// parts, then the polynomials on [−π/4, π/4]). WGSL's own sin and cos are only required to be
+// within 2⁻¹¹ absolutely, and the spin applies one rotation per step: their error would add up
+// to ~1e-3 rad in 100 steps (measured on llvmpipe), where this one stays near 1e-6.
+fn sin_cos(a: f32) -> vec2<f32> {
+  let x = abs(a);
+  var j = u32(x * 1.27323954473516);
+  var y = f32(j);
+  if ((j & 1u) == 1u) {
+    j += 1u;
+    y += 1.0;
+  }
+  j = j & 7u;
+  let r = ((x - y * 0.78515625) - y * 2.4187564849853515625e-4) - y * 3.77489497744594108e-8;
+  let z = r * r;
+  let ps = ((-1.9515295891e-4 * z + 8.3321608736e-3) * z - 1.6666654611e-1) * z * r + r;
+  let pc = ((2.443315711809948e-5 * z - 1.388731625493765e-3) * z + 4.166664568298827e-2) * z * z
+    - 0.5 * z + 1.0;
+  var sj = j;
+  var s_sign = select(1.0, -1.0, a < 0.0);
+  if (sj > 3u) {
+    s_sign = -s_sign;
+    sj -= 4u;
+  }
+  let s = select(ps, pc, sj == 1u || sj == 2u) * s_sign;
+  var cj = j;
+  var c_sign = 1.0;
+  if (cj > 3u) {
+    c_sign = -c_sign;
+    cj -= 4u;
+  }
+  if (cj > 1u) {
+    c_sign = -c_sign;
+  }
+  let c = select(pc, ps, cj == 1u || cj == 2u) * c_sign;
+  return vec2(s, c);
+}
+
+// exp(w h) q, normalised (Quat::from_scaled_axis(w h) * q).
+fn spin(q: vec4<f32>, w: vec3<f32>, h: f32) -> vec4<f32> {
+  let axis = w * h;
+  let angle = length(axis);
+  if (angle == 0.0) {
+    return q;
+  }
+  let sc = sin_cos(0.5 * angle);
+  let r = vec4((axis / angle) * sc.x, sc.y);
+  let out = quat_mul(r, q);
+  return out * (1.0 / length(out));
+}
+
+fn lowest_point(body: Body, x: vec3<f32>, q: vec4<f32>) -> f32 {
+  var lo = 3.4028235e38;
+  for (var p = body.first; p < body.end; p++) {
+    lo = min(lo, rotate(q, points[p].xyz - body.rest_centre).y);
+  }
+  return lo + x.y;
+}
+
+fn publish(i: u32, f: Frag, centre: vec3<f32>) {
+  let moving = select(0.0, 1.0, f.state == MOVING);
+  transforms[i] = Transform(
+    vec4(f.position - rotate(f.rotation, centre), 0.0),
+    f.rotation,
+    vec4(f.position, moving),
+    vec4(f.velocity, 0.0),
+  );
+}
+
+@compute @workgroup_size(64, 1, 1)
+fn move_fragments(@builtin(global_invocation_id) g: vec3<u32>) {
+  let i = g.x;
+  if (i >= law.count) {
+    return;
+  }
+  var f = frags[i];
+  let body = bodies[i];
+  if (f.state != MOVING) {
+    publish(i, f, body.rest_centre);
+    return;
+  }
+  let start = now.start;
+  let time = now.end;
+  let begin = max(f.wake_time, start);
+  let h = time - begin;
+  let guess = select(vec3(0.0), f.push, f.has_push != 0u);
+  let predicted = f.position + f.velocity * h + (0.5 * h * h) * (guess + law.gravity);
+  let p1 = push_accel(body.load, sample_all(predicted));
+  let p0 = select(p1, f.push, f.has_push != 0u);
+  // Vec3::lerp is a (1 − t) + b t, as mix.
+  let pa = mix(p0, p1, clamp((begin - start) * law.inv_tau, 0.0, 1.0));
+  let m = translate(f.position, f.velocity, h, pa, p1, law.drag_k * body.load);
+  var x = m.x;
+  var v = m.v;
+  f.push = p1;
+  f.has_push = 1u;
+  var w = f.omega;
+  var q = f.rotation;
+  if (any(w != vec3(0.0))) {
+    q = spin(q, w, h);
+  }
+  if (law.ground != 0u && x.y - body.bound < law.ground_y) {
+    let lowest = lowest_point(body, x, q);
+    if (lowest < law.ground_y) {
+      x.y += law.ground_y - lowest;
+      // Contact::resolve: bounce, Coulomb friction, spin decay, rest.
+      let vn = min(v.y, 0.0);
+      v.y -= (1.0 + law.restitution) * vn;
+      let vt = vec3(v.x, 0.0, v.z);
+      let vt_len = length(vt);
+      let dv = min(law.friction * (1.0 + law.restitution) * -vn, vt_len);
+      if (vt_len > 0.0) {
+        v -= vt * (dv / vt_len);
+      }
+      w *= exp(-law.spin_damping * h);
+      if (length(v) < law.rest_speed && length(p1) < law.rest_accel) {
+        v = vec3(0.0);
+        w = vec3(0.0);
+        f.state = RESTING;
+      }
+    }
+  }
+  f.position = x;
+  f.velocity = v;
+  f.rotation = q;
+  f.omega = w;
+  frags[i] = f;
+  publish(i, f, body.rest_centre);
+}

@@ -1,0 +1,341 @@
+//! A whole simulation step on the GPU (`blastfield::compute::GpuSimulation`: the wake-up, the
+//! Douglas step and gradient of every blast, the fragments' motion in `shaders/fragments.wgsl`)
+//! against the CPU reference (`Simulation::step`), on a real wgpu device (lavapipe natively).
+//! After 100 steps: the field within 1e-4 of its peak, every fragment woken at the same step,
+//! positions within 1e-4 of the model's diagonal, orientations within 1e-3 rad, the same
+//! life-cycle states, and the transforms the renderer reads equal to the GPU's own state.
+
+#[path = "support/gpu.rs"]
+mod gpu;
+#[path = "support/rng.rs"]
+mod rng;
+
+use blastfield::compute::GpuSimulation;
+use blastfield::fracture::FractureParams;
+use blastfield::model::teapot_default;
+use blastfield::render::FragmentRaw;
+use blastfield::scene::{Scene, Settings};
+use blastfield::sim::{
+    BlastParams, BlastSpec, FragmentShape, FragmentState, Kind, ModelScale, Simulation, FIELDS,
+};
+use glam::{Quat, Vec3};
+use rng::Rng;
+
+/// How far the GPU run ended from the CPU one.
+#[derive(Debug, Default)]
+struct Gap {
+    /// Largest position error over the model's diagonal.
+    position: f32,
+    /// Largest position error over the distance that fragment travelled (a piece thrown 500
+    /// diagonals away is only as exact as f32 is at that distance: ~1e-7 of it per step).
+    travelled: f32,
+    /// Largest angle between the orientations (rad).
+    angle: f32,
+    /// Largest speed error over the field's peak (blast 0).
+    field: f32,
+    /// Largest transform error (translation and centre over the diagonal, rotation).
+    transform: f32,
+    /// Fragments whose state or wake-up time differ.
+    mismatched: Vec<String>,
+    /// Fragments that moved, on the CPU.
+    woken: usize,
+    /// Fragments resting on the ground, on the CPU.
+    resting: usize,
+}
+
+/// The angle of the rotation between `a` and `b` (rad), from their relative quaternion in f64:
+/// 2 acos |a·b| in f32 cannot tell angles under ~7e-4 rad apart from 0 (one ulp of a·b near 1).
+fn angle(a: Quat, b: Quat) -> f32 {
+    let r = a.conjugate().as_dquat() * b.as_dquat();
+    (2.0 * glam::DVec3::new(r.x, r.y, r.z).length().atan2(r.w.abs())) as f32
+}
+
+/// Runs `sim` `steps` steps on the CPU and on the GPU (uploaded as it is) and measures the gap.
+fn compare(sim: &Simulation, steps: u32) -> Gap {
+    let (device, queue, adapter) = gpu::device(wgpu::Limits::default());
+    let mut gpu = GpuSimulation::new(&device, sim).expect("a GPU simulation");
+    gpu.step(&device, &queue, steps);
+    let mut cpu = sim.clone();
+    for _ in 0..steps {
+        cpu.step();
+    }
+    assert_eq!(gpu.steps(), cpu.steps());
+    assert_eq!(gpu.time().to_bits(), cpu.time().to_bits());
+    let got = pollster::block_on(gpu.read_checkpoint(&device, &queue)).unwrap();
+    let transforms = pollster::block_on(gpu.read_transforms(&device, &queue)).unwrap();
+    let speed = pollster::block_on(gpu.field(0).read_speed(&device, &queue)).unwrap();
+    let f = cpu.fragments();
+    let diagonal = sim.scale().diagonal;
+    let mut gap = Gap::default();
+    let peak = cpu.field(0).max_speed().max(f32::MIN_POSITIVE);
+    gap.field = speed
+        .iter()
+        .zip(cpu.field(0).speed())
+        .fold(0.0f32, |m, (a, b)| m.max((a - b).abs()))
+        / peak;
+    for (i, &have) in transforms.iter().enumerate().take(f.len()) {
+        let same_wake = f.wake_time[i].to_bits() == got.wake_time[i].to_bits()
+            || (f.wake_time[i].is_nan() && got.wake_time[i].is_nan());
+        if f.state[i] != got.state[i] || !same_wake {
+            gap.mismatched.push(format!(
+                "fragment {i}: CPU {:?} woken at {}, GPU {:?} woken at {}",
+                f.state[i], f.wake_time[i], got.state[i], got.wake_time[i]
+            ));
+        }
+        gap.woken += usize::from(f.state[i] != FragmentState::Still);
+        gap.resting += usize::from(f.state[i] == FragmentState::Resting);
+        let error = (got.position[i] - f.position[i]).length();
+        gap.position = gap.position.max(error / diagonal);
+        let travel = (f.position[i] - f.rest_centre[i]).length();
+        gap.travelled = gap.travelled.max(error / travel.max(diagonal));
+        gap.angle = gap.angle.max(angle(got.rotation[i], f.rotation[i]));
+        // The transforms the renderer reads are those of the GPU's own state.
+        let q = got.rotation[i];
+        let moving = got.state[i] == FragmentState::Moving;
+        let want = FragmentRaw {
+            translation: (got.position[i] - q * f.rest_centre[i])
+                .extend(0.0)
+                .to_array(),
+            rotation: q.to_array(),
+            centre: got.position[i]
+                .extend(f32::from(u8::from(moving)))
+                .to_array(),
+            velocity: got.velocity[i].extend(0.0).to_array(),
+        };
+        let size = diagonal
+            .max(got.position[i].length())
+            .max(f.rest_centre[i].length());
+        let d = |a: [f32; 4], b: [f32; 4]| (Vec3::from_slice(&a) - Vec3::from_slice(&b)).length();
+        gap.transform = gap
+            .transform
+            .max(d(have.translation, want.translation) / size)
+            .max(d(have.centre, want.centre) / size)
+            .max(d(have.velocity, want.velocity) / got.velocity[i].length().max(1e-30))
+            .max(angle(
+                Quat::from_array(have.rotation),
+                Quat::from_array(want.rotation),
+            ));
+        if have.centre[3] != want.centre[3] {
+            gap.mismatched
+                .push(format!("fragment {i}: the transform's moving flag"));
+        }
+    }
+    eprintln!(
+        "{adapter}: {} fragments ({} woken, {} resting), {} blast(s), {steps} steps: position {:.2e} of the diagonal ({:.2e} of the travel), angle {:.2e} rad, field {:.2e}, transforms {:.2e}, {} mismatched",
+        f.len(),
+        gap.woken,
+        gap.resting,
+        cpu.blast_count(),
+        gap.position,
+        gap.travelled,
+        gap.angle,
+        gap.field,
+        gap.transform,
+        gap.mismatched.len()
+    );
+    gap
+}
+
+/// Within the bounds: the positions within 1e-4 of the diagonal, or, with `far`, of the
+/// distance travelled where that is longer.
+fn assert_close(gap: &Gap, what: &str, far: bool) {
+    assert!(
+        gap.mismatched.is_empty(),
+        "{what}: {}",
+        gap.mismatched.join("; ")
+    );
+    assert!(gap.field <= 1e-4, "{what}: field error {:e}", gap.field);
+    let position = if far { gap.travelled } else { gap.position };
+    assert!(
+        position <= 1e-4,
+        "{what}: position error {position:e} of the diagonal{}",
+        if far {
+            " or the distance travelled"
+        } else {
+            ""
+        }
+    );
+    assert!(
+        gap.angle <= 1e-3,
+        "{what}: orientation error {:e} rad",
+        gap.angle
+    );
+    assert!(
+        gap.transform <= 1e-5,
+        "{what}: the transforms differ from the GPU's state by {:e}",
+        gap.transform
+    );
+}
+
+fn teapot(settings: &Settings, blasts: &[BlastSpec]) -> Scene {
+    Scene::new(
+        &teapot_default(),
+        &FractureParams::default(),
+        settings,
+        blasts,
+    )
+    .expect("the teapot scene builds")
+}
+
+#[test]
+fn the_gpu_step_is_the_cpu_one_on_the_default_teapot() {
+    let scene = teapot(&Settings::default(), &[]);
+    let gap = compare(&scene.sim, 100);
+    assert!(gap.woken == scene.sim.fragments().len(), "{gap:?}");
+    assert!(gap.resting > 0, "nothing reached the ground: {gap:?}");
+    assert_close(&gap, "default teapot", false);
+}
+
+#[test]
+fn the_gpu_step_is_the_cpu_one_on_the_teapot_at_65_cubed() {
+    let mut settings = Settings::default();
+    let scale = teapot(&settings, &[]).scale;
+    settings.set("grid_nodes", 65.0, &scale).unwrap();
+    let scene = teapot(&settings, &[]);
+    assert_eq!(scene.sim.field(0).grid().n, 65);
+    let gap = compare(&scene.sim, 100);
+    assert_close(&gap, "teapot at 65³", false);
+}
+
+#[test]
+fn the_gpu_step_follows_the_cpu_with_several_blasts_strong_drag_and_mid_run() {
+    let mut settings = Settings::default();
+    let scale = teapot(&settings, &[]).scale;
+    // No ground: coming to rest is a threshold (|v| and the push below their limits), which a
+    // last-bit difference can cross a step earlier or later; the default teapot test has 97
+    // pieces resting on the ground.
+    for (name, value) in [("push_law", 1.0), ("drag_k", 18.0), ("ground_enabled", 0.0)] {
+        settings.set(name, value, &scale).unwrap();
+    }
+    let c = scale.diagonal;
+    let blasts = [
+        BlastSpec {
+            point: Vec3::new(0.1, 0.3, 0.05) * c,
+            delay: 0.0,
+        },
+        BlastSpec {
+            point: Vec3::new(-0.3, 0.1, -0.2) * c,
+            delay: 0.07,
+        },
+        BlastSpec {
+            point: Vec3::new(0.0, 0.6, 0.4) * c,
+            delay: 0.31,
+        },
+    ];
+    let mut scene = teapot(&settings, &blasts);
+    // Mid-run: the GPU takes over a simulation the CPU has already stepped.
+    for _ in 0..23 {
+        scene.sim.step();
+    }
+    let gap = compare(&scene.sim, 100);
+    assert_close(
+        &gap,
+        "three blasts, sum law, strong drag, from step 23",
+        false,
+    );
+}
+
+/// A random value inside the range of a parameter of kind `kind` (grids kept small).
+fn inside(rng: &mut Rng, kind: Kind) -> f32 {
+    let unit = rng.below(1 << 24) as f32 / (1 << 24) as f32;
+    match kind {
+        Kind::Real { lo, hi, .. } | Kind::AutoOrReal { lo, hi } => {
+            if lo > 0.0 && hi / lo > 100.0 {
+                lo * (hi / lo).powf(unit)
+            } else {
+                lo + (hi - lo) * unit
+            }
+        }
+        Kind::Integer { lo, hi, odd } => {
+            let hi = if odd { hi.min(21) } else { hi.min(lo + 40) };
+            let mut v = lo + rng.below((hi - lo + 1) as usize) as u32;
+            if odd && v.is_multiple_of(2) {
+                v += 1;
+            }
+            v as f32
+        }
+        Kind::Switch => rng.below(2) as f32,
+    }
+}
+
+#[test]
+fn the_gpu_step_follows_the_cpu_over_random_parameter_sets_and_sizes() {
+    let mut rng = Rng(0x6a09_e667_f3bc_c908);
+    let mut run = 0;
+    let mut tried = 0;
+    while run < 12 {
+        tried += 1;
+        assert!(tried < 200, "too few parameter sets were accepted");
+        // 1 cm … 200 m across.
+        let k = 0.02 * 20_000f32.powf(rng.below(1000) as f32 / 1000.0);
+        let shapes: Vec<FragmentShape> = FragmentShape::plate_cloud(12 + rng.below(30))
+            .into_iter()
+            .map(|s| FragmentShape {
+                vertices: s
+                    .vertices
+                    .iter()
+                    .map(|v| (*v + Vec3::new(0.0, 0.26, 0.0)) * k)
+                    .collect(),
+                ..s
+            })
+            .collect();
+        let scale = ModelScale::of_points(shapes.iter().flat_map(|s| s.vertices.iter()));
+        let mut set = BlastParams::default();
+        for f in FIELDS {
+            if rng.below(3) == 0 {
+                f.write_unchecked(&mut set, inside(&mut rng, f.kind));
+            }
+        }
+        let params = scale.effective(&set, blastfield::sim::ScaleMode::Relative);
+        let blasts = [BlastSpec::at(Vec3::new(0.05, 0.3, -0.02) * k)];
+        let Ok(sim) = Simulation::with_scale(params.clone(), &shapes, &blasts, scale) else {
+            continue;
+        };
+        run += 1;
+        let gap = compare(&sim, 100);
+        assert_close(&gap, &format!("{k:.3} × the cloud, {params:?}"), true);
+    }
+}
+
+#[test]
+fn a_gpu_checkpoint_lets_the_cpu_and_a_new_gpu_simulation_step_on() {
+    // The GPU-loss path: the GPU steps 50, its state read back into the CPU simulation, which
+    // steps on (as a view does while it has no device), and a new GPU simulation is made from
+    // that (the new device). Both end near a CPU-only run of the same 100 steps.
+    let scene = teapot(&Settings::default(), &[]);
+    let (device, queue, _) = gpu::device(wgpu::Limits::default());
+    let mut gpu = GpuSimulation::new(&device, &scene.sim).unwrap();
+    gpu.step(&device, &queue, 50);
+    let checkpoint = pollster::block_on(gpu.read_checkpoint(&device, &queue)).unwrap();
+    assert_eq!(checkpoint.steps, 50);
+    let mut resumed = scene.sim.clone();
+    resumed.restore(&checkpoint).unwrap();
+    let mut reference = scene.sim.clone();
+    for _ in 0..50 {
+        reference.step();
+    }
+    assert_eq!(resumed.time().to_bits(), reference.time().to_bits());
+    // On the CPU from the GPU's step 50 to 75, then on a new GPU simulation to 100.
+    for _ in 0..25 {
+        resumed.step();
+    }
+    let gap = compare(&resumed, 25);
+    assert_close(&gap, "GPU 50, CPU 25, GPU 25", false);
+    let mut gpu2 = GpuSimulation::new(&device, &resumed).unwrap();
+    gpu2.step(&device, &queue, 25);
+    let end = pollster::block_on(gpu2.read_checkpoint(&device, &queue)).unwrap();
+    for _ in 0..50 {
+        reference.step();
+    }
+    let f = reference.fragments();
+    let diagonal = scene.scale.diagonal;
+    for i in 0..f.len() {
+        assert_eq!(end.state[i], f.state[i], "fragment {i}");
+        let e = (end.position[i] - f.position[i]).length() / diagonal;
+        assert!(
+            e <= 1e-4,
+            "fragment {i}: {e:e} of the diagonal from the CPU-only run"
+        );
+        assert!(angle(end.rotation[i], f.rotation[i]) <= 1e-3);
+    }
+}
