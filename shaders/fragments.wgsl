@@ -311,7 +311,7 @@ fn spin(q: vec4<f32>, w: vec3<f32>, h: f32) -> vec4<f32> {
 }
 
 fn lowest_point(body: Body, x: vec3<f32>, q: vec4<f32>) -> f32 {
-  var lo = 3.4028235e38;
+  var lo = bitcast<f32>(0x7f7fffffu); // the largest f32
   for (var p = body.first; p < body.end; p++) {
     lo = min(lo, rotate(q, points[p].xyz - body.rest_centre).y);
   }

@@ -3,6 +3,8 @@
 //! 100 steps the speed and `(v, ∇v)` agree within 1e-4 of their peaks, on the paper's sphere
 //! at 65³ and on hostile fields (negative values without the clamp, a source term, odd sizes).
 
+#![cfg(not(target_arch = "wasm32"))]
+
 #[path = "support/gpu.rs"]
 mod gpu;
 #[path = "support/rng.rs"]

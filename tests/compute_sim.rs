@@ -5,6 +5,8 @@
 //! positions within 1e-4 of the model's diagonal, orientations within 1e-3 rad, the same
 //! life-cycle states, and the transforms the renderer reads equal to the GPU's own state.
 
+#![cfg(not(target_arch = "wasm32"))]
+
 #[path = "support/gpu.rs"]
 mod gpu;
 #[path = "support/rng.rs"]
@@ -322,6 +324,16 @@ fn a_gpu_checkpoint_lets_the_cpu_and_a_new_gpu_simulation_step_on() {
     let gap = compare(&resumed, 25);
     assert_close(&gap, "GPU 50, CPU 25, GPU 25", false);
     let mut gpu2 = GpuSimulation::new(&device, &resumed).unwrap();
+    // Before its first step the new copy's transforms are those of the state it was made from
+    // (a new device draws the paused blast where it stood).
+    let drawn = pollster::block_on(gpu2.read_transforms(&device, &queue)).unwrap();
+    for (i, t) in drawn.iter().enumerate() {
+        assert_eq!(
+            *t,
+            FragmentRaw::of(&resumed, i),
+            "fragment {i}'s first transform"
+        );
+    }
     gpu2.step(&device, &queue, 25);
     let end = pollster::block_on(gpu2.read_checkpoint(&device, &queue)).unwrap();
     for _ in 0..50 {
@@ -337,5 +349,120 @@ fn a_gpu_checkpoint_lets_the_cpu_and_a_new_gpu_simulation_step_on() {
             "fragment {i}: {e:e} of the diagonal from the CPU-only run"
         );
         assert!(angle(end.rotation[i], f.rotation[i]) <= 1e-3);
+    }
+}
+
+#[test]
+fn the_renderer_draws_the_gpu_solvers_fragments_as_it_draws_the_cpus() {
+    use blastfield::render::{Led, Offscreen, OrbitCamera, Renderer, View, OFFSCREEN_FORMAT};
+    const W: u32 = 320;
+    const H: u32 = 240;
+    let (device, queue, _) = gpu::device(wgpu::Limits::default());
+    let scene = teapot(&Settings::default(), &[]);
+    let view = View {
+        camera: OrbitCamera::framing(scene.bounds.center(), 2.0 * scene.bounds.radius()),
+        show_front: true,
+        ..View::default()
+    };
+    let target = Offscreen::new(&device, W, H);
+    let mut renderer = Renderer::new(&device, &queue, OFFSCREEN_FORMAT, 1);
+    renderer.set_model(&scene.fractured, &[]);
+    let mut picture = |sim: &Simulation, led: Option<&Led<'_>>| {
+        let drawn = match led {
+            Some(led) => renderer.prepare_led(sim, &view, (W, H), led),
+            None => renderer.prepare(sim, &view, (W, H)),
+        };
+        assert!(drawn, "a new frame was not drawn");
+        renderer.render(&target.view, W, H, sim, &view);
+        pollster::block_on(target.read_rgba(&device, &queue)).unwrap()
+    };
+    let before = picture(&scene.sim, None);
+    let mut cpu = scene.sim.clone();
+    for _ in 0..30 {
+        cpu.step();
+    }
+    let on_cpu = picture(&cpu, None);
+    let mut gpu = GpuSimulation::new(&device, &scene.sim).unwrap();
+    gpu.step(&device, &queue, 30);
+    // The session's simulation stays where it was (before the blast): the fragments and the
+    // front come from the GPU.
+    let led = Led {
+        transforms: gpu.transforms(),
+        count: gpu.len() as u32,
+        steps: gpu.steps(),
+        moved: true,
+    };
+    let on_gpu = picture(&scene.sim, Some(&led));
+    let differs = |a: &[u8], b: &[u8], i: usize| {
+        (0..3).any(|c| (i32::from(a[i * 4 + c]) - i32::from(b[i * 4 + c])).abs() > 12)
+    };
+    let n = (W * H) as usize;
+    let moved = (0..n).filter(|&i| differs(&before, &on_cpu, i)).count();
+    let apart = (0..n).filter(|&i| differs(&on_gpu, &on_cpu, i)).count();
+    eprintln!("the blast changed {moved} px; the GPU's frame differs from the CPU's in {apart}");
+    assert!(moved > n / 50, "the blast changed too little: {moved} px");
+    assert!(apart <= n / 500, "{apart} px differ between the solvers");
+    // The same frame again is skipped; moved fragments are drawn.
+    let still = Led {
+        moved: false,
+        ..led
+    };
+    assert!(!renderer.prepare_led(&scene.sim, &view, (W, H), &still));
+    std::fs::create_dir_all("target/artifacts").unwrap();
+    let file = std::fs::File::create("target/artifacts/gpu_solver_30_steps.png").unwrap();
+    let mut png = png::Encoder::new(std::io::BufWriter::new(file), W, H);
+    png.set_color(png::ColorType::Rgba);
+    png.write_header()
+        .unwrap()
+        .write_image_data(&on_gpu)
+        .unwrap();
+}
+
+#[test]
+fn a_session_on_the_gpu_solver_plays_the_cpu_sessions_blast_and_survives_a_lost_device() {
+    use blastfield::session::{monotonic_ms, Session, Solver};
+    // What the page does each frame with the GPU solver (src/web/gpu_solver.rs), with the
+    // read-backs waited for here: the steps the clock asks for run on the GPU, a checkpoint
+    // comes back every 9 frames, and at frame 40 the device is lost (the CPU replays from the
+    // last checkpoint, a new GPU simulation is made from that).
+    let (device, queue, _) = gpu::device(wgpu::Limits::default());
+    let mut s = Session::new(monotonic_ms).unwrap();
+    let mut reference = Session::new(monotonic_ms).unwrap();
+    s.set_solver(Solver::Gpu);
+    s.detonate();
+    reference.detonate();
+    let mut gpu: Option<(u64, GpuSimulation)> = None;
+    for frame in 0..=90 {
+        let now = f64::from(frame) * 1000.0 / 60.0;
+        s.tick(now);
+        reference.tick(now);
+        if frame == 40 {
+            gpu = None;
+        }
+        let generation = s.scene().sim.generation();
+        if gpu.as_ref().map(|g| g.0) != Some(generation) {
+            s.catch_up();
+            let sim = &s.scene().sim;
+            gpu = Some((sim.generation(), GpuSimulation::new(&device, sim).unwrap()));
+        }
+        let (base, g) = gpu.as_mut().unwrap();
+        g.step(&device, &queue, s.take_gpu_steps());
+        s.gpu_stepped_to(*base, g.steps());
+        if frame % 9 == 8 {
+            let c = pollster::block_on(g.read_checkpoint(&device, &queue)).unwrap();
+            s.install_checkpoint(&c).unwrap();
+            *base = s.scene().sim.generation();
+        }
+    }
+    let (_, g) = gpu.unwrap();
+    assert_eq!(s.stats().time, reference.stats().time);
+    let end = pollster::block_on(g.read_checkpoint(&device, &queue)).unwrap();
+    let f = reference.scene().sim.fragments();
+    let diagonal = reference.scene().scale.diagonal;
+    assert_eq!(end.steps, reference.scene().sim.steps());
+    for i in 0..f.len() {
+        assert_eq!(end.state[i], f.state[i], "fragment {i}");
+        let e = (end.position[i] - f.position[i]).length() / diagonal;
+        assert!(e <= 1e-4, "fragment {i}: {e:e} of the diagonal");
     }
 }

@@ -354,3 +354,75 @@ fn a_paused_clock_resumes_where_it_stood() {
     s.tick(60_000.0 + 1000.0 / 60.0);
     assert!(s.scene().sim.time() > t);
 }
+
+#[test]
+fn with_the_gpu_solver_the_clock_asks_the_view_for_steps_and_checkpoints_come_back() {
+    use blastfield::session::Solver;
+    // The "GPU" here is a copy of the simulation stepped on the CPU: what the session does
+    // with the steps and the checkpoints is the point, not where they run.
+    let mut s = teapot();
+    let mut reference = teapot();
+    s.set_solver(Solver::Gpu);
+    assert_eq!(s.solver(), Solver::Gpu);
+    s.detonate();
+    reference.detonate();
+    let mut copy = s.scene().sim.clone();
+    let base = copy.generation();
+    let mut asked = 0;
+    for frame in 0..=30 {
+        let now = f64::from(frame) * 1000.0 / 60.0;
+        let steps = s.tick(now);
+        reference.tick(now);
+        assert_eq!(s.take_gpu_steps(), steps);
+        assert_eq!(s.take_gpu_steps(), 0, "steps are handed over once");
+        for _ in 0..steps {
+            copy.step();
+        }
+        asked += u64::from(steps);
+        s.gpu_stepped_to(base, copy.steps());
+    }
+    assert!(asked > 10, "the clock asked for {asked} steps");
+    // The session's own simulation has not moved; the time shown is the copy's.
+    assert_eq!(s.scene().sim.steps(), 0);
+    assert_eq!(s.shown_steps(), asked);
+    assert_eq!(s.stats().time, reference.stats().time);
+    assert_eq!(s.stats().solver, "gpu");
+    // A checkpoint puts the copy's state into the session.
+    s.install_checkpoint(&copy.checkpoint()).unwrap();
+    assert_eq!(s.scene().sim.state_hash(), copy.state_hash());
+    assert_eq!(
+        s.scene().sim.state_hash(),
+        reference.scene().sim.state_hash()
+    );
+    // The copy runs on; then the device is lost: the CPU replays to the copy's step.
+    let base = s.scene().sim.generation();
+    for _ in 0..7 {
+        copy.step();
+    }
+    s.gpu_stepped_to(base, copy.steps());
+    s.catch_up();
+    assert_eq!(s.scene().sim.state_hash(), copy.state_hash());
+    // A checkpoint of another simulation is refused and changes nothing.
+    let other = Session::new(monotonic_ms).unwrap();
+    let mut wrong = other.scene().sim.checkpoint();
+    wrong.speeds.clear();
+    let before = s.scene().sim.state_hash();
+    let e = s.install_checkpoint(&wrong).unwrap_err();
+    assert!(e.to_string().contains("GPU's state"), "{e}");
+    assert_eq!(s.scene().sim.state_hash(), before);
+    // After a reset the copy no longer follows: its steps are not the time shown, and
+    // handing the blast to the CPU replays nothing.
+    let stale = s.scene().sim.generation();
+    s.reset();
+    s.gpu_stepped_to(stale, 500);
+    assert_eq!(s.shown_steps(), 0);
+    s.set_solver(Solver::Cpu);
+    assert_eq!(s.scene().sim.steps(), 0);
+    // Back on the CPU, the clock steps the session's own simulation again.
+    s.detonate();
+    s.tick(1000.0);
+    s.tick(1100.0);
+    assert!(s.scene().sim.steps() > 0);
+    assert_eq!(s.take_gpu_steps(), 0);
+    assert_eq!(s.stats().solver, "cpu");
+}

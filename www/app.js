@@ -145,6 +145,7 @@ function showPlayback() {
 
 function applyUrl() {
   if (q.has('backend')) el.backend = q.get('backend');
+  if (q.has('solver')) { $('solver').value = q.get('solver'); el.solver = q.get('solver'); }
   if (q.has('pieces')) { $('pieces').value = q.get('pieces'); el.pieces = q.get('pieces'); }
   if (q.has('seed')) { $('seed').value = q.get('seed'); el.seed = q.get('seed'); }
   if (q.get('parts') === '1') { $('use-parts').checked = true; el.parts = true; }
@@ -171,6 +172,7 @@ function syncUrl() {
   if (s.mode !== 'relative') u.searchParams.set('mode', s.mode); else u.searchParams.delete('mode');
   if (s.units !== 'm') u.searchParams.set('units', s.units); else u.searchParams.delete('units');
   if ($('real-time').checked) u.searchParams.set('realtime', '1'); else u.searchParams.delete('realtime');
+  if ($('solver').value !== 'auto') u.searchParams.set('solver', $('solver').value); else u.searchParams.delete('solver');
   if (el.src) u.searchParams.set('model', el.src); else u.searchParams.delete('model');
   u.searchParams.set('pieces', $('pieces').value);
   u.searchParams.set('seed', $('seed').value);
@@ -187,9 +189,9 @@ function updateStats() {
   if (!s) return;
   window.blastfield.stats = s;
   const rows = [
-    ['fps', s.fps.toFixed(0)], ['sim / step', `${s.stepMs.toFixed(2)} ms`], ['frame (CPU)', `${s.frameMs.toFixed(2)} ms`],
+    ['fps', s.fps.toFixed(0)], ['sim / step', s.solver === 'gpu' ? 'in compute shaders' : `${s.stepMs.toFixed(2)} ms`], ['frame (CPU)', `${s.frameMs.toFixed(2)} ms`],
     ['fragments', `${s.moving} moving · ${s.resting} resting · ${s.fragments} total`], ['triangles', s.triangles.toLocaleString()],
-    ['grid', `${s.grid}³`], ['time', `${s.time.toFixed(3)} s (model ${s.diagonal.toPrecision(3)} m, time scale ${s.modelTimeScale.toPrecision(3)})`], ['last cut', `${s.cutMs.toFixed(0)} ms`], ['backend', `${s.backend}`],
+    ['grid', `${s.grid}³`], ['time', `${s.time.toFixed(3)} s (model ${s.diagonal.toPrecision(3)} m, time scale ${s.modelTimeScale.toPrecision(3)})`], ['last cut', `${s.cutMs.toFixed(0)} ms`], ['backend', `${s.backend}`], ['solver', s.solver === 'gpu' ? 'GPU (compute shaders)' : 'CPU'],
   ];
   $('stats').innerHTML = rows.map(([k, v]) => `<dt>${k}</dt><dd>${v}</dd>`).join('');
 }
@@ -283,6 +285,7 @@ function wirePanel() {
   $('frame').onclick = () => el.frameModel();
   $('time-scale').oninput = applyPlayback;
   $('real-time').onchange = () => { applyPlayback(); syncUrl(); };
+  $('solver').onchange = () => { clearError(); el.solver = $('solver').value; syncUrl(); };
   for (const u of el.unitNames) $('units').add(new Option(u, u));
   $('mode').onchange = () => {
     clearError();

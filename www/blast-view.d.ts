@@ -39,6 +39,11 @@ export interface BlastViewStats {
   units: BlastViewUnits;
   backend: 'webgpu' | 'webgl';
   adapter: string;
+  /** Where the blast is stepped: in compute shaders ("gpu", WebGPU) or on the CPU. */
+  solver: 'gpu' | 'cpu';
+  /** The simulated time (s) `moving`, `resting` and `settled` describe: `time` on the CPU;
+   *  with the GPU solver its last state read back (a few times a second, at once when paused). */
+  stateTime: number;
   /** Frames drawn since the GPU context was made: a view redraws only when its picture
    *  changes (a paused, settled or untouched view draws nothing). */
   framesDrawn: number;
@@ -145,6 +150,8 @@ export declare class BlastViewElement extends HTMLElement {
   show: string;
   /** `backend` (default "auto"); a change restarts the view. */
   backend: BlastViewBackend;
+  /** `solver`: "auto" (default: the GPU on WebGPU, the CPU on WebGL2), "gpu" or "cpu". */
+  solver: 'auto' | 'gpu' | 'cpu';
   /** `alt`: the accessible description (the element's aria-label). */
   alt: string | null;
   /** `autoplay`: detonate on load, unless the user prefers reduced motion. */

@@ -49,6 +49,10 @@
 //   show           the overlays drawn, space-separated, of cracks front slice arrows ground
 //                  (default "cracks ground"; "" draws none).
 //   backend        "auto" (default) | "webgpu" | "webgl"; a change restarts the view.
+//   solver         where the blast is stepped: "auto" (default: in compute shaders on WebGPU,
+//                  on the CPU on WebGL2) | "gpu" (the same; WebGL2 has no compute) | "cpu".
+//                  stats.solver says which runs. The GPU's state is read back a few times a
+//                  second for stats, settled and picking; a lost GPU resumes the same blast.
 //   alt            the accessible description: the element has role="img" (unless the page
 //                  gives it another role) and alt as its aria-label (a default one without alt,
 //                  unless the page set its own aria-label).
@@ -68,7 +72,8 @@
 //                  or backend change renews it.
 //   stats          view.stats(): fps, stepMs, frameMs, cutMs, moving, resting, fragments,
 //                  triangles, grid, time, timeScale, modelTimeScale, diagonal, mode, units,
-//                  backend, adapter, framesDrawn (a view redraws only when its picture
+//                  solver ("gpu" | "cpu"), stateTime (the time moving, resting and settled
+//                  describe: with the GPU solver its last read-back), backend, adapter, framesDrawn (a view redraws only when its picture
 //                  changes), detonated, settled; null before the start.
 //   modelInfo      {name, triangles, fragments, requested, islands, warnings, texture}.
 //   blastPoint     the blast point in use, [x, y, z].
@@ -275,6 +280,7 @@ const TOGGLES = ['cracks', 'front', 'slice', 'arrows', 'ground'];
 const STRINGS = {
   src: ['src', null], blast: ['blast', null], mode: ['mode', 'relative'], units: ['units', 'm'],
   timeScale: ['time-scale', 'model'], show: ['show', 'cracks ground'], backend: ['backend', 'auto'], alt: ['alt', null],
+  solver: ['solver', 'auto'],
 };
 const NUMBERS = { pieces: ['pieces', 86], seed: ['seed', 1], speed: ['speed', 1] };
 const BOOLEANS = { parts: 'parts', autoplay: 'autoplay', controls: 'controls', placeOnClick: 'place-on-click', dropFiles: 'drop-files' };
@@ -465,6 +471,7 @@ export class BlastViewElement extends HTMLElement {
     else if (name === 'units') this._attemptLater(this._setUnits(value || 'm'));
     else if (name === 'time-scale' || name === 'speed') this._attempt(() => this._applyPace());
     else if (name === 'show') this._attempt(() => this._applyShow());
+    else if (name === 'solver') this._attempt(() => this._view.set_solver((value ?? 'auto').trim() || 'auto'));
   }
 
   /** Sets off the blast (from the start if it already ran). */
@@ -813,6 +820,7 @@ export class BlastViewElement extends HTMLElement {
       this._observer.observe(this);
       if (this.hasAttribute('units')) view.set_units(this.getAttribute('units'));
       if (this.hasAttribute('mode')) view.set_mode(this.getAttribute('mode'));
+      if (this.hasAttribute('solver')) this._attempt(() => view.set_solver(this.getAttribute('solver').trim() || 'auto'));
       // In place: a thickness rebuilds the whole teapot (no cut yet), and the cut to come, or
       // the src attribute's, takes it.
       this._applyParams(parseParams(this.getAttribute('params') ?? ''), { here: true });

@@ -206,6 +206,11 @@ impl GpuField {
         self.steps
     }
 
+    /// The speed buffer, 4 bytes a node (read back for checkpoints).
+    pub(super) fn speed_buffer(&self) -> &wgpu::Buffer {
+        &self.speed
+    }
+
     /// The `(v, ∇v)` buffer, 16 bytes a node (bound by the fragment passes).
     pub(super) fn sampled_buffer(&self) -> &wgpu::Buffer {
         &self.sampled

@@ -7,8 +7,8 @@ use glam::{Quat, Vec3};
 use wgpu::util::DeviceExt;
 
 use super::field::GpuField;
-use crate::render::offscreen::read_buffer;
-use crate::render::{FragmentRaw, TEXELS_PER_FRAGMENT};
+use crate::render::offscreen::{map_read, read_buffer};
+use crate::render::FragmentRaw;
 use crate::sim::{
     step_end, Checkpoint, FragmentState, Front, Simulation, DRAG_STEP, MAX_SPEED, MAX_SUBSTEPS,
 };
@@ -222,11 +222,12 @@ impl GpuSimulation {
                 wgpu::BufferUsages::empty(),
             ),
         };
-        let transforms = device.create_buffer(&wgpu::BufferDescriptor {
+        // The transforms of the state as uploaded, so that a copy drawn before its first step
+        // (a new device, a paused blast) shows where the pieces are.
+        let transforms = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("blastfield fragment transforms"),
-            size: transform_bytes(count),
+            contents: bytemuck::cast_slice(&initial_transforms(sim)),
             usage: wgpu::BufferUsages::STORAGE | copy,
-            mapped_at_creation: false,
         });
         let (schedule, schedule_steps) = (schedule_buffer(device, 1), 1);
         let fields_buffer = combined
@@ -363,36 +364,49 @@ impl GpuSimulation {
         device: &wgpu::Device,
         queue: &wgpu::Queue,
     ) -> Result<Checkpoint, String> {
-        let bytes = read_buffer(device, queue, &self.frags).await?;
-        let raw: Vec<FragRaw> = bytemuck::pod_collect_to_vec(&bytes);
-        let mut out = Checkpoint {
-            steps: self.steps,
-            ..Checkpoint::default()
-        };
-        for f in raw.iter().take(self.count as usize) {
-            let state = match f.state {
-                0 => FragmentState::Still,
-                1 => FragmentState::Moving,
-                _ => FragmentState::Resting,
-            };
-            let still = state == FragmentState::Still;
-            out.position.push(f.position.into());
-            out.velocity.push(f.velocity.into());
-            out.rotation.push(Quat::from_array(f.rotation));
-            out.omega.push(f.omega.into());
-            out.wake_time
-                .push(if still { f32::NAN } else { f.wake_time });
-            out.push.push(if f.has_push != 0 {
-                f.push.into()
-            } else {
-                Vec3::NAN
-            });
-            out.state.push(state);
+        self.begin_checkpoint(device, queue).await
+    }
+
+    /// [`GpuSimulation::read_checkpoint`] as a future that borrows nothing: the copies are
+    /// submitted now, at the step this simulation is at, and the future maps them (for a
+    /// view that reads back in the background while it goes on stepping).
+    pub fn begin_checkpoint(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+    ) -> impl std::future::Future<Output = Result<Checkpoint, String>> + 'static {
+        let sources: Vec<&wgpu::Buffer> = std::iter::once(&self.frags)
+            .chain(self.fields.iter().map(GpuField::speed_buffer))
+            .collect();
+        let mut encoder = device.create_command_encoder(&Default::default());
+        let staging: Vec<wgpu::Buffer> = sources
+            .iter()
+            .map(|source| {
+                let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("blastfield checkpoint read-back"),
+                    size: source.size(),
+                    usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                    mapped_at_creation: false,
+                });
+                encoder.copy_buffer_to_buffer(source, 0, &buffer, 0, source.size());
+                buffer
+            })
+            .collect();
+        queue.submit(Some(encoder.finish()));
+        let (device, steps, count) = (device.clone(), self.steps, self.count as usize);
+        async move {
+            let mut bytes = Vec::with_capacity(staging.len());
+            for buffer in &staging {
+                bytes.push(map_read(&device, buffer).await?);
+            }
+            let raw: Vec<FragRaw> = bytemuck::pod_collect_to_vec(&bytes[0]);
+            let mut out = checkpoint_of(&raw[..count.min(raw.len())], steps);
+            out.speeds = bytes[1..]
+                .iter()
+                .map(|b| bytemuck::pod_collect_to_vec(b))
+                .collect();
+            Ok(out)
         }
-        for field in &self.fields {
-            out.speeds.push(field.read_speed(device, queue).await?);
-        }
-        Ok(out)
     }
 
     /// The transforms after the last step, read back ([`GpuSimulation::transforms`]).
@@ -558,11 +572,17 @@ fn schedule_buffer(device: &wgpu::Device, steps: u32) -> wgpu::Buffer {
     })
 }
 
-/// Bytes of the transforms: whole rows of the transform texture, at least one.
-fn transform_bytes(count: u32) -> u64 {
+/// `sim`'s transforms now, in whole rows of the transform texture (at least one), the tail
+/// zero as `move_fragments` leaves it.
+fn initial_transforms(sim: &Simulation) -> Vec<FragmentRaw> {
+    let count = sim.fragments().len() as u32;
     let per_row = crate::render::TRANSFORMS_PER_ROW;
     let rows = count.div_ceil(per_row).max(1);
-    u64::from(rows * per_row * TEXELS_PER_FRAGMENT) * 16
+    let mut out: Vec<FragmentRaw> = (0..count as usize)
+        .map(|i| FragmentRaw::of(sim, i))
+        .collect();
+    out.resize((rows * per_row) as usize, FragmentRaw::default());
+    out
 }
 
 fn law(sim: &Simulation) -> LawRaw {
@@ -601,6 +621,35 @@ fn law(sim: &Simulation) -> LawRaw {
         _pad: 0,
         grids,
     }
+}
+
+/// The fragments' part of a checkpoint, from their GPU blocks.
+fn checkpoint_of(raw: &[FragRaw], steps: u64) -> Checkpoint {
+    let mut out = Checkpoint {
+        steps,
+        ..Checkpoint::default()
+    };
+    for f in raw {
+        let state = match f.state {
+            0 => FragmentState::Still,
+            1 => FragmentState::Moving,
+            _ => FragmentState::Resting,
+        };
+        let still = state == FragmentState::Still;
+        out.position.push(f.position.into());
+        out.velocity.push(f.velocity.into());
+        out.rotation.push(Quat::from_array(f.rotation));
+        out.omega.push(f.omega.into());
+        out.wake_time
+            .push(if still { f32::NAN } else { f.wake_time });
+        out.push.push(if f.has_push != 0 {
+            f.push.into()
+        } else {
+            Vec3::NAN
+        });
+        out.state.push(state);
+    }
+    out
 }
 
 fn frag_states(sim: &Simulation) -> Vec<FragRaw> {

@@ -117,7 +117,10 @@ pub async fn read_buffer(
 
 /// Maps `buffer` (`MAP_READ`, its copy already submitted) once the GPU is done with it, and
 /// returns its bytes, unmapping it.
-async fn map_read(device: &wgpu::Device, buffer: &wgpu::Buffer) -> Result<Vec<u8>, String> {
+pub(crate) async fn map_read(
+    device: &wgpu::Device,
+    buffer: &wgpu::Buffer,
+) -> Result<Vec<u8>, String> {
     let done = OneShot::default();
     let signal = done.clone();
     buffer.map_async(wgpu::MapMode::Read, .., move |r| {

@@ -126,6 +126,43 @@ pub(super) fn write_transforms(
     );
 }
 
+/// Copies the first `count` fragments' transforms from `source` (whole rows, as
+/// [`write_transforms`] writes them) into `texture`, on the GPU.
+pub(super) fn copy_transforms(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    texture: &wgpu::Texture,
+    source: &wgpu::Buffer,
+    count: u32,
+) {
+    let rows = count.div_ceil(TRANSFORMS_PER_ROW).max(1);
+    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("blastfield transforms from the GPU solver"),
+    });
+    encoder.copy_buffer_to_texture(
+        wgpu::TexelCopyBufferInfo {
+            buffer: source,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(TRANSFORM_TEX_WIDTH * 16),
+                rows_per_image: Some(rows),
+            },
+        },
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::Extent3d {
+            width: TRANSFORM_TEX_WIDTH,
+            height: rows,
+            depth_or_array_layers: 1,
+        },
+    );
+    queue.submit(Some(encoder.finish()));
+}
+
 impl Slice {
     /// Takes the speed on the horizontal plane through blast 0 (and the colour scale) from
     /// `sim`, for [`Slice::write`].
@@ -187,15 +224,23 @@ pub(super) struct FrameInputs {
     pub has_texture: bool,
     pub slice: (f32, u32),
     pub srgb_target: bool,
+    /// The steps the fragments drawn have taken, where that is not `sim`'s own (the GPU
+    /// solver leads it): the front is drawn where it stands then.
+    pub steps: Option<u64>,
 }
 
-/// Where the blast is and how far its front has gone (0 before the first step).
-pub(super) fn front_of(sim: &Simulation) -> (Vec3, f32, f32) {
+/// Where the blast is and how far its front has gone (0 before the first step) after `steps`
+/// steps (`sim`'s own when `None`).
+pub(super) fn front_of(sim: &Simulation, steps: Option<u64>) -> (Vec3, f32, f32) {
     if sim.blast_count() == 0 {
         return (Vec3::ZERO, 0.0, 1.0);
     }
-    let radius = if sim.steps() > 0 {
+    let steps = steps.unwrap_or(sim.steps());
+    let radius = if steps == sim.steps() && steps > 0 {
         sim.front_radius(0)
+    } else if steps > 0 {
+        let time = crate::sim::step_time(steps, sim.params().tau);
+        sim.front(0).radius(time - sim.blast(0).delay)
     } else {
         0.0
     };
@@ -210,7 +255,7 @@ impl GlobalsRaw {
     /// The uniform block for drawing `sim` as `view` shows it.
     pub fn new(sim: &Simulation, view: &View, frame: &FrameInputs) -> Self {
         let cam = &view.camera;
-        let (blast, front_radius, extent) = front_of(sim);
+        let (blast, front_radius, extent) = front_of(sim, frame.steps);
         let ground_y = sim.params().ground_height().unwrap_or(0.0);
         let light = Vec3::new(0.4, 0.9, 0.3).normalize();
         Self {

@@ -30,6 +30,7 @@ pub mod actions;
 mod model;
 mod offload;
 mod pick;
+mod solver;
 mod stats;
 mod timing;
 pub mod wire;
@@ -45,6 +46,7 @@ pub use offload::{
     pack_model, run_bake, run_cut, BakeRequest, BuiltCut, CutReading, CutRequest, CutResult, Source,
 };
 pub use pick::{pick, Hit};
+pub use solver::Solver;
 pub use stats::{ModelInfo, Stats};
 pub use timing::{Smoothed, Timing, MAX_FRAME_SECONDS};
 
@@ -116,6 +118,11 @@ pub enum SessionError {
     Bake(BakeError),
     /// A cut made elsewhere came back damaged.
     Malformed(wire::WireError),
+    /// A state read back from the GPU that does not fit the session's simulation.
+    Checkpoint {
+        /// Why.
+        message: String,
+    },
     /// A name that is not one of the choices (a mode, a unit, a display option).
     Unknown {
         /// What was named.
@@ -144,6 +151,7 @@ impl fmt::Display for SessionError {
             Self::TimeScale(s) => write!(f, "time scale {s} must be in (0, {MAX_TIME_SCALE}]"),
             Self::Bake(e) => e.fmt(f),
             Self::Malformed(e) => e.fmt(f),
+            Self::Checkpoint { message } => write!(f, "the GPU's state: {message}"),
             Self::Unknown {
                 what,
                 given,
@@ -213,6 +221,8 @@ pub struct Session {
     revision: Revision,
     /// The model is shown whole ([`Session::open_whole`]) and not cut yet.
     whole: bool,
+    /// The solver, and what the GPU solver has been asked for.
+    lead: solver::Lead,
 }
 
 impl Session {
@@ -306,6 +316,7 @@ impl Session {
             clock,
             revision: Revision::default(),
             whole: false,
+            lead: solver::Lead::default(),
         }
     }
 
@@ -505,6 +516,10 @@ impl Session {
     /// One fixed step (τ), e.g. while paused; counts as detonated.
     pub fn step_once(&mut self) {
         self.run.detonated = true;
+        if self.lead.solver == Solver::Gpu {
+            self.ask_gpu(1);
+            return;
+        }
         let t0 = self.now();
         self.scene.sim.step();
         self.timing.step_ms.set(self.now() - t0);
@@ -543,8 +558,14 @@ impl Session {
         if !self.run.detonated || self.run.paused {
             return 0;
         }
+        let dt = dt as f32 * self.time_scale();
+        if self.lead.solver == Solver::Gpu {
+            let steps = self.scene.sim.steps_due(dt);
+            self.ask_gpu(steps);
+            return steps;
+        }
         let t0 = self.now();
-        let steps = self.scene.sim.advance(dt as f32 * self.time_scale());
+        let steps = self.scene.sim.advance(dt);
         let ms = self.now() - t0;
         self.timing.steps_took(steps, ms);
         steps
@@ -679,7 +700,9 @@ impl Session {
             diagonal: self.scene.scale.diagonal,
             mode: self.settings.mode.name(),
             units: self.settings.units.symbol(),
-            time: sim.time(),
+            time: crate::sim::step_time(self.shown_steps(), sim.params().tau),
+            solver: self.lead.solver.name(),
+            state_time: sim.time(),
             detonated: self.run.detonated,
             settled: self.settled(),
         }

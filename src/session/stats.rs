@@ -37,6 +37,12 @@ pub struct Stats {
     pub units: &'static str,
     /// Simulated time (s).
     pub time: f32,
+    /// `cpu` or `gpu`: where the blast is stepped.
+    pub solver: &'static str,
+    /// The simulated time (s) that `moving`, `resting` and `settled` describe: `time` on the
+    /// CPU; with the GPU solver, that of its last state read back (a few times a second, and
+    /// at once when the clock stops), so at most a fraction of a second behind.
+    pub state_time: f32,
     /// Whether the blast was set off.
     pub detonated: bool,
     /// Whether a detonated blast has come to rest.

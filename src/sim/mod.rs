@@ -29,7 +29,7 @@ pub use params::{
 pub use scale::{ModelScale, ScaleMode, Units, REFERENCE_SIZE};
 pub use shape::{FragmentShape, ShapeProps};
 pub use simulation::{
-    step_end, steps_to_reach, BlastSpec, Checkpoint, SimError, Simulation, Wake, DRAG_STEP,
-    MAX_SPEED, MAX_SUBSTEPS,
+    step_end, step_time, steps_to_reach, BlastSpec, Checkpoint, SimError, Simulation, Wake,
+    DRAG_STEP, MAX_SPEED, MAX_SUBSTEPS,
 };
 pub use tridiag::ThomasFactors;

@@ -2,6 +2,7 @@
 
 use std::borrow::Borrow;
 use std::fmt;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use glam::{Quat, Vec3, Vec4};
 
@@ -109,6 +110,14 @@ pub struct Simulation {
     time: f32,
     accumulator: f32,
     steps: u64,
+    generation: u64,
+}
+
+/// Source of [`Simulation::generation`]s: unique across every simulation of the process.
+static GENERATIONS: AtomicU64 = AtomicU64::new(1);
+
+fn next_generation() -> u64 {
+    GENERATIONS.fetch_add(1, Ordering::Relaxed)
 }
 
 impl Simulation {
@@ -217,6 +226,7 @@ impl Simulation {
             time: 0.0,
             accumulator: 0.0,
             steps: 0,
+            generation: next_generation(),
         })
     }
 
@@ -230,6 +240,7 @@ impl Simulation {
     /// 4. **gradient** of the speed at every node;
     /// 5. **move fragments** ([`Simulation::move_fragments`]).
     pub fn step(&mut self) {
+        self.generation = next_generation();
         let start = self.time;
         let end = step_end(self.steps, self.params.tau);
         let b = self.params.torque_b;
@@ -351,6 +362,17 @@ impl Simulation {
     /// next call; at most `max_steps_per_advance` steps, dropping the excess time. A negative
     /// or non-finite `dt` advances nothing. Returns the number of steps taken.
     pub fn advance(&mut self, dt: f32) -> u32 {
+        let steps = self.steps_due(dt);
+        for _ in 0..steps {
+            self.step();
+        }
+        steps
+    }
+
+    /// The clock of [`Simulation::advance`] alone: how many fixed steps wall-clock `dt` asks
+    /// for (the remainder carried, the excess over the cap dropped), without taking them —
+    /// for a solver that steps elsewhere.
+    pub fn steps_due(&mut self, dt: f32) -> u32 {
         if !dt.is_finite() || dt <= 0.0 {
             return 0;
         }
@@ -358,21 +380,18 @@ impl Simulation {
         self.accumulator += dt;
         let wanted = (self.accumulator / tau).floor();
         let cap = self.params.max_steps_per_advance;
-        let steps = if wanted > cap as f32 {
+        if wanted > cap as f32 {
             self.accumulator = 0.0;
             cap
         } else {
             self.accumulator -= wanted * tau;
             wanted as u32
-        };
-        for _ in 0..steps {
-            self.step();
         }
-        steps
     }
 
     /// Back to t = 0: fragments at rest, fields at their initial condition.
     pub fn reset(&mut self) {
+        self.generation = next_generation();
         self.fragments.reset();
         for blast in &mut self.blasts {
             blast.field.set_sphere(self.params.u, self.params.radius);
@@ -391,6 +410,13 @@ impl Simulation {
     /// Steps taken.
     pub fn steps(&self) -> u64 {
         self.steps
+    }
+
+    /// A number that changes whenever the state does (a step, a reset, a restore, a thrown
+    /// piece) and that no other simulation shares: a copy of the state made elsewhere (on the
+    /// GPU) is current while the generation it was made at is.
+    pub fn generation(&self) -> u64 {
+        self.generation
     }
 
     /// The parameters in force.
@@ -459,6 +485,7 @@ impl Simulation {
     /// # Panics
     /// If `i` is out of range.
     pub fn set_velocity(&mut self, i: usize, v: Vec3) {
+        self.generation = next_generation();
         let f = &mut self.fragments;
         f.velocity[i] = clamp_length(v);
         if f.state[i] == FragmentState::Still {
@@ -539,6 +566,7 @@ impl Simulation {
         if !c.position.iter().chain(&c.velocity).all(|v| v.is_finite()) {
             return Err("the checkpoint holds a non-finite position or velocity".into());
         }
+        self.generation = next_generation();
         let f = &mut self.fragments;
         f.position.clone_from(&c.position);
         f.velocity.clone_from(&c.velocity);
@@ -548,10 +576,7 @@ impl Simulation {
         f.wake_time.clone_from(&c.wake_time);
         f.push.clone_from(&c.push);
         self.steps = c.steps;
-        self.time = match c.steps {
-            0 => 0.0,
-            s => step_end(s - 1, self.params.tau),
-        };
+        self.time = step_time(c.steps, self.params.tau);
         for (blast, speed) in self.blasts.iter_mut().zip(&c.speeds) {
             blast.field.restore(speed, c.steps)?;
             let local = self.time - blast.spec.delay;
@@ -620,6 +645,14 @@ pub struct Wake {
     pub time: f32,
     /// Its spin from then on (rad/s, world frame): the torque rule's ω, capped.
     pub omega: Vec3,
+}
+
+/// The simulated time after `steps` steps of `tau` (s): 0, then [`step_end`] of the last.
+pub fn step_time(steps: u64, tau: f32) -> f32 {
+    match steps {
+        0 => 0.0,
+        s => step_end(s - 1, tau),
+    }
 }
 
 /// The time at the end of step `steps` + 1 of `tau` (in f64, so that a long run does not

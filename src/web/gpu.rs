@@ -7,9 +7,10 @@ use std::sync::Arc;
 use wasm_bindgen::JsValue;
 use web_sys::HtmlCanvasElement;
 
-use super::{err, now_ms};
-use crate::render::{self, Renderer};
-use crate::session::{Revision, Session};
+use super::gpu_solver::{self, Compute};
+use super::{console_error, err, now_ms};
+use crate::render::{self, Led, Renderer};
+use crate::session::{Revision, Session, Solver};
 
 /// Milliseconds of a frame a model upload may take (a million-triangle cut is about 100 MB:
 /// written whole, it held the page's thread for a third of a second).
@@ -50,6 +51,8 @@ pub struct Gpu {
     at_once: bool,
     /// What the renderer holds is a model shown whole.
     holds_whole: bool,
+    /// The GPU solver's copy of the simulation, while the session uses it.
+    compute: Option<Compute>,
 }
 
 impl Gpu {
@@ -85,7 +88,14 @@ impl Gpu {
                 ))
             })?;
         let info = adapter.get_info();
-        let limits = wgpu::Limits::downlevel_webgl2_defaults().using_resolution(adapter.limits());
+        // WebGPU's defaults (every WebGPU adapter has them) hold the GPU solver's compute
+        // passes; WebGL2 has no compute.
+        let limits = if info.backend == wgpu::Backend::BrowserWebGpu {
+            wgpu::Limits::default()
+        } else {
+            wgpu::Limits::downlevel_webgl2_defaults()
+        }
+        .using_resolution(adapter.limits());
         let max_dim = limits.max_texture_dimension_2d;
         let (device, queue) = adapter
             .request_device(&wgpu::DeviceDescriptor {
@@ -120,6 +130,7 @@ impl Gpu {
             upload_pending: Arc::new(AtomicBool::new(false)),
             at_once: true,
             holds_whole: false,
+            compute: None,
         })
     }
 
@@ -138,6 +149,13 @@ impl Gpu {
     /// Width / height of the drawing buffer.
     pub fn aspect(&self) -> f32 {
         self.config.width as f32 / self.config.height.max(1) as f32
+    }
+
+    /// Whether this device can run the GPU solver (compute shaders: WebGPU). The WebGL2
+    /// build (`www/pkg`, feature `webgl`) draws only where there is no WebGPU and leaves the
+    /// solver out (72 KB).
+    pub fn has_compute(&self) -> bool {
+        cfg!(not(feature = "webgl")) && self.backend == "webgpu"
     }
 
     /// Whether the device was lost (driver reset, tab in the background too long, a WebGL
@@ -177,6 +195,24 @@ impl Gpu {
             self.renderer.queue().submit([]);
             self.await_upload();
         }
+    }
+
+    /// The GPU solver's part of the frame (it steps even while a model is uploading); `None`
+    /// with the CPU solver. A blast it cannot run goes to the CPU.
+    fn run_solver(&mut self, session: &mut Session) -> Option<gpu_solver::Stepped> {
+        if !self.has_compute() {
+            return None;
+        }
+        let queue = self.renderer.queue().clone();
+        gpu_solver::run(&mut self.compute, &self.device, &queue, session, now_ms()).unwrap_or_else(
+            |e| {
+                console_error(&format!(
+                    "blastfield: the GPU solver cannot run this blast ({e}); it runs on the CPU"
+                ));
+                session.set_solver(Solver::Cpu);
+                None
+            },
+        )
     }
 
     /// Marks the upload work submitted so far pending until the GPU reports it done.
@@ -224,8 +260,9 @@ impl Gpu {
     ///
     /// # Errors
     /// The canvas cannot provide a frame.
-    pub fn draw(&mut self, session: &Session) -> Result<(), JsValue> {
+    pub fn draw(&mut self, session: &mut Session) -> Result<(), JsValue> {
         self.sync(session);
+        let stepped = self.run_solver(session);
         // A model upload takes at most UPLOAD_MS of each frame, and waits for the GPU to
         // have done the last frame's part; until it is complete, and in the frame that
         // completes it, the canvas keeps showing the last frame drawn. A canvas that shows
@@ -258,7 +295,20 @@ impl Gpu {
         let (w, h) = (self.config.width, self.config.height);
         let (sim, view) = (&session.scene().sim, session.view());
         // Nothing new to show (paused, settled, untouched): the canvas keeps the last frame.
-        if !self.renderer.prepare(sim, view, (w, h)) {
+        let new = match (&stepped, &self.compute) {
+            (Some(stepped), Some(compute)) => {
+                let (transforms, count) = compute.transforms();
+                let led = Led {
+                    transforms,
+                    count,
+                    steps: stepped.steps,
+                    moved: stepped.moved,
+                };
+                self.renderer.prepare_led(sim, view, (w, h), &led)
+            }
+            _ => self.renderer.prepare(sim, view, (w, h)),
+        };
+        if !new {
             return Ok(());
         }
         let frame = match self.surface.get_current_texture() {

@@ -16,6 +16,8 @@ pub mod bench;
 #[cfg(feature = "web")]
 mod gpu;
 #[cfg(feature = "web")]
+mod gpu_solver;
+#[cfg(feature = "web")]
 mod view;
 #[cfg(feature = "worker")]
 mod worker;

@@ -11,7 +11,7 @@ use super::gpu::Gpu;
 use super::{err, now_ms, packed_from_js, packed_to_js, to_js};
 
 use crate::session::wire::Packed;
-use crate::session::{BuiltCut, CutReading, CutRequest, CutResult, Session, SessionError};
+use crate::session::{BuiltCut, CutReading, CutRequest, CutResult, Session, SessionError, Solver};
 use crate::sim::{ScaleMode, Units, FIELDS};
 use crate::view::Toggle;
 
@@ -158,6 +158,8 @@ pub struct BlastView {
     /// The last GPU's backend and adapter (kept while released).
     backend: String,
     adapter: String,
+    /// The solver asked for: `auto` (the GPU on WebGPU, the CPU on WebGL2), `cpu` or `gpu`.
+    solver: String,
 }
 
 #[wasm_bindgen]
@@ -199,12 +201,49 @@ impl BlastView {
         let gpu = context.gpu;
         session.set_aspect(gpu.aspect());
         session.frame_model();
-        Ok(BlastView {
+        let mut view = BlastView {
             backend: gpu.backend.clone(),
             adapter: gpu.adapter.clone(),
             gpu: Some(gpu),
             session,
-        })
+            solver: "auto".into(),
+        };
+        view.apply_solver();
+        Ok(view)
+    }
+
+    /// Where the blast is stepped: `"auto"` (the default: in compute shaders on WebGPU, on
+    /// the CPU on WebGL2), `"gpu"` (the same: WebGL2 has no compute) or `"cpu"`.
+    ///
+    /// # Errors
+    /// Another name.
+    pub fn set_solver(&mut self, name: &str) -> Result<(), JsValue> {
+        if !["auto", "cpu", "gpu"].contains(&name) {
+            return Err(err(
+                "solver `{name}`: use auto, cpu or gpu".replace("{name}", name)
+            ));
+        }
+        name.clone_into(&mut self.solver);
+        self.apply_solver();
+        Ok(())
+    }
+
+    /// The solver stepping the blast now: `"gpu"` or `"cpu"`.
+    pub fn solver(&self) -> String {
+        self.session.solver().name().into()
+    }
+
+    /// The solver asked for, on the GPU side the view has.
+    fn apply_solver(&mut self) {
+        let compute = self.gpu.as_ref().is_some_and(Gpu::has_compute);
+        let solver = if self.solver != "cpu" && compute {
+            Solver::Gpu
+        } else {
+            Solver::Cpu
+        };
+        if solver != self.session.solver() {
+            self.session.set_solver(solver);
+        }
     }
 
     /// Whether the GPU device or WebGL context is lost; [`BlastView::frame`] draws nothing and
@@ -243,6 +282,7 @@ impl BlastView {
         self.backend.clone_from(&gpu.backend);
         self.adapter.clone_from(&gpu.adapter);
         self.gpu = Some(gpu);
+        self.apply_solver();
         !self.session.model().textures.is_empty()
     }
 
@@ -560,7 +600,7 @@ impl BlastView {
         };
         let t0 = now_ms();
         self.session.tick(now);
-        gpu.draw(&self.session)?;
+        gpu.draw(&mut self.session)?;
         self.session.frame_took(now_ms() - t0);
         Ok(())
     }

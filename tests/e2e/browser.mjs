@@ -176,7 +176,11 @@ export function glb(json, bin) {
 export async function openPage(ctx, url) {
   const p = await ctx.newPage();
   const problems = [];
-  p.on('console', (m) => { if (m.type() === 'error') problems.push(`console: ${m.text()}`); });
+  // WebGPU reports an invalid shader or pipeline as a console warning, and the work then
+  // silently does nothing: those count as problems too.
+  p.on('console', (m) => {
+    if (m.type() === 'error' || (m.type() === 'warning' && /WGSL|is invalid|Validation/.test(m.text()))) problems.push(`console: ${m.text()}`);
+  });
   p.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
   await p.goto(url);
   return { p, problems };

@@ -45,6 +45,8 @@ for (const backend of ['webgl', 'webgpu']) {
       w.pause();
       w.view.orbit(40, 10); // a camera of its own, to be kept too
       await frames(w, 4);
+      // With the GPU solver (WebGPU) the counts are those of its last read-back.
+      await until(() => w.stats.stateTime === w.stats.time);
       const s = w.stats;
       return { backend: s.backend, time: s.time, fragments: s.fragments, moving: s.moving, point: w.blastPoint, paused: w.paused };
     }, backend);

@@ -1,0 +1,179 @@
+//! The GPU solver in the page: a [`GpuSimulation`] copy of the session's simulation, stepped
+//! with the frame clock's steps, its transforms copied into the renderer's texture on the GPU,
+//! and its state read back in the background every [`CHECKPOINT_MS`] into the session (for
+//! the statistics, `settled`, picking, and resuming on a new device).
+
+use std::cell::{Cell, RefCell};
+use std::rc::Rc;
+
+use crate::compute::GpuSimulation;
+use crate::session::{Session, Solver};
+use crate::sim::Checkpoint;
+
+/// Milliseconds between two read-backs of the GPU's state.
+pub const CHECKPOINT_MS: f64 = 150.0;
+
+/// A read-back that came back: the generation of the session's simulation the GPU copy
+/// followed when it was asked for, and the state.
+type Returned = Rc<RefCell<Option<(u64, Result<Checkpoint, String>)>>>;
+
+/// The GPU copy of a session's simulation.
+pub struct Compute {
+    sim: GpuSimulation,
+    /// The generation of the session's simulation this copy follows.
+    base: u64,
+    returned: Returned,
+    in_flight: bool,
+    last_read: f64,
+    /// The device's verdict on the pipelines and buffers made for this copy: `None` until it
+    /// comes back, then the validation error if there was one (WebGPU reports them late, as
+    /// console warnings, and an invalid pipeline silently does nothing).
+    verdict: Rc<RefCell<Option<Result<(), String>>>>,
+    /// Whether the verdict came back clean (no read-back before: it would hand back a state
+    /// that never moved).
+    valid: Cell<bool>,
+}
+
+/// What a frame draws from the GPU solver.
+pub struct Stepped {
+    /// Steps taken in all.
+    pub steps: u64,
+    /// Whether any were taken this frame.
+    pub moved: bool,
+}
+
+impl Compute {
+    /// The GPU simulation's transforms and fragment count, for the renderer.
+    pub fn transforms(&self) -> (&wgpu::Buffer, u32) {
+        (self.sim.transforms(), self.sim.len() as u32)
+    }
+}
+
+/// Runs the GPU solver's part of a frame: takes a returned checkpoint into `session`, makes
+/// the GPU copy anew when the session's simulation changed (a reset, a new blast point or
+/// settings, a new device: the CPU first replays to the GPU's last step), runs the steps the
+/// clock asked for, and starts a read-back when one is due. `None` with the CPU solver.
+///
+/// # Errors
+/// The simulation cannot run on this device (too many blasts, a grid too large): the caller
+/// hands the blast to the CPU.
+pub fn run(
+    compute: &mut Option<Compute>,
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    session: &mut Session,
+    now: f64,
+) -> Result<Option<Stepped>, String> {
+    if session.solver() != Solver::Gpu {
+        *compute = None;
+        return Ok(None);
+    }
+    let rejected = compute
+        .as_ref()
+        .and_then(|c| match c.verdict.borrow().as_ref() {
+            Some(Err(e)) => Some(e.clone()),
+            _ => None,
+        });
+    if let Some(e) = rejected {
+        *compute = None;
+        return Err(e);
+    }
+    if let Some(c) = compute.as_mut() {
+        c.take_returned(session);
+    }
+    let generation = session.scene().sim.generation();
+    if compute.as_ref().map(|c| c.base) != Some(generation) {
+        session.catch_up();
+        *compute = Some(Compute::new(device, &session.scene().sim, now)?);
+    }
+    let Some(c) = compute.as_mut() else {
+        return Ok(None);
+    };
+    let steps = session.take_gpu_steps();
+    if steps > 0 {
+        c.sim.step(device, queue, steps);
+    }
+    session.gpu_stepped_to(c.base, c.sim.steps());
+    // While stepping, every CHECKPOINT_MS; once the clock stops (paused, or the tab idle), at
+    // once, so that what the page reads of a paused blast is the blast shown.
+    let behind = session.scene().sim.steps() < c.sim.steps();
+    let due = (steps > 0 && now - c.last_read >= CHECKPOINT_MS) || (steps == 0 && behind);
+    if due && !c.in_flight && c.is_valid() {
+        c.begin_read(device, queue, now);
+    }
+    Ok(Some(Stepped {
+        steps: c.sim.steps(),
+        moved: steps > 0,
+    }))
+}
+
+impl Compute {
+    /// A GPU copy of `sim`, the device's verdict on it to come.
+    fn new(device: &wgpu::Device, sim: &crate::sim::Simulation, now: f64) -> Result<Self, String> {
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let gpu = GpuSimulation::new(device, sim);
+        let check = scope.pop();
+        let gpu = gpu?;
+        let verdict: Rc<RefCell<Option<Result<(), String>>>> = Rc::default();
+        let slot = Rc::clone(&verdict);
+        wasm_bindgen_futures::spawn_local(async move {
+            let result = match check.await {
+                Some(e) => Err(format!("the device rejected the compute passes: {e}")),
+                None => Ok(()),
+            };
+            *slot.borrow_mut() = Some(result);
+        });
+        Ok(Self {
+            sim: gpu,
+            base: sim.generation(),
+            returned: Rc::default(),
+            in_flight: false,
+            last_read: now,
+            verdict,
+            valid: Cell::new(false),
+        })
+    }
+
+    /// Whether the device has accepted the compute passes.
+    fn is_valid(&self) -> bool {
+        if !self.valid.get() && matches!(*self.verdict.borrow(), Some(Ok(()))) {
+            self.valid.set(true);
+        }
+        self.valid.get()
+    }
+
+    /// Starts reading the state back; it lands in `returned`.
+    fn begin_read(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, now: f64) {
+        self.in_flight = true;
+        self.last_read = now;
+        let reading = self.sim.begin_checkpoint(device, queue);
+        let (slot, base) = (Rc::clone(&self.returned), self.base);
+        wasm_bindgen_futures::spawn_local(async move {
+            let result = reading.await;
+            *slot.borrow_mut() = Some((base, result));
+        });
+    }
+
+    /// Installs a checkpoint that came back, if the session's simulation is still the one it
+    /// was read for; the copy then follows the simulation's new generation.
+    fn take_returned(&mut self, session: &mut Session) {
+        let Some((base, result)) = self.returned.borrow_mut().take() else {
+            return;
+        };
+        self.in_flight = false;
+        let current = session.scene().sim.generation();
+        match result {
+            Ok(checkpoint) if base == self.base && base == current => {
+                match session.install_checkpoint(&checkpoint) {
+                    Ok(()) => self.base = session.scene().sim.generation(),
+                    Err(e) => super::console_error(&format!("blastfield: {e}")),
+                }
+            }
+            Ok(_) => {}
+            // The device went away meanwhile: the view's loss handling takes over.
+            Err(e) => {
+                super::console_error(&format!("blastfield: reading the GPU's state failed: {e}"))
+            }
+        }
+    }
+}

@@ -1,0 +1,127 @@
+// The GPU solver in headless Chromium (WebGPU on SwiftShader): the default on WebGPU, the
+// same blast as the CPU's (picture and state), a switch mid-blast that keeps the time, the
+// CPU on WebGL2 whatever is asked, and the page's control and stats.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { access, mkdir, writeFile } from 'node:fs/promises';
+import { serve, launch, decodePng, changedFraction, widgetPage, openPage } from './browser.mjs';
+
+let srv, ctx;
+before(async () => {
+  await access('www/pkg-webgpu/blastfield_bg.wasm').catch(() => { throw new Error('www/pkg-webgpu is missing: run `make web` first'); });
+  await mkdir('target/artifacts', { recursive: true });
+  srv = await serve('www');
+  ctx = await launch();
+});
+after(async () => { await ctx?.close(); await srv?.close(); });
+
+test('webgpu: the blast runs in compute shaders by default and is the CPU solver\'s blast', async () => {
+  const { p, problems } = await widgetPage(ctx, srv.url);
+  const r = await p.evaluate(async () => {
+    const gpu = await makeWidget({ id: 'gpu', backend: 'webgpu', pieces: '40' });
+    const cpu = await makeWidget({ id: 'cpu', backend: 'webgpu', pieces: '40', solver: 'cpu' });
+    const solvers = [gpu.stats.solver, cpu.stats.solver];
+    // The same 45 steps on each (the GPU solver runs them at its next frame, in one go).
+    for (let i = 0; i < 45; i++) { gpu.step(); cpu.step(); }
+    await frames(gpu, 3);
+    await frames(cpu, 3);
+    // The GPU's state comes back once its clock stops (paused by step()).
+    await until(() => gpu.stats.stateTime === gpu.stats.time);
+    const [g, c] = [gpu.stats, cpu.stats];
+    return { solvers, g, c };
+  });
+  assert.deepEqual(r.solvers, ['gpu', 'cpu']);
+  assert.equal(r.g.time, r.c.time, 'the same simulated time');
+  assert.ok(r.g.moving + r.g.resting > 0, 'nothing moved');
+  assert.equal(r.g.moving, r.c.moving);
+  assert.equal(r.g.resting, r.c.resting);
+  const [a, b] = [await p.locator('#gpu').screenshot(), await p.locator('#cpu').screenshot()];
+  await writeFile('target/artifacts/e2e-webgpu-gpu-solver.png', a);
+  await writeFile('target/artifacts/e2e-webgpu-cpu-solver.png', b);
+  const differ = changedFraction(decodePng(a), decodePng(b));
+  assert.ok(differ < 0.005, `${(differ * 100).toFixed(2)}% of the GPU solver's picture differs from the CPU's`);
+  assert.deepEqual(problems, []);
+});
+
+test('webgpu: the blast moves on screen with the GPU solver, and a switch to the CPU keeps its time', async () => {
+  const { p, problems } = await widgetPage(ctx, srv.url);
+  const shot = async () => decodePng(await p.locator('#w').screenshot());
+  await p.evaluate(() => makeWidget({ id: 'w', backend: 'webgpu', pieces: '30' }));
+  const still = await shot();
+  const during = await p.evaluate(async () => {
+    const w = document.getElementById('w');
+    w.detonate();
+    await until(() => w.stats.time > 0.15);
+    w.pause();
+    await until(() => w.stats.stateTime === w.stats.time);
+    return w.stats;
+  });
+  assert.equal(during.solver, 'gpu');
+  assert.ok(during.moving + during.resting > 0, 'the read-back shows nothing moved');
+  const moved = changedFraction(still, await shot());
+  assert.ok(moved > 0.02, `the blast changed ${(moved * 100).toFixed(2)}% of the view`);
+  const switched = await p.evaluate(async () => {
+    const w = document.getElementById('w');
+    const t = w.stats.time;
+    w.solver = 'cpu';
+    await frames(w, 2);
+    const s = w.stats;
+    w.play();
+    await until(() => w.stats.time > t + 0.05);
+    return { before: t, after: s.time, solver: s.solver, moving: s.moving + s.resting, later: w.stats.solver };
+  });
+  assert.equal(switched.solver, 'cpu');
+  assert.equal(switched.after, switched.before, 'the switch lost or added time');
+  assert.ok(switched.moving > 0);
+  assert.equal(switched.later, 'cpu');
+  assert.deepEqual(problems, []);
+});
+
+test('webgl: the CPU steps the blast whatever the solver attribute says', async () => {
+  const { p, problems } = await widgetPage(ctx, srv.url);
+  const r = await p.evaluate(async () => {
+    const w = await makeWidget({ id: 'w', backend: 'webgl', solver: 'gpu' });
+    w.detonate();
+    await until(() => w.stats.time > 0.05);
+    let error = null;
+    try { w.view.set_solver('quantum'); } catch (e) { error = e.message ?? String(e); }
+    return { solver: w.stats.solver, error };
+  });
+  assert.equal(r.solver, 'cpu');
+  assert.match(r.error, /solver `quantum`: use auto, cpu or gpu/);
+  assert.deepEqual(problems, []);
+});
+
+test('the page shows the solver and its control switches it', async () => {
+  const { p, problems } = await openPage(ctx, `${srv.url}index.html?backend=webgpu`);
+  await p.waitForFunction(() => window.blastfield?.stats?.solver, null, { timeout: 60_000 });
+  assert.equal(await p.evaluate(() => window.blastfield.stats.solver), 'gpu');
+  assert.match(await p.locator('#stats').innerText(), /solver\s+GPU \(compute shaders\)/);
+  await p.selectOption('#solver', 'cpu');
+  await p.waitForFunction(() => window.blastfield.stats.solver === 'cpu', null, { timeout: 20_000 });
+  assert.match(await p.locator('#stats').innerText(), /solver\s+CPU/);
+  assert.match(p.url(), /solver=cpu/);
+  assert.deepEqual(problems, []);
+});
+
+test('webgpu: a device lost while the GPU solver plays resumes the same blast, no time lost', async () => {
+  const { p, problems } = await widgetPage(ctx, srv.url);
+  const r = await p.evaluate(async () => {
+    customElements.get('blast-view').gpuRetryMs = 3_600_000;
+    const w = await makeWidget({ id: 'w', backend: 'webgpu', pieces: '30' });
+    w.detonate();
+    await until(() => w.stats.time > 0.1);
+    const before = w.stats.time;
+    const lost = await loseGpu(w); // mid-flight: the CPU replays from the last read-back
+    const justAfter = w.stats.time;
+    await until(() => w.stats.time > justAfter + 0.1);
+    w.pause();
+    await until(() => w.stats.stateTime === w.stats.time);
+    return { before, justAfter, events: lost.events, s: w.stats };
+  });
+  assert.deepEqual(r.events.map((e) => e[0]), ['gpu-lost', 'gpu-restored']);
+  assert.ok(r.justAfter >= r.before, `the time went back from ${r.before} to ${r.justAfter}`);
+  assert.equal(r.s.solver, 'gpu');
+  assert.ok(r.s.moving + r.s.resting > 0);
+  assert.deepEqual(problems, []);
+});
