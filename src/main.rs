@@ -3,7 +3,7 @@
 //! ```text
 //! blastfield inspect MODEL                       meshes, triangles, bounds, materials, warnings
 //! blastfield fracture MODEL [--pieces N] [--seed S] [--thickness M] [--parts]
-//! blastfield simulate MODEL [--pieces N] [--seconds S] [--seed S] [--report T,T…] [--report-scaled T,T…] [--positions]
+//! blastfield simulate MODEL [--pieces N] [--seconds S] [--seed S] [--report T,T…] [--report-scaled T,T…] [--positions] [--solver cpu|gpu]
 //! blastfield bake [MODEL] [--pieces N] [--seed S] [--seconds S] [--fps F] [--every-step] [--uncompressed] [--out FILE]
 //! blastfield figure MODEL [--times T,T…] [--size WxH] [--out FILE]   the blast drawn at those times
 //! blastfield params                              the parameter reference (Markdown)
@@ -23,8 +23,8 @@ use blastfield::fracture::{fracture, FractureParams};
 use blastfield::model::Mesh;
 use blastfield::report;
 use blastfield::scene::{in_metres, Settings};
-use blastfield::session::{monotonic_ms, Model, Session};
-use blastfield::sim::{params, FragmentState, ModelScale, ScaleMode, Units};
+use blastfield::session::{monotonic_ms, Model, Session, Solver};
+use blastfield::sim::{params, FragmentState, ModelScale, ScaleMode, Simulation, Units};
 
 /// `println!` that ends the program quietly (status 0) when standard output is closed, as
 /// `cat` and `grep` do under `| head`, instead of panicking with "Broken pipe".
@@ -40,7 +40,7 @@ macro_rules! say {
 const USAGE: &str = "usage:
   blastfield inspect MODEL
   blastfield fracture MODEL [--pieces N] [--seed S] [--thickness M] [--parts]
-  blastfield simulate MODEL [--pieces N] [--seed S] [--seconds S] [--report T,T,…] [--report-scaled T,T,…] [--positions]
+  blastfield simulate MODEL [--pieces N] [--seed S] [--seconds S] [--report T,T,…] [--report-scaled T,T,…] [--positions] [--solver cpu|gpu]
   blastfield bake [MODEL] [--pieces N] [--seed S] [--seconds S] [--fps F] [--every-step] [--uncompressed] [--out FILE]
   blastfield figure MODEL [--pieces N] [--seed S] [--times T,T,…] [--size WxH] [--out FILE]
   blastfield params
@@ -51,7 +51,9 @@ every command: [--param NAME=VALUE]… (repeatable; `blastfield params` lists th
 simulate --report: one JSON object with the look at each simulated time (s);
   --report-scaled: the same at reference times × the model's time scale;
   --positions: one JSON object with every fragment's centre (m) after --seconds (default 2),
-  {\"time\", \"positions\": [[x, y, z], …]} in fragment order (a baked file's fragment_N)
+  {\"time\", \"positions\": [[x, y, z], …]} in fragment order (a baked file's fragment_N);
+  --solver gpu: the steps in compute shaders on this machine's GPU (lavapipe without one)
+  instead of the CPU (the default; --report always runs on the CPU, bit for bit reproducible)
 bake: writes the blast as an animated .glb (default: 3 s at 30 fps into blast.glb), compact
   (KHR_mesh_quantization + EXT_meshopt_compression) unless --uncompressed
 figure: the blast from the start view at each time, side by side, as PNG (default times
@@ -94,6 +96,15 @@ struct Options {
     every_step: bool,
     uncompressed: bool,
     out: String,
+    solver: Solver,
+}
+
+/// `WxH`, each 16 to 4096.
+fn size(v: &str) -> Result<(u32, u32), Failure> {
+    v.split_once('x')
+        .and_then(|(w, h)| Some((w.parse().ok()?, h.parse().ok()?)))
+        .filter(|&(w, h): &(u32, u32)| (16..=4096).contains(&w) && (16..=4096).contains(&h))
+        .ok_or_else(|| Failure::Usage(format!("--size {v}: expected WxH, each 16 to 4096")))
 }
 
 /// Parses the options of `cmd`; `bake` has a default MODEL and validates its own numbers
@@ -115,6 +126,7 @@ fn parse(cmd: &str, rest: &[String]) -> Result<Options, Failure> {
         every_step: false,
         uncompressed: false,
         out: "blast.glb".to_owned(),
+        solver: Solver::Cpu,
     };
     let mut it = rest.iter();
     while let Some(a) = it.next() {
@@ -160,17 +172,10 @@ fn parse(cmd: &str, rest: &[String]) -> Result<Options, Failure> {
             }
             "--positions" => o.positions = true,
             "--times" => o.times = Some(times("--times", &value("--times")?)?),
-            "--size" => {
-                let v = value("--size")?;
-                o.size = v
-                    .split_once('x')
-                    .and_then(|(w, h)| Some((w.parse().ok()?, h.parse().ok()?)))
-                    .filter(|&(w, h): &(u32, u32)| {
-                        (16..=4096).contains(&w) && (16..=4096).contains(&h)
-                    })
-                    .ok_or_else(|| {
-                        Failure::Usage(format!("--size {v}: expected WxH, each 16 to 4096"))
-                    })?;
+            "--size" => o.size = size(&value("--size")?)?,
+            "--solver" => {
+                o.solver = Solver::parse(&value("--solver")?)
+                    .map_err(|e| Failure::Usage(format!("--solver: {e}")))?;
             }
             "--seconds" => o.seconds = Some(num("--seconds", value("--seconds")?)? as f32),
             "--fps" => o.fps = num("--fps", value("--fps")?)? as f32,
@@ -188,6 +193,11 @@ fn parse(cmd: &str, rest: &[String]) -> Result<Options, Failure> {
     }
     if o.model.is_empty() {
         return Err(Failure::Usage("no MODEL given".into()));
+    }
+    if o.solver == Solver::Gpu && (cmd != "simulate" || o.report.is_some()) {
+        return Err(Failure::Usage(
+            "--solver gpu is for `simulate` without --report: reports, bakes and figures step on the CPU, bit for bit reproducible".into(),
+        ));
     }
     if cmd != "bake"
         && !o
@@ -417,9 +427,7 @@ fn simulate(o: &Options) -> Result<(), Failure> {
     }
     let steps = (o.seconds.unwrap_or(2.0) / scene.sim.params().tau).round() as u32;
     let t0 = Instant::now();
-    for _ in 0..steps {
-        scene.sim.step();
-    }
+    let solver = run_steps(&mut scene.sim, steps, o.solver)?;
     let ms = t0.elapsed().as_secs_f64() * 1e3;
     let f = scene.sim.fragments();
     if o.positions {
@@ -449,8 +457,50 @@ fn simulate(o: &Options) -> Result<(), Failure> {
         ms / f64::from(steps.max(1))
     );
     say!("largest speed   {speed_max:.2} m/s, farthest flight {spread:.2} m");
+    say!("solver          {solver}");
     say!("state hash      {:#018x}", scene.sim.state_hash());
     Ok(())
+}
+
+/// Takes `steps` steps of `sim` with `solver`; returns the solver in words.
+fn run_steps(sim: &mut Simulation, steps: u32, solver: Solver) -> Result<String, Failure> {
+    if solver == Solver::Cpu {
+        for _ in 0..steps {
+            sim.step();
+        }
+        return Ok("cpu".into());
+    }
+    gpu_steps(sim, steps)
+}
+
+/// [`run_steps`] in compute shaders: the simulation uploaded, stepped, and read back.
+#[cfg(all(feature = "gpu", not(target_arch = "wasm32")))]
+fn gpu_steps(sim: &mut Simulation, steps: u32) -> Result<String, Failure> {
+    use blastfield::compute::{native_device, GpuSimulation};
+    let (device, queue, adapter) =
+        native_device(wgpu::Limits::default()).map_err(Failure::Input)?;
+    let mut gpu = GpuSimulation::new(&device, sim).map_err(Failure::Input)?;
+    // A few hundred steps a submission: one long command buffer would hold the GPU for
+    // seconds (a desktop's driver may reset it).
+    let mut left = steps;
+    while left > 0 {
+        let n = left.min(256);
+        gpu.step(&device, &queue, n);
+        device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| Failure::Input(format!("the GPU failed: {e}")))?;
+        left -= n;
+    }
+    let state = pollster::block_on(gpu.read_checkpoint(&device, &queue)).map_err(Failure::Input)?;
+    sim.restore(&state).map_err(Failure::Input)?;
+    Ok(format!("gpu: {adapter}"))
+}
+
+#[cfg(not(all(feature = "gpu", not(target_arch = "wasm32"))))]
+fn gpu_steps(_: &mut Simulation, _: u32) -> Result<String, Failure> {
+    Err(Failure::Input(
+        "this build has no GPU (feature `gpu`)".into(),
+    ))
 }
 
 fn bake(o: &Options) -> Result<(), Failure> {

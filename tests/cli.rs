@@ -305,3 +305,58 @@ fn a_closed_output_pipe_ends_the_tool_quietly() {
     );
     assert!(status.success() || status.code().is_none(), "{status:?}");
 }
+
+#[test]
+fn simulate_with_the_gpu_solver_ends_where_the_cpu_does() {
+    let centres = |solver: &str| -> Vec<[f64; 3]> {
+        let (code, out, err) = run(&[
+            "simulate",
+            "teapot",
+            "--pieces",
+            "24",
+            "--seconds",
+            "0.6",
+            "--positions",
+            "--solver",
+            solver,
+        ]);
+        assert_eq!(code, 0, "{err}");
+        let v: serde_json::Value = serde_json::from_str(out.trim()).expect("one JSON object");
+        assert!((v["time"].as_f64().unwrap() - 0.6).abs() < 1e-4);
+        let p = v["positions"].as_array().unwrap();
+        p.iter()
+            .map(|p| std::array::from_fn(|k| p[k].as_f64().unwrap()))
+            .collect()
+    };
+    let (cpu, gpu) = (centres("cpu"), centres("gpu"));
+    assert_eq!(cpu.len(), gpu.len());
+    // Within 1e-4 of the 0.41 m teapot's diagonal (0.41 m).
+    let worst = cpu
+        .iter()
+        .zip(&gpu)
+        .map(|(a, b)| (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>().sqrt())
+        .fold(0.0, f64::max);
+    assert!(
+        worst < 0.41e-4,
+        "the GPU's centres are {worst} m from the CPU's"
+    );
+    let (code, out, _) = run(&["simulate", "teapot", "--seconds", "0.2", "--solver", "gpu"]);
+    assert_eq!(code, 0);
+    assert!(out.contains("solver          gpu: "), "{out}");
+    // Usage errors, exit 2, with the reason.
+    for (args, needle) in [
+        (
+            &["simulate", "teapot", "--solver", "quantum"][..],
+            "cpu or gpu",
+        ),
+        (&["bake", "--solver", "gpu"][..], "bit for bit"),
+        (
+            &["simulate", "teapot", "--report", "0.1", "--solver", "gpu"][..],
+            "without --report",
+        ),
+    ] {
+        let (code, _, err) = run(args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
