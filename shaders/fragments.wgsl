@@ -227,7 +227,9 @@ fn translate(x0: vec3<f32>, v0: vec3<f32>, h: f32, pa: vec3<f32>, pb: vec3<f32>,
     v = clamp_length(coast + (h * mid) * (0.5 * (pa + pb) + gravity));
     return Motion(x, v);
   }
-  let count = select(1.0, clamp(ceil(drag_step / law.drag_step), 1.0, law.max_substeps), finite(drag_step));
+  // As the CPU's saturating cast: NaN takes one sub-step, +∞ the most.
+  let most = select(1.0, law.max_substeps, drag_step > 0.0);
+  let count = select(most, clamp(ceil(drag_step / law.drag_step), 1.0, law.max_substeps), finite(drag_step));
   let n = u32(count);
   let dt = h / count;
   let slope = (pb - pa) / count;

@@ -51,9 +51,7 @@ every command: [--param NAME=VALUE]… (repeatable; `blastfield params` lists th
 simulate --report: one JSON object with the look at each simulated time (s);
   --report-scaled: the same at reference times × the model's time scale;
   --positions: one JSON object with every fragment's centre (m) after --seconds (default 2),
-  {\"time\", \"positions\": [[x, y, z], …]} in fragment order (a baked file's fragment_N);
-  --solver gpu: the steps in compute shaders on this machine's GPU (lavapipe without one)
-  instead of the CPU (the default; --report always runs on the CPU, bit for bit reproducible)
+  {\"time\", \"positions\": [[x, y, z], …]} in fragment order; --solver gpu: compute shaders
 bake: writes the blast as an animated .glb (default: 3 s at 30 fps into blast.glb), compact
   (KHR_mesh_quantization + EXT_meshopt_compression) unless --uncompressed
 figure: the blast from the start view at each time, side by side, as PNG (default times

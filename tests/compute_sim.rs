@@ -33,8 +33,10 @@ struct Gap {
     travelled: f32,
     /// Largest angle between the orientations (rad).
     angle: f32,
-    /// Largest speed error over the field's peak (blast 0).
+    /// Largest speed error over the field's peak (every blast, every 5 steps).
     field: f32,
+    /// The largest speed the fields had at those times (m/s): 0 would make `field` vacuous.
+    field_peak: f32,
     /// Largest transform error (translation and centre over the diagonal, rotation).
     transform: f32,
     /// Fragments whose state or wake-up time differ.
@@ -56,25 +58,35 @@ fn angle(a: Quat, b: Quat) -> f32 {
 fn compare(sim: &Simulation, steps: u32) -> Gap {
     let (device, queue, adapter) = gpu::device(wgpu::Limits::default());
     let mut gpu = GpuSimulation::new(&device, sim).expect("a GPU simulation");
-    gpu.step(&device, &queue, steps);
     let mut cpu = sim.clone();
-    for _ in 0..steps {
-        cpu.step();
+    let mut gap = Gap::default();
+    // Every blast's field (a delayed one's included: it must wait, as on the CPU), compared
+    // every 5 steps: a field decays to zero within the run, after which it would show nothing.
+    let mut done = 0;
+    while done < steps {
+        let n = (steps - done).min(5);
+        gpu.step(&device, &queue, n);
+        for _ in 0..n {
+            cpu.step();
+        }
+        done += n;
+        for b in 0..sim.blast_count() {
+            let speed = pollster::block_on(gpu.field(b).read_speed(&device, &queue)).unwrap();
+            let peak = cpu.field(b).max_speed();
+            let e = speed
+                .iter()
+                .zip(cpu.field(b).speed())
+                .fold(0.0f32, |m, (a, c)| m.max((a - c).abs()));
+            gap.field = gap.field.max(e / peak.max(f32::MIN_POSITIVE));
+            gap.field_peak = gap.field_peak.max(peak);
+        }
     }
     assert_eq!(gpu.steps(), cpu.steps());
     assert_eq!(gpu.time().to_bits(), cpu.time().to_bits());
     let got = pollster::block_on(gpu.read_checkpoint(&device, &queue)).unwrap();
     let transforms = pollster::block_on(gpu.read_transforms(&device, &queue)).unwrap();
-    let speed = pollster::block_on(gpu.field(0).read_speed(&device, &queue)).unwrap();
     let f = cpu.fragments();
     let diagonal = sim.scale().diagonal;
-    let mut gap = Gap::default();
-    let peak = cpu.field(0).max_speed().max(f32::MIN_POSITIVE);
-    gap.field = speed
-        .iter()
-        .zip(cpu.field(0).speed())
-        .fold(0.0f32, |m, (a, b)| m.max((a - b).abs()))
-        / peak;
     for (i, &have) in transforms.iter().enumerate().take(f.len()) {
         let same_wake = f.wake_time[i].to_bits() == got.wake_time[i].to_bits()
             || (f.wake_time[i].is_nan() && got.wake_time[i].is_nan());
@@ -123,7 +135,7 @@ fn compare(sim: &Simulation, steps: u32) -> Gap {
         }
     }
     eprintln!(
-        "{adapter}: {} fragments ({} woken, {} resting), {} blast(s), {steps} steps: position {:.2e} of the diagonal ({:.2e} of the travel), angle {:.2e} rad, field {:.2e}, transforms {:.2e}, {} mismatched",
+        "{adapter}: {} fragments ({} woken, {} resting), {} blast(s), {steps} steps: position {:.2e} of the diagonal ({:.2e} of the travel), angle {:.2e} rad, field {:.2e} of peaks up to {:.3e} m/s, transforms {:.2e}, {} mismatched",
         f.len(),
         gap.woken,
         gap.resting,
@@ -132,6 +144,7 @@ fn compare(sim: &Simulation, steps: u32) -> Gap {
         gap.travelled,
         gap.angle,
         gap.field,
+        gap.field_peak,
         gap.transform,
         gap.mismatched.len()
     );
@@ -185,6 +198,10 @@ fn the_gpu_step_is_the_cpu_one_on_the_default_teapot() {
     let gap = compare(&scene.sim, 100);
     assert!(gap.woken == scene.sim.fragments().len(), "{gap:?}");
     assert!(gap.resting > 0, "nothing reached the ground: {gap:?}");
+    assert!(
+        gap.field_peak > 1.0,
+        "the field was not compared while it blew: {gap:?}"
+    );
     assert_close(&gap, "default teapot", false);
 }
 
@@ -196,6 +213,10 @@ fn the_gpu_step_is_the_cpu_one_on_the_teapot_at_65_cubed() {
     let scene = teapot(&settings, &[]);
     assert_eq!(scene.sim.field(0).grid().n, 65);
     let gap = compare(&scene.sim, 100);
+    assert!(
+        gap.field_peak > 1.0,
+        "the field was not compared while it blew: {gap:?}"
+    );
     assert_close(&gap, "teapot at 65³", false);
 }
 
@@ -230,6 +251,10 @@ fn the_gpu_step_follows_the_cpu_with_several_blasts_strong_drag_and_mid_run() {
         scene.sim.step();
     }
     let gap = compare(&scene.sim, 100);
+    assert!(
+        gap.field_peak > 1.0,
+        "the fields were not compared while they blew: {gap:?}"
+    );
     assert_close(
         &gap,
         "three blasts, sum law, strong drag, from step 23",

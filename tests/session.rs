@@ -426,3 +426,42 @@ fn with_the_gpu_solver_the_clock_asks_the_view_for_steps_and_checkpoints_come_ba
     assert_eq!(s.take_gpu_steps(), 0);
     assert_eq!(s.stats().solver, "cpu");
 }
+
+#[test]
+fn gpu_steps_asked_for_are_dropped_by_a_reset_and_kept_by_a_switch_to_the_cpu() {
+    use blastfield::session::Solver;
+    let mut s = teapot();
+    s.set_solver(Solver::Gpu);
+    s.detonate();
+    s.set_paused(true);
+    // Asked for, then the blast reset before the view took them: nothing is run.
+    s.step_once();
+    s.step_once();
+    s.reset();
+    assert_eq!(s.take_gpu_steps(), 0, "steps of the blast before the reset");
+    // Asked for and not run yet when the blast goes to the CPU: the CPU runs them, after
+    // replaying what the GPU had run (here 3 steps, reported by the view).
+    let mut copy = s.scene().sim.clone();
+    let base = copy.generation();
+    for _ in 0..3 {
+        s.step_once();
+    }
+    assert_eq!(s.take_gpu_steps(), 3);
+    for _ in 0..3 {
+        copy.step();
+    }
+    s.gpu_stepped_to(base, copy.steps());
+    s.step_once();
+    s.step_once();
+    s.set_solver(Solver::Cpu);
+    assert_eq!(s.scene().sim.steps(), 5);
+    copy.step();
+    copy.step();
+    assert_eq!(s.scene().sim.state_hash(), copy.state_hash());
+    // A checkpoint keeps the steps asked for: they are still this blast's.
+    s.set_solver(Solver::Gpu);
+    s.step_once();
+    let checkpoint = s.scene().sim.checkpoint();
+    s.install_checkpoint(&checkpoint).unwrap();
+    assert_eq!(s.take_gpu_steps(), 1);
+}

@@ -158,24 +158,13 @@ impl GpuSimulation {
     /// ([`GpuField::new`]), or a device with fewer than six storage buffers per stage (the
     /// WebGPU default is eight).
     pub fn new(device: &wgpu::Device, sim: &Simulation) -> Result<Self, String> {
+        fits(device, sim)?;
         let blast_count = sim.blast_count();
-        if blast_count > MAX_GPU_BLASTS {
-            return Err(format!(
-                "the GPU solver takes at most {MAX_GPU_BLASTS} blasts, not {blast_count}"
-            ));
-        }
-        let limits = device.limits();
-        if limits.max_storage_buffers_per_shader_stage < STORAGE_BINDINGS {
-            return Err(format!(
-                "the GPU solver needs {STORAGE_BINDINGS} storage buffers per shader stage; this device has {}",
-                limits.max_storage_buffers_per_shader_stage
-            ));
-        }
         let fields = (0..blast_count)
             .map(|b| GpuField::new(device, sim.field(b)))
             .collect::<Result<Vec<_>, _>>()?;
+        let nodes: usize = (0..blast_count).map(|b| sim.field(b).sampled().len()).sum();
         let combined = (blast_count > 1).then(|| {
-            let nodes: usize = (0..blast_count).map(|b| sim.field(b).sampled().len()).sum();
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("blastfield fields (v, grad v)"),
                 size: (nodes * 16) as u64,
@@ -331,8 +320,11 @@ impl GpuSimulation {
                 .copy_from_slice(bytemuck::bytes_of(&block));
             let offset = [s * STEP_STRIDE as u32];
             self.pass(encoder, &self.wake, offset, groups);
-            for f in &mut self.fields {
-                f.encode_step(encoder);
+            // A blast that has not gone off yet keeps its field as it is (as on the CPU).
+            for (b, f) in self.fields.iter_mut().enumerate() {
+                if block.live & (1 << b) != 0 {
+                    f.encode_step(encoder);
+                }
             }
             if let Some(combined) = &self.combined {
                 let mut at = 0;
@@ -394,6 +386,7 @@ impl GpuSimulation {
             .collect();
         queue.submit(Some(encoder.finish()));
         let (device, steps, count) = (device.clone(), self.steps, self.count as usize);
+        let field_steps: Vec<u64> = self.fields.iter().map(GpuField::steps).collect();
         async move {
             let mut bytes = Vec::with_capacity(staging.len());
             for buffer in &staging {
@@ -405,6 +398,7 @@ impl GpuSimulation {
                 .iter()
                 .map(|b| bytemuck::pod_collect_to_vec(b))
                 .collect();
+            out.field_steps = field_steps;
             Ok(out)
         }
     }
@@ -503,6 +497,37 @@ impl Resources {
             entries: &entries,
         })
     }
+}
+
+/// Whether `sim` fits the GPU solver on `device`: its blasts, the storage buffers a stage may
+/// bind, and every blast's `(v, ∇v)` in one binding (a grid alone is checked by
+/// [`GpuField::new`]).
+fn fits(device: &wgpu::Device, sim: &Simulation) -> Result<(), String> {
+    let blast_count = sim.blast_count();
+    if blast_count > MAX_GPU_BLASTS {
+        return Err(format!(
+            "the GPU solver takes at most {MAX_GPU_BLASTS} blasts, not {blast_count}"
+        ));
+    }
+    let limits = device.limits();
+    if limits.max_storage_buffers_per_shader_stage < STORAGE_BINDINGS {
+        return Err(format!(
+            "the GPU solver needs {STORAGE_BINDINGS} storage buffers per shader stage; this device has {}",
+            limits.max_storage_buffers_per_shader_stage
+        ));
+    }
+    let bytes: u64 = (0..blast_count)
+        .map(|b| sim.field(b).sampled().len() as u64 * 16)
+        .sum();
+    let most = limits
+        .max_storage_buffer_binding_size
+        .min(limits.max_buffer_size);
+    if blast_count > 1 && bytes > most {
+        return Err(format!(
+            "{blast_count} blasts' grids need {bytes} bytes in one storage buffer; this device allows {most}"
+        ));
+    }
+    Ok(())
 }
 
 /// The bindings of `fragments.wgsl`: the law, the step (dynamic offset), then the storage.

@@ -48,8 +48,9 @@ impl Solver {
 #[derive(Clone, Debug, Default)]
 pub(super) struct Lead {
     pub solver: Solver,
-    /// Steps asked for since the view last took them.
-    pub due: u32,
+    /// Steps asked for since the view last took them, and the generation of the session's
+    /// simulation they were asked at: a reset, a new blast point or settings drop them.
+    pub due: (u32, u64),
     /// The GPU simulation as the view last reported it: the generation of the session's
     /// simulation it was made from or last synchronised with, and its step count.
     pub gpu: Option<(u64, u64)>,
@@ -65,22 +66,49 @@ impl Session {
     /// replays on the CPU what the GPU has run since its last checkpoint.
     pub fn set_solver(&mut self, solver: Solver) {
         if solver == Solver::Cpu {
+            // What the GPU has run, and what it was asked for and has not run yet.
+            let due = self.due_now();
             self.catch_up();
+            for _ in 0..due {
+                self.scene.sim.step();
+            }
             self.lead.gpu = None;
         }
-        self.lead.due = 0;
+        self.lead.due = (0, 0);
         self.lead.solver = solver;
+    }
+
+    /// The steps asked for that still apply to the session's simulation.
+    fn due_now(&self) -> u32 {
+        let (steps, generation) = self.lead.due;
+        if generation == self.scene.sim.generation() {
+            steps
+        } else {
+            0
+        }
     }
 
     /// The steps the GPU solver is to take now (those the frame clock, or
     /// [`Session::step_once`], asked for since the last call).
     pub fn take_gpu_steps(&mut self) -> u32 {
-        std::mem::take(&mut self.lead.due)
+        let due = self.due_now();
+        self.lead.due = (0, 0);
+        due
     }
 
     /// Asks the GPU solver for `steps` more (the clock's, or a single step).
     pub(super) fn ask_gpu(&mut self, steps: u32) {
-        self.lead.due = self.lead.due.saturating_add(steps);
+        let generation = self.scene.sim.generation();
+        let before = self.due_now();
+        self.lead.due = (before.saturating_add(steps), generation);
+    }
+
+    /// The steps asked for follow the session's simulation into its new generation (a
+    /// checkpoint or a replay moved it on without changing what the blast is).
+    fn carry_due(&mut self, before: u64) {
+        if self.lead.due.1 == before {
+            self.lead.due.1 = self.scene.sim.generation();
+        }
     }
 
     /// The view reports that its GPU simulation, a copy of the session's simulation at
@@ -109,20 +137,25 @@ impl Session {
     /// A checkpoint of another simulation (the model, the cut or the settings changed while
     /// it was read); nothing changes then.
     pub fn install_checkpoint(&mut self, c: &Checkpoint) -> Result<(), SessionError> {
+        let before = self.scene.sim.generation();
         self.scene
             .sim
             .restore(c)
-            .map_err(|message| SessionError::Checkpoint { message })
+            .map_err(|message| SessionError::Checkpoint { message })?;
+        self.carry_due(before);
+        Ok(())
     }
 
     /// Steps the session's simulation on the CPU up to the GPU's last reported step (after
     /// the device was lost, or before handing the blast to the CPU): the same simulation,
     /// replayed from the last checkpoint.
     pub fn catch_up(&mut self) {
+        let before = self.scene.sim.generation();
         if let Some(target) = self.gpu_steps() {
             while self.scene.sim.steps() < target {
                 self.scene.sim.step();
             }
         }
+        self.carry_due(before);
     }
 }

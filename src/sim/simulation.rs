@@ -528,6 +528,7 @@ impl Simulation {
                 .iter()
                 .map(|b| b.field.speed().to_vec())
                 .collect(),
+            field_steps: self.blasts.iter().map(|b| b.field.steps()).collect(),
         }
     }
 
@@ -556,6 +557,7 @@ impl Simulation {
             ));
         }
         if c.speeds.len() != self.blasts.len()
+            || c.field_steps.len() != self.blasts.len()
             || c.speeds
                 .iter()
                 .zip(&self.blasts)
@@ -577,8 +579,8 @@ impl Simulation {
         f.push.clone_from(&c.push);
         self.steps = c.steps;
         self.time = step_time(c.steps, self.params.tau);
-        for (blast, speed) in self.blasts.iter_mut().zip(&c.speeds) {
-            blast.field.restore(speed, c.steps)?;
+        for ((blast, speed), &steps) in self.blasts.iter_mut().zip(&c.speeds).zip(&c.field_steps) {
+            blast.field.restore(speed, steps)?;
             let local = self.time - blast.spec.delay;
             blast.reached = if c.steps == 0 || local < 0.0 {
                 0
@@ -633,6 +635,8 @@ pub struct Checkpoint {
     pub push: Vec<Vec3>,
     /// Every blast's speed at every node.
     pub speeds: Vec<Vec<f32>>,
+    /// Every blast's field steps (fewer than `steps` for a blast that went off late).
+    pub field_steps: Vec<u64>,
 }
 
 /// How a blast wakes a fragment ([`Simulation::wake`]).

@@ -79,7 +79,10 @@ pub fn run(
         return Err(e);
     }
     if let Some(c) = compute.as_mut() {
-        c.take_returned(session);
+        if let Err(e) = c.take_returned(session) {
+            *compute = None;
+            return Err(e);
+        }
     }
     let generation = session.scene().sim.generation();
     if compute.as_ref().map(|c| c.base) != Some(generation) {
@@ -101,9 +104,14 @@ pub fn run(
     if due && !c.in_flight && c.is_valid() {
         c.begin_read(device, queue, now);
     }
+    // Once every piece has been reached and has come to rest (as of the last read-back; a
+    // resting piece stays at rest), further steps change nothing drawn but the front: the
+    // renderer then compares the frame as on the CPU and skips it when it would not change.
+    let f = session.scene().sim.fragments();
+    let at_rest = session.settled() && f.count(crate::sim::FragmentState::Still) == 0;
     Ok(Some(Stepped {
         steps: c.sim.steps(),
-        moved: steps > 0,
+        moved: steps > 0 && !at_rest,
     }))
 }
 
@@ -156,24 +164,25 @@ impl Compute {
 
     /// Installs a checkpoint that came back, if the session's simulation is still the one it
     /// was read for; the copy then follows the simulation's new generation.
-    fn take_returned(&mut self, session: &mut Session) {
+    ///
+    /// # Errors
+    /// The state read back does not fit (a non-finite position): the blast goes to the CPU,
+    /// which replays from the last good checkpoint.
+    fn take_returned(&mut self, session: &mut Session) -> Result<(), String> {
         let Some((base, result)) = self.returned.borrow_mut().take() else {
-            return;
+            return Ok(());
         };
         self.in_flight = false;
         let current = session.scene().sim.generation();
-        match result {
-            Ok(checkpoint) if base == self.base && base == current => {
-                match session.install_checkpoint(&checkpoint) {
-                    Ok(()) => self.base = session.scene().sim.generation(),
-                    Err(e) => super::console_error(&format!("blastfield: {e}")),
-                }
-            }
-            Ok(_) => {}
-            // The device went away meanwhile: the view's loss handling takes over.
-            Err(e) => {
-                super::console_error(&format!("blastfield: reading the GPU's state failed: {e}"))
+        // A failed read-back means the device went away: the view's loss handling takes over.
+        if let Ok(checkpoint) = result {
+            if base == self.base && base == current {
+                session
+                    .install_checkpoint(&checkpoint)
+                    .map_err(|e| e.to_string())?;
+                self.base = session.scene().sim.generation();
             }
         }
+        Ok(())
     }
 }

@@ -62,16 +62,19 @@ test('webgpu: the blast moves on screen with the GPU solver, and a switch to the
   assert.ok(moved > 0.02, `the blast changed ${(moved * 100).toFixed(2)}% of the view`);
   const switched = await p.evaluate(async () => {
     const w = document.getElementById('w');
+    w.play();
+    await until(() => w.stats.time > 0.3);
+    // While it plays, its last read-back behind: the switch replays on the CPU up to the
+    // GPU's step (and the steps asked for and not yet run).
     const t = w.stats.time;
     w.solver = 'cpu';
-    await frames(w, 2);
     const s = w.stats;
-    w.play();
-    await until(() => w.stats.time > t + 0.05);
-    return { before: t, after: s.time, solver: s.solver, moving: s.moving + s.resting, later: w.stats.solver };
+    await until(() => w.stats.time > s.time + 0.05);
+    return { before: t, after: s.time, stateTime: s.stateTime, solver: s.solver, moving: s.moving + s.resting, later: w.stats.solver };
   });
   assert.equal(switched.solver, 'cpu');
-  assert.equal(switched.after, switched.before, 'the switch lost or added time');
+  assert.ok(switched.after >= switched.before, `the switch went back from ${switched.before} s to ${switched.after} s`);
+  assert.equal(switched.stateTime, switched.after, 'the CPU was not brought to the GPU\'s step');
   assert.ok(switched.moving > 0);
   assert.equal(switched.later, 'cpu');
   assert.deepEqual(problems, []);
@@ -104,24 +107,31 @@ test('the page shows the solver and its control switches it', async () => {
   assert.deepEqual(problems, []);
 });
 
-test('webgpu: a device lost while the GPU solver plays resumes the same blast, no time lost', async () => {
+test('webgpu: a device lost before its state came back resumes the same blast as the CPU solver\'s', async () => {
   const { p, problems } = await widgetPage(ctx, srv.url);
   const r = await p.evaluate(async () => {
     customElements.get('blast-view').gpuRetryMs = 3_600_000;
-    const w = await makeWidget({ id: 'w', backend: 'webgpu', pieces: '30' });
-    w.detonate();
-    await until(() => w.stats.time > 0.1);
-    const before = w.stats.time;
-    const lost = await loseGpu(w); // mid-flight: the CPU replays from the last read-back
-    const justAfter = w.stats.time;
-    await until(() => w.stats.time > justAfter + 0.1);
-    w.pause();
-    await until(() => w.stats.stateTime === w.stats.time);
-    return { before, justAfter, events: lost.events, s: w.stats };
+    const gpu = await makeWidget({ id: 'gpu', backend: 'webgpu', pieces: '40' });
+    const cpu = await makeWidget({ id: 'cpu', backend: 'webgpu', pieces: '40', solver: 'cpu' });
+    for (let i = 0; i < 25; i++) { gpu.step(); cpu.step(); }
+    await frames(gpu, 1); // the GPU ran them; its read-back has just been asked for
+    const asOf = gpu.stats.stateTime;
+    const lost = await loseGpu(gpu); // the CPU replays from the last read-back
+    for (let i = 0; i < 20; i++) { gpu.step(); cpu.step(); }
+    await frames(gpu, 3);
+    await frames(cpu, 3);
+    await until(() => gpu.stats.stateTime === gpu.stats.time);
+    return { asOf, events: lost.events.map((e) => e[0]), g: gpu.stats, c: cpu.stats };
   });
-  assert.deepEqual(r.events.map((e) => e[0]), ['gpu-lost', 'gpu-restored']);
-  assert.ok(r.justAfter >= r.before, `the time went back from ${r.before} to ${r.justAfter}`);
-  assert.equal(r.s.solver, 'gpu');
-  assert.ok(r.s.moving + r.s.resting > 0);
+  assert.deepEqual(r.events, ['gpu-lost', 'gpu-restored']);
+  assert.ok(r.asOf < 0.25, `the state had come back before the loss (${r.asOf} s): nothing was replayed`);
+  assert.equal(r.g.solver, 'gpu');
+  assert.equal(r.g.time, r.c.time);
+  assert.equal(r.g.moving, r.c.moving);
+  assert.equal(r.g.resting, r.c.resting);
+  const [a, b] = [await p.locator('#gpu').screenshot(), await p.locator('#cpu').screenshot()];
+  await writeFile('target/artifacts/e2e-webgpu-gpu-solver-after-loss.png', a);
+  const differ = changedFraction(decodePng(a), decodePng(b));
+  assert.ok(differ < 0.005, `${(differ * 100).toFixed(2)}% of the resumed GPU blast differs from the CPU's`);
   assert.deepEqual(problems, []);
 });
