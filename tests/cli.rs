@@ -306,6 +306,7 @@ fn a_closed_output_pipe_ends_the_tool_quietly() {
     assert!(status.success() || status.code().is_none(), "{status:?}");
 }
 
+#[cfg(feature = "gpu")]
 #[test]
 fn simulate_with_the_gpu_solver_ends_where_the_cpu_does() {
     let centres = |solver: &str| -> Vec<[f64; 3]> {
@@ -359,4 +360,12 @@ fn simulate_with_the_gpu_solver_ends_where_the_cpu_does() {
         assert_eq!(code, 2, "{args:?}: {err}");
         assert!(err.contains(needle), "{args:?}: {err}");
     }
+}
+
+#[cfg(not(feature = "gpu"))]
+#[test]
+fn without_the_gpu_feature_the_gpu_solver_is_refused_in_words() {
+    let (code, _, err) = run(&["simulate", "teapot", "--solver", "gpu"]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("no GPU"), "{err}");
 }
