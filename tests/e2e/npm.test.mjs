@@ -129,7 +129,8 @@ test('the installed widget renders and detonates in a page outside the repositor
   for (const id of ['w', 'g']) {
     await p.waitForFunction((id) => document.getElementById(id).view?.stats().fragments >= 20, id, { timeout: 90_000 });
     await p.evaluate((id) => document.getElementById(id).detonate(), id);
-    await p.waitForFunction((id) => document.getElementById(id).view.stats().time > 0.1, id, { timeout: 60_000 });
+    // The counts describe stateTime: with the GPU solver (WebGPU) its last read-back.
+    await p.waitForFunction((id) => document.getElementById(id).view.stats().stateTime > 0.1, id, { timeout: 60_000 });
     const s = await p.evaluate((id) => document.getElementById(id).view.stats(), id);
     assert.ok(s.moving + s.resting > 0, JSON.stringify(s));
     assert.equal(s.backend, id === 'w' ? 'webgl' : 'webgpu');

@@ -34,6 +34,8 @@ const shot = async (page, name) => {
   return decodePng(png);
 };
 const frames = (page) => page.evaluate(() => window.blastfield.frames);
+// The counts describe `stateTime` (with the GPU solver, its last read-back): tests that check
+// them wait on it.
 const stats = (page) => page.evaluate(() => window.blastfield.view.stats());
 
 // The wasm each page fetched, by path.
@@ -45,7 +47,7 @@ test('auto draws with the WebGPU-only build and never fetches the WebGL2 one; ?b
     const { page, problems } = await open(backend);
     assert.equal((await stats(page)).backend, drawn);
     await page.click('#detonate');
-    await page.waitForFunction(() => window.blastfield.view.stats().time > 0.05, null, { timeout: 60_000 });
+    await page.waitForFunction(() => window.blastfield.view.stats().stateTime > 0.05, null, { timeout: 60_000 });
     assert.deepEqual(await fetchedWasm(page), [wasm], backend);
     // The widget's performance marks, in order, name the backend drawn with.
     const marks = await page.evaluate(() => performance.getEntriesByType('mark')
@@ -70,7 +72,7 @@ for (const backend of ['webgl', 'webgpu']) {
     await page.click('#detonate');
     // At least 1 s of wall time, and enough simulated time even on a slow software rasteriser.
     await page.waitForTimeout(1000);
-    await page.waitForFunction(() => window.blastfield.view.stats().time > 0.25, null, { timeout: 60_000 });
+    await page.waitForFunction(() => window.blastfield.view.stats().stateTime > 0.25, null, { timeout: 60_000 });
     const afterImg = await shot(page, `${backend}-after`);
     const s1 = await stats(page);
     assert.ok(s1.moving + s1.resting > 0.5 * s1.fragments, `moving ${s1.moving}, resting ${s1.resting}`);
@@ -125,7 +127,7 @@ test('an invalid parameter shows the validation message and is not applied', asy
 
 test('?autoplay=1 detonates by itself and the URL state is applied', async () => {
   const { page, problems } = await open('webgl', '&autoplay=1&pieces=40&seed=7');
-  await page.waitForFunction(() => window.blastfield.view.stats().time > 0.05, null, { timeout: 60_000 });
+  await page.waitForFunction(() => window.blastfield.view.stats().stateTime > 0.05, null, { timeout: 60_000 });
   const s = await stats(page);
   assert.equal(s.detonated, true);
   assert.ok(s.fragments >= 40 && s.fragments < 86, `fragments ${s.fragments}`);
@@ -162,7 +164,7 @@ test('a 1 cm model plays in slow motion at the teapot\'s pace, real time is one 
   assert.match(tauShown, /→ 0\.00[0-9]+ s/);
   // Detonating moves it at this pace: no NaN, pieces fly.
   await page.click('#detonate');
-  await page.waitForFunction(() => window.blastfield.view.stats().time > 0.05, null, { timeout: 60_000 });
+  await page.waitForFunction(() => window.blastfield.view.stats().stateTime > 0.05, null, { timeout: 60_000 });
   const s1 = await stats(page);
   assert.ok(s1.moving + s1.resting > 0, 'the tiny model did not react');
   await page.check('#real-time');
@@ -197,7 +199,7 @@ test('a panic shows its message with a Restart button; the view is rebuilt with 
   await page.click('#restart');
   await page.waitForSelector('#crash', { state: 'hidden', timeout: 60_000 });
   await page.click('#detonate');
-  await page.waitForFunction(() => window.blastfield.view.stats().time > 0.1, null, { timeout: 60_000 });
+  await page.waitForFunction(() => window.blastfield.view.stats().stateTime > 0.1, null, { timeout: 60_000 });
   assert.ok((await stats(page)).moving > 0);
   assert.equal(await page.locator('#error').isHidden(), true, await page.locator('#error').textContent());
   // The panic hook's own report is the only console error.

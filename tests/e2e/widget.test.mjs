@@ -23,8 +23,9 @@ test('embed.html: two widgets side by side load, detonate and render', async () 
   await p.waitForFunction(() => [...document.querySelectorAll('blast-view')].every((w) => w.view), null, { timeout: 90_000 });
   await p.waitForFunction(() => document.getElementById('log').textContent.includes('right: loaded'), null, { timeout: 60_000 });
   await p.click('#go');
-  // Wait on the simulation, not the clock: two software-rendered widgets can be slow.
-  await p.waitForFunction(() => [...document.querySelectorAll('blast-view')].every((w) => w.view.stats().time > 0.1), null, { timeout: 60_000 });
+  // Wait on the simulation, not the clock: two software-rendered widgets can be slow. The
+  // counts describe stateTime (with the GPU solver, its last read-back).
+  await p.waitForFunction(() => [...document.querySelectorAll('blast-view')].every((w) => w.view.stats().stateTime > 0.1), null, { timeout: 60_000 });
   const s = await p.evaluate(() => [...document.querySelectorAll('blast-view')].map((w) => w.view.stats()));
   assert.equal(s.length, 2);
   assert.ok(s.every((x) => x.detonated && x.moving + x.resting > 0), JSON.stringify(s.map((x) => [x.moving, x.resting])));
