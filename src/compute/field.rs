@@ -3,6 +3,7 @@
 use glam::Vec4;
 use wgpu::util::DeviceExt;
 
+use super::{buffer_entry, compute_pipelines};
 use crate::render::offscreen::read_buffer;
 use crate::sim::Field;
 
@@ -48,48 +49,25 @@ impl ParamsRaw {
 /// The bindings' layout (the uniform, then the speed, the scratch, the factors and `(v, ∇v)`)
 /// and the five passes of a step, in the order a step runs them.
 fn passes(device: &wgpu::Device) -> (wgpu::BindGroupLayout, [wgpu::ComputePipeline; 5]) {
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("blastfield douglas.wgsl"),
-        source: wgpu::ShaderSource::Wgsl(DOUGLAS_WGSL.into()),
-    });
-    let entry = |binding: u32, ty: wgpu::BufferBindingType| wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer {
-            ty,
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    };
     let rw = wgpu::BufferBindingType::Storage { read_only: false };
     let ro = wgpu::BufferBindingType::Storage { read_only: true };
     let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("blastfield field layout"),
         entries: &[
-            entry(0, wgpu::BufferBindingType::Uniform),
-            entry(1, rw),
-            entry(2, rw),
-            entry(3, ro),
-            entry(4, rw),
+            buffer_entry(0, wgpu::BufferBindingType::Uniform, false),
+            buffer_entry(1, rw, false),
+            buffer_entry(2, rw, false),
+            buffer_entry(3, ro, false),
+            buffer_entry(4, rw, false),
         ],
     });
-    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some("blastfield field pipeline layout"),
-        bind_group_layouts: &[Some(&layout)],
-        immediate_size: 0,
-    });
-    let pass = |entry: &str| {
-        device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some(entry),
-            layout: Some(&pipeline_layout),
-            module: &module,
-            entry_point: Some(entry),
-            compilation_options: Default::default(),
-            cache: None,
-        })
-    };
-    let passes = ["rhs", "solve_x", "solve_y", "solve_z", "gradient"].map(pass);
+    let passes = compute_pipelines(
+        device,
+        "blastfield douglas.wgsl",
+        DOUGLAS_WGSL,
+        &layout,
+        ["rhs", "solve_x", "solve_y", "solve_z", "gradient"],
+    );
     (layout, passes)
 }
 

@@ -15,6 +15,54 @@ mod field;
 mod simulation;
 
 pub use field::{GpuField, DOUGLAS_WGSL};
+
+/// A compute-stage buffer binding `binding` of kind `ty` (with a dynamic offset when
+/// `dynamic`), for the bind group layouts of the passes here.
+fn buffer_entry(
+    binding: u32,
+    ty: wgpu::BufferBindingType,
+    dynamic: bool,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty,
+            has_dynamic_offset: dynamic,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+/// The compute pipelines of `wgsl`'s entry points `entries`, all with bind group `layout`.
+fn compute_pipelines<const N: usize>(
+    device: &wgpu::Device,
+    name: &str,
+    wgsl: &str,
+    layout: &wgpu::BindGroupLayout,
+    entries: [&str; N],
+) -> [wgpu::ComputePipeline; N] {
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(name),
+        source: wgpu::ShaderSource::Wgsl(wgsl.into()),
+    });
+    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(name),
+        bind_group_layouts: &[Some(layout)],
+        immediate_size: 0,
+    });
+    entries.map(|entry| {
+        device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(entry),
+            layout: Some(&pipeline_layout),
+            module: &module,
+            entry_point: Some(entry),
+            compilation_options: Default::default(),
+            cache: None,
+        })
+    })
+}
 pub use simulation::{GpuSimulation, FRAGMENTS_WGSL, MAX_GPU_BLASTS};
 
 /// A compute-capable device on this machine (natively: Vulkan, Metal or DX12, the

@@ -7,6 +7,7 @@ use glam::{Quat, Vec3};
 use wgpu::util::DeviceExt;
 
 use super::field::GpuField;
+use super::{buffer_entry, compute_pipelines};
 use crate::render::offscreen::{map_read, read_buffer};
 use crate::render::FragmentRaw;
 use crate::sim::{
@@ -532,17 +533,7 @@ fn fits(device: &wgpu::Device, sim: &Simulation) -> Result<(), String> {
 
 /// The bindings of `fragments.wgsl`: the law, the step (dynamic offset), then the storage.
 fn layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
-    let entry =
-        |binding: u32, ty: wgpu::BufferBindingType, dynamic: bool| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty,
-                has_dynamic_offset: dynamic,
-                min_binding_size: None,
-            },
-            count: None,
-        };
+    let entry = buffer_entry;
     let rw = wgpu::BufferBindingType::Storage { read_only: false };
     let ro = wgpu::BufferBindingType::Storage { read_only: true };
     let uniform = wgpu::BufferBindingType::Uniform;
@@ -566,26 +557,14 @@ fn pipelines(
     device: &wgpu::Device,
     layout: &wgpu::BindGroupLayout,
 ) -> (wgpu::ComputePipeline, wgpu::ComputePipeline) {
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("blastfield fragments.wgsl"),
-        source: wgpu::ShaderSource::Wgsl(FRAGMENTS_WGSL.into()),
-    });
-    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some("blastfield fragment pipeline layout"),
-        bind_group_layouts: &[Some(layout)],
-        immediate_size: 0,
-    });
-    let pipeline = |entry: &str| {
-        device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some(entry),
-            layout: Some(&pipeline_layout),
-            module: &module,
-            entry_point: Some(entry),
-            compilation_options: Default::default(),
-            cache: None,
-        })
-    };
-    (pipeline("wake"), pipeline("move_fragments"))
+    let [wake, moving] = compute_pipelines(
+        device,
+        "blastfield fragments.wgsl",
+        FRAGMENTS_WGSL,
+        layout,
+        ["wake", "move_fragments"],
+    );
+    (wake, moving)
 }
 
 fn schedule_buffer(device: &wgpu::Device, steps: u32) -> wgpu::Buffer {
