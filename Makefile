@@ -59,10 +59,12 @@ deps: rust-deps system-deps tools node-deps
 # ---- browser build ----------------------------------------------------------------------
 
 # Two builds from one source: www/pkg-webgpu (WebGPU only, without wgpu's GL back end: about a
-# fifth of the size; the widget takes it where WebGPU works) and www/pkg (WebGPU with the WebGL2
-# fallback). The first is remade only when a source changed, as `make npm` ships it too.
+# quarter of the size; the widget takes it where WebGPU works) and www/pkg (WebGL2 only, feature
+# `webgl2`: wgpu's GL back end without its WebGPU back end or naga's WGSL front end, the shaders
+# going in as naga IR that build.rs makes). The first is remade only when a source changed, as
+# `make npm` ships it too.
 WEBGPU_PKG := www/pkg-webgpu/blastfield_bg.wasm
-WEB_SOURCES := Cargo.toml Cargo.lock $(shell find src shaders -type f 2>/dev/null)
+WEB_SOURCES := Cargo.toml Cargo.lock build.rs $(shell find src shaders -type f 2>/dev/null)
 
 $(WEBGPU_PKG): $(WEB_SOURCES) | rust-deps tools node-deps
 	$(CARGO) build --profile $(WASM_PROFILE) --lib --target $(WASM_TARGET) --no-default-features --features web
@@ -96,7 +98,7 @@ www/draco/draco_decoder.wasm: node_modules/draco3d/draco_decoder.wasm
 	cp $< $@
 
 web: rust-deps tools node-deps $(WEBGPU_PKG) $(CORE_PKG) $(DRACO_FILES)
-	$(CARGO) build --profile $(WASM_PROFILE) --lib --target $(WASM_TARGET)
+	$(CARGO) build --profile $(WASM_PROFILE) --lib --target $(WASM_TARGET) --no-default-features --features webgl2
 	rm -rf www/pkg
 	wasm-bindgen --target web --out-dir www/pkg $(WASM_FILE)
 	node_modules/.bin/wasm-opt -Oz www/pkg/blastfield_bg.wasm -o www/pkg/blastfield_bg.wasm
@@ -106,7 +108,7 @@ web: rust-deps tools node-deps $(WEBGPU_PKG) $(CORE_PKG) $(DRACO_FILES)
 # WebGPU-only build + the Draco module and decoder, packed.
 npm: rust-deps tools node-deps $(WEBGPU_PKG) $(CORE_PKG) $(DRACO_FILES)
 	rm -rf $(NPM_DIR)
-	wasm-pack build --target web --profile $(WASM_PROFILE) --no-opt --out-dir $(abspath $(NPM_DIR)) .
+	wasm-pack build --target web --profile $(WASM_PROFILE) --no-opt --out-dir $(abspath $(NPM_DIR)) . -- --no-default-features --features webgl2
 	node_modules/.bin/wasm-opt -Oz $(NPM_DIR)/blastfield_bg.wasm -o $(NPM_DIR)/blastfield_bg.wasm
 	node scripts/npm_package.mjs $(NPM_DIR)
 	cd $(NPM_DIR) && npm pack --pack-destination ..
@@ -134,6 +136,7 @@ lint:
 	$(CARGO) clippy --release --all-targets -- $(CLIPPY_DENY)
 	$(CARGO) clippy --release --lib --target $(WASM_TARGET) -- $(CLIPPY_DENY)
 	$(CARGO) clippy --release --lib --target $(WASM_TARGET) --no-default-features --features web -- $(CLIPPY_DENY)
+	$(CARGO) clippy --release --lib --target $(WASM_TARGET) --no-default-features --features webgl2 -- $(CLIPPY_DENY)
 	$(CARGO) clippy --release --lib --target $(WASM_TARGET) --no-default-features --features worker -- $(CLIPPY_DENY)
 	$(CARGO) clippy --release --all-targets --no-default-features -- $(CLIPPY_DENY)
 

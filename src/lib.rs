@@ -14,23 +14,23 @@
 //! - [`camera`]: the orbit camera and the start view that frames the debris.
 //! - [`view`]: the camera and display options a renderer draws with.
 //! - [`session`]: one blast view's state and every user action on it, without GPU or web.
-//! - `render` (feature `gpu`): the wgpu renderer, offscreen pictures.
-//! - `compute` (feature `gpu`): the simulation's steps in compute shaders, checked against
+//! - `render` (feature `gpu`, or `webgl2`): the wgpu renderer, offscreen pictures.
+//! - `compute` (feature `gpu`, or `webgl2`): the simulation's steps in compute shaders, checked against
 //!   [`sim`].
 //! - `web` (feature `web`, wasm32 only): the browser handle, a thin layer over a session.
 
 pub mod bake;
 pub mod camera;
-#[cfg(feature = "gpu")]
+#[cfg(feature = "draw")]
 pub mod compute;
 pub mod fracture;
 pub mod model;
-#[cfg(feature = "gpu")]
+#[cfg(feature = "draw")]
 pub mod render;
 pub mod report;
 pub mod scene;
 pub mod session;
 pub mod sim;
 pub mod view;
-#[cfg(all(target_arch = "wasm32", any(feature = "web", feature = "worker")))]
+#[cfg(all(target_arch = "wasm32", any(feature = "browser", feature = "worker")))]
 pub mod web;

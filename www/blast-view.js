@@ -146,7 +146,8 @@
 // BlastViewElement.dracoDecoderUrl points at another folder holding the two decoder files. A
 // file that cannot be decoded fails its load as any other (error event), and the model stays.
 // Two builds of one source (`make web`): ./pkg-webgpu draws with WebGPU only and is about a
-// fifth of the download; ./pkg adds wgpu's WebGL2 back end. A view takes the first when it
+// quarter of the download; ./pkg draws with WebGL2 only (wgpu's GL back end, the shaders as
+// naga IR made when the crate is built). A view takes the first when it
 // draws with WebGPU (backend "webgpu", or "auto" where navigator.gpu yields an adapter) and the
 // second otherwise, so a page whose views all draw with WebGPU never fetches the WebGL2 build.
 import { cutter, cancelled } from './cutter.js';

@@ -3,7 +3,7 @@
 use glam::Vec4;
 use wgpu::util::DeviceExt;
 
-use super::{buffer_entry, compute_pipelines};
+use super::{buffer_entry, compute_pipelines, Shader};
 use crate::render::offscreen::read_buffer;
 use crate::sim::Field;
 
@@ -64,7 +64,7 @@ fn passes(device: &wgpu::Device) -> (wgpu::BindGroupLayout, [wgpu::ComputePipeli
     let passes = compute_pipelines(
         device,
         "blastfield douglas.wgsl",
-        DOUGLAS_WGSL,
+        Shader::Douglas,
         &layout,
         ["rhs", "solve_x", "solve_y", "solve_z", "gradient"],
     );

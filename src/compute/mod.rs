@@ -14,6 +14,8 @@
 mod field;
 mod simulation;
 
+use crate::render::shader::Shader;
+
 pub use field::{GpuField, DOUGLAS_WGSL};
 
 /// A compute-stage buffer binding `binding` of kind `ty` (with a dynamic offset when
@@ -35,18 +37,15 @@ fn buffer_entry(
     }
 }
 
-/// The compute pipelines of `wgsl`'s entry points `entries`, all with bind group `layout`.
+/// The compute pipelines of `shader`'s entry points `entries`, all with bind group `layout`.
 fn compute_pipelines<const N: usize>(
     device: &wgpu::Device,
     name: &str,
-    wgsl: &str,
+    shader: Shader,
     layout: &wgpu::BindGroupLayout,
     entries: [&str; N],
 ) -> [wgpu::ComputePipeline; N] {
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some(name),
-        source: wgpu::ShaderSource::Wgsl(wgsl.into()),
-    });
+    let module = shader.module(device, name);
     let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some(name),
         bind_group_layouts: &[Some(layout)],

@@ -7,7 +7,7 @@ use glam::{Quat, Vec3};
 use wgpu::util::DeviceExt;
 
 use super::field::GpuField;
-use super::{buffer_entry, compute_pipelines};
+use super::{buffer_entry, compute_pipelines, Shader};
 use crate::render::offscreen::{map_read, read_buffer};
 use crate::render::FragmentRaw;
 use crate::sim::{
@@ -560,7 +560,7 @@ fn pipelines(
     let [wake, moving] = compute_pipelines(
         device,
         "blastfield fragments.wgsl",
-        FRAGMENTS_WGSL,
+        Shader::Fragments,
         layout,
         ["wake", "move_fragments"],
     );

@@ -14,6 +14,7 @@ mod bindings;
 mod frame;
 pub mod offscreen;
 mod pipelines;
+pub mod shader;
 pub mod uploads;
 
 use bytemuck::{Pod, Zeroable};

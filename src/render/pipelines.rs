@@ -8,7 +8,8 @@
 
 use std::sync::OnceLock;
 
-use super::{VertexRaw, DEPTH_FORMAT, MESH_WGSL};
+use super::shader::Shader;
+use super::{VertexRaw, DEPTH_FORMAT};
 
 /// The bind-group layout and the pipelines built on it.
 pub(super) struct Pipelines {
@@ -47,10 +48,7 @@ impl Pipelines {
         let layout = bind_group_layout(device);
         let common = Common {
             device: device.clone(),
-            shader: device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("blastfield mesh.wgsl"),
-                source: wgpu::ShaderSource::Wgsl(MESH_WGSL.into()),
-            }),
+            shader: Shader::Mesh.module(device, "blastfield mesh.wgsl"),
             layout: device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some("blastfield pipeline layout"),
                 bind_group_layouts: &[Some(&layout)],

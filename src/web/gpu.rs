@@ -155,7 +155,7 @@ impl Gpu {
     /// build (`www/pkg`, feature `webgl`) draws only where there is no WebGPU and leaves the
     /// solver out (72 KB).
     pub fn has_compute(&self) -> bool {
-        cfg!(not(feature = "webgl")) && self.backend == "webgpu"
+        cfg!(not(any(feature = "webgl", feature = "webgl2"))) && self.backend == "webgpu"
     }
 
     /// Whether the device was lost (driver reset, tab in the background too long, a WebGL
@@ -338,7 +338,15 @@ impl Gpu {
 
 /// The wgpu backends a `backend` name asks for.
 fn backends(backend: &str) -> Result<wgpu::Backends, JsValue> {
+    // The WebGL2 build (`www/pkg`, feature `webgl2`) has no WebGPU back end.
+    let webgl_only = cfg!(feature = "webgl2") && !cfg!(feature = "gpu");
     match backend {
+        "webgpu" if webgl_only => Err(err(
+            "this is the WebGL2 build (www/pkg): WebGPU draws with the WebGPU build \
+             (www/pkg-webgpu), which <blast-view> loads wherever WebGPU works"
+                .to_owned(),
+        )),
+        "auto" | "" if webgl_only => Ok(wgpu::Backends::GL),
         "webgpu" => Ok(wgpu::Backends::BROWSER_WEBGPU),
         "webgl" => Ok(wgpu::Backends::GL),
         "auto" | "" => Ok(wgpu::Backends::BROWSER_WEBGPU | wgpu::Backends::GL),

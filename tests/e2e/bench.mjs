@@ -1,5 +1,5 @@
-// Browser benchmark (`make bench`): sizes of the shipped wasm builds (www/pkg: WebGPU + the
-// WebGL2 fallback, which the `wasm_webgl_*` keys also name; www/pkg-webgpu: WebGPU only;
+// Browser benchmark (`make bench`): sizes of the shipped wasm builds (www/pkg: WebGL2 only,
+// which the `wasm_webgl_*` keys also name; www/pkg-webgpu: WebGPU only;
 // www/pkg-core: the loading worker's),
 // time to the first frame, and
 // the core's workloads in wasm, in headless Chromium on this machine. Writes

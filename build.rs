@@ -1,0 +1,36 @@
+//! The WebGL2 build (feature `webgl2`) has no WGSL front end: every shader is parsed and
+//! validated here, when the crate is built, and written as naga IR (postcard bytes) to
+//! `$OUT_DIR/<name>.naga`, which `render::shader` hands wgpu. Other builds hand wgpu the WGSL.
+
+fn main() {
+    println!("cargo::rerun-if-changed=build.rs");
+    #[cfg(feature = "webgl2")]
+    for name in ["mesh", "douglas", "fragments"] {
+        ir::write(name);
+    }
+}
+
+#[cfg(feature = "webgl2")]
+mod ir {
+    use std::path::PathBuf;
+
+    /// Parses and validates `shaders/<name>.wgsl`, then writes its IR. A shader that does not
+    /// parse or validate fails the build with naga's message.
+    pub fn write(name: &str) {
+        let path = format!("shaders/{name}.wgsl");
+        println!("cargo::rerun-if-changed={path}");
+        let source = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+        let module = naga::front::wgsl::parse_str(&source)
+            .unwrap_or_else(|e| panic!("{}", e.emit_to_string_with_path(&source, &path)));
+        naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::all(),
+        )
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("{}", e.emit_to_string_with_path(&source, &path)));
+        let bytes = postcard::to_allocvec(&module).unwrap_or_else(|e| panic!("{path}: {e}"));
+        let out = PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
+        std::fs::write(out.join(format!("{name}.naga")), bytes)
+            .unwrap_or_else(|e| panic!("{name}.naga: {e}"));
+    }
+}
