@@ -22,15 +22,25 @@ mod ir {
         let source = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
         let module = naga::front::wgsl::parse_str(&source)
             .unwrap_or_else(|e| panic!("{}", e.emit_to_string_with_path(&source, &path)));
+        validator()
+            .validate(&module)
+            .unwrap_or_else(|e| panic!("{}", e.emit_to_string_with_path(&source, &path)));
+        let bytes = postcard::to_allocvec(&module).unwrap_or_else(|e| panic!("{path}: {e}"));
+        // What the renderer will read: the bytes read back must be a module that validates.
+        let back: naga::Module =
+            postcard::from_bytes(&bytes).unwrap_or_else(|e| panic!("{path}: read back: {e}"));
+        validator()
+            .validate(&back)
+            .unwrap_or_else(|e| panic!("{path}: read back: {e}"));
+        let out = PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
+        std::fs::write(out.join(format!("{name}.naga")), bytes)
+            .unwrap_or_else(|e| panic!("{name}.naga: {e}"));
+    }
+
+    fn validator() -> naga::valid::Validator {
         naga::valid::Validator::new(
             naga::valid::ValidationFlags::all(),
             naga::valid::Capabilities::all(),
         )
-        .validate(&module)
-        .unwrap_or_else(|e| panic!("{}", e.emit_to_string_with_path(&source, &path)));
-        let bytes = postcard::to_allocvec(&module).unwrap_or_else(|e| panic!("{path}: {e}"));
-        let out = PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
-        std::fs::write(out.join(format!("{name}.naga")), bytes)
-            .unwrap_or_else(|e| panic!("{name}.naga: {e}"));
     }
 }

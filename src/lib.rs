@@ -17,7 +17,12 @@
 //! - `render` (feature `gpu`, or `webgl2`): the wgpu renderer, offscreen pictures.
 //! - `compute` (feature `gpu`, or `webgl2`): the simulation's steps in compute shaders, checked against
 //!   [`sim`].
-//! - `web` (feature `web`, wasm32 only): the browser handle, a thin layer over a session.
+//! - `web` (feature `web`, or `webgl2`; wasm32 only): the browser handle, a thin layer over a
+//!   session.
+
+// `draw` and `browser` are the parts `gpu`, `web` and `webgl2` share, not builds of their own.
+#[cfg(all(feature = "draw", not(any(feature = "gpu", feature = "webgl2"))))]
+compile_error!("feature `draw` needs `gpu` (WGSL, every back end) or `webgl2` (the WebGL2 build)");
 
 pub mod bake;
 pub mod camera;

@@ -53,7 +53,7 @@ impl Shader {
     /// # Panics
     /// If build.rs's bytes do not read back as a module: they are written by the same naga
     /// from the same files in the same build, so only a broken build can do that.
-    #[cfg(not(feature = "gpu"))]
+    #[cfg(all(feature = "webgl2", not(feature = "gpu")))]
     fn source(self) -> wgpu::ShaderSource<'static> {
         let bytes: &[u8] = match self {
             Shader::Mesh => include_bytes!(concat!(env!("OUT_DIR"), "/mesh.naga")),

@@ -151,9 +151,9 @@ impl Gpu {
         self.config.width as f32 / self.config.height.max(1) as f32
     }
 
-    /// Whether this device can run the GPU solver (compute shaders: WebGPU). The WebGL2
-    /// build (`www/pkg`, feature `webgl`) draws only where there is no WebGPU and leaves the
-    /// solver out (72 KB).
+    /// Whether this device can run the GPU solver (compute shaders: WebGPU). The builds with
+    /// the GL back end (`webgl`, and `webgl2`: `www/pkg`, which draws only where there is no
+    /// WebGPU) leave the solver out (72 KB).
     pub fn has_compute(&self) -> bool {
         cfg!(not(any(feature = "webgl", feature = "webgl2"))) && self.backend == "webgpu"
     }

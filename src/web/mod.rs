@@ -1,6 +1,7 @@
 //! What JavaScript calls, in two kinds of build from one source:
 //!
-//! - the view builds (feature `web`): one `#[wasm_bindgen]` type, [`BlastView`], that holds a
+//! - the view builds (feature `web`: WebGPU, with WebGL2 too where `webgl` is on; or `webgl2`:
+//!   WebGL2 alone): one `#[wasm_bindgen]` type, [`BlastView`], that holds a
 //!   [`crate::session::Session`] (everything the user does) and a GPU side (the canvas's
 //!   surface and renderer), and only translates between JavaScript and them;
 //! - the core build (feature `worker`, no wgpu): the loading worker's [`worker_cut`], which

@@ -69,7 +69,10 @@ pub struct GpuContext {
 
 #[wasm_bindgen]
 impl GpuContext {
-    /// Opens `canvas` with `backend` (`"auto"`, `"webgpu"` or `"webgl"`).
+    /// Opens `canvas` with `backend` (`"auto"`, `"webgpu"` or `"webgl"`). The WebGL2 build
+    /// (`www/pkg`, the npm package's main module) draws with WebGL2 only: there `"auto"` is
+    /// WebGL2 and `"webgpu"` is refused; the WebGPU build (`www/pkg-webgpu`, the package's
+    /// `webgpu/blastfield.js`) has the same API.
     ///
     /// The promise rejects with a readable message when no adapter or device can be had.
     pub async fn create(canvas: HtmlCanvasElement, backend: String) -> Result<GpuContext, JsValue> {
@@ -165,7 +168,9 @@ pub struct BlastView {
 #[wasm_bindgen]
 impl BlastView {
     /// Creates a view on `canvas` with the built-in teapot. `backend`: `"auto"` (WebGPU when
-    /// the browser has a working adapter, else WebGL2), `"webgpu"` or `"webgl"`.
+    /// the browser has a working adapter, else WebGL2), `"webgpu"` or `"webgl"`; in the
+    /// WebGL2 build (`www/pkg`, the npm package's main module) `"auto"` is WebGL2 and
+    /// `"webgpu"` is refused, as in [`GpuContext::create`].
     ///
     /// The promise rejects with a readable message when no adapter or device can be had.
     pub async fn create(canvas: HtmlCanvasElement, backend: String) -> Result<BlastView, JsValue> {

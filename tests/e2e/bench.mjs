@@ -14,12 +14,12 @@ const sizes = (bytes) => ({
   gzip: gzipSync(bytes, { level: 9 }).length,
   brotli: brotliCompressSync(bytes, { params: { [zlib.constants.BROTLI_PARAM_QUALITY]: 11 } }).length,
 });
-const both = sizes(wasm);
+const webgl = sizes(wasm);
 const webgpu = sizes(await readFile('www/pkg-webgpu/blastfield_bg.wasm'));
 const core = sizes(await readFile('www/pkg-core/blastfield_bg.wasm'));
 const out = {
-  wasm_bytes: both.raw, wasm_gzip_bytes: both.gzip, wasm_brotli_bytes: both.brotli,
-  wasm_webgl_bytes: both.raw, wasm_webgl_gzip_bytes: both.gzip,
+  wasm_bytes: webgl.raw, wasm_gzip_bytes: webgl.gzip, wasm_brotli_bytes: webgl.brotli,
+  wasm_webgl_bytes: webgl.raw, wasm_webgl_gzip_bytes: webgl.gzip,
   wasm_webgpu_bytes: webgpu.raw, wasm_webgpu_gzip_bytes: webgpu.gzip, wasm_webgpu_brotli_bytes: webgpu.brotli,
   wasm_core_bytes: core.raw, wasm_core_gzip_bytes: core.gzip,
 };
