@@ -235,10 +235,9 @@ pub(super) fn front_of(sim: &Simulation, steps: Option<u64>) -> (Vec3, f32, f32)
     if sim.blast_count() == 0 {
         return (Vec3::ZERO, 0.0, 1.0);
     }
+    // The simulation's time after n steps is step_time(n), its own steps' included.
     let steps = steps.unwrap_or(sim.steps());
-    let radius = if steps == sim.steps() && steps > 0 {
-        sim.front_radius(0)
-    } else if steps > 0 {
+    let radius = if steps > 0 {
         let time = crate::sim::step_time(steps, sim.params().tau);
         sim.front(0).radius(time - sim.blast(0).delay)
     } else {

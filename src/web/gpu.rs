@@ -343,8 +343,7 @@ fn backends(backend: &str) -> Result<wgpu::Backends, JsValue> {
     match backend {
         "webgpu" if webgl_only => Err(err(
             "this is the WebGL2 build (www/pkg): WebGPU draws with the WebGPU build \
-             (www/pkg-webgpu), which <blast-view> loads wherever WebGPU works"
-                .to_owned(),
+             (www/pkg-webgpu), which <blast-view> loads wherever WebGPU works",
         )),
         "auto" | "" if webgl_only => Ok(wgpu::Backends::GL),
         "webgpu" => Ok(wgpu::Backends::BROWSER_WEBGPU),

@@ -3,7 +3,7 @@
 //! and its state read back in the background every [`CHECKPOINT_MS`] into the session (for
 //! the statistics, `settled`, picking, and resuming on a new device).
 
-use std::cell::{Cell, RefCell};
+use std::cell::RefCell;
 use std::rc::Rc;
 
 use crate::compute::GpuSimulation;
@@ -29,9 +29,6 @@ pub struct Compute {
     /// comes back, then the validation error if there was one (WebGPU reports them late, as
     /// console warnings, and an invalid pipeline silently does nothing).
     verdict: Rc<RefCell<Option<Result<(), String>>>>,
-    /// Whether the verdict came back clean (no read-back before: it would hand back a state
-    /// that never moved).
-    valid: Cell<bool>,
 }
 
 /// What a frame draws from the GPU solver.
@@ -138,16 +135,13 @@ impl Compute {
             in_flight: false,
             last_read: now,
             verdict,
-            valid: Cell::new(false),
         })
     }
 
-    /// Whether the device has accepted the compute passes.
+    /// Whether the device has accepted the compute passes (no read-back before: it would
+    /// hand back a state that never moved).
     fn is_valid(&self) -> bool {
-        if !self.valid.get() && matches!(*self.verdict.borrow(), Some(Ok(()))) {
-            self.valid.set(true);
-        }
-        self.valid.get()
+        matches!(*self.verdict.borrow(), Some(Ok(())))
     }
 
     /// Starts reading the state back; it lands in `returned`.

@@ -224,9 +224,7 @@ impl BlastView {
     /// Another name.
     pub fn set_solver(&mut self, name: &str) -> Result<(), JsValue> {
         if !["auto", "cpu", "gpu"].contains(&name) {
-            return Err(err(
-                "solver `{name}`: use auto, cpu or gpu".replace("{name}", name)
-            ));
+            return Err(err(format!("solver `{name}`: use auto, cpu or gpu")));
         }
         name.clone_into(&mut self.solver);
         self.apply_solver();
