@@ -1,6 +1,7 @@
 //! An orbit camera: yaw/pitch/distance around a target, with pan and zoom, and the start view
 //! that frames the volume a blast's debris will reach.
 
+use crate::sim::hwmath::{greater, lesser};
 use glam::{Mat4, Vec3, Vec4};
 
 /// Orbit camera looking at `target` from `distance` along the direction set by yaw and pitch.
@@ -110,14 +111,18 @@ impl OrbitCamera {
     /// one is behind the eye.
     pub fn projected_height(&self, points: &[Vec3]) -> f32 {
         let vp = self.view_proj(1.0);
+        // Rows y and w of `vp * p.extend(1.0)`, in glam's order of operations; compares and
+        // selects for max and min (calls to fmaxf / fminf in wasm).
+        let (cy, cw) = (vp.row(1), vp.row(3));
         let (mut top, mut bottom) = (f32::NEG_INFINITY, f32::INFINITY);
         for p in points.iter().filter(|p| p.is_finite()) {
-            let c = vp * p.extend(1.0);
-            if c.w <= 0.0 {
+            let w = ((cw.x * p.x + cw.y * p.y) + cw.z * p.z) + cw.w;
+            if w <= 0.0 {
                 return f32::INFINITY;
             }
-            top = top.max(c.y / c.w);
-            bottom = bottom.min(c.y / c.w);
+            let y = (((cy.x * p.x + cy.y * p.y) + cy.z * p.z) + cy.w) / w;
+            top = greater(top, y);
+            bottom = lesser(bottom, y);
         }
         0.5 * (top - bottom)
     }
@@ -245,6 +250,30 @@ mod tests {
             let c = OrbitCamera::start_view(pts);
             assert!(c.distance.is_finite() && c.distance > 0.0);
         }
+    }
+
+    #[test]
+    fn the_projected_height_is_the_full_projections_bit_for_bit() {
+        let c = OrbitCamera::framing(Vec3::new(0.3, -1.0, 2.0), 4.0);
+        let vp = c.view_proj(1.0);
+        let mut s = 0x9e37_79b9_u32;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 17;
+            s ^= s << 5;
+            (s >> 8) as f32 / (1 << 24) as f32 * 6.0 - 3.0
+        };
+        let pts: Vec<Vec3> = (0..500)
+            .map(|_| Vec3::new(next(), next(), next()))
+            .collect();
+        let ys = pts.iter().map(|p| vp * p.extend(1.0)).map(|c| c.y / c.w);
+        let (top, bottom) = ys.fold((f32::NEG_INFINITY, f32::INFINITY), |(t, b), y| {
+            (t.max(y), b.min(y))
+        });
+        assert_eq!(
+            c.projected_height(&pts).to_bits(),
+            (0.5 * (top - bottom)).to_bits()
+        );
     }
 
     #[test]

@@ -10,6 +10,7 @@
 //! side wall    per boundary edge a→b: quad (a, a′, b′, b), facing away from the fragment
 //! ```
 
+use crate::sim::hwmath::{lesser, Length};
 use std::ops::Range;
 
 use glam::{Vec2, Vec3, Vec4};
@@ -332,7 +333,7 @@ impl Assembly<'_> {
         let mut area = vec![0.0f64; cell.len()];
         for (t, tri) in tris.iter().enumerate() {
             let [p0, p1, p2] = tri.geo.map(|g| cut.geo_pos[g as usize]);
-            area[of_tri[t] as usize] += 0.5 * f64::from((p1 - p0).cross(p2 - p0).length());
+            area[of_tri[t] as usize] += 0.5 * f64::from((p1 - p0).cross(p2 - p0).norm());
         }
         let mut main_of_cell = vec![u32::MAX; ncells];
         for c in 0..cell.len() {
@@ -422,7 +423,7 @@ impl Assembly<'_> {
             let t = t as usize;
             for k in (0..3).filter(|&k| flags[t] & (1 << (3 + k)) != 0) {
                 let (a, b) = (cut.tris[t].geo[k], cut.tris[t].geo[(k + 1) % 3]);
-                let len = cut.geo_pos[a as usize].distance(cut.geo_pos[b as usize]);
+                let len = cut.geo_pos[a as usize].dist(cut.geo_pos[b as usize]);
                 for u in incidence.neighbours(t, k) {
                     let r = find(comp_parent, comps.of_tri[u as usize]);
                     if r == own {
@@ -460,7 +461,7 @@ impl Assembly<'_> {
                 acc[g as usize] += n;
             }
         }
-        let dir: Vec<Vec3> = acc.into_iter().map(|n| n.normalize_or_zero()).collect();
+        let dir: Vec<Vec3> = acc.into_iter().map(|n| n.unit_or_zero()).collect();
         let len = self.offset_lengths(&dir);
         dir.iter().zip(&len).map(|(&d, &l)| d * l).collect()
     }
@@ -473,11 +474,11 @@ impl Assembly<'_> {
             let r = t.map(|v| self.rep[v as usize] as usize);
             for k in 0..3 {
                 let (a, b) = (r[k], r[(k + 1) % 3]);
-                let dn = dir[a].distance(dir[b]);
+                let dn = dir[a].dist(dir[b]);
                 if dn > 0.0 {
-                    let lim = 0.5 * pos[a].distance(pos[b]) / dn;
-                    len[a] = len[a].min(lim);
-                    len[b] = len[b].min(lim);
+                    let lim = 0.5 * pos[a].dist(pos[b]) / dn;
+                    len[a] = lesser(len[a], lim);
+                    len[b] = lesser(len[b], lim);
                 }
             }
         }
@@ -488,9 +489,9 @@ impl Assembly<'_> {
                 let r = t.map(|v| self.rep[v as usize] as usize);
                 for k in 0..3 {
                     let (a, b) = (r[k], r[(k + 1) % 3]);
-                    let half = 0.5 * pos[a].distance(pos[b]);
-                    len[a] = len[a].min(len[b] + half);
-                    len[b] = len[b].min(len[a] + half);
+                    let half = 0.5 * pos[a].dist(pos[b]);
+                    len[a] = lesser(len[a], len[b] + half);
+                    len[b] = lesser(len[b], len[a] + half);
                 }
             }
         }
@@ -561,7 +562,7 @@ impl Assembly<'_> {
         let w = barycentric(self.cut.geo_pos[a as usize], q);
         let [i, j, l] = src.map(|v| v as usize);
         let normal = (m.normals[i] * w[0] + m.normals[j] * w[1] + m.normals[l] * w[2])
-            .try_normalize()
+            .try_unit()
             .unwrap_or(m.normals[i]);
         let d = if shell {
             let [oi, oj, ol] = src.map(|v| offset[self.rep[v as usize] as usize]);
@@ -642,7 +643,7 @@ impl<'a, 'b> Emitter<'a, 'b> {
             let fl = flags[t as usize];
             let p = tri.geo.map(|g| cut.geo_pos[g as usize]);
             let n2 = (p[1] - p[0]).cross(p[2] - p[0]);
-            let len2 = n2.length();
+            let len2 = n2.norm();
             area += 0.5 * f64::from(len2);
             let material = asm.mesh.triangle_material[tri.src as usize];
             let mut crack = [Vec3::splat(NO_CRACK); 3];
@@ -650,7 +651,7 @@ impl<'a, 'b> Emitter<'a, 'b> {
                 for k in 0..3 {
                     if fl & (1 << (3 + k)) != 0 {
                         // Edge k runs from corner k to k+1; its opposite corner is k+2.
-                        let len = p[k].distance(p[(k + 1) % 3]);
+                        let len = p[k].dist(p[(k + 1) % 3]);
                         let h = if len > 0.0 { len2 / len } else { 0.0 };
                         for (j, c) in crack.iter_mut().enumerate() {
                             c[k] = if j == (k + 2) % 3 { h } else { 0.0 };
@@ -767,7 +768,7 @@ impl<'a, 'b> Emitter<'a, 'b> {
                 let q = [ia, ib, ib2, ia2].map(|i| r.positions[i as usize]);
                 let c1 = (q[3] - q[0]).cross(q[2] - q[0]); // (a, a′, b′)
                 let c2 = (q[2] - q[0]).cross(q[1] - q[0]); // (a, b′, b)
-                let Some(n) = (c1 + c2).try_normalize() else {
+                let Some(n) = (c1 + c2).try_unit() else {
                     continue;
                 };
                 let attr = [ia, ib, ib, ia].map(|v| (r.uvs[v as usize], r.colors[v as usize]));
@@ -783,7 +784,7 @@ impl<'a, 'b> Emitter<'a, 'b> {
                 } else {
                     // Twisted (strongly varying offsets): each triangle with its own normal.
                     for (c, corners) in [(c1, [0, 3, 2]), (c2, [0, 2, 1])] {
-                        let Some(n) = c.try_normalize() else { continue };
+                        let Some(n) = c.try_unit() else { continue };
                         let first = r.positions.len() as u32;
                         for i in corners {
                             let (uv, color) = attr[i];

@@ -35,6 +35,7 @@ mod seeds;
 mod weld;
 mod whole;
 
+use crate::sim::hwmath::Length;
 use std::fmt;
 use std::ops::Range;
 
@@ -498,7 +499,7 @@ impl Usable {
         for (i, t) in mesh.triangles.iter().enumerate() {
             let r = t.map(|v| rep[v as usize]);
             let [a, b, c] = r.map(|v| mesh.positions[v as usize].as_dvec3());
-            let area = 0.5 * (b - a).cross(c - a).length();
+            let area = 0.5 * (b - a).cross(c - a).norm();
             if r[0] == r[1] || r[1] == r[2] || r[0] == r[2] || area <= min_area {
                 continue;
             }

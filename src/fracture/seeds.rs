@@ -13,6 +13,7 @@
 //! candidates within `d_max / √ρ_min` of a new seed can get closer to it, so each update visits
 //! a small neighbourhood of a uniform grid: near-linear in M overall.
 
+use crate::sim::hwmath::Length;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
@@ -52,7 +53,7 @@ pub struct Density {
 impl Density {
     pub fn at(&self, x: Vec3) -> f32 {
         let s = self.strength;
-        (1.0 + s) / (1.0 + s * x.distance(self.focus) / self.radius)
+        (1.0 + s) / (1.0 + s * x.dist(self.focus) / self.radius)
     }
 }
 

@@ -25,6 +25,7 @@
 //! so the teapot rests on y = 0 with its body axis on x = z = 0: 0.32 m from handle to spout,
 //! 0.2 m body diameter, 0.158 m tall. The spout points to +X.
 
+use crate::sim::hwmath::Length;
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
 
@@ -126,7 +127,7 @@ pub fn teapot(segments: u32) -> Mesh {
         positions: positions.iter().map(|p| p.as_vec3()).collect(),
         normals: normal_sums
             .iter()
-            .map(|v| v.try_normalize().unwrap_or(DVec3::Y).as_vec3())
+            .map(|v| v.try_unit().unwrap_or(DVec3::Y).as_vec3())
             .collect(),
         uvs: vec![Vec2::ZERO; n],
         colors: vec![Vec4::ONE; n],
@@ -196,13 +197,13 @@ impl Basis {
 
 /// `∂P/∂u × ∂P/∂v` normalised, or `None` where a derivative vanishes or the two are parallel.
 fn unit_normal(pu: DVec3, pv: DVec3) -> Option<DVec3> {
-    let (lu, lv) = (pu.length(), pv.length());
+    let (lu, lv) = (pu.norm(), pv.norm());
     let n = pu.cross(pv);
     // Relative tests: the surface's size does not matter, only the angle between tangents.
-    if lu <= 1e-9 * lv || lv <= 1e-9 * lu || n.length() <= 1e-9 * lu * lv {
+    if lu <= 1e-9 * lv || lv <= 1e-9 * lu || n.norm() <= 1e-9 * lu * lv {
         return None;
     }
-    Some(n / n.length())
+    Some(n / n.norm())
 }
 
 /// The normal a small step inside the patch from (u, v): the limit of the normals around a pole.
@@ -241,7 +242,7 @@ impl Welder {
                     let k = [key[0] + dx, key[1] + dy, key[2] + dz];
                     if let Some(&slot) = self.cells.get(&k) {
                         let (q, id) = self.points[slot as usize];
-                        if q.distance(p) <= self.cell {
+                        if q.dist(p) <= self.cell {
                             return id;
                         }
                     }

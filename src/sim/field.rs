@@ -30,6 +30,7 @@
 use glam::{Vec3, Vec4};
 
 use super::grid::Grid;
+use super::hwmath::non_negative;
 use super::lanes::{self, zip_update, F4};
 use super::tridiag::ThomasFactors;
 
@@ -204,7 +205,9 @@ impl Field {
 
     /// Largest speed on the grid.
     pub fn max_speed(&self) -> f32 {
-        self.v.iter().fold(0.0f32, |m, &v| m.max(v))
+        self.v
+            .iter()
+            .fold(0.0f32, |m, &v| if v > m { v } else { m })
     }
 
     /// Advances one Douglas step of τ, clamps, and recomputes the gradient.
@@ -282,7 +285,7 @@ impl Field {
                 (Some((b, next)), true) => {
                     for ((c, &q), x) in cur.iter_mut().zip(next).zip(vk) {
                         *c += b * q;
-                        *x = (*x + *c).max(0.0);
+                        *x = non_negative(*x + *c);
                     }
                 }
                 (Some((b, next)), false) => {
@@ -293,7 +296,7 @@ impl Field {
                 }
                 (None, true) => {
                     for (x, &dx) in vk.iter_mut().zip(cur.iter()) {
-                        *x = (*x + dx).max(0.0);
+                        *x = non_negative(*x + dx);
                     }
                 }
                 (None, false) => {
@@ -334,7 +337,7 @@ impl Field {
                     row,
                     n,
                     &mut out[at + 1..at + n - 1],
-                    |c, lap| (c + r * lap + tc).max(0.0),
+                    |c, lap| non_negative(c + r * lap + tc),
                 );
             }
         }

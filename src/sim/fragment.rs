@@ -21,6 +21,7 @@
 //!   ω  = (T·n1) n1 + (T·n2) n2                       applied every step:  q ← exp(ω τ) q
 //! ```
 
+use super::hwmath::Length;
 use glam::{Quat, Vec3};
 
 use super::params::PushLaw;
@@ -67,17 +68,17 @@ impl Tumble {
 /// the normal, or a normal parallel to the radial direction (face-on fragment), fall back to
 /// an arbitrary perpendicular axis.
 pub fn tumble(points: &[Vec3], centre: Vec3, normal: Vec3, blast: Vec3, b: f32) -> Tumble {
-    let n1 = (centre - blast).try_normalize().unwrap_or(Vec3::Y);
+    let n1 = (centre - blast).try_unit().unwrap_or(Vec3::Y);
     let n_d = n1
         .cross(normal)
-        .try_normalize()
+        .try_unit()
         .unwrap_or_else(|| n1.any_orthonormal_vector());
     let n2 = n1.cross(n_d);
 
     let mut near = (f32::INFINITY, Vec3::ZERO);
     let mut far = (f32::NEG_INFINITY, Vec3::ZERO);
     for &p in points {
-        let d = (p - blast).length();
+        let d = (p - blast).norm();
         if d < near.0 {
             near = (d, p);
         }
@@ -89,11 +90,11 @@ pub fn tumble(points: &[Vec3], centre: Vec3, normal: Vec3, blast: Vec3, b: f32) 
         Vec3::ZERO
     } else {
         let line = far.1 - near.1;
-        let magnitude = b * (far.0 - near.0) * line.length();
+        let magnitude = b * (far.0 - near.0) * line.norm();
         let mut axis = line
             .cross(normal)
-            .try_normalize()
-            .unwrap_or_else(|| line.try_normalize().unwrap_or(n1).any_orthonormal_vector());
+            .try_unit()
+            .unwrap_or_else(|| line.try_unit().unwrap_or(n1).any_orthonormal_vector());
         // The near vertex must turn away from the blast: its velocity ω × (p_n − c) points
         // along (p_n − B).
         if axis.cross(near.1 - centre).dot(near.1 - blast) < 0.0 {
@@ -134,7 +135,7 @@ impl MotionLaw {
             // α g s along −∇v/g: the magnitude of the gradient cancels.
             PushLaw::Product => grad * (-self.alpha * speed * load),
             PushLaw::Sum => {
-                let g = grad.length();
+                let g = grad.norm();
                 if g > 0.0 {
                     -grad * (self.push.magnitude(self.alpha, g, speed) * load / g)
                 } else {

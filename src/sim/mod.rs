@@ -12,6 +12,7 @@ pub mod field;
 pub mod fragment;
 pub mod front;
 pub mod grid;
+pub mod hwmath;
 mod lanes;
 pub mod params;
 pub mod scale;

@@ -19,6 +19,7 @@
 //! with gravity unchanged; the simulation (field, front, fragments, ground) is then the same
 //! problem in different units, step for step, so the look is the same at every size.
 
+use super::hwmath::Length;
 use glam::Vec3;
 
 use super::params::BlastParams;
@@ -131,7 +132,7 @@ impl ModelScale {
             return Self::default();
         };
         let (lo, hi) = it.fold((first, first), |(l, h), &p| (l.min(p), h.max(p)));
-        let d = (hi - lo).length();
+        let d = (hi - lo).norm();
         Self {
             diagonal: if d.is_finite() && d > 0.0 {
                 d

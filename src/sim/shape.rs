@@ -6,6 +6,7 @@
 //! mass                   m = density × thickness × Σ Aᵢ   (thin shell)
 //! ```
 
+use super::hwmath::Length;
 use glam::Vec3;
 
 /// The outer surface of one fragment, in rest pose (world space, metres).
@@ -60,7 +61,7 @@ impl FragmentShape {
         };
         ShapeProps {
             centre,
-            normal: normal.try_normalize().unwrap_or(Vec3::Y),
+            normal: normal.try_unit().unwrap_or(Vec3::Y),
             area: area as f32,
         }
     }

@@ -1,5 +1,6 @@
 //! The per-step loop of docs/method.md §4 (Step 4), for one or several blasts.
 
+use super::hwmath::{greater, lesser, unit_quat, Length};
 use std::borrow::Borrow;
 use std::fmt;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -193,7 +194,7 @@ impl Simulation {
                     .rest_centre
                     .iter()
                     .enumerate()
-                    .map(|(i, c)| ((*c - spec.point).length(), i as u32))
+                    .map(|(i, c)| ((*c - spec.point).norm(), i as u32))
                     .collect();
                 by_distance.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
                 BlastState {
@@ -322,7 +323,7 @@ impl Simulation {
             if state[i] != FragmentState::Moving {
                 continue;
             }
-            let from = wake[i].max(start);
+            let from = greater(wake[i], start);
             let h = time - from;
             let p0 = push[i];
             let guess = if p0.is_finite() { p0 } else { Vec3::ZERO };
@@ -337,7 +338,7 @@ impl Simulation {
             let w = omega[i];
             let mut q = rotation[i];
             if w != Vec3::ZERO {
-                q = (Quat::from_scaled_axis(w * h) * q).normalize();
+                q = unit_quat(Quat::from_scaled_axis(w * h) * q);
             }
             if let Some(y0) = contact.ground {
                 if x.y - bound[i] < y0 {
@@ -460,7 +461,7 @@ impl Simulation {
     pub fn wake(&self, fragment: usize, blast: usize) -> Wake {
         let b = &self.blasts[blast];
         let f = &self.fragments;
-        let distance = (f.rest_centre[fragment] - b.spec.point).length();
+        let distance = (f.rest_centre[fragment] - b.spec.point).norm();
         Wake {
             distance,
             time: b.spec.delay + b.front.time_to_reach(distance),
@@ -709,7 +710,7 @@ fn sample_all(blasts: &[BlastState], time: f32, p: Vec3) -> Vec4 {
 /// ```
 #[inline]
 fn translate(x: &mut Vec3, v: &mut Vec3, h: f32, pa: Vec3, pb: Vec3, gravity: Vec3, beta: f32) {
-    let speed = v.length();
+    let speed = v.norm();
     let drag_step = beta * speed * h;
     if drag_step <= DRAG_STEP {
         // One step (the common case; the drag changes the speed by ≤ 5 %): the coasting
@@ -738,7 +739,7 @@ fn translate(x: &mut Vec3, v: &mut Vec3, h: f32, pa: Vec3, pb: Vec3, gravity: Ve
 /// Quadratic drag over `t`: the exact solution of dv/dt = −β|v|v along v's direction.
 #[inline]
 fn drag(v: Vec3, beta: f32, t: f32) -> Vec3 {
-    let s = 1.0 + beta * v.length() * t;
+    let s = 1.0 + beta * v.norm() * t;
     if s.is_finite() {
         v / s
     } else {
@@ -765,7 +766,7 @@ fn clamp_length(v: Vec3) -> Vec3 {
 fn lowest_point(points: &[Vec3], c: Vec3, p: Vec3, q: Quat) -> f32 {
     points
         .iter()
-        .fold(f32::INFINITY, |lo, &x| lo.min((q * (x - c)).y))
+        .fold(f32::INFINITY, |lo, &x| lesser(lo, (q * (x - c)).y))
         + p.y
 }
 
@@ -789,7 +790,7 @@ impl Contact {
             friction: p.friction,
             spin_damping: p.spin_damping,
             rest_speed: p.rest_speed,
-            rest_accel: 0.5 * p.gravity.length(),
+            rest_accel: 0.5 * p.gravity.norm(),
         }
     }
 
@@ -801,13 +802,13 @@ impl Contact {
         v.y -= (1.0 + self.restitution) * vn;
         // The tangential impulse is bounded by μ × the normal one.
         let vt = Vec3::new(v.x, 0.0, v.z);
-        let vt_len = vt.length();
+        let vt_len = vt.norm();
         let dv = (self.friction * (1.0 + self.restitution) * -vn).min(vt_len);
         if vt_len > 0.0 {
             *v -= vt * (dv / vt_len);
         }
         *w *= libm::expf(-self.spin_damping * h);
-        if v.length() < self.rest_speed && push.length() < self.rest_accel {
+        if v.norm() < self.rest_speed && push.norm() < self.rest_accel {
             *v = Vec3::ZERO;
             *w = Vec3::ZERO;
             return true;

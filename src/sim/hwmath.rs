@@ -1,0 +1,171 @@
+//! Square roots, `max` and `min` through the instructions wasm has, with the same results.
+//!
+//! glam is built with `libm` so that its sines, cosines and exponentials give the same bits
+//! natively and in wasm. That routes its `sqrt` through libm too, which on wasm32 with stable
+//! Rust is a software routine (libm uses `f32.sqrt` only with its nightly-only intrinsics):
+//! every `length`, `distance` and `normalize` there costs tens of instructions instead of
+//! one. A square root is correctly rounded on every target (IEEE 754), so `f32::sqrt` gives
+//! the bits libm's gives: the methods of [`Length`] are glam's own formulas with that root,
+//! equal to glam's bit for bit (tests below).
+//!
+//! Likewise `f32::max` and `f32::min` are calls to `fmaxf` / `fminf` in wasm (wasm's
+//! `f32.max` returns NaN where Rust's returns the other operand): [`non_negative`],
+//! [`greater`] and [`lesser`] are a compare and a select, one `f32x4.pmax` / `pmin` per four
+//! values once vectorised.
+
+use glam::{DVec3, Quat, Vec3};
+
+/// glam's `length`, `distance`, `normalize_or_zero` and `try_normalize`, bit for bit, with the
+/// hardware square root (see the module doc).
+pub trait Length: Sized {
+    /// The scalar type.
+    type Scalar;
+    /// `self.length()`.
+    fn norm(self) -> Self::Scalar;
+    /// `self.distance(other)`.
+    fn dist(self, other: Self) -> Self::Scalar;
+    /// `self.normalize_or_zero()`.
+    fn unit_or_zero(self) -> Self;
+    /// `self.try_normalize()`.
+    fn try_unit(self) -> Option<Self>;
+}
+
+macro_rules! length {
+    ($v:ty, $s:ty) => {
+        impl Length for $v {
+            type Scalar = $s;
+            #[inline(always)]
+            fn norm(self) -> $s {
+                self.dot(self).sqrt()
+            }
+            #[inline(always)]
+            fn dist(self, other: Self) -> $s {
+                (self - other).norm()
+            }
+            #[inline(always)]
+            fn unit_or_zero(self) -> Self {
+                self.try_unit().unwrap_or(Self::ZERO)
+            }
+            #[inline(always)]
+            fn try_unit(self) -> Option<Self> {
+                let rcp = 1.0 / self.norm();
+                (rcp.is_finite() && rcp > 0.0).then(|| self * rcp)
+            }
+        }
+    };
+}
+length!(Vec3, f32);
+length!(DVec3, f64);
+
+/// `q.normalize()` (glam's formula: `q · (1 / |q|)`), with the hardware square root.
+#[inline(always)]
+pub fn unit_quat(q: Quat) -> Quat {
+    q * (1.0 / q.dot(q).sqrt())
+}
+
+/// `x.max(0.0)` as a compare and a select: the same value for every `x` (NaN gives 0) but −0,
+/// which gives +0.
+#[inline(always)]
+pub fn non_negative(x: f32) -> f32 {
+    if x > 0.0 {
+        x
+    } else {
+        0.0
+    }
+}
+
+/// `a.max(b)` for operands that are not NaN, as a compare and a select.
+#[inline(always)]
+pub fn greater(a: f32, b: f32) -> f32 {
+    if b > a {
+        b
+    } else {
+        a
+    }
+}
+
+/// `a.min(b)` for operands that are not NaN, as a compare and a select.
+#[inline(always)]
+pub fn lesser(a: f32, b: f32) -> f32 {
+    if b < a {
+        b
+    } else {
+        a
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A spread of awkward values: zero, subnormals, huge, tiny, negative, non-finite.
+    fn values() -> Vec<f32> {
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            1e-45,
+            1e-38,
+            3.4e38,
+            f32::INFINITY,
+            f32::NAN,
+        ];
+        let mut s = 0x2545_f491_u32;
+        for _ in 0..600 {
+            s ^= s << 13;
+            s ^= s >> 17;
+            s ^= s << 5;
+            xs.push(f32::from_bits(s)); // every exponent, NaNs included
+        }
+        xs
+    }
+
+    fn same(a: f32, b: f32) -> bool {
+        a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+    }
+
+    #[test]
+    fn lengths_are_glams_bit_for_bit() {
+        let xs = values();
+        for w in xs.windows(3) {
+            let v = Vec3::new(w[0], w[1], w[2]);
+            let u = Vec3::new(w[2], w[0], w[1]);
+            assert!(same(v.norm(), v.length()), "{v}");
+            assert!(same(v.dist(u), v.distance(u)), "{v} {u}");
+            let (a, b) = (v.unit_or_zero(), v.normalize_or_zero());
+            assert!((0..3).all(|k| same(a[k], b[k])), "{v}");
+            assert_eq!(
+                v.try_unit().map(|x| x.to_array().map(f32::to_bits)),
+                v.try_normalize().map(|x| x.to_array().map(f32::to_bits))
+            );
+            let d = v.as_dvec3() * 1.0e-3;
+            assert_eq!(d.norm().to_bits(), d.length().to_bits(), "{d}");
+            assert_eq!(d.try_unit(), d.try_normalize());
+            let q = Quat::from_xyzw(w[0], w[1], w[2], 0.5);
+            if q.is_finite() && q.length() > 0.0 && q.length().is_finite() {
+                assert_eq!(
+                    unit_quat(q).to_array().map(f32::to_bits),
+                    q.normalize().to_array().map(f32::to_bits)
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn max_and_min_agree_with_std() {
+        for &x in &values() {
+            let m = x.max(0.0);
+            assert!(
+                same(non_negative(x), m) || (x == 0.0 && non_negative(x).to_bits() == 0),
+                "{x}"
+            );
+            for &y in &values()[..40] {
+                if !(x.is_nan() || y.is_nan() || (x == 0.0 && y == 0.0)) {
+                    assert!(same(lesser(x, y), x.min(y)), "{x} {y}");
+                    assert!(same(greater(x, y), x.max(y)), "{x} {y}");
+                }
+            }
+        }
+    }
+}
