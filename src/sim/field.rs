@@ -251,13 +251,9 @@ impl Field {
                 );
             }
 
-            // x-lines: the recurrence runs along i, the rows j are independent lines (in
-            // tiles natively; in wasm the scalar form measured faster, see `solve_rows`).
-            if lanes::EXPLICIT {
-                self.factors.solve_rows_scalar(plane, n);
-            } else {
-                self.factors.solve_rows(plane, n);
-            }
+            // x-lines: the recurrence runs along i, the rows j are independent lines, four
+            // at a time in 4 × 4 tiles (`solve_rows`).
+            self.factors.solve_rows(plane, n);
 
             // y-lines: whole rows at once.
             for j in 1..n - 1 {

@@ -95,9 +95,9 @@ impl ThomasFactors {
     /// operation (so the results are bit-identical). Four rows go at a time through 4 × 4
     /// tiles turned on their side, so that each step of the recurrence is one four-lane
     /// multiply and add instead of four strided scalar ones. Natively (SSE) this measured
-    /// about 12 % off the 65³ Douglas step; in Chromium the same tiles in simd128 were slower
-    /// than the scalar form (V8's code for the turning shuffles), so `field` calls the scalar
-    /// form there.
+    /// about 12 % off the 65³ Douglas step; in Chromium (simd128) about 10 %, now that the
+    /// tiles' loads and stores carry no bounds checks (see `group_lines`; before, the scalar
+    /// form was the faster there).
     ///
     /// # Panics
     /// If `n − 2` differs from the factored size or `plane` is shorter than n².
@@ -159,26 +159,26 @@ impl ThomasFactors {
     #[inline(always)]
     fn forward<const G: usize>(&self, rows: &mut [f32], n: usize) {
         let hr = F4::splat(self.half_r);
-        let mut carry: [F4; G] = std::array::from_fn(|g| column(rows, n, LANES * g, 0));
+        let mut lines = group_lines::<G>(rows, n);
+        let mut carry: [F4; G] = std::array::from_fn(|g| column(&lines[g], 0));
         let mut i0 = 1;
         while i0 + LANES < n {
             let w = &self.inv_pivot[i0 - 1..i0 - 1 + LANES];
-            for (g, carry) in carry.iter_mut().enumerate() {
-                let mut cols = F4::transpose(load_tile(rows, n, LANES * g, i0));
+            for (four, carry) in lines.iter_mut().zip(&mut carry) {
+                let mut cols = F4::transpose(load_tile(four, i0));
                 for (col, &w) in cols.iter_mut().zip(w) {
                     *col = col.add(hr.mul(*carry)).mul(F4::splat(w));
                     *carry = *col;
                 }
-                store_tile(rows, n, LANES * g, i0, F4::transpose(cols));
+                store_tile(four, i0, F4::transpose(cols));
             }
             i0 += LANES;
         }
         let hr = self.half_r;
         for i in i0..n - 1 {
             let w = self.inv_pivot[i - 1];
-            for m in 0..LANES * G {
-                let p = m * n + i;
-                rows[p] = (rows[p] + hr * rows[p - 1]) * w;
+            for line in lines.iter_mut().flatten() {
+                line[i] = (line[i] + hr * line[i - 1]) * w;
             }
         }
     }
@@ -187,27 +187,27 @@ impl ThomasFactors {
     /// down.
     #[inline(always)]
     fn backward<const G: usize>(&self, rows: &mut [f32], n: usize) {
-        let mut carry: [F4; G] = std::array::from_fn(|g| column(rows, n, LANES * g, n - 2));
+        let mut lines = group_lines::<G>(rows, n);
+        let mut carry: [F4; G] = std::array::from_fn(|g| column(&lines[g], n - 2));
         // Nodes i < end are still to do; i = n−2 is the last unknown.
         let mut end = n - 2;
         while end > LANES {
             let i0 = end - LANES;
             let b = &self.back[i0 - 1..i0 - 1 + LANES];
-            for (g, carry) in carry.iter_mut().enumerate() {
-                let mut cols = F4::transpose(load_tile(rows, n, LANES * g, i0));
+            for (four, carry) in lines.iter_mut().zip(&mut carry) {
+                let mut cols = F4::transpose(load_tile(four, i0));
                 for (col, &b) in cols.iter_mut().zip(b).rev() {
                     *col = col.add(F4::splat(b).mul(*carry));
                     *carry = *col;
                 }
-                store_tile(rows, n, LANES * g, i0, F4::transpose(cols));
+                store_tile(four, i0, F4::transpose(cols));
             }
             end = i0;
         }
         for i in (1..end).rev() {
             let b = self.back[i - 1];
-            for m in 0..LANES * G {
-                let p = m * n + i;
-                rows[p] += b * rows[p + 1];
+            for line in lines.iter_mut().flatten() {
+                line[i] += b * line[i + 1];
             }
         }
     }
@@ -218,24 +218,31 @@ const LANES: usize = 4;
 /// Chains run side by side, enough to cover the add-then-multiply latency.
 const GROUP: usize = 2;
 
-/// Node `i` of rows `j0 … j0+3` as lanes.
+/// `rows` (4G lines of `n` nodes) as G groups of four lines. Every line is exactly `n` long,
+/// so the tiles' loads and stores below need no bounds checks of their own inside the loops
+/// (`i0 + 4 < n` there): a third of the x-lines' instructions were those checks.
 #[inline(always)]
-fn column(rows: &[f32], n: usize, j0: usize, i: usize) -> F4 {
-    F4::load(&std::array::from_fn::<f32, LANES, _>(|m| {
-        rows[(j0 + m) * n + i]
-    }))
+fn group_lines<const G: usize>(rows: &mut [f32], n: usize) -> [[&mut [f32]; LANES]; G] {
+    let mut lines = rows.chunks_exact_mut(n);
+    std::array::from_fn(|_| std::array::from_fn(|_| lines.next().expect("4G lines of n nodes")))
 }
 
-/// Nodes `i0 … i0+3` of rows `j0 … j0+3`, a row per entry.
+/// Node `i` of four lines as lanes.
 #[inline(always)]
-fn load_tile(rows: &[f32], n: usize, j0: usize, i0: usize) -> [F4; LANES] {
-    std::array::from_fn(|m| F4::load(&rows[(j0 + m) * n + i0..]))
+fn column(four: &[&mut [f32]; LANES], i: usize) -> F4 {
+    F4::load(&std::array::from_fn::<f32, LANES, _>(|m| four[m][i]))
+}
+
+/// Nodes `i0 … i0+3` of four lines, a line per entry.
+#[inline(always)]
+fn load_tile(four: &[&mut [f32]; LANES], i0: usize) -> [F4; LANES] {
+    std::array::from_fn(|m| F4::load(&four[m][i0..i0 + LANES]))
 }
 
 #[inline(always)]
-fn store_tile(rows: &mut [f32], n: usize, j0: usize, i0: usize, tile: [F4; LANES]) {
-    for (m, row) in tile.into_iter().enumerate() {
-        row.store(&mut rows[(j0 + m) * n + i0..]);
+fn store_tile(four: &mut [&mut [f32]; LANES], i0: usize, tile: [F4; LANES]) {
+    for (line, row) in four.iter_mut().zip(tile) {
+        row.store(&mut line[i0..i0 + LANES]);
     }
 }
 
