@@ -30,7 +30,7 @@
 use glam::{Vec3, Vec4};
 
 use super::grid::Grid;
-use super::hwmath::non_negative;
+use super::hwmath::{greater, non_negative};
 use super::lanes::{self, zip_update, F4};
 use super::tridiag::ThomasFactors;
 
@@ -205,9 +205,7 @@ impl Field {
 
     /// Largest speed on the grid.
     pub fn max_speed(&self) -> f32 {
-        self.v
-            .iter()
-            .fold(0.0f32, |m, &v| if v > m { v } else { m })
+        self.v.iter().fold(0.0f32, |m, &v| greater(m, v))
     }
 
     /// Advances one Douglas step of τ, clamps, and recomputes the gradient.

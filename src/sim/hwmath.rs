@@ -74,7 +74,8 @@ pub fn non_negative(x: f32) -> f32 {
     }
 }
 
-/// `a.max(b)` for operands that are not NaN, as a compare and a select.
+/// `a.max(b)`, as a compare and a select, for every `b` (a NaN `b` gives `a`, as `max` does)
+/// and every `a` but NaN: keep the operand that may be NaN second.
 #[inline(always)]
 pub fn greater(a: f32, b: f32) -> f32 {
     if b > a {
@@ -84,7 +85,8 @@ pub fn greater(a: f32, b: f32) -> f32 {
     }
 }
 
-/// `a.min(b)` for operands that are not NaN, as a compare and a select.
+/// `a.min(b)`, as a compare and a select, for every `b` (a NaN `b` gives `a`, as `min` does)
+/// and every `a` but NaN: keep the operand that may be NaN second.
 #[inline(always)]
 pub fn lesser(a: f32, b: f32) -> f32 {
     if b < a {
@@ -117,6 +119,7 @@ mod tests {
             s ^= s >> 17;
             s ^= s << 5;
             xs.push(f32::from_bits(s)); // every exponent, NaNs included
+            xs.push((s >> 8) as f32 / (1 << 20) as f32 - 8.0); // the sizes met in use
         }
         xs
     }
@@ -160,8 +163,8 @@ mod tests {
                 same(non_negative(x), m) || (x == 0.0 && non_negative(x).to_bits() == 0),
                 "{x}"
             );
-            for &y in &values()[..40] {
-                if !(x.is_nan() || y.is_nan() || (x == 0.0 && y == 0.0)) {
+            for &y in &values()[..60] {
+                if !(x.is_nan() || (x == 0.0 && y == 0.0)) {
                     assert!(same(lesser(x, y), x.min(y)), "{x} {y}");
                     assert!(same(greater(x, y), x.max(y)), "{x} {y}");
                 }

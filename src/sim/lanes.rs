@@ -1,8 +1,9 @@
 //! Four `f32` lanes for the grid sweeps: SSE on x86-64 (its baseline), simd128 in wasm, a
-//! plain array elsewhere. Explicit rather than left to the compiler: the browser build is
-//! optimised for size (`opt-level = "s"`), at which rustc runs neither LLVM's loop nor its
-//! SLP vectoriser, so without this type the wasm holds no four-lane arithmetic at all; and
-//! no compiler turns the x-lines' strided recurrences into 4 × 4 tiles.
+//! plain array elsewhere. Explicit rather than left to the compiler: rustc's loop and SLP
+//! vectorisers do not run at `opt-level = "s"`, the level the browser builds use for the
+//! dependencies (and used for this crate), and the wasm's whole-line loops take this form
+//! whatever the level (see [`EXPLICIT`]); and no compiler turns the x-lines' strided
+//! recurrences into 4 × 4 tiles.
 //!
 //! Only IEEE add and multiply, each lane on its own, so a lane's result is bit-identical to
 //! the same scalar expression (there is no fused multiply-add).

@@ -323,7 +323,7 @@ impl Simulation {
             if state[i] != FragmentState::Moving {
                 continue;
             }
-            let from = greater(wake[i], start);
+            let from = greater(start, wake[i]);
             let h = time - from;
             let p0 = push[i];
             let guess = if p0.is_finite() { p0 } else { Vec3::ZERO };
