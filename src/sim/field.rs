@@ -20,18 +20,20 @@
 //! one per grid line, all sharing one [`ThomasFactors`].
 //!
 //! Memory layout and order of work: x is the fastest axis. Everything except the last
-//! back-substitution happens plane by plane (a z-plane of a 65³ grid is 17 KB, in L1): build
-//! S for plane k, solve its x-lines and y-lines, then run the z forward elimination for that
-//! plane against plane k−1. A single backward pass over the planes finishes the z solve and
-//! updates v. The y and z recurrences run on whole rows/planes at once (many independent lines
-//! per SIMD register); the x recurrence runs across the rows of a plane, so that its lines are
-//! independent in the inner loop as well. No allocation happens per step.
+//! back-substitution happens plane by plane (a z-plane of a 65³ grid is 17 KB, in L1): S, the
+//! x-lines and the y elimination for plane k go through `plane::sweep`, a group of rows at a
+//! time in 4 × 4 tiles (the x recurrence runs across four rows per SIMD register); then the y
+//! back-substitution runs on whole rows and the z forward elimination against plane k−1 on the
+//! whole plane. A single backward pass over the planes finishes the z solve and updates v.
+//! Planes too small for the tiles (n < 6) take the same arithmetic one pass after another,
+//! which is also what the tiles are tested against. No allocation happens per step.
 
 use glam::{Vec3, Vec4};
 
 use super::grid::Grid;
 use super::hwmath::{greater, non_negative};
-use super::lanes::{self, zip_update, F4};
+use super::lanes::{zip_update, F4};
+use super::plane;
 use super::tridiag::ThomasFactors;
 
 /// The speed field on a [`Grid`] with its Douglas stepper and the sampled speed/gradient.
@@ -52,6 +54,8 @@ pub struct Field {
     sampled: Vec<Vec4>,
     /// Second speed buffer for [`Field::explicit_sweep`], allocated on first use.
     spare: Vec<f32>,
+    /// The x-lines' forward results by column, for one group of rows (`plane::sweep`).
+    turned: Vec<f32>,
     steps: u64,
 }
 
@@ -87,6 +91,7 @@ impl Field {
             delta: vec![0.0; len],
             sampled: vec![Vec4::ZERO; len],
             spare: Vec::new(),
+            turned: plane::scratch(grid.n),
             steps: 0,
         }
     }
@@ -217,11 +222,17 @@ impl Field {
 
     /// The Douglas ADI update vⁿ → vⁿ⁺¹ (without the gradient).
     pub fn douglas(&mut self) {
+        self.douglas_with(plane::fits(self.grid.n));
+    }
+
+    /// [`Field::douglas`] with the first three fractional passes in tiles (`plane::sweep`)
+    /// or one after another, which gives the same bits and is what the tiles are tested
+    /// against.
+    fn douglas_with(&mut self, tiles: bool) {
         let n = self.grid.n;
         let nn = n * n;
         let hr = self.factors.half_r;
         let (r, tc) = (self.r, self.tau * self.c);
-        let (r4, tc4) = (F4::splat(r), F4::splat(tc));
         let inv = &self.factors.inv_pivot;
         let back = &self.factors.back;
         let v = &self.v;
@@ -234,30 +245,38 @@ impl Field {
             let vc = &v[k * nn..(k + 1) * nn];
             let va = &v[(k + 1) * nn..(k + 2) * nn];
 
-            // S = r (δx² + δy² + δz²) vⁿ + τ c on the interior of the plane.
-            for j in 1..n - 1 {
-                let row = j * n;
-                stencil_row4(
-                    vb,
-                    vc,
-                    va,
-                    row,
-                    n,
-                    &mut plane[row + 1..row + n - 1],
-                    |_, lap| r4.mul(lap).add(tc4),
-                    |_, lap| r * lap + tc,
-                );
+            if tiles {
+                // S, the x-lines and the y elimination in two passes (`plane::sweep`).
+                let around = plane::Around {
+                    below: vb,
+                    centre: vc,
+                    above: va,
+                };
+                plane::sweep(&self.factors, (r, tc), &around, n, plane, &mut self.turned);
+            } else {
+                // The same, one after another: S = r (δx² + δy² + δz²) vⁿ + τ c on the
+                // interior of the plane, the x-lines along i, the y elimination over whole
+                // rows.
+                for j in 1..n - 1 {
+                    let row = j * n;
+                    stencil_row(
+                        vb,
+                        vc,
+                        va,
+                        row,
+                        n,
+                        &mut plane[row + 1..row + n - 1],
+                        |_, lap| r * lap + tc,
+                    );
+                }
+                self.factors.solve_rows(plane, n);
+                for j in 1..n - 1 {
+                    let (prev, cur) = plane.split_at_mut(j * n);
+                    eliminate(&mut cur[..n], &prev[(j - 1) * n..], hr, inv[j - 1]);
+                }
             }
 
-            // x-lines: the recurrence runs along i, the rows j are independent lines, four
-            // at a time in 4 × 4 tiles (`solve_rows`).
-            self.factors.solve_rows(plane, n);
-
-            // y-lines: whole rows at once.
-            for j in 1..n - 1 {
-                let (prev, cur) = plane.split_at_mut(j * n);
-                eliminate(&mut cur[..n], &prev[(j - 1) * n..], hr, inv[j - 1]);
-            }
+            // y back-substitution: whole rows at once.
             for j in (1..n - 2).rev() {
                 let (cur, next) = plane.split_at_mut((j + 1) * n);
                 substitute(&mut cur[j * n..], &next[..n], back[j - 1]);
@@ -462,43 +481,6 @@ fn substitute(cur: &mut [f32], next: &[f32], b: f32) {
     zip_update(cur, next, |c, q| c.add(b4.mul(q)), |c, q| c + b * q);
 }
 
-/// [`stencil_row`] four nodes at a time in wasm (see [`lanes::EXPLICIT`]): `f4` and `f` must
-/// be the same arithmetic.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn stencil_row4(
-    vb: &[f32],
-    vc: &[f32],
-    va: &[f32],
-    row: usize,
-    n: usize,
-    out: &mut [f32],
-    f4: impl Fn(F4, F4) -> F4,
-    f: impl Fn(f32, f32) -> f32,
-) {
-    if !lanes::EXPLICIT {
-        let _ = f4;
-        return stencil_row(vb, vc, va, row, n, out, f);
-    }
-    let len = n - 2;
-    let six = F4::splat(6.0);
-    let mut q = 0;
-    while q + 4 <= len {
-        let at = row + 1 + q;
-        let c0 = F4::load(&vc[at..]);
-        let lap = F4::load(&vc[at - 1..])
-            .add(F4::load(&vc[at + 1..]))
-            .add(F4::load(&vc[at - n..]))
-            .add(F4::load(&vc[at + n..]))
-            .add(F4::load(&vb[at..]))
-            .add(F4::load(&va[at..]))
-            .sub(six.mul(c0));
-        f4(c0, lap).store(&mut out[q..]);
-        q += 4;
-    }
-    stencil_span(vb, vc, va, (row + 1 + q, n), &mut out[q..len], f);
-}
-
 /// Trilinear interpolation of per-node values on `grid`; zero outside it.
 #[inline]
 pub fn sample_trilinear(grid: &Grid, values: &[Vec4], p: Vec3) -> Vec4 {
@@ -522,4 +504,50 @@ pub fn sample_trilinear(grid: &Grid, values: &[Vec4], p: Vec3) -> Vec4 {
     let c01 = lerp(values[base + nn], values[base + nn + 1], f.x);
     let c11 = lerp(values[base + nn + n], values[base + nn + n + 1], f.x);
     lerp(lerp(c00, c10, f.y), lerp(c01, c11, f.y), f.z)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The tiled passes against the one-after-another ones, bit for bit: every odd n from 3
+    /// to 41 and the bench sizes (all four remainders of n − 2 by four, the row groups'
+    /// overlaps), ratios from 0 to 10⁴, random speeds (the faces too), clamped and not.
+    #[test]
+    fn tiled_passes_are_bit_identical_to_the_passes_one_after_another() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 40) as f32 / (1u64 << 24) as f32
+        };
+        for n in (3..=41).step_by(2).chain([65, 129]) {
+            for (a, clamp) in [
+                (0.0, true),
+                (0.004, true),
+                (0.2, false),
+                (50.0, true),
+                (400.0, false),
+            ] {
+                let grid = Grid::centred(Vec3::ZERO, 0.5, n);
+                let mut tiled = Field::new(grid, a, -3.0, 0.01);
+                tiled.set_clamp(clamp);
+                tiled.set_with(|_| next() * 90.0 - 10.0);
+                let mut plain = tiled.clone();
+                for step in 0..2 {
+                    tiled.douglas_with(plane::fits(n));
+                    plain.douglas_with(false);
+                    let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(
+                        bits(&tiled.v),
+                        bits(&plain.v),
+                        "n = {n}, r = {}, step {step}",
+                        tiled.r
+                    );
+                    assert_eq!(bits(&tiled.delta), bits(&plain.delta), "n = {n}, Δ");
+                }
+            }
+        }
+    }
 }

@@ -195,6 +195,30 @@ impl F4 {
     }
 }
 
+impl F4 {
+    /// `s[at..at + 4]`, without a bounds check of its own.
+    ///
+    /// # Safety
+    /// `at + 4 ≤ s.len()`.
+    #[inline(always)]
+    pub unsafe fn load_at(s: &[f32], at: usize) -> Self {
+        debug_assert!(at + 4 <= s.len(), "load at {at} of {}", s.len());
+        // SAFETY: in bounds by the caller's contract.
+        Self::load(unsafe { s.get_unchecked(at..at + 4) })
+    }
+
+    /// Writes the lanes to `s[at..at + 4]`, without a bounds check of its own.
+    ///
+    /// # Safety
+    /// `at + 4 ≤ s.len()`.
+    #[inline(always)]
+    pub unsafe fn store_at(self, s: &mut [f32], at: usize) {
+        debug_assert!(at + 4 <= s.len(), "store at {at} of {}", s.len());
+        // SAFETY: in bounds by the caller's contract.
+        self.store(unsafe { s.get_unchecked_mut(at..at + 4) });
+    }
+}
+
 /// `out[q] = f(out[q], a[q])` over the shorter length. In wasm `f4` does four nodes at a
 /// time and `f` the rest, so the two must be the same arithmetic; natively the compiler
 /// vectorises `f`'s loop itself (measured faster than `f4` there: 0.56–0.59 against

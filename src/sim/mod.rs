@@ -15,6 +15,7 @@ pub mod grid;
 pub mod hwmath;
 mod lanes;
 pub mod params;
+mod plane;
 pub mod scale;
 pub mod shape;
 pub mod simulation;
