@@ -54,8 +54,9 @@ pub struct Field {
     sampled: Vec<Vec4>,
     /// Second speed buffer for [`Field::explicit_sweep`], allocated on first use.
     spare: Vec<f32>,
-    /// The x-lines' forward results by column, for one group of rows (`plane::sweep`).
-    turned: Vec<f32>,
+    /// Scratch for `plane::sweep`: one group of rows' S, and their x forward results by
+    /// column.
+    scratch: Vec<f32>,
     steps: u64,
 }
 
@@ -91,7 +92,7 @@ impl Field {
             delta: vec![0.0; len],
             sampled: vec![Vec4::ZERO; len],
             spare: Vec::new(),
-            turned: plane::scratch(grid.n),
+            scratch: plane::scratch(grid.n),
             steps: 0,
         }
     }
@@ -225,9 +226,9 @@ impl Field {
         self.douglas_with(plane::fits(self.grid.n));
     }
 
-    /// [`Field::douglas`] with the first three fractional passes in tiles (`plane::sweep`)
-    /// or one after another, which gives the same bits and is what the tiles are tested
-    /// against.
+    /// [`Field::douglas`] with each plane's right-hand side, x-lines and y elimination in
+    /// tiles (`plane::sweep`) or one pass after another, which gives the same bits and is
+    /// what the tiles are tested against.
     fn douglas_with(&mut self, tiles: bool) {
         let n = self.grid.n;
         let nn = n * n;
@@ -246,13 +247,13 @@ impl Field {
             let va = &v[(k + 1) * nn..(k + 2) * nn];
 
             if tiles {
-                // S, the x-lines and the y elimination in two passes (`plane::sweep`).
+                // S, the x-lines and the y elimination, three passes per group of rows.
                 let around = plane::Around {
                     below: vb,
                     centre: vc,
                     above: va,
                 };
-                plane::sweep(&self.factors, (r, tc), &around, n, plane, &mut self.turned);
+                plane::sweep(&self.factors, (r, tc), &around, n, plane, &mut self.scratch);
             } else {
                 // The same, one after another: S = r (δx² + δy² + δz²) vⁿ + τ c on the
                 // interior of the plane, the x-lines along i, the y elimination over whole
@@ -434,20 +435,8 @@ fn stencil_row(
     out: &mut [f32],
     f: impl Fn(f32, f32) -> f32,
 ) {
-    stencil_span(vb, vc, va, (row + 1, n), &mut out[..n - 2], f);
-}
-
-/// [`stencil_row`] for the `out.len()` nodes from index `at` of plane `vc` (rows `n` apart).
-#[inline(always)]
-fn stencil_span(
-    vb: &[f32],
-    vc: &[f32],
-    va: &[f32],
-    (at, n): (usize, usize),
-    out: &mut [f32],
-    f: impl Fn(f32, f32) -> f32,
-) {
-    let len = out.len();
+    let (at, len) = (row + 1, n - 2);
+    let out = &mut out[..len];
     let c0 = &vc[at..at + len];
     let xm = &vc[at - 1..at - 1 + len];
     let xp = &vc[at + 1..at + 1 + len];
@@ -511,8 +500,8 @@ mod tests {
     use super::*;
 
     /// The tiled passes against the one-after-another ones, bit for bit: every odd n from 3
-    /// to 41 and the bench sizes (all four remainders of n − 2 by four, the row groups'
-    /// overlaps), ratios from 0 to 10⁴, random speeds (the faces too), clamped and not.
+    /// to 41 and the bench sizes (the row groups' overlaps; `plane`'s own test takes even n
+    /// too), ratios from 0 to about 7·10⁴, random speeds (the faces too), clamped and not.
     #[test]
     fn tiled_passes_are_bit_identical_to_the_passes_one_after_another() {
         let mut seed = 0x9e37_79b9_7f4a_7c15_u64;

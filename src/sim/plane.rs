@@ -12,11 +12,11 @@
 //!                            y forward:  Δ*ⱼ = (xⱼ + (r/2) Δ*ⱼ₋₁) wⱼ              → plane
 //! ```
 //!
-//! One after another over the whole plane (S into the plane, the x recurrences in place, the
-//! y elimination over it), the same arithmetic made four passes over the plane, turned each
-//! tile four times and left the rows that do not fill a group of four to a scalar loop. Here
-//! the forward x results stay turned in the scratch, so each tile turns twice, and the y
-//! elimination starts from the rows still in registers. Every node gets the operations of
+//! Before this module the same arithmetic made four passes over the whole plane (S into the
+//! plane, the x recurrences in 4 × 4 tiles in place, forward and back, the y elimination over
+//! it), turned each tile four times and left the rows that did not fill a group of four to a
+//! strided scalar loop. Here the forward x results stay turned in the scratch, so each tile
+//! turns twice, and the y elimination starts from the rows still in registers. Every node gets the operations of
 //! the one-after-another form in the same order, so the results are bit-identical (`Field`'s
 //! unit test compares them).
 //!
@@ -63,9 +63,10 @@ pub struct Around<'a> {
     pub above: &'a [f32],
 }
 
-/// Writes Δ* = (1 − r/2 δy²)⁻¹ (1 − r/2 δx²)⁻¹ S for the interior of one z-plane into `plane`
-/// (n² nodes, zero on its faces, which it leaves alone), with S = r Δ_h vⁿ + `tc`. `scratch`
-/// comes from [`scratch`].
+/// Writes into `plane` (n² nodes, zero on its faces, which it leaves alone), for the interior
+/// of one z-plane, the x-lines' solution Δ* = (1 − r/2 δx²)⁻¹ S, S = r Δ_h vⁿ + `tc`, taken
+/// through the y-lines' forward elimination (their back-substitution is the caller's).
+/// `scratch` comes from [`scratch`].
 ///
 /// # Panics
 /// If `n` does not [`fit`](fits), the factors are not for n − 2 unknowns, or a slice is short.
@@ -79,7 +80,7 @@ pub fn sweep(
 ) {
     let nn = n * n;
     // The unchecked loads and stores below are at nodes (j, i), 0 ≤ j < n, 0 ≤ i ≤ n − 4, of
-    // an n²-node plane; at column i < n of a group g < GROUP of the turned scratch (its
+    // an n²-node plane; at column i < n of a group g < G of the turned scratch (its
     // first 4 G n floats); or at node i ≤ n − 3 of row m < 4 G of the rhs scratch (the rest,
     // rows `pitch` ≥ n apart). These sizes are what makes them safe.
     assert!(
@@ -319,4 +320,61 @@ fn splat4(x: &[f32]) -> [F4; LANES] {
         F4::splat(x[2]),
         F4::splat(x[3]),
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `sweep` against the passes one after another (S node by node,
+    /// `ThomasFactors::solve_rows`, the y elimination row by row), bit for bit, for every n from
+    /// 6 to 40: even n too, which no `Grid` has, so that every remainder of the interior by
+    /// four (the columns' last tile) and by eight (the rows' last group) runs.
+    #[test]
+    fn sweep_is_bit_identical_to_the_passes_one_after_another_for_every_n() {
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 40) as f32 / (1u64 << 24) as f32 * 90.0 - 10.0
+        };
+        for n in 6..=40 {
+            for r in [0.0f32, 0.3, 7.0, 5e4] {
+                let f = ThomasFactors::new(r, n - 2);
+                let tc = -0.03;
+                let v: Vec<Vec<f32>> = (0..3)
+                    .map(|_| (0..n * n).map(|_| next()).collect())
+                    .collect();
+                let around = Around {
+                    below: &v[0],
+                    centre: &v[1],
+                    above: &v[2],
+                };
+                let mut tiled = vec![0.0; n * n];
+                sweep(&f, (r, tc), &around, n, &mut tiled, &mut scratch(n));
+
+                let mut plain = vec![0.0; n * n];
+                for j in 1..n - 1 {
+                    for i in 1..n - 1 {
+                        let (at, c) = (j * n + i, &v[1]);
+                        let lap =
+                            c[at - 1] + c[at + 1] + c[at - n] + c[at + n] + v[0][at] + v[2][at]
+                                - 6.0 * c[at];
+                        plain[at] = r * lap + tc;
+                    }
+                }
+                f.solve_rows(&mut plain, n);
+                for j in 1..n - 1 {
+                    let w = f.inv_pivot[j - 1];
+                    for i in 0..n {
+                        plain[j * n + i] =
+                            (plain[j * n + i] + f.half_r * plain[(j - 1) * n + i]) * w;
+                    }
+                }
+                let bits = |x: &[f32]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&tiled), bits(&plain), "n = {n}, r = {r}");
+            }
+        }
+    }
 }

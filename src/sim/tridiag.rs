@@ -17,7 +17,8 @@
 //! The matrix is strictly diagonally dominant for every r ≥ 0, so the pivots never vanish and
 //! the elimination is stable without pivoting. The factors depend only on (r, m): the solver
 //! computes them once and applies them to every line; [`ThomasFactors::solve`] is the
-//! one-line reference, and `field` applies the same recurrences to many lines at once.
+//! one-line reference, and `field` and `plane` apply the same recurrences to many lines at
+//! once.
 
 /// Pre-computed forward-elimination factors for `(1 − r/2 δ²)` on `m` unknowns.
 #[derive(Clone, Debug, PartialEq)]
