@@ -504,13 +504,7 @@ mod tests {
     /// too), ratios from 0 to about 7·10⁴, random speeds (the faces too), clamped and not.
     #[test]
     fn tiled_passes_are_bit_identical_to_the_passes_one_after_another() {
-        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut next = crate::sim::uniform(0x9e37_79b9_7f4a_7c15);
         for n in (3..=41).step_by(2).chain([65, 129]) {
             for (a, clamp) in [
                 (0.0, true),

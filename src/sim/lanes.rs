@@ -17,8 +17,9 @@ use core::arch::x86_64 as arch;
 #[derive(Clone, Copy)]
 pub struct F4(Inner);
 
-/// Whether whole-line loops go through [`F4`] explicitly: only in wasm, whose size-optimised
-/// build has no vectoriser; native builds vectorise those loops better themselves.
+/// Whether [`zip_update`]'s whole-line loops go through [`F4`] explicitly: only in wasm, where
+/// the explicit form is what was measured; native builds vectorise those loops better
+/// themselves. (The tiles of `plane` use [`F4`] on every target.)
 pub const EXPLICIT: bool = cfg!(target_arch = "wasm32");
 
 #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]

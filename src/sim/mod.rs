@@ -35,3 +35,15 @@ pub use simulation::{
     DRAG_STEP, MAX_SPEED, MAX_SUBSTEPS,
 };
 pub use tridiag::ThomasFactors;
+
+/// Uniform values in [0, 1) from a xorshift generator (24 bits each), for the unit tests'
+/// random grids.
+#[cfg(test)]
+pub(crate) fn uniform(mut seed: u64) -> impl FnMut() -> f32 {
+    move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 40) as f32 / (1u64 << 24) as f32
+    }
+}

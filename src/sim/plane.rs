@@ -332,13 +332,8 @@ mod tests {
     /// four (the columns' last tile) and by eight (the rows' last group) runs.
     #[test]
     fn sweep_is_bit_identical_to_the_passes_one_after_another_for_every_n() {
-        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 40) as f32 / (1u64 << 24) as f32 * 90.0 - 10.0
-        };
+        let mut uniform = crate::sim::uniform(0x2545_f491_4f6c_dd1d);
+        let mut next = move || uniform() * 90.0 - 10.0;
         for n in 6..=40 {
             for r in [0.0f32, 0.3, 7.0, 5e4] {
                 let f = ThomasFactors::new(r, n - 2);
