@@ -24,7 +24,9 @@
 //! x-lines and the y elimination for plane k go through `plane::sweep`, a group of rows at a
 //! time in 4 × 4 tiles (the x recurrence runs across four rows per SIMD register); then the y
 //! back-substitution runs on whole rows and the z forward elimination against plane k−1 on the
-//! whole plane. A single backward pass over the planes finishes the z solve and updates v.
+//! whole plane. A single backward pass over the planes finishes the z solve and updates v,
+//! each finished plane kept in one of two plane buffers (the plane below reads it) rather than
+//! written back into Δ.
 //! Planes too small for the tiles (n < 6) take the same arithmetic one pass after another,
 //! which is also what the tiles are tested against. No allocation happens per step.
 
@@ -48,7 +50,8 @@ pub struct Field {
     factors: ThomasFactors,
     /// Speed vⁿ at every node (m/s).
     v: Vec<f32>,
-    /// Scratch for S → Δ* → Δ** → Δ; zero on the faces.
+    /// Scratch for S → Δ* → Δ** → the z elimination; zero on the faces. The z
+    /// back-substitution's results go to `finished`, a plane at a time.
     delta: Vec<f32>,
     /// Per node `(v, ∂v/∂x, ∂v/∂y, ∂v/∂z)`, what trilinear sampling reads.
     sampled: Vec<Vec4>,
@@ -57,11 +60,15 @@ pub struct Field {
     /// Scratch for `plane::sweep`: one group of rows' S, and their x forward results by
     /// column.
     scratch: Vec<f32>,
+    /// Two z-planes for the last pass: the plane it has just finished, and the one it is
+    /// finishing.
+    finished: Vec<f32>,
     steps: u64,
 }
 
 impl Field {
-    /// Memory per grid node (bytes): speed, scratch, `(v, ∇v)` and the explicit sweep's spare.
+    /// Memory per grid node (bytes): speed, scratch, `(v, ∇v)` and the explicit sweep's spare
+    /// (two z-planes for the last pass and a few rows for `plane::sweep` come on top).
     pub const BYTES_PER_NODE: usize = 4 + 4 + 16 + 4;
 
     /// A zero field on `grid` for diffusivity `a` (m²/s), source term `c` (m/s²) and step
@@ -93,6 +100,7 @@ impl Field {
             sampled: vec![Vec4::ZERO; len],
             spare: Vec::new(),
             scratch: plane::scratch(grid.n),
+            finished: vec![0.0; 2 * grid.n * grid.n],
             steps: 0,
         }
     }
@@ -288,36 +296,27 @@ impl Field {
         }
 
         // z back-substitution, top plane down, and the update vⁿ⁺¹ = vⁿ + Δ in the same pass
-        // (the top interior plane has nothing above it to substitute).
-        let v = &mut self.v;
+        // (the top interior plane has nothing above it to substitute). Each finished plane
+        // goes to one of two plane buffers, which stay in cache, rather than back into Δ:
+        // only the plane below reads it.
+        let (v, clamp) = (&mut self.v, self.clamp);
+        let (odd, even) = self.finished.split_at_mut(nn);
+        let mut bufs = [even, odd];
         for k in (1..n - 1).rev() {
             let vk = &mut v[k * nn..(k + 1) * nn];
-            let (cur, next) = d.split_at_mut((k + 1) * nn);
-            let cur = &mut cur[k * nn..];
-            let above = (k < n - 2).then(|| (back[k - 1], &next[..nn]));
-            match (above, self.clamp) {
-                (Some((b, next)), true) => {
-                    for ((c, &q), x) in cur.iter_mut().zip(next).zip(vk) {
-                        *c += b * q;
-                        *x = non_negative(*x + *c);
-                    }
-                }
-                (Some((b, next)), false) => {
-                    for ((c, &q), x) in cur.iter_mut().zip(next).zip(vk) {
-                        *c += b * q;
-                        *x += *c;
-                    }
-                }
-                (None, true) => {
-                    for (x, &dx) in vk.iter_mut().zip(cur.iter()) {
-                        *x = non_negative(*x + dx);
-                    }
-                }
-                (None, false) => {
-                    for (x, &dx) in vk.iter_mut().zip(cur.iter()) {
-                        *x += dx;
-                    }
-                }
+            let cur = &d[k * nn..(k + 1) * nn];
+            let above = if k == n - 2 {
+                None
+            } else {
+                bufs.swap(0, 1);
+                let [out, from] = &mut bufs;
+                let next: &[f32] = if k == n - 3 { &d[(k + 1) * nn..] } else { from };
+                Some((back[k - 1], next, &mut **out))
+            };
+            if clamp {
+                finish_plane::<true>(vk, cur, above);
+            } else {
+                finish_plane::<false>(vk, cur, above);
             }
         }
         // Face nodes of the interior planes were updated with Δ = 0 and keep their values.
@@ -470,6 +469,37 @@ fn substitute(cur: &mut [f32], next: &[f32], b: f32) {
     zip_update(cur, next, |c, q| c.add(b4.mul(q)), |c, q| c + b * q);
 }
 
+/// The last pass on one z-plane: vⁿ⁺¹ = vⁿ + Δ (clamped at 0 when `CLAMP`), Δ = `cur`, or,
+/// with the finished plane above, `out` = Δ = `cur` + b · `next`.
+#[inline(always)]
+fn finish_plane<const CLAMP: bool>(
+    vk: &mut [f32],
+    cur: &[f32],
+    above: Option<(f32, &[f32], &mut [f32])>,
+) {
+    let add = |x: f32, dx: f32| {
+        if CLAMP {
+            non_negative(x + dx)
+        } else {
+            x + dx
+        }
+    };
+    match above {
+        None => {
+            for (x, &dx) in vk.iter_mut().zip(cur) {
+                *x = add(*x, dx);
+            }
+        }
+        Some((b, next, out)) => {
+            for (((o, &c), &q), x) in out.iter_mut().zip(cur).zip(next).zip(vk) {
+                let dx = c + b * q;
+                *o = dx;
+                *x = add(*x, dx);
+            }
+        }
+    }
+}
+
 /// Trilinear interpolation of per-node values on `grid`; zero outside it.
 #[inline]
 pub fn sample_trilinear(grid: &Grid, values: &[Vec4], p: Vec3) -> Vec4 {
@@ -498,6 +528,79 @@ pub fn sample_trilinear(grid: &Grid, values: &[Vec4], p: Vec3) -> Vec4 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A Douglas step written the plain way on a copy: S node by node, then each line's
+    /// Thomas recurrence along x, then y, then z, then vⁿ + Δ on the interior planes.
+    fn reference_step(f: &Field) -> Vec<f32> {
+        let (n, v) = (f.grid.n, &f.v);
+        let nn = n * n;
+        let (r, tc, hr) = (f.r, f.tau * f.c, f.factors.half_r);
+        let (w, b) = (&f.factors.inv_pivot, &f.factors.back);
+        let mut d = vec![0.0f32; v.len()];
+        for k in 1..n - 1 {
+            for j in 1..n - 1 {
+                for i in 1..n - 1 {
+                    let p = k * nn + j * n + i;
+                    let lap = v[p - 1] + v[p + 1] + v[p - n] + v[p + n] + v[p - nn] + v[p + nn]
+                        - 6.0 * v[p];
+                    d[p] = r * lap + tc;
+                }
+            }
+        }
+        // The line through `base` with stride `s`, unknowns 1 … n − 2.
+        let solve = |d: &mut [f32], base: usize, s: usize| {
+            for q in 1..n - 1 {
+                let p = base + q * s;
+                d[p] = (d[p] + hr * d[p - s]) * w[q - 1];
+            }
+            for q in (1..n - 2).rev() {
+                let p = base + q * s;
+                d[p] += b[q - 1] * d[p + s];
+            }
+        };
+        for a in 1..n - 1 {
+            for c in 1..n - 1 {
+                solve(&mut d, a * nn + c * n, 1);
+            }
+        }
+        for a in 1..n - 1 {
+            for c in 1..n - 1 {
+                solve(&mut d, a * nn + c, n);
+            }
+        }
+        for a in 1..n - 1 {
+            for c in 1..n - 1 {
+                solve(&mut d, a * n + c, nn);
+            }
+        }
+        let mut out = v.clone();
+        for p in nn..(n - 1) * nn {
+            let x = v[p] + d[p];
+            out[p] = if f.clamp { non_negative(x) } else { x };
+        }
+        out
+    }
+
+    /// `douglas` against [`reference_step`], bit for bit: the last pass's plane buffers, the
+    /// clamped and unclamped update, the tiles and the passes one after another (n < 6).
+    #[test]
+    fn douglas_is_bit_identical_to_the_line_by_line_step() {
+        let mut next = crate::sim::uniform(0x5851_f42d_4c95_7f2d);
+        for n in [3, 5, 7, 9, 11, 21, 33, 65] {
+            for (a, clamp) in [(0.004, true), (0.2, false), (50.0, true), (400.0, false)] {
+                let grid = Grid::centred(Vec3::ZERO, 0.5, n);
+                let mut f = Field::new(grid, a, -3.0, 0.01);
+                f.set_clamp(clamp);
+                f.set_with(|_| next() * 90.0 - 10.0);
+                for step in 0..3 {
+                    let want = reference_step(&f);
+                    f.douglas();
+                    let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&f.v), bits(&want), "n = {n}, a = {a}, step {step}");
+                }
+            }
+        }
+    }
 
     /// The tiled passes against the one-after-another ones, bit for bit: every odd n from 3
     /// to 41 and the bench sizes (the row groups' overlaps; `plane`'s own test takes even n

@@ -115,18 +115,6 @@ struct Kernel<'a> {
     n: usize,
 }
 
-/// What S on a row's interior reads: the interior and its neighbours in x, y and z, each
-/// the row's n − 2 nodes long.
-struct Stencil<'a> {
-    centre: &'a [f32],
-    west: &'a [f32],
-    east: &'a [f32],
-    south: &'a [f32],
-    north: &'a [f32],
-    below: &'a [f32],
-    above: &'a [f32],
-}
-
 impl Kernel<'_> {
     /// Every interior row, `4 G` at a time; the last group overlaps the one before.
     #[inline(always)]
@@ -152,43 +140,42 @@ impl Kernel<'_> {
     /// ends with four nodes overlapping the ones before.
     #[inline(always)]
     fn rhs_rows<const G: usize>(&self, j0: usize, rhs: &mut [f32]) {
-        let (n, v) = (self.n, self.v);
-        let (len, p) = (n - 2, pitch(n));
+        let (n, len, p) = (self.n, self.n - 2, pitch(self.n));
         for m in 0..G * LANES {
-            let at = (j0 + m) * n + 1;
-            let rows = Stencil {
-                centre: &v.centre[at..at + len],
-                west: &v.centre[at - 1..at - 1 + len],
-                east: &v.centre[at + 1..at + 1 + len],
-                south: &v.centre[at - n..at - n + len],
-                north: &v.centre[at + n..at + n + len],
-                below: &v.below[at..at + len],
-                above: &v.above[at..at + len],
-            };
-            let out = &mut rhs[m * p..m * p + len];
+            let (at, out) = ((j0 + m) * n + 1, m * p);
+            // SAFETY (both stores): row j0 + m ≤ n − 2 at nodes 1 + q … q + 4 ≤ n − 2 and
+            // their neighbours, in the planes `sweep` asserts n² long; row m < 4G of the rhs
+            // scratch at q + 4 ≤ n − 2 < pitch.
             let mut q = 0;
             while q + LANES <= len {
-                self.rhs_four(&rows, q).store(&mut out[q..]);
+                unsafe { self.rhs_four(at + q).store_at(rhs, out + q) };
                 q += LANES;
             }
             if q < len {
-                self.rhs_four(&rows, len - LANES)
-                    .store(&mut out[len - LANES..]);
+                let q = len - LANES;
+                unsafe { self.rhs_four(at + q).store_at(rhs, out + q) };
             }
         }
     }
 
-    /// S at the four nodes from `q` of a row's interior.
+    /// S at the four nodes from plane index `at`.
+    ///
+    /// # Safety
+    /// `at − n ≥ 0` and `at + n + 4 ≤ n²`, which the planes' lengths `sweep` asserts cover.
     #[inline(always)]
-    fn rhs_four(&self, s: &Stencil<'_>, q: usize) -> F4 {
-        let lap = F4::load(&s.west[q..])
-            .add(F4::load(&s.east[q..]))
-            .add(F4::load(&s.south[q..]))
-            .add(F4::load(&s.north[q..]))
-            .add(F4::load(&s.below[q..]))
-            .add(F4::load(&s.above[q..]))
-            .sub(F4::splat(6.0).mul(F4::load(&s.centre[q..])));
-        self.r.mul(lap).add(self.tc)
+    unsafe fn rhs_four(&self, at: usize) -> F4 {
+        let (v, n) = (self.v, self.n);
+        // SAFETY: the caller's contract; every load is within at − n … at + n + 3.
+        unsafe {
+            let lap = F4::load_at(v.centre, at - 1)
+                .add(F4::load_at(v.centre, at + 1))
+                .add(F4::load_at(v.centre, at - n))
+                .add(F4::load_at(v.centre, at + n))
+                .add(F4::load_at(v.below, at))
+                .add(F4::load_at(v.above, at))
+                .sub(F4::splat(6.0).mul(F4::load_at(v.centre, at)));
+            self.r.mul(lap).add(self.tc)
+        }
     }
 
     /// Pass 2 for the group's rows: S from `rhs`, turned, through the x forward elimination
