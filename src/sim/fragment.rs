@@ -22,6 +22,7 @@
 //! ```
 
 use super::hwmath::Length;
+use super::lowest::Clusters;
 use glam::{Quat, Vec3};
 
 use super::params::PushLaw;
@@ -184,6 +185,9 @@ pub struct Fragments {
     pub points: Vec<Vec3>,
     /// Per fragment: start of its run in `points` (`len + 1` entries).
     pub point_start: Vec<u32>,
+    /// The same points in clusters, for the lowest point in a pose (ground contact), made
+    /// per fragment when first needed.
+    pub clusters: Clusters,
 }
 
 impl Fragments {

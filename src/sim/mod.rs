@@ -14,6 +14,7 @@ pub mod front;
 pub mod grid;
 pub mod hwmath;
 mod lanes;
+pub mod lowest;
 pub mod params;
 mod plane;
 pub mod scale;

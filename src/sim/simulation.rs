@@ -1,6 +1,6 @@
 //! The per-step loop of docs/method.md §4 (Step 4), for one or several blasts.
 
-use super::hwmath::{greater, lesser, unit_quat, Length};
+use super::hwmath::{greater, unit_quat, Length};
 use std::borrow::Borrow;
 use std::fmt;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -11,6 +11,7 @@ use super::field::Field;
 use super::fragment::{tumble, FragmentState, Fragments, MotionLaw};
 use super::front::Front;
 use super::grid::Grid;
+use super::lowest::Clusters;
 use super::params::{BlastParams, ParamError};
 use super::scale::ModelScale;
 use super::shape::FragmentShape;
@@ -319,6 +320,7 @@ impl Simulation {
         let (omega, rotation) = (&mut f.omega[..n], &mut f.rotation[..n]);
         let (bound, centre) = (&f.bound_radius[..n], &f.rest_centre[..n]);
         let (points, point_start) = (&f.points, &f.point_start);
+        let clusters = &mut f.clusters;
         for i in 0..n {
             if state[i] != FragmentState::Moving {
                 continue;
@@ -343,7 +345,7 @@ impl Simulation {
             if let Some(y0) = contact.ground {
                 if x.y - bound[i] < y0 {
                     let pts = &points[point_start[i] as usize..point_start[i + 1] as usize];
-                    let lowest = lowest_point(pts, centre[i], x, q);
+                    let lowest = clusters.lowest(i, pts, centre[i], q) + x.y;
                     if lowest < y0 {
                         x.y += y0 - lowest;
                         let rests = contact.resolve(&mut v, &mut omega[i], h, p1);
@@ -761,15 +763,6 @@ fn clamp_length(v: Vec3) -> Vec3 {
     }
 }
 
-/// Lowest world y of a fragment's rest-pose vertices `points` (rest centre `c`) at position
-/// `p`, rotation `q`.
-fn lowest_point(points: &[Vec3], c: Vec3, p: Vec3, q: Quat) -> f32 {
-    points
-        .iter()
-        .fold(f32::INFINITY, |lo, &x| lesser(lo, (q * (x - c)).y))
-        + p.y
-}
-
 /// Ground contact: the plane, bounce, friction, spin damping and the rest condition.
 #[derive(Clone, Copy)]
 struct Contact {
@@ -871,6 +864,7 @@ fn build_fragments<S: Borrow<FragmentShape>>(params: &BlastParams, shapes: &[S])
     f.state = vec![FragmentState::Still; n];
     f.wake_time = vec![f32::NAN; n];
     f.push = vec![Vec3::NAN; n];
+    f.clusters = Clusters::new(n);
     f
 }
 
