@@ -92,7 +92,7 @@ impl GpuField {
     /// binding (129³: 34 MB; the 128 MiB WebGPU guarantees hold grids up to 203³).
     pub fn new(device: &wgpu::Device, field: &Field) -> Result<Self, String> {
         let limits = device.limits();
-        let need = field.sampled().len() as u64 * 16;
+        let need = field.grid().len() as u64 * 16;
         let most = limits
             .max_storage_buffer_binding_size
             .min(limits.max_buffer_size);
@@ -148,7 +148,7 @@ impl GpuField {
         );
         let sampled = storage(
             "blastfield field (v, grad v)",
-            bytemuck::cast_slice(field.sampled()),
+            bytemuck::cast_slice(&field.sampled_now()),
             true,
         );
         let (layout, passes) = passes(device);

@@ -164,7 +164,7 @@ impl GpuSimulation {
         let fields = (0..blast_count)
             .map(|b| GpuField::new(device, sim.field(b)))
             .collect::<Result<Vec<_>, _>>()?;
-        let nodes: usize = (0..blast_count).map(|b| sim.field(b).sampled().len()).sum();
+        let nodes: usize = (0..blast_count).map(|b| sim.field(b).grid().len()).sum();
         let combined = (blast_count > 1).then(|| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("blastfield fields (v, grad v)"),
@@ -518,7 +518,7 @@ fn fits(device: &wgpu::Device, sim: &Simulation) -> Result<(), String> {
         ));
     }
     let bytes: u64 = (0..blast_count)
-        .map(|b| sim.field(b).sampled().len() as u64 * 16)
+        .map(|b| sim.field(b).grid().len() as u64 * 16)
         .sum();
     let most = limits
         .max_storage_buffer_binding_size

@@ -30,6 +30,8 @@
 //! Planes too small for the tiles (n < 6) take the same arithmetic one pass after another,
 //! which is also what the tiles are tested against. No allocation happens per step.
 
+use std::borrow::Cow;
+
 use glam::{Vec3, Vec4};
 
 use super::grid::Grid;
@@ -53,8 +55,12 @@ pub struct Field {
     /// Scratch for S → Δ* → Δ** → the z elimination; zero on the faces. The z
     /// back-substitution's results go to `finished`, a plane at a time.
     delta: Vec<f32>,
-    /// Per node `(v, ∂v/∂x, ∂v/∂y, ∂v/∂z)`, what trilinear sampling reads.
+    /// Per node `(v, ∂v/∂x, ∂v/∂y, ∂v/∂z)`, what trilinear sampling reads while `fresh`.
     sampled: Vec<Vec4>,
+    /// Whether `sampled` is of the current speeds: false after a step that deferred the
+    /// gradient ([`Field::step_deferring_gradient`]), when sampling computes the corners it
+    /// reads from the speeds instead.
+    fresh: bool,
     /// Second speed buffer for [`Field::explicit_sweep`], allocated on first use.
     spare: Vec<f32>,
     /// Scratch for `plane::sweep`: one group of rows' S, and their x forward results by
@@ -98,6 +104,7 @@ impl Field {
             v: vec![0.0; len],
             delta: vec![0.0; len],
             sampled: vec![Vec4::ZERO; len],
+            fresh: true,
             spare: Vec::new(),
             scratch: plane::scratch(grid.n),
             finished: vec![0.0; 2 * grid.n * grid.n],
@@ -213,8 +220,27 @@ impl Field {
     }
 
     /// Speed and gradient `(v, ∂v/∂x, ∂v/∂y, ∂v/∂z)` at every node.
+    ///
+    /// # Panics
+    /// After [`Field::step_deferring_gradient`], until [`Field::refresh_gradient`]: the table
+    /// is not of the current speeds then ([`Field::sampled_now`] computes it).
     pub fn sampled(&self) -> &[Vec4] {
+        assert!(self.fresh, "the gradient was deferred: refresh it first");
         &self.sampled
+    }
+
+    /// [`Field::sampled`], computed from the speeds when a step deferred the gradient.
+    pub fn sampled_now(&self) -> Cow<'_, [Vec4]> {
+        if self.fresh {
+            Cow::Borrowed(&self.sampled)
+        } else {
+            Cow::Owned((0..self.v.len()).map(|idx| self.node(idx)).collect())
+        }
+    }
+
+    /// Whether [`Field::sampled`] is of the current speeds.
+    pub fn gradient_is_fresh(&self) -> bool {
+        self.fresh
     }
 
     /// Largest speed on the grid.
@@ -227,6 +253,22 @@ impl Field {
         self.douglas();
         self.update_gradient();
         self.steps += 1;
+    }
+
+    /// [`Field::step`] without the gradient's pass over the grid: sampling then computes the
+    /// eight corners it reads from the speeds, the same numbers as the table (fewer operations
+    /// while few points are sampled a step: a few hundred fragments on a 21³ grid).
+    pub fn step_deferring_gradient(&mut self) {
+        self.douglas();
+        self.fresh = false;
+        self.steps += 1;
+    }
+
+    /// Recomputes the gradient table if a step deferred it.
+    pub fn refresh_gradient(&mut self) {
+        if !self.fresh {
+            self.update_gradient();
+        }
     }
 
     /// The Douglas ADI update vⁿ → vⁿ⁺¹ (without the gradient).
@@ -358,40 +400,30 @@ impl Field {
         self.steps += 1;
     }
 
-    /// Recomputes `(v, ∇v)` at every node: central differences inside, one-sided on faces.
+    /// Recomputes `(v, ∇v)` at every node: central differences inside, one-sided on faces
+    /// ([`gradient_at`] node by node, the interior rows in contiguous slices).
     pub fn update_gradient(&mut self) {
         let n = self.grid.n;
         let nn = n * n;
-        let inv_h = 1.0 / self.grid.h;
-        let half = 0.5 * inv_h;
+        let half = 0.5 * (1.0 / self.grid.h);
         let v = &self.v;
         let out = &mut self.sampled;
-        // One-sided at the ends, central inside, along a line with stride `s`.
-        let diff = |idx: usize, q: usize, s: usize| -> f32 {
-            if q == 0 {
-                (v[idx + s] - v[idx]) * inv_h
-            } else if q == n - 1 {
-                (v[idx] - v[idx - s]) * inv_h
-            } else {
-                (v[idx + s] - v[idx - s]) * half
-            }
-        };
+        let grid = &self.grid;
+        let general =
+            |i: usize, j: usize, k: usize| gradient_at(v, grid, grid.index(i, j, k), [i, j, k]);
         for k in 0..n {
             for j in 0..n {
                 let row = k * nn + j * n;
-                let general = |i: usize| {
-                    let idx = row + i;
-                    Vec4::new(v[idx], diff(idx, i, 1), diff(idx, j, n), diff(idx, k, nn))
-                };
-                out[row] = general(0);
-                out[row + n - 1] = general(n - 1);
+                out[row] = general(0, j, k);
+                out[row + n - 1] = general(n - 1, j, k);
                 if j == 0 || j == n - 1 || k == 0 || k == n - 1 {
                     for i in 1..n - 1 {
-                        out[row + i] = general(i);
+                        out[row + i] = general(i, j, k);
                     }
                     continue;
                 }
-                // Interior row: every neighbour exists, no branches, contiguous slices.
+                // Interior row: every neighbour exists, no branches, contiguous slices (the
+                // same arithmetic as `gradient_at`'s central differences).
                 let c = &v[row + 1..row + n - 1];
                 let (xm, xp) = (&v[row..row + n - 2], &v[row + 2..row + n]);
                 let (ym, yp) = (&v[row - n + 1..row - 1], &v[row + n + 1..row + 2 * n - 1]);
@@ -410,13 +442,28 @@ impl Field {
                 }
             }
         }
+        self.fresh = true;
+    }
+
+    /// `(v, ∇v)` at node `idx`, as [`Field::update_gradient`] puts it in the table.
+    #[inline]
+    fn node(&self, idx: usize) -> Vec4 {
+        let n = self.grid.n;
+        let ijk = [idx % n, (idx / n) % n, idx / (n * n)];
+        gradient_at(&self.v, &self.grid, idx, ijk)
     }
 
     /// Trilinear interpolation of `(v, ∂v/∂x, ∂v/∂y, ∂v/∂z)` at world point `p`;
     /// zero outside the grid (and for non-finite `p`).
     #[inline]
     pub fn sample(&self, p: Vec3) -> Vec4 {
-        sample_trilinear(&self.grid, &self.sampled, p)
+        if self.fresh {
+            sample_trilinear(&self.grid, &self.sampled, p)
+        } else {
+            trilinear(&self.grid, p, |idx, ijk| {
+                gradient_at(&self.v, &self.grid, idx, ijk)
+            })
+        }
     }
 }
 
@@ -500,9 +547,36 @@ fn finish_plane<const CLAMP: bool>(
     }
 }
 
+/// `(v, ∂v/∂x, ∂v/∂y, ∂v/∂z)` at node `idx` = (i, j, k) of speeds `v` on `grid`: central
+/// differences inside, one-sided on the faces.
+#[inline]
+fn gradient_at(v: &[f32], grid: &Grid, idx: usize, [i, j, k]: [usize; 3]) -> Vec4 {
+    let n = grid.n;
+    let inv_h = 1.0 / grid.h;
+    let half = 0.5 * inv_h;
+    // One-sided at the ends, central inside, along a line with stride `s`.
+    let diff = |q: usize, s: usize| -> f32 {
+        if q == 0 {
+            (v[idx + s] - v[idx]) * inv_h
+        } else if q == n - 1 {
+            (v[idx] - v[idx - s]) * inv_h
+        } else {
+            (v[idx + s] - v[idx - s]) * half
+        }
+    };
+    Vec4::new(v[idx], diff(i, 1), diff(j, n), diff(k, n * n))
+}
+
 /// Trilinear interpolation of per-node values on `grid`; zero outside it.
 #[inline]
 pub fn sample_trilinear(grid: &Grid, values: &[Vec4], p: Vec3) -> Vec4 {
+    trilinear(grid, p, |idx, _| values[idx])
+}
+
+/// Trilinear interpolation at `p` of the per-node values `at(index, [i, j, k])`; zero outside
+/// the grid.
+#[inline(always)]
+fn trilinear(grid: &Grid, p: Vec3, at: impl Fn(usize, [usize; 3]) -> Vec4) -> Vec4 {
     let n = grid.n;
     // × 1/h rather than ÷ h: the reciprocal does not wait for the point.
     let g = (p - grid.origin) * (1.0 / grid.h);
@@ -518,10 +592,13 @@ pub fn sample_trilinear(grid: &Grid, values: &[Vec4], p: Vec3) -> Vec4 {
     let base = i + n * (j + n * k);
     let nn = n * n;
     let lerp = |a: Vec4, b: Vec4, t: f32| a + (b - a) * t;
-    let c00 = lerp(values[base], values[base + 1], f.x);
-    let c10 = lerp(values[base + n], values[base + n + 1], f.x);
-    let c01 = lerp(values[base + nn], values[base + nn + 1], f.x);
-    let c11 = lerp(values[base + nn + n], values[base + nn + n + 1], f.x);
+    let corner = |di: usize, dj: usize, dk: usize| {
+        at(base + di + n * dj + nn * dk, [i + di, j + dj, k + dk])
+    };
+    let c00 = lerp(corner(0, 0, 0), corner(1, 0, 0), f.x);
+    let c10 = lerp(corner(0, 1, 0), corner(1, 1, 0), f.x);
+    let c01 = lerp(corner(0, 0, 1), corner(1, 0, 1), f.x);
+    let c11 = lerp(corner(0, 1, 1), corner(1, 1, 1), f.x);
     lerp(lerp(c00, c10, f.y), lerp(c01, c11, f.y), f.z)
 }
 
@@ -599,6 +676,51 @@ mod tests {
                     assert_eq!(bits(&f.v), bits(&want), "n = {n}, a = {a}, step {step}");
                 }
             }
+        }
+    }
+
+    /// Sampling after a step that deferred the gradient gives the table's bits: points inside,
+    /// on the faces, edges and corners (one-sided differences), and outside; `sampled_now`
+    /// gives the table.
+    #[test]
+    fn deferred_gradient_samples_are_the_tables() {
+        let mut next = crate::sim::uniform(0x1234_5678_9abc_def1);
+        for n in [3, 5, 21, 33] {
+            let grid = Grid::centred(Vec3::new(0.3, -2.0, 7.0), 0.5, n);
+            let mut table = Field::new(grid, 0.2, -3.0, 0.01);
+            table.set_with(|_| next() * 90.0);
+            let mut deferred = table.clone();
+            for _ in 0..3 {
+                table.step();
+                deferred.step_deferring_gradient();
+                assert!(!deferred.gradient_is_fresh());
+                let (lo, size) = (grid.origin, grid.h * (n - 1) as f32);
+                for m in 0..2000 {
+                    let t = Vec3::new(next(), next(), next()) * 1.2 - Vec3::splat(0.1);
+                    // Every tenth point snapped onto a face, edge or corner of the grid.
+                    let t = if m % 10 == 0 {
+                        t.round().clamp(Vec3::ZERO, Vec3::ONE)
+                    } else {
+                        t
+                    };
+                    let p = lo + t * size;
+                    let (a, b) = (table.sample(p), deferred.sample(p));
+                    assert_eq!(
+                        a.to_array().map(f32::to_bits),
+                        b.to_array().map(f32::to_bits)
+                    );
+                }
+                let bits = |s: &[Vec4]| -> Vec<u32> {
+                    s.iter()
+                        .flat_map(|q| q.to_array())
+                        .map(f32::to_bits)
+                        .collect()
+                };
+                assert_eq!(bits(table.sampled()), bits(&deferred.sampled_now()));
+            }
+            deferred.refresh_gradient();
+            assert!(deferred.gradient_is_fresh());
+            assert_eq!(table.sampled(), deferred.sampled());
         }
     }
 

@@ -268,8 +268,17 @@ impl Simulation {
                 frags.wake_time[i] = reached_at.clamp(start, end);
                 frags.push[i] = Vec3::NAN;
             }
-            // 3–4. Field.
-            blast.field.step();
+            // 3. Field.
+            blast.field.step_deferring_gradient();
+        }
+        // 4. Gradient: the whole table when the moving fragments would compute more corners
+        // than it has nodes; otherwise each sample computes the eight corners it reads (the
+        // same numbers).
+        let moving = self.fragments.count(FragmentState::Moving);
+        for blast in &mut self.blasts {
+            if moving * CORNERS_PER_NODE >= blast.field.grid().len() {
+                blast.field.refresh_gradient();
+            }
         }
 
         // 5. Fragments.
@@ -661,6 +670,11 @@ pub fn step_time(steps: u64, tau: f32) -> f32 {
         s => step_end(s - 1, tau),
     }
 }
+
+/// A sample computed from the speeds costs about what this many nodes of the gradient table
+/// do (eight corners, each with its differences and face tests, against the table's
+/// vectorised rows); more moving fragments than nodes / this take the table.
+const CORNERS_PER_NODE: usize = 32;
 
 /// The time at the end of step `steps` + 1 of `tau` (in f64, so that a long run does not
 /// drift).
