@@ -249,6 +249,14 @@ const observe = (f, rootMargin) => (typeof IntersectionObserver === 'function'
   ? new IntersectionObserver((entries) => { for (const e of entries) f(e.target, e.isIntersecting); }, { rootMargin })
   : null);
 const sight = observe((el, on) => el._seen(on), '0px');
+/** Whether `el` is in the viewport now, by its box: the observer says so only after the next
+ *  frame is rendered, which a slow page (a software rasteriser's one or two frames a second)
+ *  makes a wait of half a second. Only a "yes" is taken from it; the observer decides after. */
+const inViewNow = (el) => {
+  if (typeof document === 'undefined' || document.visibilityState === 'hidden') return false;
+  const r = el.getBoundingClientRect();
+  return r.width > 0 && r.height > 0 && r.bottom > 0 && r.right > 0 && r.top < innerHeight && r.left < innerWidth;
+};
 const reach = observe((el, on) => el._reach(on), '50%');
 
 // Making a GPU context compiles the pipelines: seconds of main thread on a software rasteriser.
@@ -781,6 +789,7 @@ export class BlastViewElement extends HTMLElement {
   async _start(resume) {
     const generation = ++this._generation;
     try {
+      if (!this._visible && inViewNow(this)) this._visible = true;
       const asked = this.getAttribute('backend') || 'auto';
       if (asked === 'auto' && hasWebGPU) ensureWasm('webgpu').catch(() => {});
       const backend = asked === 'auto' ? (await webgpuWorks() ? 'webgpu' : 'webgl') : asked;
