@@ -57,9 +57,10 @@ pub struct Field {
     delta: Vec<f32>,
     /// Per node `(v, ∂v/∂x, ∂v/∂y, ∂v/∂z)`, what trilinear sampling reads while `fresh`.
     sampled: Vec<Vec4>,
-    /// Whether `sampled` is of the current speeds: false after a step that deferred the
-    /// gradient ([`Field::step_deferring_gradient`]), when sampling computes the corners it
-    /// reads from the speeds instead.
+    /// Whether `sampled` is of the current speeds: false after anything that changed them
+    /// without the gradient ([`Field::step_deferring_gradient`], [`Field::douglas`],
+    /// [`Field::explicit_sweep`]), when sampling computes the corners it reads from the speeds
+    /// instead.
     fresh: bool,
     /// Second speed buffer for [`Field::explicit_sweep`], allocated on first use.
     spare: Vec<f32>,
@@ -222,8 +223,9 @@ impl Field {
     /// Speed and gradient `(v, ∂v/∂x, ∂v/∂y, ∂v/∂z)` at every node.
     ///
     /// # Panics
-    /// After [`Field::step_deferring_gradient`], until [`Field::refresh_gradient`]: the table
-    /// is not of the current speeds then ([`Field::sampled_now`] computes it).
+    /// After [`Field::step_deferring_gradient`] (or `douglas`, `explicit_sweep` alone), until
+    /// [`Field::refresh_gradient`]: the table is not of the current speeds then
+    /// ([`Field::sampled_now`] computes it).
     pub fn sampled(&self) -> &[Vec4] {
         assert!(self.fresh, "the gradient was deferred: refresh it first");
         &self.sampled
@@ -260,7 +262,6 @@ impl Field {
     /// while few points are sampled a step: a few hundred fragments on a 21³ grid).
     pub fn step_deferring_gradient(&mut self) {
         self.douglas();
-        self.fresh = false;
         self.steps += 1;
     }
 
@@ -280,6 +281,7 @@ impl Field {
     /// tiles (`plane::sweep`) or one pass after another, which gives the same bits and is
     /// what the tiles are tested against.
     fn douglas_with(&mut self, tiles: bool) {
+        self.fresh = false;
         let n = self.grid.n;
         let nn = n * n;
         let hr = self.factors.half_r;
@@ -368,6 +370,7 @@ impl Field {
     /// [`Field::douglas`]. Stable only for r ≤ 1/6; kept as the memory-bound reference the
     /// Douglas step is measured against, and as a cross-check in tests.
     pub fn explicit_sweep(&mut self) {
+        self.fresh = false;
         let n = self.grid.n;
         let nn = n * n;
         let (r, tc) = (self.r, self.tau * self.c);

@@ -12,10 +12,13 @@
 //! ```
 //!
 //! The result is the same number as the fold over every point: a cluster is skipped only when
-//! each of its values, as computed, is above a value already found. Computed values differ from
-//! exact ones by a few units in the last place of |x − c| ≤ R (|q| = 1 to rounding; the rotation
-//! has norm ≤ 4 term by term), so growing each radius by 10⁻⁴ R, hundreds of times that, keeps
-//! the bound below every computed value. The minimum of a set does not depend on the order it
+//! each of its values, as computed, is above a value already found. With glam's formula a
+//! computed value differs from the exact one by about 25 units in the last place of
+//! |x − c| ≤ R; with the bound's centre up to √3 R from c, its subtraction, the radius's own
+//! rounding and |q|² − 1 (a few ulps after `unit_quat`) the worst case is about 80 ulps of R,
+//! 5·10⁻⁶ R. Growing each radius by 10⁻⁴ R, twenty times that, keeps the bound below every
+//! computed value. This needs |q| ≈ 1, which every pose the simulation makes has (it renormalises a
+//! rotation each time it turns one; a piece that never turns keeps the identity). The minimum of a set does not depend on the order it
 //! is taken in (but for ±0, which give the same contact), and a NaN value, which the fold skips,
 //! gives a NaN bound, which never skips a cluster.
 

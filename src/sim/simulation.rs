@@ -239,7 +239,8 @@ impl Simulation {
     ///    them, and set their tumbling (T = b (d_f − d_n) l, axes n1, n2, rates r1, r2) — once,
     ///    from the first front;
     /// 3. **advance the field** one Douglas ADI step (x, y, z sweeps, clamp v ≥ 0);
-    /// 4. **gradient** of the speed at every node;
+    /// 4. **gradient** of the speed at every node, or, while few fragments move, at the
+    ///    corners their samples read (the same numbers, [`Field::step_deferring_gradient`]);
     /// 5. **move fragments** ([`Simulation::move_fragments`]).
     pub fn step(&mut self) {
         self.generation = next_generation();
