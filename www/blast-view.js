@@ -249,13 +249,22 @@ const observe = (f, rootMargin) => (typeof IntersectionObserver === 'function'
   ? new IntersectionObserver((entries) => { for (const e of entries) f(e.target, e.isIntersecting); }, { rootMargin })
   : null);
 const sight = observe((el, on) => el._seen(on), '0px');
-/** Whether `el` is in the viewport now, by its box: the observer says so only after the next
- *  frame is rendered, which a slow page (a software rasteriser's one or two frames a second)
- *  makes a wait of half a second. Only a "yes" is taken from it; the observer decides after. */
+/** Whether `el` is in the viewport now, by its box clipped by every ancestor that clips: the
+ *  observer says so only after the next frame is rendered, which a slow page (a software
+ *  rasteriser's one or two frames a second) makes a wait of half a second. Asked only until the
+ *  observer's first report, and only a "yes" is taken from it. */
 const inViewNow = (el) => {
   if (typeof document === 'undefined' || document.visibilityState === 'hidden') return false;
-  const r = el.getBoundingClientRect();
-  return r.width > 0 && r.height > 0 && r.bottom > 0 && r.right > 0 && r.top < innerHeight && r.left < innerWidth;
+  let { left, top, right, bottom } = el.getBoundingClientRect();
+  if (right - left <= 0 || bottom - top <= 0) return false;
+  for (let a = el.parentElement ?? el.getRootNode()?.host; a && a !== document.documentElement;
+    a = a.parentElement ?? a.getRootNode()?.host) {
+    if (getComputedStyle(a).overflow === 'visible') continue;
+    const c = a.getBoundingClientRect();
+    left = Math.max(left, c.left); top = Math.max(top, c.top);
+    right = Math.min(right, c.right); bottom = Math.min(bottom, c.bottom);
+  }
+  return right > Math.max(left, 0) && bottom > Math.max(top, 0) && left < innerWidth && top < innerHeight;
 };
 const reach = observe((el, on) => el._reach(on), '50%');
 
@@ -389,6 +398,7 @@ export class BlastViewElement extends HTMLElement {
     this._gpuTask = null;
     this._retryTimer = 0;
     this._visible = !sight; // in sight (known once the IntersectionObserver has reported)
+    this._sightKnown = false; // the IntersectionObserver has reported on this element
     this._inReach = true; // not farther than the margin of `reach`
     this._clockOffset = 0; // ms the loop was halted with the GPU kept: hidden from the clock
     this._haltedAt = null;
@@ -462,6 +472,7 @@ export class BlastViewElement extends HTMLElement {
     sight?.unobserve(this);
     reach?.unobserve(this);
     this._visible = !sight;
+    this._sightKnown = false;
     this._inReach = true;
     this._stop();
   }
@@ -789,12 +800,13 @@ export class BlastViewElement extends HTMLElement {
   async _start(resume) {
     const generation = ++this._generation;
     try {
-      if (!this._visible && inViewNow(this)) this._visible = true;
       const asked = this.getAttribute('backend') || 'auto';
       if (asked === 'auto' && hasWebGPU) ensureWasm('webgpu').catch(() => {});
       const backend = asked === 'auto' ? (await webgpuWorks() ? 'webgpu' : 'webgl') : asked;
       let wasm = await ensureWasm(backend === 'webgpu' ? 'webgpu' : 'webgl');
       mark('wasm', backend);
+      // Before the observer's first report, a view whose box is on screen need not wait for it.
+      if (!this._visible && !this._sightKnown && inViewNow(this)) this._visible = true;
       if (!this._visible) await new Promise((res) => { this._whenSeen = res; });
       if (generation !== this._generation || !this.isConnected) return undefined;
       let canvas = this._canvas();
@@ -973,6 +985,7 @@ export class BlastViewElement extends HTMLElement {
   /** In sight or not: the loop runs only in sight (a view starts only then, too). */
   _seen(visible) {
     this._visible = visible;
+    this._sightKnown = true;
     if (visible) this._inReach = true;
     if (visible && this._whenSeen) { this._whenSeen(); this._whenSeen = null; }
     if (!this._view) return;
