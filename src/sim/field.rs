@@ -240,8 +240,10 @@ impl Field {
         }
     }
 
-    /// Whether [`Field::sampled`] is of the current speeds.
-    pub fn gradient_is_fresh(&self) -> bool {
+    /// Whether [`Field::sampled`] is of the current speeds (for the tests: `sample` and
+    /// `sampled_now` look themselves).
+    #[cfg(test)]
+    fn gradient_is_fresh(&self) -> bool {
         self.fresh
     }
 
@@ -252,9 +254,8 @@ impl Field {
 
     /// Advances one Douglas step of τ, clamps, and recomputes the gradient.
     pub fn step(&mut self) {
-        self.douglas();
+        self.step_deferring_gradient();
         self.update_gradient();
-        self.steps += 1;
     }
 
     /// [`Field::step`] without the gradient's pass over the grid: sampling then computes the

@@ -672,9 +672,11 @@ pub fn step_time(steps: u64, tau: f32) -> f32 {
     }
 }
 
-/// A sample computed from the speeds costs about what this many nodes of the gradient table
-/// do (eight corners, each with its differences and face tests, against the table's
-/// vectorised rows); more moving fragments than nodes / this take the table.
+/// More moving fragments than nodes / this take the gradient table. Measured (cachegrind, the
+/// paper scene on 21³): a sample computed from the speeds, eight corners with their
+/// differences and face tests, costs 400 instructions or more (0.04 M a step for at most 99
+/// samples), a node of the table 27 (0.25 M for 9261), so the break-even is 15 nodes a sample
+/// or more; 32 leans towards the table. Either gives the same numbers.
 const CORNERS_PER_NODE: usize = 32;
 
 /// The time at the end of step `steps` + 1 of `tau` (in f64, so that a long run does not
