@@ -20,13 +20,18 @@
 //! one per grid line, all sharing one [`ThomasFactors`].
 //!
 //! Memory layout and order of work: x is the fastest axis. Everything except the last
-//! back-substitution happens plane by plane (a z-plane of a 65³ grid is 17 KB, in L1): S, the
-//! x-lines and the y elimination for plane k go through `plane::sweep`, a group of rows at a
-//! time in 4 × 4 tiles (the x recurrence runs across four rows per SIMD register); then the y
-//! back-substitution runs on whole rows and the z forward elimination against plane k−1 on the
-//! whole plane. A single backward pass over the planes finishes the z solve and updates v,
-//! each finished plane kept in one of two plane buffers (the plane below reads it) rather than
-//! written back into Δ.
+//! back-substitution happens plane by plane (a z-plane of a 65³ grid is 17 KB): S, the
+//! x-lines and the y elimination for plane k go through `plane::sweep`, a group of rows at
+//! a time in 4 × 4 tiles (the x recurrence runs across four rows per SIMD register); then
+//! the y back-substitution runs on whole rows and the z forward elimination against the
+//! plane before (k − 1 or k + 1) on the whole plane. A single backward pass over the planes
+//! finishes the z solve and updates v, each finished plane kept in one of two plane buffers
+//! (the next plane finished reads it) rather than written back into Δ. Behind it, one plane
+//! back, the same pass does the next step's work up to the z elimination on each plane
+//! whose neighbours are final, so the z recurrence runs up the planes on one step and down
+//! on the next: one pass over the grid a step instead of two (a third less memory traffic;
+//! −6 … −12 % a step at 193³ and 257³, where the grid outgrows the cache, none at 129³ on a
+//! 32 MB L3).
 //! Planes too small for the tiles (n < 6) take the same arithmetic one pass after another,
 //! which is also what the tiles are tested against. No allocation happens per step.
 
@@ -52,8 +57,9 @@ pub struct Field {
     factors: ThomasFactors,
     /// Speed vⁿ at every node (m/s).
     v: Vec<f32>,
-    /// Scratch for S → Δ* → Δ** → the z elimination; zero on the faces. The z
-    /// back-substitution's results go to `finished`, a plane at a time.
+    /// Scratch for S → Δ* → Δ** → the z elimination; zero on the faces. Between steps it
+    /// holds the next step's z elimination (`pending`); the z back-substitution's results go
+    /// to `finished`, a plane at a time.
     delta: Vec<f32>,
     /// Per node `(v, ∂v/∂x, ∂v/∂y, ∂v/∂z)`, what trilinear sampling reads while `fresh`.
     sampled: Vec<Vec4>,
@@ -70,6 +76,11 @@ pub struct Field {
     /// Two z-planes for the last pass: the plane it has just finished, and the one it is
     /// finishing.
     finished: Vec<f32>,
+    /// Whether `delta` holds the next step's forward work (everything but the z
+    /// back-substitution), done by the last step's pass for the current speeds.
+    pending: bool,
+    /// The order of the next step's z elimination: up the planes, or down.
+    upward: bool,
     steps: u64,
 }
 
@@ -109,6 +120,8 @@ impl Field {
             spare: Vec::new(),
             scratch: plane::scratch(grid.n),
             finished: vec![0.0; 2 * grid.n * grid.n],
+            pending: false,
+            upward: true,
             steps: 0,
         }
     }
@@ -139,8 +152,7 @@ impl Field {
             }
         }
         self.steps = 0;
-        self.spare.clear();
-        self.update_gradient();
+        self.speeds_set();
     }
 
     /// Puts the field back to a state it had after `steps` steps: `speed` at every node
@@ -158,8 +170,7 @@ impl Field {
         }
         self.v.copy_from_slice(speed);
         self.steps = steps;
-        self.spare.clear();
-        self.update_gradient();
+        self.speeds_set();
         Ok(())
     }
 
@@ -176,6 +187,15 @@ impl Field {
             }
         }
         self.steps = 0;
+        self.speeds_set();
+    }
+
+    /// After the speeds were set from outside: no forward work is pending, the z order
+    /// follows the step count's parity (a restored field steps as the one it was saved from),
+    /// the gradient is recomputed.
+    fn speeds_set(&mut self) {
+        self.pending = false;
+        self.upward = self.steps.is_multiple_of(2);
         self.spare.clear();
         self.update_gradient();
     }
@@ -281,89 +301,75 @@ impl Field {
     /// [`Field::douglas`] with each plane's right-hand side, x-lines and y elimination in
     /// tiles (`plane::sweep`) or one pass after another, which gives the same bits and is
     /// what the tiles are tested against.
+    ///
+    /// The z-lines' Thomas recurrence alternates direction from step to step: a step whose
+    /// forward elimination runs up the planes finishes them from the top down, and the next
+    /// step eliminates from the top down, each plane as soon as the planes around it are
+    /// final. So one pass over the grid finishes a step and does the next one's forward
+    /// work (`pending`), where the same order every step would need two.
     fn douglas_with(&mut self, tiles: bool) {
         self.fresh = false;
-        let n = self.grid.n;
-        let nn = n * n;
-        let hr = self.factors.half_r;
-        let (r, tc) = (self.r, self.tau * self.c);
-        let inv = &self.factors.inv_pivot;
-        let back = &self.factors.back;
-        let v = &self.v;
+        let ctx = Forward {
+            factors: &self.factors,
+            r: self.r,
+            tc: self.tau * self.c,
+            n: self.grid.n,
+            tiles,
+        };
+        let order = Order {
+            n: self.grid.n,
+            up: self.upward,
+        };
+        let v = &mut self.v;
         let d = &mut self.delta;
-
-        for k in 1..n - 1 {
-            let (below, rest) = d.split_at_mut(k * nn);
-            let plane = &mut rest[..nn];
-            let vb = &v[(k - 1) * nn..k * nn];
-            let vc = &v[k * nn..(k + 1) * nn];
-            let va = &v[(k + 1) * nn..(k + 2) * nn];
-
-            if tiles {
-                // S, the x-lines and the y elimination, three passes per group of rows.
-                let around = plane::Around {
-                    below: vb,
-                    centre: vc,
-                    above: va,
-                };
-                plane::sweep(&self.factors, (r, tc), &around, n, plane, &mut self.scratch);
-            } else {
-                // The same, one after another: S = r (δx² + δy² + δz²) vⁿ + τ c on the
-                // interior of the plane, the x-lines along i, the y elimination over whole
-                // rows.
-                for j in 1..n - 1 {
-                    let row = j * n;
-                    stencil_row(
-                        vb,
-                        vc,
-                        va,
-                        row,
-                        n,
-                        &mut plane[row + 1..row + n - 1],
-                        |_, lap| r * lap + tc,
-                    );
-                }
-                self.factors.solve_rows(plane, n);
-                for j in 1..n - 1 {
-                    let (prev, cur) = plane.split_at_mut(j * n);
-                    eliminate(&mut cur[..n], &prev[(j - 1) * n..], hr, inv[j - 1]);
-                }
+        let scratch = &mut self.scratch;
+        if !self.pending {
+            for m in 0..order.len() {
+                ctx.plane(v, d, scratch, order, m);
             }
-
-            // y back-substitution: whole rows at once.
-            for j in (1..n - 2).rev() {
-                let (cur, next) = plane.split_at_mut((j + 1) * n);
-                substitute(&mut cur[j * n..], &next[..n], back[j - 1]);
-            }
-
-            // z forward elimination against the plane below (zero when k = 1).
-            eliminate(plane, &below[(k - 1) * nn..], hr, inv[k - 1]);
         }
 
-        // z back-substitution, top plane down, and the update vⁿ⁺¹ = vⁿ + Δ in the same pass
-        // (the top interior plane has nothing above it to substitute). Each finished plane
-        // goes to one of two plane buffers, which stay in cache, rather than back into Δ:
-        // only the plane below reads it.
-        let (v, clamp) = (&mut self.v, self.clamp);
+        // The z back-substitution, last position first, and the update vⁿ⁺¹ = vⁿ + Δ in the
+        // same pass (the last position has nothing beyond it to substitute). Each finished
+        // plane goes to one of two plane buffers, which stay in cache, rather than back into
+        // Δ: only the next plane finished reads it. Behind it, as soon as a plane's
+        // neighbours are final, the next step's forward work on it, in the opposite order.
+        let nn = ctx.n * ctx.n;
+        let (back, clamp, last) = (&self.factors.back, self.clamp, order.len() - 1);
+        let next_order = order.reversed();
         let (odd, even) = self.finished.split_at_mut(nn);
         let mut bufs = [even, odd];
-        for k in (1..n - 1).rev() {
+        for m in (0..=last).rev() {
+            let k = order.plane(m);
             let vk = &mut v[k * nn..(k + 1) * nn];
             let cur = &d[k * nn..(k + 1) * nn];
-            let above = if k == n - 2 {
+            let beyond = if m == last {
                 None
             } else {
                 bufs.swap(0, 1);
                 let [out, from] = &mut bufs;
-                let next: &[f32] = if k == n - 3 { &d[(k + 1) * nn..] } else { from };
-                Some((back[k - 1], next, &mut **out))
+                let next: &[f32] = if m + 1 == last {
+                    let q = order.plane(last);
+                    &d[q * nn..(q + 1) * nn]
+                } else {
+                    from
+                };
+                Some((back[m], next, &mut **out))
             };
             if clamp {
-                finish_plane::<true>(vk, cur, above);
+                finish_plane::<true>(vk, cur, beyond);
             } else {
-                finish_plane::<false>(vk, cur, above);
+                finish_plane::<false>(vk, cur, beyond);
+            }
+            // Plane `order.plane(m + 1)` now has its neighbours final: the next step's
+            // position last − m − 1.
+            if m < last {
+                ctx.plane(v, d, scratch, next_order, last - m - 1);
             }
         }
+        ctx.plane(v, d, scratch, next_order, last);
+        self.upward = !self.upward;
+        self.pending = true;
         // Face nodes of the interior planes were updated with Δ = 0 and keep their values.
     }
 
@@ -372,6 +378,8 @@ impl Field {
     /// Douglas step is measured against, and as a cross-check in tests.
     pub fn explicit_sweep(&mut self) {
         self.fresh = false;
+        self.pending = false;
+        self.upward = !self.upward;
         let n = self.grid.n;
         let nn = n * n;
         let (r, tc) = (self.r, self.tau * self.c);
@@ -471,6 +479,119 @@ impl Field {
     }
 }
 
+/// An order of the interior z-planes for the z-lines' Thomas recurrence: up (k = 1 … n − 2)
+/// or down (k = n − 2 … 1). Position m of either order takes the factors' m-th pivot, so the
+/// two solve the same system and differ only in rounding.
+#[derive(Clone, Copy, Debug)]
+struct Order {
+    n: usize,
+    up: bool,
+}
+
+impl Order {
+    /// Interior planes (positions).
+    fn len(self) -> usize {
+        self.n - 2
+    }
+
+    /// The plane at position `m`.
+    fn plane(self, m: usize) -> usize {
+        if self.up {
+            1 + m
+        } else {
+            self.n - 2 - m
+        }
+    }
+
+    /// The plane before position `m`: the face plane (Δ = 0) for m = 0.
+    fn before(self, m: usize) -> usize {
+        if self.up {
+            m
+        } else {
+            self.n - 1 - m
+        }
+    }
+
+    fn reversed(self) -> Self {
+        Self {
+            up: !self.up,
+            ..self
+        }
+    }
+}
+
+/// What the forward work on a plane reads besides vⁿ and Δ.
+struct Forward<'a> {
+    factors: &'a ThomasFactors,
+    r: f32,
+    tc: f32,
+    n: usize,
+    /// `plane::sweep`'s tiles, or the same arithmetic one pass after another.
+    tiles: bool,
+}
+
+impl Forward<'_> {
+    /// The forward work on the plane at position `m` of `order`, written into its Δ plane:
+    /// S = r (δx² + δy² + δz²) vⁿ + τ c, the x-lines, the y-lines (both directions), then
+    /// the z elimination against the plane before it in `order`, finished by this work
+    /// already.
+    fn plane(&self, v: &[f32], d: &mut [f32], scratch: &mut [f32], order: Order, m: usize) {
+        let (n, f) = (self.n, self.factors);
+        let nn = n * n;
+        let (k, before) = (order.plane(m), order.before(m));
+        let (plane, prev) = if before < k {
+            let (lo, hi) = d.split_at_mut(k * nn);
+            (&mut hi[..nn], &lo[before * nn..(before + 1) * nn])
+        } else {
+            let (lo, hi) = d.split_at_mut(before * nn);
+            (&mut lo[k * nn..(k + 1) * nn], &hi[..nn])
+        };
+        let vb = &v[(k - 1) * nn..k * nn];
+        let vc = &v[k * nn..(k + 1) * nn];
+        let va = &v[(k + 1) * nn..(k + 2) * nn];
+        let (r, tc, hr) = (self.r, self.tc, f.half_r);
+
+        if self.tiles {
+            // S, the x-lines and the y elimination, three passes per group of rows.
+            let around = plane::Around {
+                below: vb,
+                centre: vc,
+                above: va,
+            };
+            plane::sweep(f, (r, tc), &around, n, plane, scratch);
+        } else {
+            // The same, one after another: S on the interior of the plane, the x-lines along
+            // i, the y elimination over whole rows.
+            for j in 1..n - 1 {
+                let row = j * n;
+                stencil_row(
+                    vb,
+                    vc,
+                    va,
+                    row,
+                    n,
+                    &mut plane[row + 1..row + n - 1],
+                    |_, lap| r * lap + tc,
+                );
+            }
+            f.solve_rows(plane, n);
+            for j in 1..n - 1 {
+                let (prev, cur) = plane.split_at_mut(j * n);
+                eliminate(&mut cur[..n], &prev[(j - 1) * n..], hr, f.inv_pivot[j - 1]);
+            }
+        }
+
+        // y back-substitution: whole rows at once.
+        for j in (1..n - 2).rev() {
+            let (cur, next) = plane.split_at_mut((j + 1) * n);
+            substitute(&mut cur[j * n..], &next[..n], f.back[j - 1]);
+        }
+
+        // z forward elimination against the plane before.
+        eliminate(plane, prev, hr, f.inv_pivot[m]);
+    }
+}
+
 /// The 7-point Laplacian (unscaled, δx² + δy² + δz²) along the interior of grid row `row`
 /// (= j·n) of plane `vc`, with `vb`/`va` the planes below and above; writes
 /// `f(centre value, laplacian)` into `out` (the row's n − 2 interior nodes). Contiguous slices
@@ -521,12 +642,12 @@ fn substitute(cur: &mut [f32], next: &[f32], b: f32) {
 }
 
 /// The last pass on one z-plane: vⁿ⁺¹ = vⁿ + Δ (clamped at 0 when `CLAMP`), Δ = `cur`, or,
-/// with the finished plane above, `out` = Δ = `cur` + b · `next`.
+/// with the plane finished before it (`next`, above or below), `out` = Δ = `cur` + b · `next`.
 #[inline(always)]
 fn finish_plane<const CLAMP: bool>(
     vk: &mut [f32],
     cur: &[f32],
-    above: Option<(f32, &[f32], &mut [f32])>,
+    beyond: Option<(f32, &[f32], &mut [f32])>,
 ) {
     let add = |x: f32, dx: f32| {
         if CLAMP {
@@ -535,7 +656,7 @@ fn finish_plane<const CLAMP: bool>(
             x + dx
         }
     };
-    match above {
+    match beyond {
         None => {
             for (x, &dx) in vk.iter_mut().zip(cur) {
                 *x = add(*x, dx);
@@ -611,7 +732,8 @@ mod tests {
     use super::*;
 
     /// A Douglas step written the plain way on a copy: S node by node, then each line's
-    /// Thomas recurrence along x, then y, then z, then vⁿ + Δ on the interior planes.
+    /// Thomas recurrence along x, then y, then z (up the planes or down, as the field's next
+    /// step), then vⁿ + Δ on the interior planes.
     fn reference_step(f: &Field) -> Vec<f32> {
         let (n, v) = (f.grid.n, &f.v);
         let nn = n * n;
@@ -628,30 +750,30 @@ mod tests {
                 }
             }
         }
-        // The line through `base` with stride `s`, unknowns 1 … n − 2.
-        let solve = |d: &mut [f32], base: usize, s: usize| {
+        // The line through `base` with stride `s`, its nodes 0 … n − 1 in the recurrence's
+        // order (reversed or not), unknowns 1 … n − 2.
+        let solve = |d: &mut [f32], base: usize, s: usize, reversed: bool| {
+            let at = |q: usize| base + s * if reversed { n - 1 - q } else { q };
             for q in 1..n - 1 {
-                let p = base + q * s;
-                d[p] = (d[p] + hr * d[p - s]) * w[q - 1];
+                d[at(q)] = (d[at(q)] + hr * d[at(q - 1)]) * w[q - 1];
             }
             for q in (1..n - 2).rev() {
-                let p = base + q * s;
-                d[p] += b[q - 1] * d[p + s];
+                d[at(q)] += b[q - 1] * d[at(q + 1)];
             }
         };
         for a in 1..n - 1 {
             for c in 1..n - 1 {
-                solve(&mut d, a * nn + c * n, 1);
+                solve(&mut d, a * nn + c * n, 1, false);
             }
         }
         for a in 1..n - 1 {
             for c in 1..n - 1 {
-                solve(&mut d, a * nn + c, n);
+                solve(&mut d, a * nn + c, n, false);
             }
         }
         for a in 1..n - 1 {
             for c in 1..n - 1 {
-                solve(&mut d, a * n + c, nn);
+                solve(&mut d, a * n + c, nn, !f.upward);
             }
         }
         let mut out = v.clone();
@@ -673,13 +795,45 @@ mod tests {
                 let mut f = Field::new(grid, a, -3.0, 0.01);
                 f.set_clamp(clamp);
                 f.set_with(|_| next() * 90.0 - 10.0);
-                for step in 0..3 {
+                for step in 0..4 {
                     let want = reference_step(&f);
                     f.douglas();
-                    let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
                     assert_eq!(bits(&f.v), bits(&want), "n = {n}, a = {a}, step {step}");
                 }
             }
+        }
+    }
+
+    fn bits(v: &[f32]) -> Vec<u32> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    /// A field restored from another's speeds and step count, with none of its pending
+    /// forward work, takes the same steps bit for bit; so does one whose speeds were set
+    /// again between steps.
+    #[test]
+    fn a_restored_field_steps_as_the_one_it_was_saved_from() {
+        for n in [3, 5, 9, 33] {
+            let grid = Grid::centred(Vec3::ZERO, 0.5, n);
+            let mut f = Field::new(grid, 0.3, -3.0, 0.01);
+            f.set_sphere(50.0, 0.2);
+            let mut g = f.clone();
+            for step in 0..5 {
+                let mut restored = Field::new(grid, 0.3, -3.0, 0.01);
+                restored.restore(f.speed(), f.steps()).unwrap();
+                f.step();
+                restored.step();
+                g.step();
+                assert_eq!(bits(&restored.v), bits(&f.v), "n = {n}, step {step}");
+                assert_eq!(bits(&g.v), bits(&f.v), "n = {n}, step {step}, clone");
+            }
+            // Speeds set anew drop the pending work made for the old ones.
+            let mut fresh = Field::new(grid, 0.3, -3.0, 0.01);
+            g.set_sphere(20.0, 0.1);
+            fresh.set_sphere(20.0, 0.1);
+            g.step();
+            fresh.step();
+            assert_eq!(bits(&g.v), bits(&fresh.v), "n = {n}, set anew");
         }
     }
 
