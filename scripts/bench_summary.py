@@ -27,7 +27,7 @@ for extra in ("bench-browser.json", "bake-size.json", "bench-gpu.json"):
         summary.update(json.loads(path.read_text()))
 
 # wasm against native, both 4 lanes wide (simd128; x86-64's baseline SSE2).
-for key in ("douglas_step_ms_65", "explicit_sweep_ms_65"):
+for key in ("douglas_step_ms_65", "douglas_step_ms_129", "explicit_sweep_ms_65"):
     if key in summary and f"wasm_{key}" in summary:
         summary[f"wasm_over_native_{key}"] = round(summary[f"wasm_{key}"] / summary[key], 3)
 

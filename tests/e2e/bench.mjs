@@ -45,13 +45,17 @@ try {
     const m = await import('./pkg-bench/blastfield.js');
     await m.default();
     const res = {};
-    res.wasm_douglas_step_ms_21 = m.bench_douglas(21, 200);
-    res.wasm_douglas_step_ms_65 = m.bench_douglas(65, 20);
-    res.wasm_explicit_sweep_ms_65 = m.bench_explicit_sweep(65, 50);
+    const median = (f, k) => { const xs = Array.from({ length: k }, f).sort((a, b) => a - b); return xs[k >> 1]; };
+    // Each field figure the median of five rounds (three at 129³), each round a fresh warm
+    // field, as the native criterion figures are taken warm: the first round can still run
+    // before V8's optimising tier.
+    res.wasm_douglas_step_ms_21 = median(() => m.bench_douglas(21, 200), 5);
+    res.wasm_douglas_step_ms_65 = median(() => m.bench_douglas(65, 20), 5);
+    res.wasm_douglas_step_ms_129 = median(() => m.bench_douglas(129, 4), 3);
+    res.wasm_explicit_sweep_ms_65 = median(() => m.bench_explicit_sweep(65, 50), 5);
     res.wasm_paper_scene_step_ms = m.bench_paper_scene(200);
     // The first cut in the instance (its memory grown, V8's optimising tier not yet in), then
     // the median of five more (as the native criterion figure, warm).
-    const median = (f, k) => { const xs = Array.from({ length: k }, f).sort((a, b) => a - b); return xs[k >> 1]; };
     res.wasm_fracture_teapot_86_first_ms = m.bench_fracture_teapot(86);
     res.wasm_fracture_teapot_86_ms = median(() => m.bench_fracture_teapot(86), 5);
     res.wasm_fracture_teapot_1000_ms = median(() => m.bench_fracture_teapot(1000), 3);
