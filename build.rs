@@ -5,8 +5,22 @@
 fn main() {
     println!("cargo::rerun-if-changed=build.rs");
     #[cfg(feature = "webgl2")]
-    for name in ["mesh", "douglas", "fragments"] {
-        ir::write(name);
+    {
+        // Every shader in the folder (a new file needs only its `render::shader::Shader`
+        // variant, whose unit test checks that the two agree).
+        println!("cargo::rerun-if-changed=shaders");
+        let mut names: Vec<String> = std::fs::read_dir("shaders")
+            .unwrap_or_else(|e| panic!("shaders: {e}"))
+            .filter_map(|entry| {
+                let path = entry.unwrap_or_else(|e| panic!("shaders: {e}")).path();
+                let wgsl = path.extension().is_some_and(|x| x == "wgsl");
+                wgsl.then(|| path.file_stem()?.to_str().map(str::to_owned))?
+            })
+            .collect();
+        names.sort();
+        for name in &names {
+            ir::write(name);
+        }
     }
 }
 

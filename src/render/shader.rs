@@ -19,6 +19,9 @@ pub enum Shader {
 }
 
 impl Shader {
+    /// Every shader, one per file of `shaders/`.
+    pub const ALL: [Shader; 3] = [Shader::Mesh, Shader::Douglas, Shader::Fragments];
+
     /// Its file name.
     pub fn file(self) -> &'static str {
         match self {
@@ -67,5 +70,35 @@ impl Shader {
             )
         });
         wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(module))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Shader;
+
+    /// `shaders/` holds exactly the files `Shader` names (build.rs writes the IR of every
+    /// file there), and each variant's source is its file's.
+    #[test]
+    fn every_shader_file_is_a_variant() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/shaders");
+        let mut files: Vec<String> = std::fs::read_dir(dir)
+            .expect("shaders/")
+            .map(|e| {
+                e.expect("an entry")
+                    .file_name()
+                    .to_string_lossy()
+                    .into_owned()
+            })
+            .filter(|name| name.ends_with(".wgsl"))
+            .collect();
+        files.sort();
+        let mut named: Vec<String> = Shader::ALL.iter().map(|s| s.file().to_owned()).collect();
+        named.sort();
+        assert_eq!(files, named);
+        for shader in Shader::ALL {
+            let text = std::fs::read_to_string(format!("{dir}/{}", shader.file())).unwrap();
+            assert_eq!(shader.wgsl(), text, "{}", shader.file());
+        }
     }
 }
