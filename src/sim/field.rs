@@ -804,6 +804,45 @@ mod tests {
         }
     }
 
+    /// The same over random grids and hostile parameters: n odd from 3 to 41, the mesh ratio
+    /// from 10⁻⁴ to 10⁴, sources of either sign, clamped or not, speeds from 0 to 10⁶ with
+    /// some negative and some exactly 0, the face values nonzero; five steps each, so both z
+    /// orders and the pending work run several times.
+    #[test]
+    fn douglas_matches_the_reference_over_random_grids_and_parameters() {
+        let mut next = crate::sim::uniform(0x9e37_79b9_7f4a_7c15);
+        for case in 0..60 {
+            let n = 3 + 2 * (next() * 19.0) as usize;
+            let grid = Grid::centred(Vec3::ZERO, 0.5, n);
+            let r = 10f32.powf(next() * 8.0 - 4.0);
+            let tau = 10f32.powf(next() * 4.0 - 5.0);
+            let a = r * grid.h * grid.h / tau;
+            let c = (next() - 0.5) * 10f32.powf(next() * 6.0);
+            let mut f = Field::new(grid, a, c, tau);
+            f.set_clamp(next() < 0.5);
+            let scale = 10f32.powf(next() * 6.0);
+            f.set_with(|_| {
+                let x = next();
+                if x < 0.1 {
+                    0.0
+                } else {
+                    (x - 0.2) * scale
+                }
+            });
+            for step in 0..5 {
+                let want = reference_step(&f);
+                f.douglas();
+                assert_eq!(
+                    bits(&f.v),
+                    bits(&want),
+                    "case {case}: n = {n}, r = {r}, τ c = {}, clamp {}, step {step}",
+                    tau * c,
+                    f.clamp
+                );
+            }
+        }
+    }
+
     fn bits(v: &[f32]) -> Vec<u32> {
         v.iter().map(|x| x.to_bits()).collect()
     }
