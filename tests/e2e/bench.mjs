@@ -26,6 +26,16 @@ const out = {
 const srv = await serve('www');
 const ctx = await launch();
 try {
+  // In a running browser: a blank page makes a WebGL2 context first, as any earlier page
+  // would have (the WebGPU page below comes second, so it always met one; the first frame in
+  // a browser just started is measured at the end).
+  const blank = await ctx.newPage();
+  await blank.evaluate(() => {
+    const gl = document.createElement('canvas').getContext('webgl2');
+    gl.clear(gl.COLOR_BUFFER_BIT);
+    gl.finish();
+  });
+  await blank.close();
   const page = await ctx.newPage();
   await page.goto(`${srv.url}?backend=webgl`);
   await page.waitForFunction(() => window.blastfield.ready, null, { timeout: 90_000 });
@@ -110,6 +120,23 @@ try {
   Object.assign(out, await memory(page));
 } finally {
   await ctx.close();
+}
+// The first frame in a browser that has just started: its first WebGL2 context starts the GPU
+// process's GL stack (ANGLE on SwiftShader here, 100–200 ms on this VM), which a page opened in
+// a running browser does not pay.
+try {
+  const cold = await launch();
+  try {
+    const page = await cold.newPage();
+    await page.goto(`${srv.url}?backend=webgl`);
+    await page.waitForFunction(() => window.blastfield.ready, null, { timeout: 90_000 });
+    const parts = await firstFrameParts(page, '');
+    out.first_frame_ms_cold_browser = parts.first_frame_ms;
+    out.first_frame_context_ms_cold_browser = parts.first_frame_context_ms;
+  } finally {
+    await cold.close();
+  }
+} finally {
   await srv.close();
 }
 /**
