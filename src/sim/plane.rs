@@ -36,9 +36,22 @@ use super::tridiag::ThomasFactors;
 
 /// Lanes of [`F4`]: rows in one chain of the x recurrence, nodes in one row of a tile.
 const LANES: usize = 4;
-/// Groups of four rows whose x recurrences run side by side, to cover the add-then-multiply
-/// latency.
-const GROUP: usize = 2;
+/// The most groups of four rows whose x recurrences run side by side, to cover the
+/// add-then-multiply latency: four where they cover the plane's rows in no more rows than two
+/// would (the last group overlaps the one before), otherwise two, or one in small planes.
+const GROUP: usize = 4;
+
+/// The groups of four rows [`sweep`] takes at a time for `rows` interior rows.
+fn groups(rows: usize) -> usize {
+    let covered = |span: usize| rows.div_ceil(span) * span;
+    if rows >= 4 * LANES && covered(4 * LANES) <= covered(2 * LANES) {
+        4
+    } else if rows >= 2 * LANES {
+        2
+    } else {
+        1
+    }
+}
 
 /// Whether the tiles apply: at least four interior nodes per line (n ≥ 6).
 pub fn fits(n: usize) -> bool {
@@ -99,10 +112,10 @@ pub fn sweep(
         hr: F4::splat(f.half_r),
         n,
     };
-    if n - 2 >= GROUP * LANES {
-        k.rows::<GROUP>(plane, scratch);
-    } else {
-        k.rows::<1>(plane, scratch);
+    match groups(n - 2) {
+        4 => k.rows::<4>(plane, scratch),
+        2 => k.rows::<2>(plane, scratch),
+        _ => k.rows::<1>(plane, scratch),
     }
 }
 
