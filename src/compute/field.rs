@@ -72,7 +72,10 @@ fn passes(device: &wgpu::Device) -> (wgpu::BindGroupLayout, [wgpu::ComputePipeli
 }
 
 /// One blast's speed field on the GPU: the speed `v`, the solves' scratch and `(v, ∇v)` per
-/// node in storage buffers, advanced by [`GpuField::encode_step`] without any read-back.
+/// node in storage buffers, advanced by [`GpuField::encode_step`] without any read-back. Its z
+/// lines always run up the planes, where the CPU's alternate from step to step: the same
+/// system, solved with other rounding on every other step (the tests compare within 10⁻⁴ of
+/// the peak).
 pub struct GpuField {
     n: u32,
     steps: u64,

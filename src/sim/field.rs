@@ -57,9 +57,9 @@ pub struct Field {
     factors: ThomasFactors,
     /// Speed vⁿ at every node (m/s).
     v: Vec<f32>,
-    /// Scratch for S → Δ* → Δ** → the z elimination; zero on the faces. Between steps it
-    /// holds the next step's z elimination (`pending`); the z back-substitution's results go
-    /// to `finished`, a plane at a time.
+    /// Scratch for S → Δ* → Δ** → the z elimination; zero on the faces. Between steps, while
+    /// `pending`, it holds the next step's z elimination (stale otherwise); the z
+    /// back-substitution's results go to `finished`, a plane at a time.
     delta: Vec<f32>,
     /// Per node `(v, ∂v/∂x, ∂v/∂y, ∂v/∂z)`, what trilinear sampling reads while `fresh`.
     sampled: Vec<Vec4>,
@@ -191,8 +191,9 @@ impl Field {
     }
 
     /// After the speeds were set from outside: no forward work is pending, the z order
-    /// follows the step count's parity (a restored field steps as the one it was saved from),
-    /// the gradient is recomputed.
+    /// follows the step count's parity (so a restored field steps bit for bit as the one it was
+    /// saved from, if that one counted every step: [`Field::douglas`] alone counts none), the
+    /// gradient is recomputed.
     fn speeds_set(&mut self) {
         self.pending = false;
         self.upward = self.steps.is_multiple_of(2);
@@ -293,7 +294,11 @@ impl Field {
         }
     }
 
-    /// The Douglas ADI update vⁿ → vⁿ⁺¹ (without the gradient).
+    /// The Douglas ADI update vⁿ → vⁿ⁺¹ (without the gradient), not counted in
+    /// [`Field::steps`]: [`Field::step`] and [`Field::step_deferring_gradient`] count it. It
+    /// flips the z order all the same, so a field advanced an odd number of times by this
+    /// alone and then restored from its speeds and step count takes the other order next (the
+    /// same system, other rounding).
     pub fn douglas(&mut self) {
         self.douglas_with(plane::fits(self.grid.n));
     }

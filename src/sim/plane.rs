@@ -329,7 +329,7 @@ mod tests {
     /// `sweep` against the passes one after another (S node by node,
     /// `ThomasFactors::solve_rows`, the y elimination row by row), bit for bit, for every n from
     /// 6 to 40: even n too, which no `Grid` has, so that every remainder of the interior by
-    /// four (the columns' last tile) and by eight (the rows' last group) runs.
+    /// four (the columns' last tile) and by eight or sixteen (the rows' last group) runs.
     #[test]
     fn sweep_is_bit_identical_to_the_passes_one_after_another_for_every_n() {
         let mut uniform = crate::sim::uniform(0x2545_f491_4f6c_dd1d);
