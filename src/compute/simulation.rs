@@ -579,13 +579,8 @@ fn schedule_buffer(device: &wgpu::Device, steps: u32) -> wgpu::Buffer {
 /// `sim`'s transforms now, in whole rows of the transform texture (at least one), the tail
 /// zero as `move_fragments` leaves it.
 fn initial_transforms(sim: &Simulation) -> Vec<FragmentRaw> {
-    let count = sim.fragments().len() as u32;
-    let per_row = crate::render::TRANSFORMS_PER_ROW;
-    let rows = count.div_ceil(per_row).max(1);
-    let mut out: Vec<FragmentRaw> = (0..count as usize)
-        .map(|i| FragmentRaw::of(sim, i))
-        .collect();
-    out.resize((rows * per_row) as usize, FragmentRaw::default());
+    let mut out = Vec::new();
+    FragmentRaw::fill_rows(&mut out, sim, sim.fragments().len(), FragmentRaw::default());
     out
 }
 

@@ -51,6 +51,15 @@ impl FragmentRaw {
         centre: [0.0; 4],
         velocity: [0.0; 4],
     };
+
+    /// Fills `out` with `sim`'s first `count` fragments now, padded with `pad` to whole rows
+    /// of the transform texture (at least one row).
+    pub fn fill_rows(out: &mut Vec<Self>, sim: &Simulation, count: usize, pad: Self) {
+        let rows = (count as u32).div_ceil(TRANSFORMS_PER_ROW).max(1);
+        out.clear();
+        out.extend((0..count).map(|i| Self::of(sim, i)));
+        out.resize((rows * TRANSFORMS_PER_ROW) as usize, pad);
+    }
 }
 
 /// The uniform block (`Globals` in `shaders/mesh.wgsl`).
@@ -92,10 +101,7 @@ impl Default for Slice {
 /// rows of the transform texture.
 pub(super) fn fill_transforms(staging: &mut Vec<FragmentRaw>, capacity: u32, sim: &Simulation) {
     let n = sim.fragments().len().min(capacity as usize);
-    let rows = (n as u32).div_ceil(TRANSFORMS_PER_ROW).max(1);
-    staging.clear();
-    staging.extend((0..n).map(|i| FragmentRaw::of(sim, i)));
-    staging.resize((rows * TRANSFORMS_PER_ROW) as usize, FragmentRaw::IDENTITY);
+    FragmentRaw::fill_rows(staging, sim, n, FragmentRaw::IDENTITY);
 }
 
 /// Writes `staging` (whole rows, as [`fill_transforms`] leaves it) into `texture`.
