@@ -79,8 +79,8 @@ pub struct Field {
     /// Whether `delta` holds the next step's forward work (everything but the z
     /// back-substitution), done by the last step's pass for the current speeds.
     pending: bool,
-    /// The order of the next step's z elimination: up the planes, or down.
-    upward: bool,
+    /// Steps taken; their parity is the order of the next step's z elimination (even: up
+    /// the planes).
     steps: u64,
 }
 
@@ -121,7 +121,6 @@ impl Field {
             scratch: plane::scratch(grid.n),
             finished: vec![0.0; 2 * grid.n * grid.n],
             pending: false,
-            upward: true,
             steps: 0,
         }
     }
@@ -190,13 +189,11 @@ impl Field {
         self.speeds_set();
     }
 
-    /// After the speeds were set from outside: no forward work is pending, the z order
-    /// follows the step count's parity (so a restored field steps bit for bit as the one it was
-    /// saved from, if that one counted every step: [`Field::douglas`] alone counts none), the
-    /// gradient is recomputed.
+    /// After the speeds were set from outside: no forward work is pending (the z order follows
+    /// the step count, so a restored field steps bit for bit as the one it was saved from),
+    /// the gradient is recomputed.
     fn speeds_set(&mut self) {
         self.pending = false;
-        self.upward = self.steps.is_multiple_of(2);
         self.spare.clear();
         self.update_gradient();
     }
@@ -234,6 +231,11 @@ impl Field {
     /// Steps taken since the initial condition.
     pub fn steps(&self) -> u64 {
         self.steps
+    }
+
+    /// Whether the next step's z elimination runs up the planes (even step counts) or down.
+    fn upward(&self) -> bool {
+        self.steps.is_multiple_of(2)
     }
 
     /// Speed at every node, index [`Grid::index`].
@@ -284,7 +286,6 @@ impl Field {
     /// while few points are sampled a step: a few hundred fragments on a 21³ grid).
     pub fn step_deferring_gradient(&mut self) {
         self.douglas();
-        self.steps += 1;
     }
 
     /// Recomputes the gradient table if a step deferred it.
@@ -294,11 +295,7 @@ impl Field {
         }
     }
 
-    /// The Douglas ADI update vⁿ → vⁿ⁺¹ (without the gradient), not counted in
-    /// [`Field::steps`]: [`Field::step`] and [`Field::step_deferring_gradient`] count it. It
-    /// flips the z order all the same, so a field advanced an odd number of times by this
-    /// alone and then restored from its speeds and step count takes the other order next (the
-    /// same system, other rounding).
+    /// The Douglas ADI update vⁿ → vⁿ⁺¹ (without the gradient); counts a step.
     pub fn douglas(&mut self) {
         self.douglas_with(plane::fits(self.grid.n));
     }
@@ -323,7 +320,7 @@ impl Field {
         };
         let order = Order {
             n: self.grid.n,
-            up: self.upward,
+            up: self.upward(),
         };
         let v = &mut self.v;
         let d = &mut self.delta;
@@ -373,8 +370,8 @@ impl Field {
             }
         }
         ctx.plane(v, d, scratch, next_order, last);
-        self.upward = !self.upward;
         self.pending = true;
+        self.steps += 1;
         // Face nodes of the interior planes were updated with Δ = 0 and keep their values.
     }
 
@@ -384,7 +381,6 @@ impl Field {
     pub fn explicit_sweep(&mut self) {
         self.fresh = false;
         self.pending = false;
-        self.upward = !self.upward;
         let n = self.grid.n;
         let nn = n * n;
         let (r, tc) = (self.r, self.tau * self.c);
@@ -778,7 +774,7 @@ mod tests {
         }
         for a in 1..n - 1 {
             for c in 1..n - 1 {
-                solve(&mut d, a * n + c, nn, !f.upward);
+                solve(&mut d, a * n + c, nn, !f.upward());
             }
         }
         let mut out = v.clone();
@@ -853,8 +849,8 @@ mod tests {
     }
 
     /// A field restored from another's speeds and step count, with none of its pending
-    /// forward work, takes the same steps bit for bit; so does one whose speeds were set
-    /// again between steps.
+    /// forward work, takes the same steps bit for bit, whether the other was advanced by
+    /// `step` or by `douglas` alone; so does one whose speeds were set again between steps.
     #[test]
     fn a_restored_field_steps_as_the_one_it_was_saved_from() {
         for n in [3, 5, 9, 33] {
@@ -865,9 +861,14 @@ mod tests {
             for step in 0..5 {
                 let mut restored = Field::new(grid, 0.3, -3.0, 0.01);
                 restored.restore(f.speed(), f.steps()).unwrap();
-                f.step();
+                if step % 2 == 0 {
+                    f.step();
+                    g.step();
+                } else {
+                    f.douglas();
+                    g.douglas();
+                }
                 restored.step();
-                g.step();
                 assert_eq!(bits(&restored.v), bits(&f.v), "n = {n}, step {step}");
                 assert_eq!(bits(&g.v), bits(&f.v), "n = {n}, step {step}, clone");
             }
