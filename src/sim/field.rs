@@ -29,9 +29,9 @@
 //! (the next plane finished reads it) rather than written back into Δ. Behind it, one plane
 //! back, the same pass does the next step's work up to the z elimination on each plane
 //! whose neighbours are final, so the z recurrence runs up the planes on one step and down
-//! on the next: one pass over the grid a step instead of two (a third less memory traffic;
-//! −6 … −12 % a step at 193³ and 257³, where the grid outgrows the cache, none at 129³ on a
-//! 32 MB L3).
+//! on the next: one pass over the grid a step instead of two (v read once instead of twice,
+//! Δ's plane still in cache when it is rewritten; −6 … −12 % a step at 193³ and 257³, where
+//! the grid outgrows the cache, none at 129³ on a 32 MB L3).
 //! Planes too small for the tiles (n < 6) take the same arithmetic one pass after another,
 //! which is also what the tiles are tested against. No allocation happens per step.
 
@@ -64,8 +64,7 @@ pub struct Field {
     /// Per node `(v, ∂v/∂x, ∂v/∂y, ∂v/∂z)`, what trilinear sampling reads while `fresh`.
     sampled: Vec<Vec4>,
     /// Whether `sampled` is of the current speeds: false after anything that changed them
-    /// without the gradient ([`Field::step_deferring_gradient`], [`Field::douglas`],
-    /// [`Field::explicit_sweep`]), when sampling computes the corners it reads from the speeds
+    /// without the gradient ([`Field::douglas`], [`Field::explicit_sweep`]), when sampling computes the corners it reads from the speeds
     /// instead.
     fresh: bool,
     /// Second speed buffer for [`Field::explicit_sweep`], allocated on first use.
@@ -246,7 +245,7 @@ impl Field {
     /// Speed and gradient `(v, ∂v/∂x, ∂v/∂y, ∂v/∂z)` at every node.
     ///
     /// # Panics
-    /// After [`Field::step_deferring_gradient`] (or `douglas`, `explicit_sweep` alone), until
+    /// After [`Field::douglas`] or [`Field::explicit_sweep`] alone, until
     /// [`Field::refresh_gradient`]: the table is not of the current speeds then
     /// ([`Field::sampled_now`] computes it).
     pub fn sampled(&self) -> &[Vec4] {
@@ -277,15 +276,8 @@ impl Field {
 
     /// Advances one Douglas step of τ, clamps, and recomputes the gradient.
     pub fn step(&mut self) {
-        self.step_deferring_gradient();
-        self.update_gradient();
-    }
-
-    /// [`Field::step`] without the gradient's pass over the grid: sampling then computes the
-    /// eight corners it reads from the speeds, the same numbers as the table (fewer operations
-    /// while few points are sampled a step: a few hundred fragments on a 21³ grid).
-    pub fn step_deferring_gradient(&mut self) {
         self.douglas();
+        self.update_gradient();
     }
 
     /// Recomputes the gradient table if a step deferred it.
@@ -295,7 +287,10 @@ impl Field {
         }
     }
 
-    /// The Douglas ADI update vⁿ → vⁿ⁺¹ (without the gradient); counts a step.
+    /// The Douglas ADI update vⁿ → vⁿ⁺¹; counts a step. It defers the gradient table: until
+    /// [`Field::refresh_gradient`], sampling computes the eight corners it reads from the
+    /// speeds, the same numbers as the table (fewer operations while few points are sampled a
+    /// step: a few hundred fragments on a 21³ grid).
     pub fn douglas(&mut self) {
         self.douglas_with(plane::fits(self.grid.n));
     }
@@ -504,15 +499,6 @@ impl Order {
         }
     }
 
-    /// The plane before position `m`: the face plane (Δ = 0) for m = 0.
-    fn before(self, m: usize) -> usize {
-        if self.up {
-            m
-        } else {
-            self.n - 1 - m
-        }
-    }
-
     fn reversed(self) -> Self {
         Self {
             up: !self.up,
@@ -539,7 +525,9 @@ impl Forward<'_> {
     fn plane(&self, v: &[f32], d: &mut [f32], scratch: &mut [f32], order: Order, m: usize) {
         let (n, f) = (self.n, self.factors);
         let nn = n * n;
-        let (k, before) = (order.plane(m), order.before(m));
+        // The plane before in `order`: a face plane (Δ = 0) for m = 0.
+        let k = order.plane(m);
+        let before = if order.up { k - 1 } else { k + 1 };
         let (plane, prev) = if before < k {
             let (lo, hi) = d.split_at_mut(k * nn);
             (&mut hi[..nn], &lo[before * nn..(before + 1) * nn])
@@ -895,7 +883,7 @@ mod tests {
             let mut deferred = table.clone();
             for _ in 0..3 {
                 table.step();
-                deferred.step_deferring_gradient();
+                deferred.douglas();
                 assert!(!deferred.gradient_is_fresh());
                 let (lo, size) = (grid.origin, grid.h * (n - 1) as f32);
                 for m in 0..2000 {

@@ -36,12 +36,13 @@ use super::tridiag::ThomasFactors;
 
 /// Lanes of [`F4`]: rows in one chain of the x recurrence, nodes in one row of a tile.
 const LANES: usize = 4;
-/// The most groups of four rows whose x recurrences run side by side, to cover the
-/// add-then-multiply latency: four where they cover the plane's rows in no more rows than two
-/// would (the last group overlaps the one before), otherwise two, or one in small planes.
-const GROUP: usize = 4;
+/// The most groups of four rows [`groups`] takes (the scratch is sized for it).
+const MAX_GROUPS: usize = 4;
 
-/// The groups of four rows [`sweep`] takes at a time for `rows` interior rows.
+/// The groups of four rows whose x recurrences run side by side, to cover the
+/// add-then-multiply latency, for `rows` interior rows: four where they cover the rows in no
+/// more rows than two would (the last group overlaps the one before), otherwise two, or one in
+/// small planes.
 fn groups(rows: usize) -> usize {
     let covered = |span: usize| rows.div_ceil(span) * span;
     if rows >= 4 * LANES && covered(4 * LANES) <= covered(2 * LANES) {
@@ -60,7 +61,7 @@ pub fn fits(n: usize) -> bool {
 
 /// Scratch [`sweep`] needs for planes of `n × n` nodes.
 pub fn scratch(n: usize) -> Vec<f32> {
-    vec![0.0; GROUP * LANES * (n + pitch(n))]
+    vec![0.0; MAX_GROUPS * LANES * (n + pitch(n))]
 }
 
 /// Row pitch of the right-hand side's rows in the scratch: n rounded up to four, plus four,
@@ -100,7 +101,7 @@ pub fn sweep(
         fits(n)
             && f.len() == n - 2
             && plane.len() >= nn
-            && scratch.len() >= GROUP * LANES * (n + pitch(n))
+            && scratch.len() >= MAX_GROUPS * LANES * (n + pitch(n))
             && [v.below, v.centre, v.above].iter().all(|p| p.len() >= nn),
         "plane sweep sizes"
     );

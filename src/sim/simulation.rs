@@ -240,7 +240,7 @@ impl Simulation {
     ///    from the first front;
     /// 3. **advance the field** one Douglas ADI step (x, y, z sweeps, clamp v ≥ 0);
     /// 4. **gradient** of the speed at every node, or, while few fragments move, at the
-    ///    corners their samples read (the same numbers, [`Field::step_deferring_gradient`]);
+    ///    corners their samples read (the same numbers, [`Field::douglas`]);
     /// 5. **move fragments** ([`Simulation::move_fragments`]).
     pub fn step(&mut self) {
         self.generation = next_generation();
@@ -270,7 +270,7 @@ impl Simulation {
                 frags.push[i] = Vec3::NAN;
             }
             // 3. Field.
-            blast.field.step_deferring_gradient();
+            blast.field.douglas();
         }
         // 4. Gradient: the whole table when the moving fragments would compute more corners
         // than it has nodes; otherwise each sample computes the eight corners it reads (the
