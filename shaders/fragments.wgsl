@@ -10,8 +10,10 @@
 //   move:  after the fields step. A MOVING fragment samples every blast's (v, ∇v) at the
 //          predicted end of the step (trilinear), turns it into the push, interpolates the
 //          push in time, integrates with exact drag (sub-steps where the drag is strong) and
-//          gravity, rotates by ω h, and resolves ground contact against its rotated vertices.
-//          Then every fragment's transform goes to `transforms`, in the layout of the
+//          gravity, rotates by ω h, and resolves ground contact against its rotated vertices:
+//          a slow piece rests only in a pose that stands, and otherwise tips over its nearest
+//          support edge (src/sim/support.rs). It tracks what the report reads (highest
+//          centre, reach, turn, launch, ground contact). Then every fragment's transform goes to `transforms`, in the layout of the
 //          renderer's transform texture (src/render/uploads.rs, `FragmentRaw`).
 //
 // NaN is never relied on (WGSL lets an implementation assume there is none): "no push yet" is
@@ -49,7 +51,11 @@ struct Law {
   max_speed: f32,
   drag_step: f32,     // largest (k/m)|v| dt of one sub-step
   max_substeps: f32,
-  _pad: u32,
+  support_tol: f32,   // support.rs SUPPORT_TOL: the support's height tolerance ÷ the bound
+  stand_angle: f32,   // support.rs STAND_ANGLE: the least toppling angle that stands (rad)
+  down: f32,          // gravity's pull towards the ground (≥ 0), which tips a piece over
+  launch_after: f32,  // Simulation::launch_after: when a woken piece's launch is taken (s)
+  max_hull_edges: u32,
   grids: array<Grid, MAX_BLASTS>,
 }
 
@@ -72,6 +78,12 @@ struct Frag {
   has_push: u32,      // 0: no push yet (the first step after waking takes the new one)
   push: vec3<f32>,
   _pad: f32,
+  launch: vec3<f32>,  // the velocity launch_after after waking (has_launch: taken)
+  has_launch: u32,
+  peak_y: f32,        // highest centre so far
+  turned: f32,        // ∫|ω| dt since waking, tipping included
+  reach: f32,         // farthest from the rest centre so far
+  grounded: u32,      // touching the ground at the end of the step
 }
 
 struct Body {
@@ -320,6 +332,145 @@ fn lowest_point(body: Body, x: vec3<f32>, q: vec4<f32>) -> f32 {
   return lo + x.y;
 }
 
+// src/sim/support.rs, loop for loop: the support's convex hull by gift wrapping over the
+// fragment's points in their order, the toppling angle, the fall direction and the pivot.
+struct Support {
+  pivot: vec3<f32>,
+  angle: f32,
+  fall: vec3<f32>,
+  lever: f32,
+}
+
+fn turned_point(body: Body, q: vec4<f32>, p: u32) -> vec3<f32> {
+  return rotate(q, points[p].xyz - body.rest_centre);
+}
+
+fn cross2(a: vec2<f32>, b: vec2<f32>) -> f32 {
+  return a.x * b.y - a.y * b.x;
+}
+
+fn support_of(body: Body, q: vec4<f32>) -> Support {
+  var lowest = bitcast<f32>(0x7f7fffffu);
+  for (var p = body.first; p < body.end; p++) {
+    lowest = min(lowest, turned_point(body, q, p).y);
+  }
+  let limit = lowest + law.support_tol * body.bound;
+  var start = vec2(0.0);
+  var have = false;
+  for (var p = body.first; p < body.end; p++) {
+    let t = turned_point(body, q, p);
+    let c = t.xz;
+    if (t.y <= limit && (!have || c.x < start.x || (c.x == start.x && c.y < start.y))) {
+      start = c;
+      have = true;
+    }
+  }
+  var best_d = bitcast<f32>(0x7f7fffffu);
+  var edges = false;
+  var best_fall = vec2(0.0);
+  var best_p = start;
+  var p = start;
+  for (var k = 0u; k < law.max_hull_edges; k++) {
+    var next = vec2(0.0);
+    var found = false;
+    for (var j = body.first; j < body.end; j++) {
+      let t = turned_point(body, q, j);
+      let c = t.xz;
+      if (t.y > limit || all(c == p)) {
+        continue;
+      }
+      if (!found) {
+        next = c;
+        found = true;
+      } else {
+        let turn = cross2(next - p, c - p);
+        let longer = dot(c - p, c - p) > dot(next - p, next - p);
+        if (turn < 0.0 || (turn == 0.0 && longer)) {
+          next = c;
+        }
+      }
+    }
+    if (!found) {
+      break;
+    }
+    let e = next - p;
+    let len = length(e);
+    let d = cross2(e, -p) / len;
+    if (!edges || d < best_d) {
+      edges = true;
+      best_d = d;
+      best_fall = vec2(e.y, -e.x) / len;
+      best_p = p;
+    }
+    p = next;
+    if (all(p == start)) {
+      break;
+    }
+  }
+  if (!edges) {
+    let off = -start;
+    let l = length(off);
+    best_d = -l;
+    best_fall = select(vec2(1.0, 0.0), off / l, l > 0.0);
+    best_p = start;
+  }
+  let height = -lowest;
+  return Support(
+    vec3(best_p.x, -height, best_p.y),
+    atan2(best_d, max(height, 0.0)),
+    vec3(best_fall.x, 0.0, best_fall.y),
+    max(sqrt(best_d * best_d + height * height), 1e-9),
+  );
+}
+
+// Support::landing: the angle about the pivot edge at which another point lands; negative
+// when none would (no infinity: WGSL may assume there is none).
+fn landing(body: Body, q: vec4<f32>, s: Support) -> f32 {
+  let tol = law.support_tol * body.bound;
+  var first = -1.0;
+  for (var p = body.first; p < body.end; p++) {
+    let r = turned_point(body, q, p) - s.pivot;
+    if (r.y > tol) {
+      let a = atan2(r.y, dot(r, s.fall));
+      if (first < 0.0 || a < first) {
+        first = a;
+      }
+    }
+  }
+  return first;
+}
+
+// Support::lowers: tipping by `angle` lowers the centre of mass.
+fn lowers(s: Support, angle: f32) -> bool {
+  let r = -s.pivot;
+  let u = dot(r, s.fall);
+  let sc = sin_cos(angle);
+  return -u * sc.x + r.y * sc.y < r.y * (1.0 - 1e-3);
+}
+
+// Contact::resolve's rest test for a slow piece: the angle it tips by this step, or a
+// negative number when it comes to rest.
+fn tip_or_rest(body: Body, x: ptr<function, vec3<f32>>, q: ptr<function, vec4<f32>>, h: f32) -> f32 {
+  if (law.down <= 0.0) {
+    return -1.0;
+  }
+  let s = support_of(body, *q);
+  if (s.angle >= law.stand_angle) {
+    return -1.0;
+  }
+  let land = landing(body, *q, s);
+  if (land < 0.0 || (s.angle > 0.0 && !lowers(s, land))) {
+    return -1.0;
+  }
+  let angle = min(sqrt(law.down / s.lever) * h, land);
+  let sc = sin_cos(0.5 * angle);
+  let r = vec4(cross(vec3(0.0, 1.0, 0.0), s.fall) * sc.x, sc.y);
+  let out = quat_mul(r, *q);
+  *q = out * (1.0 / length(out));
+  *x += s.pivot - rotate(r, s.pivot);
+  return angle;
+}
+
 fn publish(i: u32, f: Frag, centre: vec3<f32>) {
   let moving = select(0.0, 1.0, f.state == MOVING);
   transforms[i] = Transform(
@@ -362,11 +513,14 @@ fn move_fragments(@builtin(global_invocation_id) g: vec3<u32>) {
   if (any(w != vec3(0.0))) {
     q = spin(q, w, h);
   }
+  f.turned += length(w) * h;
+  var touched = false;
   if (law.ground != 0u && x.y - body.bound < law.ground_y) {
     let lowest = lowest_point(body, x, q);
     if (lowest < law.ground_y) {
       x.y += law.ground_y - lowest;
-      // Contact::resolve: bounce, Coulomb friction, spin decay, rest.
+      touched = true;
+      // Contact::resolve: bounce, Coulomb friction, spin decay, rest or tip.
       let vn = min(v.y, 0.0);
       v.y -= (1.0 + law.restitution) * vn;
       let vt = vec3(v.x, 0.0, v.z);
@@ -379,10 +533,22 @@ fn move_fragments(@builtin(global_invocation_id) g: vec3<u32>) {
       if (length(v) < law.rest_speed && length(p1) < law.rest_accel) {
         v = vec3(0.0);
         w = vec3(0.0);
-        f.state = RESTING;
+        let tipped = tip_or_rest(body, &x, &q, h);
+        if (tipped < 0.0) {
+          f.state = RESTING;
+        } else {
+          f.turned += tipped;
+        }
       }
     }
   }
+  if (f.has_launch == 0u && time >= f.wake_time + law.launch_after) {
+    f.launch = v;
+    f.has_launch = 1u;
+  }
+  f.grounded = u32(touched);
+  f.peak_y = max(f.peak_y, x.y);
+  f.reach = max(f.reach, length(x - body.rest_centre));
   f.position = x;
   f.velocity = v;
   f.rotation = q;

@@ -44,7 +44,30 @@ pub const START_VIEW_PITCH: f32 = 0.55;
 /// its lowest point.
 pub const START_VIEW_AIM: f32 = -0.3;
 
+/// The most the start view backs off as the debris spreads ([`OrbitCamera::following`]):
+/// twice its distance.
+pub const FOLLOW_MAX: f32 = 2.0;
+/// The debris spread (model diagonals, `Simulation::spread`) at which the following view is
+/// at its farthest.
+pub const FOLLOW_SPREAD: f32 = 1.0;
+
 impl OrbitCamera {
+    /// This (start) view backed off for debris that has spread `spread` model diagonals
+    /// (`Simulation::spread`, which never decreases while a blast runs): the distance ×
+    /// (1 + (FOLLOW_MAX − 1) smoothstep(spread / FOLLOW_SPREAD)). Never closer, at most twice as
+    /// far, and as smooth in time as the spread: a function of the simulation's state alone,
+    /// so the page, the report's `in_view` and the figure agree.
+    #[must_use]
+    pub fn following(mut self, spread: f32) -> Self {
+        let x = if spread.is_finite() {
+            (spread / FOLLOW_SPREAD).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        self.distance *= 1.0 + (FOLLOW_MAX - 1.0) * x * x * (3.0 - 2.0 * x);
+        self
+    }
+
     /// A camera framing a bounding sphere (centre, radius) from the default direction.
     pub fn framing(centre: Vec3, radius: f32) -> Self {
         let mut c = Self {

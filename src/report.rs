@@ -7,15 +7,21 @@
 //!   disp      = median over fragments of |x(t) − x_rest| / L        (L: model diagonal)
 //!   disp_p90  = 90th percentile of the same
 //!   rot       = median rotation angle since rest, 2·acos|q.w| (degrees)
-//!   in_view   = share of fragment centres inside the start camera's frustum at 16:9
+//!   in_view   = share of fragment centres inside the frustum at 16:9 of the camera the
+//!               page shows: the start view backed off as the debris spreads
+//!               (`OrbitCamera::following`)
 //!   resting   = share of fragments at rest on the ground
 //!   max_speed = largest fragment speed (m/s)
+//!   airborne, rise, top, radial, turned, stable: the simulation's own `Look`
+//!             (src/sim/look.rs): in the air, risen, how high, how radial the launches,
+//!             how much turned in flight, how many resting pieces could stand
 //! ```
 
 use serde::Serialize;
 
 use crate::camera::OrbitCamera;
 use crate::scene::Scene;
+use crate::sim::look::quantile;
 use crate::sim::{FragmentState, Simulation};
 
 /// The aspect ratio `in_view` is measured at.
@@ -38,6 +44,18 @@ pub struct Moment {
     pub resting: f32,
     /// Largest fragment speed (m/s).
     pub max_speed: f32,
+    /// Share of fragments in the air: moving, touching nothing, centre > 0.1 L up.
+    pub airborne: f32,
+    /// Share of fragments whose centre has been ≥ 0.25 L above its start.
+    pub rise: f32,
+    /// 90th percentile of the highest centres so far, over the intact model's height.
+    pub top: f32,
+    /// Median cosine between the launch velocity and the blast's radial direction.
+    pub radial: f32,
+    /// Median rotation accumulated since waking (degrees).
+    pub turned: f32,
+    /// Share of resting fragments in poses that could stand (toppling angle ≥ 10°).
+    pub stable: f32,
 }
 
 /// A report over several moments of one blast.
@@ -53,10 +71,12 @@ pub struct Report {
     pub times: Vec<Moment>,
 }
 
-/// The figures of `sim` now, for a model of diagonal `diagonal` seen by `camera`.
+/// The figures of `sim` now, for a model of diagonal `diagonal` whose start view is `camera`
+/// (`in_view` is taken with it following the debris, as the page shows it).
 pub fn moment(sim: &Simulation, diagonal: f32, camera: &OrbitCamera) -> Moment {
     let f = sim.fragments();
     let n = f.len();
+    let look = sim.look();
     if n == 0 {
         return Moment {
             t: sim.time(),
@@ -66,6 +86,12 @@ pub fn moment(sim: &Simulation, diagonal: f32, camera: &OrbitCamera) -> Moment {
             in_view: 1.0,
             resting: 0.0,
             max_speed: 0.0,
+            airborne: 0.0,
+            rise: 0.0,
+            top: look.top,
+            radial: 0.0,
+            turned: 0.0,
+            stable: look.stable,
         };
     }
     let mut disp: Vec<f32> = (0..n)
@@ -76,7 +102,7 @@ pub fn moment(sim: &Simulation, diagonal: f32, camera: &OrbitCamera) -> Moment {
         .iter()
         .map(|q| 2.0 * q.w.abs().min(1.0).acos().to_degrees())
         .collect();
-    let vp = camera.view_proj(VIEW_ASPECT);
+    let vp = camera.following(sim.spread()).view_proj(VIEW_ASPECT);
     let seen = f
         .position
         .iter()
@@ -94,14 +120,13 @@ pub fn moment(sim: &Simulation, diagonal: f32, camera: &OrbitCamera) -> Moment {
         in_view: seen as f32 / n as f32,
         resting: f.count(FragmentState::Resting) as f32 / n as f32,
         max_speed,
+        airborne: look.airborne,
+        rise: look.rise,
+        top: look.top,
+        radial: look.radial,
+        turned: look.turned,
+        stable: look.stable,
     }
-}
-
-/// The `q`-quantile of `xs` (nearest rank; NaN sorts last).
-fn quantile(xs: &mut [f32], q: f32) -> f32 {
-    xs.sort_by(f32::total_cmp);
-    let i = ((q * xs.len() as f32).ceil() as usize).clamp(1, xs.len()) - 1;
-    xs[i]
 }
 
 /// Runs `scene`'s blast from the start and reports it at each of `times` (s, simulated; each

@@ -94,12 +94,42 @@ pub struct Scene {
     pub start_view: OrbitCamera,
 }
 
-/// The default blast point for a model: inside its bounds, a little below the centre and
-/// towards the +Z wall (for the teapot: inside the body, near the wall facing the viewer).
-pub fn default_blast_point(bounds: &Aabb) -> Vec3 {
+/// Share of the model's outer surface below the default blast point.
+pub const BLAST_SURFACE_BELOW: f32 = 0.35;
+
+/// The default blast point for a model with bounds `bounds` and outer surface `shapes`:
+/// centred across, towards the +Z wall (for the teapot: inside the body, near the wall
+/// facing the viewer), at the height with [`BLAST_SURFACE_BELOW`] of the surface area below
+/// it, so that most of the model is above the blast and is thrown up and out whatever its
+/// shape (a quarter of a sphere's height; lower in a box, whose floor holds much of its
+/// area). Without area, a quarter of the height.
+pub fn default_blast_point(bounds: &Aabb, shapes: &[&FragmentShape]) -> Vec3 {
     let c = bounds.center();
     let half = 0.5 * (bounds.max - bounds.min);
-    c + Vec3::new(0.0, -0.15 * half.y, 0.45 * half.z)
+    let mut by_height: Vec<(f32, f32)> = shapes
+        .iter()
+        .flat_map(|s| {
+            s.triangles.iter().map(|t| {
+                let [a, b, d] = t.map(|i| s.vertices[i as usize]);
+                ((a.y + b.y + d.y) / 3.0, 0.5 * (b - a).cross(d - a).length())
+            })
+        })
+        .filter(|(y, area)| y.is_finite() && area.is_finite())
+        .collect();
+    by_height.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let total: f32 = by_height.iter().map(|p| p.1).sum();
+    let mut y = bounds.min.y + 0.5 * half.y;
+    if total > 0.0 {
+        let mut below = 0.0;
+        for (h, area) in by_height {
+            below += area;
+            if below >= BLAST_SURFACE_BELOW * total {
+                y = h.clamp(bounds.min.y, bounds.max.y);
+                break;
+            }
+        }
+    }
+    Vec3::new(c.x, y, c.z + 0.45 * half.z)
 }
 
 /// `mesh` in metres: scaled by the unit's size when it is not metres.
@@ -284,7 +314,7 @@ fn simulate(
     scale: ModelScale,
 ) -> Result<Simulation, SceneError> {
     let shapes: Vec<&FragmentShape> = fractured.fragments.iter().map(|f| &f.shape).collect();
-    let default = [BlastSpec::at(default_blast_point(bounds))];
+    let default = [BlastSpec::at(default_blast_point(bounds, &shapes))];
     let blasts = if blasts.is_empty() {
         &default[..]
     } else {

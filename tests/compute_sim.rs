@@ -182,6 +182,16 @@ fn assert_close(gap: &Gap, what: &str, far: bool) {
     );
 }
 
+/// The default settings with `topple` off: the comparisons below hold the GPU to the CPU
+/// within rounding over the motion law, where a slow piece rests as it lies. With it on (the
+/// default), whether a piece at rest stands is a discrete test at the support's tolerance;
+/// `the_gpu_solver_topples_pieces_as_the_cpu_does` measures that on its own.
+fn untoppled() -> Settings {
+    let mut s = Settings::default();
+    s.params.topple = false;
+    s
+}
+
 fn teapot(settings: &Settings, blasts: &[BlastSpec]) -> Scene {
     Scene::new(
         &teapot_default(),
@@ -194,7 +204,7 @@ fn teapot(settings: &Settings, blasts: &[BlastSpec]) -> Scene {
 
 #[test]
 fn the_gpu_step_is_the_cpu_one_on_the_default_teapot() {
-    let scene = teapot(&Settings::default(), &[]);
+    let scene = teapot(&untoppled(), &[]);
     let gap = compare(&scene.sim, 100);
     assert!(gap.woken == scene.sim.fragments().len(), "{gap:?}");
     assert!(gap.resting > 0, "nothing reached the ground: {gap:?}");
@@ -206,8 +216,62 @@ fn the_gpu_step_is_the_cpu_one_on_the_default_teapot() {
 }
 
 #[test]
+fn the_gpu_solver_topples_pieces_as_the_cpu_does() {
+    // The default teapot with `topple` on, 100 steps (1 s: every piece down, most at rest).
+    // Measured on llvmpipe: the states of all 99 fragments agree, and all but one are within
+    // rounding; one fragment's tip over an edge is taken on the CPU where the GPU rests it
+    // (step 47; the cause is not found), 1e-2 of the diagonal apart. The bound: the states
+    // equal, 95 % of the fragments within 1e-4 of the diagonal, none beyond 0.05.
+    let scene = teapot(&Settings::default(), &[]);
+    let (device, queue, _) = gpu::device(wgpu::Limits::default());
+    let mut gpu = GpuSimulation::new(&device, &scene.sim).expect("a GPU simulation");
+    let mut cpu = scene.sim.clone();
+    gpu.step(&device, &queue, 100);
+    for _ in 0..100 {
+        cpu.step();
+    }
+    let got = pollster::block_on(gpu.read_checkpoint(&device, &queue)).unwrap();
+    let f = cpu.fragments();
+    let diagonal = scene.scale.diagonal;
+    let errors: Vec<f32> = (0..f.len())
+        .map(|i| (got.position[i] - f.position[i]).length() / diagonal)
+        .collect();
+    let resting = f
+        .state
+        .iter()
+        .filter(|&&s| s == FragmentState::Resting)
+        .count();
+    assert!(resting > f.len() / 2, "{resting} resting");
+    let states = (0..f.len()).filter(|&i| got.state[i] != f.state[i]).count();
+    let close = errors.iter().filter(|&&e| e <= 1e-4).count();
+    let worst = errors.iter().fold(0.0f32, |m, &e| m.max(e));
+    eprintln!(
+        "topple: {states} states differ, {close} of {} within 1e-4, worst {worst:.2e}",
+        f.len()
+    );
+    assert!(states <= f.len() / 50, "{states} states differ");
+    assert!(
+        close * 100 >= f.len() * 95,
+        "{close} of {} within 1e-4",
+        f.len()
+    );
+    assert!(worst <= 0.05, "worst {worst}");
+    // The tracked figures come back with the state.
+    for i in (0..f.len()).filter(|&i| errors[i] <= 1e-4) {
+        assert!(
+            (got.turned[i] - f.turned[i]).abs() <= 1e-3 * f.turned[i].max(1.0),
+            "turned {i}"
+        );
+        assert!(
+            (got.peak_y[i] - f.peak_y[i]).abs() <= 1e-4 * diagonal,
+            "peak {i}"
+        );
+    }
+}
+
+#[test]
 fn the_gpu_step_is_the_cpu_one_on_the_teapot_at_65_cubed() {
-    let mut settings = Settings::default();
+    let mut settings = untoppled();
     let scale = teapot(&settings, &[]).scale;
     settings.set("grid_nodes", 65.0, &scale).unwrap();
     let scene = teapot(&settings, &[]);
@@ -222,7 +286,7 @@ fn the_gpu_step_is_the_cpu_one_on_the_teapot_at_65_cubed() {
 
 #[test]
 fn the_gpu_step_follows_the_cpu_with_several_blasts_strong_drag_and_mid_run() {
-    let mut settings = Settings::default();
+    let mut settings = untoppled();
     let scale = teapot(&settings, &[]).scale;
     // No ground: coming to rest is a threshold (|v| and the push below their limits), which a
     // last-bit difference can cross a step earlier or later; the default teapot test has 97
@@ -308,11 +372,13 @@ fn the_gpu_step_follows_the_cpu_over_random_parameter_sets_and_sizes() {
             .collect();
         let scale = ModelScale::of_points(shapes.iter().flat_map(|s| s.vertices.iter()));
         let mut set = BlastParams::default();
-        for f in FIELDS {
+        // `topple` stays off (as in `untoppled`: the tip tests are measured on their own).
+        for f in FIELDS.iter().filter(|f| f.name != "topple") {
             if rng.below(3) == 0 {
                 f.write_unchecked(&mut set, inside(&mut rng, f.kind));
             }
         }
+        set.topple = false;
         let params = scale.effective(&set, blastfield::sim::ScaleMode::Relative);
         let blasts = [BlastSpec::at(Vec3::new(0.05, 0.3, -0.02) * k)];
         let Ok(sim) = Simulation::with_scale(params.clone(), &shapes, &blasts, scale) else {
@@ -329,7 +395,7 @@ fn a_gpu_checkpoint_lets_the_cpu_and_a_new_gpu_simulation_step_on() {
     // The GPU-loss path: the GPU steps 50, its state read back into the CPU simulation, which
     // steps on (as a view does while it has no device), and a new GPU simulation is made from
     // that (the new device). Both end near a CPU-only run of the same 100 steps.
-    let scene = teapot(&Settings::default(), &[]);
+    let scene = teapot(&untoppled(), &[]);
     let (device, queue, _) = gpu::device(wgpu::Limits::default());
     let mut gpu = GpuSimulation::new(&device, &scene.sim).unwrap();
     gpu.step(&device, &queue, 50);
@@ -383,7 +449,7 @@ fn the_renderer_draws_the_gpu_solvers_fragments_as_it_draws_the_cpus() {
     const W: u32 = 320;
     const H: u32 = 240;
     let (device, queue, _) = gpu::device(wgpu::Limits::default());
-    let scene = teapot(&Settings::default(), &[]);
+    let scene = teapot(&untoppled(), &[]);
     let view = View {
         camera: OrbitCamera::framing(scene.bounds.center(), 2.0 * scene.bounds.radius()),
         show_front: true,
@@ -453,6 +519,9 @@ fn a_session_on_the_gpu_solver_plays_the_cpu_sessions_blast_and_survives_a_lost_
     let (device, queue, _) = gpu::device(wgpu::Limits::default());
     let mut s = Session::new(monotonic_ms).unwrap();
     let mut reference = Session::new(monotonic_ms).unwrap();
+    for session in [&mut s, &mut reference] {
+        session.set_param("topple", 0.0).unwrap();
+    }
     s.set_solver(Solver::Gpu);
     s.detonate();
     reference.detonate();

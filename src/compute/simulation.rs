@@ -11,7 +11,9 @@ use super::{buffer_entry, compute_pipelines, Shader};
 use crate::render::offscreen::{map_read, read_buffer};
 use crate::render::FragmentRaw;
 use crate::sim::{
-    step_end, Checkpoint, FragmentState, Front, Simulation, DRAG_STEP, MAX_SPEED, MAX_SUBSTEPS,
+    step_end,
+    support::{MAX_HULL_EDGES, STAND_ANGLE, SUPPORT_TOL},
+    Checkpoint, FragmentState, Front, Simulation, DRAG_STEP, MAX_SPEED, MAX_SUBSTEPS,
 };
 
 /// WGSL of the fragments' compute passes.
@@ -59,7 +61,11 @@ struct LawRaw {
     max_speed: f32,
     drag_step: f32,
     max_substeps: f32,
-    _pad: u32,
+    support_tol: f32,
+    stand_angle: f32,
+    down: f32,
+    launch_after: f32,
+    max_hull_edges: u32,
     grids: [GridRaw; MAX_GPU_BLASTS],
 }
 
@@ -87,6 +93,12 @@ struct FragRaw {
     has_push: u32,
     push: [f32; 3],
     _pad: f32,
+    launch: [f32; 3],
+    has_launch: u32,
+    peak_y: f32,
+    turned: f32,
+    reach: f32,
+    grounded: u32,
 }
 
 /// `Body` in `fragments.wgsl`: what a step reads and never changes.
@@ -617,7 +629,15 @@ fn law(sim: &Simulation) -> LawRaw {
         max_speed: MAX_SPEED,
         drag_step: DRAG_STEP,
         max_substeps: MAX_SUBSTEPS as f32,
-        _pad: 0,
+        support_tol: SUPPORT_TOL,
+        stand_angle: STAND_ANGLE,
+        down: if p.topple {
+            (-p.gravity.y).max(0.0)
+        } else {
+            0.0
+        },
+        launch_after: sim.launch_after(),
+        max_hull_edges: MAX_HULL_EDGES,
         grids,
     }
 }
@@ -647,6 +667,15 @@ fn checkpoint_of(raw: &[FragRaw], steps: u64) -> Checkpoint {
             Vec3::NAN
         });
         out.state.push(state);
+        out.peak_y.push(f.peak_y);
+        out.turned.push(f.turned);
+        out.reach.push(f.reach);
+        out.launch.push(if f.has_launch != 0 {
+            f.launch.into()
+        } else {
+            Vec3::NAN
+        });
+        out.grounded.push(f.grounded != 0);
     }
     out
 }
@@ -672,6 +701,16 @@ fn frag_states(sim: &Simulation) -> Vec<FragRaw> {
                 [0.0; 3]
             },
             _pad: 0.0,
+            launch: if f.launch[i].is_finite() {
+                f.launch[i].to_array()
+            } else {
+                [0.0; 3]
+            },
+            has_launch: u32::from(f.launch[i].is_finite()),
+            peak_y: f.peak_y[i],
+            turned: f.turned[i],
+            reach: f.reach[i],
+            grounded: u32::from(f.grounded[i]),
         })
         .collect()
 }

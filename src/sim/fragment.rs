@@ -181,6 +181,20 @@ pub struct Fragments {
     /// Push acceleration (F_push / m) at the end of the last step, where the next step's
     /// push starts; NaN before the first step after wake-up.
     pub push: Vec<Vec3>,
+    /// Highest centre height (world y, m) reached so far, tracked every step; the rest
+    /// height while still.
+    pub peak_y: Vec<f32>,
+    /// Farthest distance (m) of the centre from its rest position so far, tracked every step.
+    pub reach: Vec<f32>,
+    /// Rotation accumulated since waking, ∫|ω| dt (rad), tracked every step.
+    pub turned: Vec<f32>,
+    /// Velocity (m/s) at the end of the first step at least [`Simulation::launch_after`]
+    /// after waking: the direction it was thrown in. NaN until then.
+    ///
+    /// [`Simulation::launch_after`]: super::Simulation::launch_after
+    pub launch: Vec<Vec3>,
+    /// Touching the ground at the end of the last step (resting fragments do).
+    pub grounded: Vec<bool>,
     /// Rest-pose vertices of all fragments, concatenated (for the torque rule and contact).
     pub points: Vec<Vec3>,
     /// Per fragment: start of its run in `points` (`len + 1` entries).
@@ -230,5 +244,11 @@ impl Fragments {
             .for_each(|s| *s = FragmentState::Still);
         self.wake_time.iter_mut().for_each(|t| *t = f32::NAN);
         self.push.iter_mut().for_each(|p| *p = Vec3::NAN);
+        self.peak_y.clear();
+        self.peak_y.extend(self.rest_centre.iter().map(|c| c.y));
+        self.turned.iter_mut().for_each(|t| *t = 0.0);
+        self.reach.iter_mut().for_each(|r| *r = 0.0);
+        self.launch.iter_mut().for_each(|l| *l = Vec3::NAN);
+        self.grounded.iter_mut().for_each(|g| *g = false);
     }
 }

@@ -14,18 +14,21 @@ pub mod front;
 pub mod grid;
 pub mod hwmath;
 mod lanes;
+pub mod look;
 pub mod lowest;
 pub mod params;
 mod plane;
 pub mod scale;
 pub mod shape;
 pub mod simulation;
+pub mod support;
 pub mod tridiag;
 
 pub use field::Field;
 pub use fragment::{FragmentState, Fragments, Tumble};
 pub use front::Front;
 pub use grid::Grid;
+pub use look::Look;
 pub use params::{
     field, field_name, BlastParams, FieldInfo, FrontLaw, Kind, ParamError, PushLaw, Unit, FIELDS,
 };
@@ -33,7 +36,7 @@ pub use scale::{ModelScale, ScaleMode, Units, REFERENCE_SIZE};
 pub use shape::{FragmentShape, ShapeProps};
 pub use simulation::{
     step_end, step_time, steps_to_reach, BlastSpec, Checkpoint, SimError, Simulation, Wake,
-    DRAG_STEP, MAX_SPEED, MAX_SUBSTEPS,
+    DRAG_STEP, LAUNCH_AFTER, MAX_SPEED, MAX_SUBSTEPS,
 };
 pub use tridiag::ThomasFactors;
 

@@ -396,7 +396,7 @@ const fn positive(hi: f32) -> Kind {
 
 parameters! {
     /// Initial air speed inside the blast source, `u`.
-    u: f32 = 33.0,
+    u: f32 = 100.0,
     [MetrePerSecond, positive(1e4), 1.0, 200.0], |p| p.u, |p, v| p.u = v;
 
     /// Radius of the blast source, `R`: nodes within R of the blast point start at speed u;
@@ -446,8 +446,8 @@ parameters! {
 
     /// Air-resistance coefficient `k`, per m² of a fragment's outer area A:
     /// F_r = k · A · |v|² against the fragment's velocity.
-    drag_k: f32 = 3.7,
-    [KilogramPerCubicMetre, real(0.0, 1e6), 0.0, 20.0], |p| p.drag_k, |p, v| p.drag_k = v;
+    drag_k: f32 = 80.0,
+    [KilogramPerCubicMetre, real(0.0, 1e6), 0.0, 200.0], |p| p.drag_k, |p, v| p.drag_k = v;
 
     /// Push coefficient `α` of the field, per m² of a fragment's outer area A:
     /// F = α · A · |∇v| · s along −∇v (product law).
@@ -503,6 +503,12 @@ parameters! {
     /// Below this speed a fragment touching the ground, with no field push, comes to rest.
     rest_speed: f32 = 0.05,
     [MetrePerSecond, real(0.0, 1e3), 0.0, 0.5], |p| p.rest_speed, |p, v| p.rest_speed = v;
+
+    /// Rest only in a pose that stands (1): a slow piece whose centre of mass is past its
+    /// support, or barely over it, tips over its nearest support edge first (src/sim/support.rs);
+    /// 0: a slow piece rests in whatever pose it is in.
+    topple: bool = true,
+    [One, Kind::Switch, 0.0, 1.0], |p| f32::from(u8::from(p.topple)), |p, v| p.topple = v != 0.0;
 
     /// Most fixed steps one `Simulation::advance` call may take; the rest of the time is
     /// dropped so that a slow tab slows the blast down instead of spiralling.

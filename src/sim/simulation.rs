@@ -15,6 +15,7 @@ use super::lowest::Clusters;
 use super::params::{BlastParams, ParamError};
 use super::scale::ModelScale;
 use super::shape::FragmentShape;
+use super::support::support;
 
 /// Where and when a blast goes off.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -95,6 +96,9 @@ const MIN_MASS: f32 = 1e-12;
 /// Largest relative change of speed the drag may make within one fragment sub-step
 /// (k/m)·|v|·dt; steps where it would be larger are split (up to [`MAX_SUBSTEPS`]).
 pub const DRAG_STEP: f32 = 0.05;
+/// How long after waking a fragment's velocity is its launch, at the reference size (s; ×
+/// the model's time scale).
+pub const LAUNCH_AFTER: f32 = 0.02;
 /// Most sub-steps per step.
 pub const MAX_SUBSTEPS: u32 = 64;
 /// Speeds (m/s) and spin rates (rad/s) are capped here: hostile parameters give absurd but
@@ -321,6 +325,7 @@ impl Simulation {
         let inv_tau = 1.0 / self.params.tau;
         let contact = Contact::of(&self.params);
         let gravity = law.gravity;
+        let launch_after = self.launch_after();
         let f = &mut self.fragments;
         let n = f.len();
         // Every array sliced to the same length: the loop runs without bounds checks.
@@ -328,6 +333,8 @@ impl Simulation {
         let (wake, load, push) = (&f.wake_time[..n], &f.load[..n], &mut f.push[..n]);
         let (position, velocity) = (&mut f.position[..n], &mut f.velocity[..n]);
         let (omega, rotation) = (&mut f.omega[..n], &mut f.rotation[..n]);
+        let (peak, turned, reach) = (&mut f.peak_y[..n], &mut f.turned[..n], &mut f.reach[..n]);
+        let (launch, grounded) = (&mut f.launch[..n], &mut f.grounded[..n]);
         let (bound, centre) = (&f.bound_radius[..n], &f.rest_centre[..n]);
         let (points, point_start) = (&f.points, &f.point_start);
         let clusters = &mut f.clusters;
@@ -352,19 +359,35 @@ impl Simulation {
             if w != Vec3::ZERO {
                 q = unit_quat(Quat::from_scaled_axis(w * h) * q);
             }
+            turned[i] += w.norm() * h;
+            let mut touched = false;
             if let Some(y0) = contact.ground {
                 if x.y - bound[i] < y0 {
                     let pts = &points[point_start[i] as usize..point_start[i + 1] as usize];
                     let lowest = clusters.lowest(i, pts, centre[i], q) + x.y;
                     if lowest < y0 {
                         x.y += y0 - lowest;
-                        let rests = contact.resolve(&mut v, &mut omega[i], h, p1);
+                        touched = true;
+                        let body = Body {
+                            points: pts,
+                            centre: centre[i],
+                            bound: bound[i],
+                        };
+                        let (rests, tipped) =
+                            contact.resolve(&mut v, &mut omega[i], h, p1, (&mut x, &mut q), &body);
+                        turned[i] += tipped;
                         if rests {
                             state[i] = FragmentState::Resting;
                         }
                     }
                 }
             }
+            if !launch[i].is_finite() && time >= wake[i] + launch_after {
+                launch[i] = v;
+            }
+            grounded[i] = touched;
+            peak[i] = greater(peak[i], x.y);
+            reach[i] = greater(reach[i], (x - centre[i]).norm());
             position[i] = x;
             velocity[i] = v;
             rotation[i] = q;
@@ -413,6 +436,12 @@ impl Simulation {
         self.time = 0.0;
         self.accumulator = 0.0;
         self.steps = 0;
+    }
+
+    /// How long after waking a fragment's velocity is taken as its launch
+    /// ([`Fragments::launch`]): [`LAUNCH_AFTER`] × the model's time scale (s).
+    pub fn launch_after(&self) -> f32 {
+        LAUNCH_AFTER * self.scale.time_scale()
     }
 
     /// Simulated time (s).
@@ -536,6 +565,11 @@ impl Simulation {
             state: f.state.clone(),
             wake_time: f.wake_time.clone(),
             push: f.push.clone(),
+            peak_y: f.peak_y.clone(),
+            turned: f.turned.clone(),
+            reach: f.reach.clone(),
+            launch: f.launch.clone(),
+            grounded: f.grounded.clone(),
             speeds: self
                 .blasts
                 .iter()
@@ -563,6 +597,11 @@ impl Simulation {
             c.state.len(),
             c.wake_time.len(),
             c.push.len(),
+            c.peak_y.len(),
+            c.turned.len(),
+            c.reach.len(),
+            c.launch.len(),
+            c.grounded.len(),
         ];
         if lengths.iter().any(|&l| l != n) {
             return Err(format!(
@@ -590,6 +629,11 @@ impl Simulation {
         f.state.clone_from(&c.state);
         f.wake_time.clone_from(&c.wake_time);
         f.push.clone_from(&c.push);
+        f.peak_y.clone_from(&c.peak_y);
+        f.turned.clone_from(&c.turned);
+        f.reach.clone_from(&c.reach);
+        f.launch.clone_from(&c.launch);
+        f.grounded.clone_from(&c.grounded);
         self.steps = c.steps;
         self.time = step_time(c.steps, self.params.tau);
         for ((blast, speed), &steps) in self.blasts.iter_mut().zip(&c.speeds).zip(&c.field_steps) {
@@ -646,6 +690,16 @@ pub struct Checkpoint {
     pub wake_time: Vec<f32>,
     /// The push at the end of the last step (m/s²), NaN before the first after waking.
     pub push: Vec<Vec3>,
+    /// Highest centre heights so far (m).
+    pub peak_y: Vec<f32>,
+    /// Rotation since waking, ∫|ω| dt (rad).
+    pub turned: Vec<f32>,
+    /// Farthest distances from rest so far (m).
+    pub reach: Vec<f32>,
+    /// Launch velocities (m/s), NaN until taken.
+    pub launch: Vec<Vec3>,
+    /// Touching the ground at the last step.
+    pub grounded: Vec<bool>,
     /// Every blast's speed at every node.
     pub speeds: Vec<Vec<f32>>,
     /// Every blast's field steps (fewer than `steps` for a blast that went off late).
@@ -790,6 +844,9 @@ struct Contact {
     rest_speed: f32,
     /// A push (acceleration) below this lets a slow piece come to rest: half of gravity.
     rest_accel: f32,
+    /// Gravity's pull towards the ground (m/s², ≥ 0), which tips a piece that cannot stand;
+    /// without it (or with `topple` off: 0) every slow piece rests where it is.
+    gravity: f32,
 }
 
 impl Contact {
@@ -801,13 +858,31 @@ impl Contact {
             spin_damping: p.spin_damping,
             rest_speed: p.rest_speed,
             rest_accel: 0.5 * p.gravity.norm(),
+            gravity: if p.topple {
+                (-p.gravity.y).max(0.0)
+            } else {
+                0.0
+            },
         }
     }
 
-    /// A fragment touching the ground for `h` seconds with velocity `v`, spin `w` and the
-    /// field's push `push` (acceleration): bounce off (restitution), Coulomb friction on the
-    /// tangential speed, spin decay with the contact time. Returns true when it comes to rest.
-    fn resolve(&self, v: &mut Vec3, w: &mut Vec3, h: f32, push: Vec3) -> bool {
+    /// A fragment touching the ground for `h` seconds with velocity `v`, spin `w`, the
+    /// field's push `push` (acceleration) and pose `(x, q)`: bounce off (restitution),
+    /// Coulomb friction on the tangential speed, spin decay with the contact time. A slow
+    /// piece with little push comes to rest only in a pose that stands (`support.rs`); in
+    /// any other it tips over its nearest support edge for this step instead: one whose
+    /// centre is past the edge always, one with its centre over the support by less than the
+    /// standing angle where the landing lowers the centre (the roll carrying it on). Returns
+    /// whether it rests, and the angle it tipped by (rad).
+    fn resolve(
+        &self,
+        v: &mut Vec3,
+        w: &mut Vec3,
+        h: f32,
+        push: Vec3,
+        (x, q): (&mut Vec3, &mut Quat),
+        body: &Body,
+    ) -> (bool, f32) {
         let vn = v.y.min(0.0);
         v.y -= (1.0 + self.restitution) * vn;
         // The tangential impulse is bounded by μ × the normal one.
@@ -818,13 +893,37 @@ impl Contact {
             *v -= vt * (dv / vt_len);
         }
         *w *= libm::expf(-self.spin_damping * h);
-        if v.norm() < self.rest_speed && push.norm() < self.rest_accel {
-            *v = Vec3::ZERO;
-            *w = Vec3::ZERO;
-            return true;
+        if v.norm() >= self.rest_speed || push.norm() >= self.rest_accel {
+            return (false, 0.0);
         }
-        false
+        *v = Vec3::ZERO;
+        *w = Vec3::ZERO;
+        let Some(tip) = support(body.points, body.centre, *q, body.bound) else {
+            return (true, 0.0);
+        };
+        if tip.stands() || self.gravity <= 0.0 {
+            return (true, 0.0);
+        }
+        let land = tip.landing(body.points, body.centre, *q, body.bound);
+        // Nothing would land past that edge, or a pose that holds its centre over the support
+        // would only tip to one no lower: as still as it can be.
+        if !land.is_finite() || (!tip.falls() && !tip.lowers(land)) {
+            return (true, 0.0);
+        }
+        // Turn about the pivot edge, at the pendulum's rate, no further than the landing.
+        let angle = (tip.tip_rate(self.gravity) * h).min(land);
+        let r = Quat::from_axis_angle(tip.axis(), angle);
+        *q = unit_quat(r * *q);
+        *x += tip.pivot - r * tip.pivot;
+        (false, angle)
     }
+}
+
+/// A fragment's rest points, rest centre and bounding radius, for its support.
+struct Body<'a> {
+    points: &'a [Vec3],
+    centre: Vec3,
+    bound: f32,
 }
 
 /// The default half extent of a blast's grid: 3 × the radius of the fragments' bounding
@@ -881,6 +980,11 @@ fn build_fragments<S: Borrow<FragmentShape>>(params: &BlastParams, shapes: &[S])
     f.state = vec![FragmentState::Still; n];
     f.wake_time = vec![f32::NAN; n];
     f.push = vec![Vec3::NAN; n];
+    f.peak_y = f.rest_centre.iter().map(|c| c.y).collect();
+    f.turned = vec![0.0; n];
+    f.reach = vec![0.0; n];
+    f.launch = vec![Vec3::NAN; n];
+    f.grounded = vec![false; n];
     f.clusters = Clusters::new(n);
     f
 }
