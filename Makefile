@@ -192,11 +192,13 @@ fuzz: rust-deps
 	cd fuzz && $(CARGO) +nightly fuzz run --sanitizer none --no-trace-compares session_actions -- -max_total_time=$(FUZZ_SECONDS)
 	cd fuzz && $(CARGO) +nightly fuzz run load_gltf -- -max_total_time=$(FUZZ_SECONDS)
 
-# docs/parameters.md from the parameter table; docs/fig3.png: the teapot at the paper's
-# t = 0.14, 0.28, 0.45 s from the start view (lavapipe draws it without a GPU).
+# docs/parameters.md from the parameter table; docs/fig3.png and docs/fig3-side.png: the
+# teapot at the paper's t = 0.14, 0.28, 0.45 s from the start view and level with its
+# mid-height (lavapipe draws them without a GPU).
 docs: rust-deps system-deps
 	$(CARGO) run --release --bin blastfield -- params > docs/parameters.md
 	$(CARGO) run --release --bin blastfield -- figure teapot --size 480x270 --out docs/fig3.png
+	$(CARGO) run --release --bin blastfield -- figure teapot --size 480x270 --view side --out docs/fig3-side.png
 
 clean:
 	$(CARGO) clean

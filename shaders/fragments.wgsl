@@ -56,6 +56,10 @@ struct Law {
   down: f32,          // gravity's pull towards the ground (≥ 0), which tips a piece over
   launch_after: f32,  // Simulation::launch_after: when a woken piece's launch is taken (s)
   max_hull_edges: u32,
+  hull_eps: f32,      // support.rs HULL_EPS: points this close (× the bound) are one
+  _pad0: u32,
+  _pad1: u32,
+  _pad2: u32,
   grids: array<Grid, MAX_BLASTS>,
 }
 
@@ -351,14 +355,16 @@ fn cross2(a: vec2<f32>, b: vec2<f32>) -> f32 {
 
 fn support_of(body: Body, q: vec4<f32>) -> Support {
   var lowest = bitcast<f32>(0x7f7fffffu);
-  for (var p = body.first; p < body.end; p++) {
-    lowest = min(lowest, turned_point(body, q, p).y);
+  for (var i = body.first; i < body.end; i++) {
+    lowest = min(lowest, turned_point(body, q, i).y);
   }
   let limit = lowest + law.support_tol * body.bound;
+  let eps = law.hull_eps * body.bound;
+  let eps2 = eps * eps;
   var start = vec2(0.0);
   var have = false;
-  for (var p = body.first; p < body.end; p++) {
-    let t = turned_point(body, q, p);
+  for (var i = body.first; i < body.end; i++) {
+    let t = turned_point(body, q, i);
     let c = t.xz;
     if (t.y <= limit && (!have || c.x < start.x || (c.x == start.x && c.y < start.y))) {
       start = c;
@@ -368,24 +374,24 @@ fn support_of(body: Body, q: vec4<f32>) -> Support {
   var best_d = bitcast<f32>(0x7f7fffffu);
   var edges = false;
   var best_fall = vec2(0.0);
-  var best_p = start;
-  var p = start;
+  var best_at = start;
+  var at = start;
   for (var k = 0u; k < law.max_hull_edges; k++) {
     var next = vec2(0.0);
     var found = false;
     for (var j = body.first; j < body.end; j++) {
       let t = turned_point(body, q, j);
       let c = t.xz;
-      if (t.y > limit || all(c == p)) {
+      if (t.y > limit || dot(c - at, c - at) <= eps2) {
         continue;
       }
       if (!found) {
         next = c;
         found = true;
       } else {
-        let turn = cross2(next - p, c - p);
-        let longer = dot(c - p, c - p) > dot(next - p, next - p);
-        if (turn < 0.0 || (turn == 0.0 && longer)) {
+        let side = cross2(next - at, c - at) / length(next - at);
+        let longer = dot(c - at, c - at) > dot(next - at, next - at);
+        if (side < -eps || (side <= eps && longer)) {
           next = c;
         }
       }
@@ -393,17 +399,17 @@ fn support_of(body: Body, q: vec4<f32>) -> Support {
     if (!found) {
       break;
     }
-    let e = next - p;
+    let e = next - at;
     let len = length(e);
-    let d = cross2(e, -p) / len;
+    let d = cross2(e, -at) / len;
     if (!edges || d < best_d) {
       edges = true;
       best_d = d;
       best_fall = vec2(e.y, -e.x) / len;
-      best_p = p;
+      best_at = at;
     }
-    p = next;
-    if (all(p == start)) {
+    at = next;
+    if (dot(at - start, at - start) <= eps2) {
       break;
     }
   }
@@ -412,11 +418,11 @@ fn support_of(body: Body, q: vec4<f32>) -> Support {
     let l = length(off);
     best_d = -l;
     best_fall = select(vec2(1.0, 0.0), off / l, l > 0.0);
-    best_p = start;
+    best_at = start;
   }
   let height = -lowest;
   return Support(
-    vec3(best_p.x, -height, best_p.y),
+    vec3(best_at.x, -height, best_at.y),
     atan2(best_d, max(height, 0.0)),
     vec3(best_fall.x, 0.0, best_fall.y),
     max(sqrt(best_d * best_d + height * height), 1e-9),
@@ -448,27 +454,32 @@ fn lowers(s: Support, angle: f32) -> bool {
   return -u * sc.x + r.y * sc.y < r.y * (1.0 - 1e-3);
 }
 
-// Contact::resolve's rest test for a slow piece: the angle it tips by this step, or a
-// negative number when it comes to rest.
-fn tip_or_rest(body: Body, x: ptr<function, vec3<f32>>, q: ptr<function, vec4<f32>>, h: f32) -> f32 {
+// Contact::resolve's rest test for a slow piece: `angle` < 0 when it comes to rest, else the
+// angle it tips by this step, with its new rotation and the move of its centre.
+struct Tip {
+  q: vec4<f32>,
+  dx: vec3<f32>,
+  angle: f32,
+}
+
+fn tip_or_rest(body: Body, q: vec4<f32>, h: f32) -> Tip {
+  let rest = Tip(q, vec3(0.0), -1.0);
   if (law.down <= 0.0) {
-    return -1.0;
+    return rest;
   }
-  let s = support_of(body, *q);
+  let s = support_of(body, q);
   if (s.angle >= law.stand_angle) {
-    return -1.0;
+    return rest;
   }
-  let land = landing(body, *q, s);
+  let land = landing(body, q, s);
   if (land < 0.0 || (s.angle > 0.0 && !lowers(s, land))) {
-    return -1.0;
+    return rest;
   }
   let angle = min(sqrt(law.down / s.lever) * h, land);
   let sc = sin_cos(0.5 * angle);
   let r = vec4(cross(vec3(0.0, 1.0, 0.0), s.fall) * sc.x, sc.y);
-  let out = quat_mul(r, *q);
-  *q = out * (1.0 / length(out));
-  *x += s.pivot - rotate(r, s.pivot);
-  return angle;
+  let out = quat_mul(r, q);
+  return Tip(out * (1.0 / length(out)), s.pivot - rotate(r, s.pivot), angle);
 }
 
 fn publish(i: u32, f: Frag, centre: vec3<f32>) {
@@ -533,11 +544,13 @@ fn move_fragments(@builtin(global_invocation_id) g: vec3<u32>) {
       if (length(v) < law.rest_speed && length(p1) < law.rest_accel) {
         v = vec3(0.0);
         w = vec3(0.0);
-        let tipped = tip_or_rest(body, &x, &q, h);
-        if (tipped < 0.0) {
+        let tip = tip_or_rest(body, q, h);
+        if (tip.angle < 0.0) {
           f.state = RESTING;
         } else {
-          f.turned += tipped;
+          q = tip.q;
+          x += tip.dx;
+          f.turned += tip.angle;
         }
       }
     }

@@ -5,7 +5,7 @@
 //! blastfield fracture MODEL [--pieces N] [--seed S] [--thickness M] [--parts]
 //! blastfield simulate MODEL [--pieces N] [--seconds S] [--seed S] [--report T,T…] [--report-scaled T,T…] [--positions] [--solver cpu|gpu]
 //! blastfield bake [MODEL] [--pieces N] [--seed S] [--seconds S] [--fps F] [--every-step] [--uncompressed] [--out FILE]
-//! blastfield figure MODEL [--times T,T…] [--size WxH] [--out FILE]   the blast drawn at those times
+//! blastfield figure MODEL [--times T,T…] [--size WxH] [--view start|side] [--out FILE]   the blast drawn at those times
 //! blastfield params                              the parameter reference (Markdown)
 //! every command that simulates: [--param NAME=VALUE]… [--mode relative|absolute] [--units m|cm|mm|in]
 //! ```
@@ -42,7 +42,7 @@ const USAGE: &str = "usage:
   blastfield fracture MODEL [--pieces N] [--seed S] [--thickness M] [--parts]
   blastfield simulate MODEL [--pieces N] [--seed S] [--seconds S] [--report T,T,…] [--report-scaled T,T,…] [--positions] [--solver cpu|gpu]
   blastfield bake [MODEL] [--pieces N] [--seed S] [--seconds S] [--fps F] [--every-step] [--uncompressed] [--out FILE]
-  blastfield figure MODEL [--pieces N] [--seed S] [--times T,T,…] [--size WxH] [--out FILE]
+  blastfield figure MODEL [--pieces N] [--seed S] [--times T,T,…] [--size WxH] [--view start|side] [--out FILE]
   blastfield params
 MODEL: a .glb or .gltf file, or `teapot` (built in; the default of `bake`)
 every command: [--param NAME=VALUE]… (repeatable; `blastfield params` lists them)
@@ -54,8 +54,8 @@ simulate --report: one JSON object with the look at each simulated time (s);
   {\"time\", \"positions\": [[x, y, z], …]} in fragment order; --solver gpu: compute shaders
 bake: writes the blast as an animated .glb (default: 3 s at 30 fps into blast.glb), compact
   (KHR_mesh_quantization + EXT_meshopt_compression) unless --uncompressed
-figure: the blast from the start view at each time, side by side, as PNG (default times
-  0.14,0.28,0.45 × the model's time scale, 480x270 panels, into figure.png)";
+figure: the blast at each time side by side as PNG (default 0.14,0.28,0.45 × the model's time
+  scale, 480x270 panels, figure.png); --view side: level with the model's mid-height";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -95,6 +95,19 @@ struct Options {
     uncompressed: bool,
     out: String,
     solver: Solver,
+    /// `figure --view side`: level with the model's mid-height (else the start view).
+    side: bool,
+}
+
+/// `figure --view`: `start` (false) or `side` (true).
+fn side_view(v: &str) -> Result<bool, Failure> {
+    match v {
+        "start" => Ok(false),
+        "side" => Ok(true),
+        _ => Err(Failure::Usage(format!(
+            "--view {v}: expected start or side"
+        ))),
+    }
 }
 
 /// `WxH`, each 16 to 4096.
@@ -125,6 +138,7 @@ fn parse(cmd: &str, rest: &[String]) -> Result<Options, Failure> {
         uncompressed: false,
         out: "blast.glb".to_owned(),
         solver: Solver::Cpu,
+        side: false,
     };
     let mut it = rest.iter();
     while let Some(a) = it.next() {
@@ -171,6 +185,7 @@ fn parse(cmd: &str, rest: &[String]) -> Result<Options, Failure> {
             "--positions" => o.positions = true,
             "--times" => o.times = Some(times("--times", &value("--times")?)?),
             "--size" => o.size = size(&value("--size")?)?,
+            "--view" => o.side = side_view(&value("--view")?)?,
             "--solver" => {
                 o.solver = Solver::parse(&value("--solver")?)
                     .map_err(|e| Failure::Usage(format!("--solver: {e}")))?;
@@ -549,8 +564,17 @@ fn figure(o: &Options) -> Result<(), Failure> {
         .clone()
         .unwrap_or_else(|| [0.14, 0.28, 0.45].iter().map(|t| t * k).collect());
     let (w, h) = o.size;
-    let pic = pollster::block_on(blastfield::render::figure::figure(scene, &times, w, h))
-        .map_err(Failure::Input)?;
+    let pic = pollster::block_on(blastfield::render::figure::figure(
+        scene,
+        &times,
+        (w, h),
+        if o.side {
+            blastfield::render::figure::FigureView::Side
+        } else {
+            blastfield::render::figure::FigureView::Start
+        },
+    ))
+    .map_err(Failure::Input)?;
     let out = if o.out == "blast.glb" {
         "figure.png"
     } else {

@@ -79,7 +79,9 @@ impl Node {
     }
 }
 
-fn read_back(bytes: &[u8]) -> Vec<Node> {
+/// The nodes of a bake; `exact`: its keys are the simulation's floats (not quantised), so
+/// no run of three equal keys is left.
+fn read_back(bytes: &[u8], exact: bool) -> Vec<Node> {
     let file = gltf::Gltf::from_slice(bytes).expect("gltf crate parses the bake");
     let blob = file.blob.as_deref().expect("BIN chunk");
     let buffers = |b: gltf::Buffer| (b.index() == 0).then_some(blob);
@@ -106,7 +108,7 @@ fn read_back(bytes: &[u8]) -> Vec<Node> {
         .collect();
     for anim in file.document.animations() {
         for ch in anim.channels() {
-            attach_channel(&mut nodes, &ch, buffers);
+            attach_channel(&mut nodes, &ch, buffers, exact);
         }
     }
     nodes
@@ -152,8 +154,12 @@ fn mesh_positions(mesh: &gltf::Mesh<'_>, blob: &[u8]) -> Vec<Vec3> {
 }
 
 /// Reads one animation channel, checks its keys and hands them to the node it targets.
-fn attach_channel<'a, 's, F>(nodes: &mut [Node], ch: &gltf::animation::Channel<'a>, buffers: F)
-where
+fn attach_channel<'a, 's, F>(
+    nodes: &mut [Node],
+    ch: &gltf::animation::Channel<'a>,
+    buffers: F,
+    exact: bool,
+) where
     F: Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
 {
     let input = ch.sampler().input();
@@ -178,7 +184,7 @@ where
     assert_eq!(values.len(), times.len());
     // Runs of equal keys keep only their ends.
     assert!(
-        values.windows(3).all(|w| !(w[0] == w[1] && w[1] == w[2])),
+        !exact || values.windows(3).all(|w| !(w[0] == w[1] && w[1] == w[2])),
         "a run of three equal keys"
     );
     let node = &mut nodes[ch.target().node().index()];
@@ -224,7 +230,7 @@ fn baked_teapot_matches_the_simulation() {
         let b = teapot_default().bounds().expect("bounds");
         (b.max - b.min).length()
     };
-    let nodes = read_back(&decompress(&bytes));
+    let nodes = read_back(&decompress(&bytes), false);
     matches_the_simulation(&nodes, &scene, 1e-3 * diagonal);
 
     // The plain form: float vertices and keys, exact to 1e-5 m.
@@ -239,7 +245,7 @@ fn baked_teapot_matches_the_simulation() {
         "{} bytes",
         plain_bytes.len()
     );
-    let plain_nodes = read_back(&plain_bytes);
+    let plain_nodes = read_back(&plain_bytes, true);
     matches_the_simulation(&plain_nodes, &scene, 1e-5);
     // The loader reads both forms as the same scene at rest: the same triangles, within the
     // tolerance.
@@ -351,7 +357,7 @@ fn fragments_at_rest_have_no_channels() {
         uncompressed: true,
     };
     let bytes = bake_glb(&mut scene, &opts).unwrap();
-    let nodes = read_back(&bytes);
+    let nodes = read_back(&bytes, true);
     let f = scene.sim.fragments();
     let still = f.count(FragmentState::Still);
     assert!(still > 0 && still < f.len(), "{still} of {} still", f.len());
@@ -392,7 +398,7 @@ fn every_step_samples_each_step() {
     let (bytes, stats) = bake_glb_with_stats(&mut scene, &opts).unwrap();
     assert_eq!(stats.samples, 51);
     assert_eq!(stats.steps, 50);
-    let nodes = read_back(&bytes);
+    let nodes = read_back(&bytes, true);
     let mut reference = teapot_scene(20, &[]);
     let centres = reference.sim.fragments().rest_centre.clone();
     for step in [0u64, 1, 10, 33, 50] {

@@ -309,6 +309,8 @@ fn a_closed_output_pipe_ends_the_tool_quietly() {
 #[cfg(feature = "gpu")]
 #[test]
 fn simulate_with_the_gpu_solver_ends_where_the_cpu_does() {
+    // With `topple` off: whether a piece at rest stands is a discrete test that the GPU's
+    // twin takes apart from the CPU's now and then (tests/compute_sim.rs measures it).
     let centres = |solver: &str| -> Vec<[f64; 3]> {
         let (code, out, err) = run(&[
             "simulate",
@@ -317,6 +319,8 @@ fn simulate_with_the_gpu_solver_ends_where_the_cpu_does() {
             "24",
             "--seconds",
             "0.6",
+            "--param",
+            "topple=0",
             "--positions",
             "--solver",
             solver,

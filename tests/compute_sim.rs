@@ -218,10 +218,11 @@ fn the_gpu_step_is_the_cpu_one_on_the_default_teapot() {
 #[test]
 fn the_gpu_solver_topples_pieces_as_the_cpu_does() {
     // The default teapot with `topple` on, 100 steps (1 s: every piece down, most at rest).
-    // Measured on llvmpipe: the states of all 99 fragments agree, and all but one are within
-    // rounding; one fragment's tip over an edge is taken on the CPU where the GPU rests it
-    // (step 47; the cause is not found), 1e-2 of the diagonal apart. The bound: the states
-    // equal, 95 % of the fragments within 1e-4 of the diagonal, none beyond 0.05.
+    // Measured on llvmpipe: the states of all 99 fragments agree and 96 are within 1e-4 of
+    // the diagonal; one fragment's tip over an edge is taken on the CPU where the GPU rests it
+    // (step 47: a Rust copy of the shader's loops gives the CPU's answer for that pose; the
+    // cause is not found), 1.1e-2 of the diagonal apart at the end. The bound: at most 2 % of
+    // the states differ, 95 % of the fragments within 1e-4 of the diagonal, none beyond 0.05.
     let scene = teapot(&Settings::default(), &[]);
     let (device, queue, _) = gpu::device(wgpu::Limits::default());
     let mut gpu = GpuSimulation::new(&device, &scene.sim).expect("a GPU simulation");

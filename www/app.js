@@ -184,16 +184,21 @@ function syncUrl() {
 
 // ---- Stats and the v(r) plot ----------------------------------------------------------
 
+const pct = (x) => `${Math.round(100 * x)} %`;
+
 function updateStats() {
   const s = el.stats;
   if (!s) return;
   window.blastfield.stats = s;
   const rows = [
     ['fps', s.fps.toFixed(0)], ['sim / step', s.solver === 'gpu' ? 'in compute shaders' : `${s.stepMs.toFixed(2)} ms`], ['frame (CPU)', `${s.frameMs.toFixed(2)} ms`],
-    ['fragments', `${s.moving} moving · ${s.resting} resting · ${s.fragments} total`], ['triangles', s.triangles.toLocaleString()],
+    ['fragments', `${s.moving} moving · ${s.resting} resting · ${s.fragments} total`],
+    ['look', `${pct(s.airborne)} airborne · ${pct(s.resting / Math.max(s.fragments, 1))} resting · ${pct(s.stable)} of those stable`],
+    ['triangles', s.triangles.toLocaleString()],
     ['grid', `${s.grid}³`], ['time', `${s.time.toFixed(3)} s (model ${s.diagonal.toPrecision(3)} m, time scale ${s.modelTimeScale.toPrecision(3)})`], ['last cut', `${s.cutMs.toFixed(0)} ms`], ['backend', `${s.backend}`], ['solver', s.solver === 'gpu' ? 'GPU (compute shaders)' : 'CPU'],
   ];
   $('stats').innerHTML = rows.map(([k, v]) => `<dt>${k}</dt><dd>${v}</dd>`).join('');
+  $('follow').checked = s.following;
 }
 
 function drawProfile() {
@@ -332,6 +337,11 @@ function wirePanel() {
       await el.recut({ pieces: Number($('pieces').value), seed: Number($('seed').value) >>> 0, parts: $('use-parts').checked });
     } catch { /* shown through the error event (a cancel is no error) */ }
     syncUrl(); statusLine();
+  };
+  // Checked again after the user moved the camera: back to the start view, following.
+  $('follow').onchange = () => {
+    el.follow = $('follow').checked ? 'blast' : 'off';
+    if ($('follow').checked && !el.stats?.following) el.frameModel();
   };
   const toggles = [...document.querySelectorAll('[data-toggle]')];
   for (const box of toggles) {

@@ -16,6 +16,11 @@ export interface BlastViewModelInfo {
   /** How many base-colour images its materials are drawn with (one per textured material,
    *  shared where materials share an image). */
   textures: number;
+  /** The model's diagonal (m). */
+  diagonal?: number;
+  /** The intact model's bounding box (m, after the file's unit). */
+  boundsMin?: [number, number, number];
+  boundsMax?: [number, number, number];
 }
 
 /** `stats`: a snapshot of the running view. */
@@ -51,6 +56,13 @@ export interface BlastViewStats {
   time: number;
   detonated: boolean;
   settled: boolean;
+  /** Share of the fragments in the air: moving, touching nothing, centre more than 0.1 of
+   *  the model's diagonal above the ground. */
+  airborne: number;
+  /** Share of the resting fragments in poses that could stand (toppling angle ≥ 10°). */
+  stable: number;
+  /** Whether the view follows the blast now (`follow="blast"` and the camera not moved). */
+  following: boolean;
 }
 
 /** One entry of `parameterTable`. */
@@ -152,6 +164,9 @@ export declare class BlastViewElement extends HTMLElement {
   backend: BlastViewBackend;
   /** `solver`: "auto" (default: the GPU on WebGPU, the CPU on WebGL2), "gpu" or "cpu". */
   solver: 'auto' | 'gpu' | 'cpu';
+  /** `follow`: "blast" (default: the view backs off as the debris spreads, until the user
+   *  moves the camera) or "off". */
+  follow: 'blast' | 'off';
   /** `alt`: the accessible description (the element's aria-label). */
   alt: string | null;
   /** `autoplay`: detonate on load, unless the user prefers reduced motion. */

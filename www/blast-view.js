@@ -46,6 +46,10 @@
 //   time-scale     [timeScale] "model" (default: any model's blast plays at the teapot's pace),
 //                  "real", or simulated seconds per real second.
 //   speed          a playback multiplier on top of time-scale (default 1; 0.5 is half speed).
+//   follow         "blast" (default): after detonation the view backs off smoothly as the
+//                  debris spreads (never closer, at most twice the start distance); the first
+//                  orbit, zoom or pan switches it off until the view is framed again. "off":
+//                  the camera stays. stats.following says whether it follows now.
 //   show           the overlays drawn, space-separated, of cracks front slice arrows ground
 //                  (default "cracks ground"; "" draws none).
 //   backend        "auto" (default) | "webgpu" | "webgl"; a change restarts the view.
@@ -74,7 +78,9 @@
 //                  triangles, grid, time, timeScale, modelTimeScale, diagonal, mode, units,
 //                  solver ("gpu" | "cpu"), stateTime (the time moving, resting and settled
 //                  describe: with the GPU solver its last read-back), backend, adapter, framesDrawn (a view redraws only when its picture
-//                  changes), detonated, settled; null before the start.
+//                  changes), detonated, settled, airborne (share of pieces in the air),
+//                  stable (share of resting pieces in poses that could stand), following;
+//                  null before the start.
 //   modelInfo      {name, triangles, fragments, requested, islands, warnings, texture}.
 //   blastPoint     the blast point in use, [x, y, z].
 //   paused, effectiveParams (the SI value of each parameter this model uses), parameterTable
@@ -298,7 +304,7 @@ const TOGGLES = ['cracks', 'front', 'slice', 'arrows', 'ground'];
 const STRINGS = {
   src: ['src', null], blast: ['blast', null], mode: ['mode', 'relative'], units: ['units', 'm'],
   timeScale: ['time-scale', 'model'], show: ['show', 'cracks ground'], backend: ['backend', 'auto'], alt: ['alt', null],
-  solver: ['solver', 'auto'],
+  solver: ['solver', 'auto'], follow: ['follow', 'blast'],
 };
 const NUMBERS = { pieces: ['pieces', 86], seed: ['seed', 1], speed: ['speed', 1] };
 const BOOLEANS = { parts: 'parts', autoplay: 'autoplay', controls: 'controls', placeOnClick: 'place-on-click', dropFiles: 'drop-files' };
@@ -492,6 +498,7 @@ export class BlastViewElement extends HTMLElement {
     else if (name === 'time-scale' || name === 'speed') this._attempt(() => this._applyPace());
     else if (name === 'show') this._attempt(() => this._applyShow());
     else if (name === 'solver') this._attempt(() => this._view.set_solver((value ?? 'auto').trim() || 'auto'));
+    else if (name === 'follow') this._attempt(() => this._applyFollow());
   }
 
   /** Sets off the blast (from the start if it already ran). */
@@ -782,6 +789,7 @@ export class BlastViewElement extends HTMLElement {
     if (resume?.point) { try { view.set_blast(...resume.point); } catch { /* the model's own point stays */ } }
     this._applyPace();
     this._applyShow();
+    this._applyFollow();
     if (!resume) this._write('src', src);
     this.dispatchEvent(new CustomEvent('load', { detail: info }));
     this._blastMoved('load');
@@ -1257,6 +1265,14 @@ export class BlastViewElement extends HTMLElement {
     else this._view.set_time_scale(Number(a) * speed);
     const rate = this._view.time_scale();
     this._pace.textContent = Math.abs(rate - 1) < 1e-3 ? '' : rate < 1 ? `slow motion × ${(1 / rate).toPrecision(3)}` : `fast forward × ${rate.toPrecision(3)}`;
+  }
+
+  /** follow="blast" (default): the view backs off as the debris spreads, until the user
+   *  moves the camera; "off": it stays. */
+  _applyFollow() {
+    const f = (this.getAttribute('follow') ?? 'blast').trim() || 'blast';
+    if (f !== 'blast' && f !== 'off') throw new Error(`follow "${f}": use blast or off`);
+    this._view.set_follow(f === 'blast');
   }
 
   _applyShow() {

@@ -12,7 +12,7 @@ use crate::render::offscreen::{map_read, read_buffer};
 use crate::render::FragmentRaw;
 use crate::sim::{
     step_end,
-    support::{MAX_HULL_EDGES, STAND_ANGLE, SUPPORT_TOL},
+    support::{HULL_EPS, MAX_HULL_EDGES, STAND_ANGLE, SUPPORT_TOL},
     Checkpoint, FragmentState, Front, Simulation, DRAG_STEP, MAX_SPEED, MAX_SUBSTEPS,
 };
 
@@ -66,6 +66,8 @@ struct LawRaw {
     down: f32,
     launch_after: f32,
     max_hull_edges: u32,
+    hull_eps: f32,
+    _pad: [u32; 3],
     grids: [GridRaw; MAX_GPU_BLASTS],
 }
 
@@ -638,6 +640,8 @@ fn law(sim: &Simulation) -> LawRaw {
         },
         launch_after: sim.launch_after(),
         max_hull_edges: MAX_HULL_EDGES,
+        hull_eps: HULL_EPS,
+        _pad: [0; 3],
         grids,
     }
 }

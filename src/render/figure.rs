@@ -54,23 +54,51 @@ pub async fn headless_device() -> Result<(wgpu::Adapter, wgpu::Device, wgpu::Que
     Ok((adapter, device, queue))
 }
 
+/// Where a figure is seen from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum FigureView {
+    /// The view the page starts with, following the debris as the page does.
+    #[default]
+    Start,
+    /// Level with the model's mid-height, looking across the floor (the arcs in profile),
+    /// as far back as the start view and following the debris alike.
+    Side,
+}
+
+impl FigureView {
+    /// `start` or `side`.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "start" => Some(Self::Start),
+            "side" => Some(Self::Side),
+            _ => None,
+        }
+    }
+}
+
 /// Runs `scene`'s blast from the start and draws it at each of `times` (simulated seconds)
-/// into `panel_width × panel_height` panels, left to right, 2 px apart.
+/// into `panel_width × panel_height` panels, left to right, 2 px apart, seen from `from`.
 ///
 /// # Errors
 /// No device, or a failed read-back.
 pub async fn figure(
     scene: &mut Scene,
     times: &[f32],
-    panel_width: u32,
-    panel_height: u32,
+    (panel_width, panel_height): (u32, u32),
+    from: FigureView,
 ) -> Result<Picture, String> {
     let (adapter, device, queue) = headless_device().await?;
     let samples = sample_count_for(&adapter, OFFSCREEN_FORMAT);
     let mut renderer = Renderer::new(&device, &queue, OFFSCREEN_FORMAT, samples);
     renderer.set_model(&scene.fractured, &[]);
     let target = Offscreen::new(&device, panel_width, panel_height);
-    let view = View::start(scene, panel_width as f32 / panel_height.max(1) as f32);
+    let mut view = View::start(scene, panel_width as f32 / panel_height.max(1) as f32);
+    if from == FigureView::Side {
+        let b = scene.bounds;
+        view.camera.target.y = 0.5 * (b.min.y + b.max.y);
+        view.camera.pitch = 0.0;
+    }
+    let start = view.camera;
     const GAP: u32 = 2;
     let n = times.len() as u32;
     let width = n * panel_width + n.saturating_sub(1) * GAP;
@@ -78,6 +106,7 @@ pub async fn figure(
     scene.sim.reset();
     for (k, &t) in times.iter().enumerate() {
         scene.sim.run_to(t);
+        view.camera = start.following(scene.sim.spread());
         renderer.update(&scene.sim, view.show_slice);
         renderer.render(&target.view, panel_width, panel_height, &scene.sim, &view);
         let panel = target.read_rgba(&device, &queue).await?;

@@ -51,6 +51,7 @@ pub use stats::{ModelInfo, Stats};
 pub use timing::{Smoothed, Timing, MAX_FRAME_SECONDS};
 
 use crate::bake::{self, BakeError, BakeOptions, BakeStats};
+use crate::camera::OrbitCamera;
 use crate::fracture::{FractureError, FractureParams, Fractured, MAX_PIECES};
 use crate::model::{LoadError, Resources};
 use crate::scene::{Broken, Scene, SceneError, Settings};
@@ -223,6 +224,19 @@ pub struct Session {
     whole: bool,
     /// The solver, and what the GPU solver has been asked for.
     lead: solver::Lead,
+    /// "Follow the blast": the view the camera backs off from as the debris spreads
+    /// ([`OrbitCamera::following`]), while the setting is on and the user has not moved the
+    /// camera since the view was framed.
+    follow: Follow,
+}
+
+/// The follow-the-blast setting and the view it backs off from.
+#[derive(Clone, Copy, Debug)]
+struct Follow {
+    /// The setting (on by default).
+    on: bool,
+    /// The framed view it follows from; `None` once the user moved the camera.
+    from: Option<OrbitCamera>,
 }
 
 impl Session {
@@ -304,6 +318,7 @@ impl Session {
         let mut timing = Timing::default();
         timing.cut_ms = cut_ms;
         let aspect = 16.0 / 9.0;
+        let scene_start = scene.start_camera().widened_for(aspect);
         Self {
             view: View::start(&scene, aspect),
             model,
@@ -317,6 +332,10 @@ impl Session {
             revision: Revision::default(),
             whole: false,
             lead: solver::Lead::default(),
+            follow: Follow {
+                on: true,
+                from: Some(scene_start),
+            },
         }
     }
 
@@ -500,12 +519,14 @@ impl Session {
         }
         self.run.detonated = true;
         self.run.paused = false;
+        self.follow_debris();
     }
 
     /// Puts every fragment back and waits for the next detonation.
     pub fn reset(&mut self) {
         self.scene.sim.reset();
         self.run.detonated = false;
+        self.follow_debris();
     }
 
     /// Pauses or resumes the simulation.
@@ -523,6 +544,7 @@ impl Session {
         let t0 = self.now();
         self.scene.sim.step();
         self.timing.step_ms.set(self.now() - t0);
+        self.follow_debris();
     }
 
     /// Plays at `rate` simulated seconds per real second.
@@ -568,6 +590,7 @@ impl Session {
         let steps = self.scene.sim.advance(dt);
         let ms = self.now() - t0;
         self.timing.steps_took(steps, ms);
+        self.follow_debris();
         steps
     }
 
@@ -598,24 +621,55 @@ impl Session {
         }
     }
 
-    /// Rotates the camera by a pointer drag of (`dx`, `dy`) CSS pixels.
+    /// Rotates the camera by a pointer drag of (`dx`, `dy`) CSS pixels (and stops following
+    /// the blast until the view is framed again).
     pub fn orbit(&mut self, dx: f32, dy: f32) {
+        self.follow.from = None;
         self.view.camera.orbit(dx, dy, 0.008);
     }
 
-    /// Zooms by `factor` (> 1 moves away).
+    /// Zooms by `factor` (> 1 moves away); stops following the blast.
     pub fn zoom(&mut self, factor: f32) {
+        self.follow.from = None;
         self.view.camera.zoom(factor);
     }
 
-    /// Pans by a fraction of the view height.
+    /// Pans by a fraction of the view height; stops following the blast.
     pub fn pan(&mut self, dx: f32, dy: f32) {
+        self.follow.from = None;
         self.view.camera.pan(dx, dy);
     }
 
-    /// Back to the start view: the model at about a third of the height, room for the debris.
+    /// Back to the start view: the model at about a third of the height, room for the debris;
+    /// the view follows the blast from there again (when that is on).
     pub fn frame_model(&mut self) {
-        self.view.camera = self.scene.start_camera().widened_for(self.aspect);
+        let start = self.scene.start_camera().widened_for(self.aspect);
+        self.follow.from = Some(start);
+        self.view.camera = start;
+        self.follow_debris();
+    }
+
+    /// "Follow the blast" on or off: on, the view backs off smoothly as the debris spreads
+    /// (never closer, at most twice the start distance; [`OrbitCamera::following`]) until the
+    /// user moves the camera; off, it stays where it is.
+    pub fn set_follow(&mut self, on: bool) {
+        self.follow.on = on;
+        if on && self.follow.from.is_none() {
+            self.frame_model();
+        }
+    }
+
+    /// Whether "follow the blast" is on, and whether the view is following now (the user has
+    /// not moved the camera since it was framed).
+    pub fn follow(&self) -> (bool, bool) {
+        (self.follow.on, self.follow.on && self.follow.from.is_some())
+    }
+
+    /// Puts the camera where following the debris puts it now.
+    fn follow_debris(&mut self) {
+        if let (true, Some(from)) = (self.follow.on, self.follow.from) {
+            self.view.camera = from.following(self.scene.sim.spread());
+        }
     }
 
     /// Switches a display option.
@@ -685,6 +739,7 @@ impl Session {
     pub fn stats(&self) -> Stats {
         let sim = &self.scene.sim;
         let f = sim.fragments();
+        let look = sim.look();
         Stats {
             fps: self.timing.fps.get(),
             step_ms: self.timing.step_ms.get(),
@@ -705,6 +760,9 @@ impl Session {
             state_time: sim.time(),
             detonated: self.run.detonated,
             settled: self.settled(),
+            airborne: look.airborne,
+            stable: look.stable,
+            following: self.follow().1,
         }
     }
 
@@ -714,6 +772,8 @@ impl Session {
         ModelInfo {
             name: self.model.name.clone(),
             diagonal: self.scene.scale.diagonal,
+            bounds_min: self.scene.bounds.min.to_array(),
+            bounds_max: self.scene.bounds.max.to_array(),
             time_scale: self.scene.scale.time_scale(),
             triangles: self.model.mesh.triangles.len() as u32,
             parts: self.model.mesh.part_count,

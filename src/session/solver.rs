@@ -143,6 +143,7 @@ impl Session {
             .restore(c)
             .map_err(|message| SessionError::Checkpoint { message })?;
         self.carry_due(before);
+        self.follow_debris();
         Ok(())
     }
 
@@ -157,5 +158,6 @@ impl Session {
             }
         }
         self.carry_due(before);
+        self.follow_debris();
     }
 }

@@ -47,6 +47,13 @@ pub struct Stats {
     pub detonated: bool,
     /// Whether a detonated blast has come to rest.
     pub settled: bool,
+    /// Share of the fragments in the air (moving, touching nothing, centre more than 0.1 of
+    /// the model's diagonal above the ground; `Simulation::look`).
+    pub airborne: f32,
+    /// Share of the resting fragments in poses that could stand (toppling angle ≥ 10°).
+    pub stable: f32,
+    /// Whether the view is following the blast now (`follow` on and the camera not moved).
+    pub following: bool,
 }
 
 /// The loaded model and its cut.
@@ -57,6 +64,10 @@ pub struct ModelInfo {
     pub name: String,
     /// Bounding-box diagonal (m).
     pub diagonal: f32,
+    /// The intact model's bounding box, least corner (m, after the file's unit).
+    pub bounds_min: [f32; 3],
+    /// Its greatest corner (m).
+    pub bounds_max: [f32; 3],
     /// The model's own time scale.
     pub time_scale: f32,
     /// Triangles of the model as loaded.

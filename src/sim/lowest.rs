@@ -39,6 +39,8 @@ pub struct Clusters {
     /// The rest points of the fragments clustered so far, each fragment's reordered so that a
     /// cluster's are contiguous.
     points: Vec<Vec3>,
+    /// Each of `points`' index in its fragment's own order.
+    index: Vec<u32>,
     /// Per cluster: the centre of its bounding box (m).
     centre: Vec<Vec3>,
     /// Per cluster: its bounding sphere's radius about `centre`, grown by the slack (m).
@@ -73,6 +75,7 @@ impl Clusters {
         let size = (((2 * pts.len()) as f64 / 3.0).sqrt() as usize).max(2);
         let base = self.points.len();
         self.points.extend_from_slice(pts);
+        self.index.extend(0..pts.len() as u32);
         let first = self.centre.len() as u32;
         let whole = pts.iter().fold(Bounds::EMPTY, |b, &x| b.with(x));
         let mut stack = vec![(base, self.points.len(), whole)];
@@ -98,6 +101,7 @@ impl Clusters {
                         above = above.with(x);
                         j -= 1;
                         run.swap(i, j);
+                        self.index.swap(lo + i, lo + j);
                     }
                 }
                 i
@@ -150,6 +154,110 @@ impl Clusters {
             lo = fold(lo, points(k));
         }
         lo
+    }
+
+    /// Fragment `i`'s rest points `pts` turned by `q` about `c`, those whose height is at
+    /// most `limit`, appended to `out` in the fragment's own order (those of a cluster wholly
+    /// above it skipped: the same points, in the same order, as a filter over every point,
+    /// which the GPU's twin runs). Clusters the fragment first.
+    pub fn turned_below(
+        &mut self,
+        (i, pts, c, q): (usize, &[Vec3], Vec3, Quat),
+        limit: f32,
+        out: &mut Vec<Vec3>,
+    ) {
+        let turned = |x: Vec3| q * (x - c);
+        if pts.len() <= WHOLE {
+            out.extend(pts.iter().map(|&x| turned(x)).filter(|t| t.y <= limit));
+            return;
+        }
+        if self.of[i] == UNMADE {
+            self.of[i] = self.add(pts, c);
+        }
+        let mut found: Vec<(u32, Vec3)> = Vec::new();
+        for k in self.of[i].0 as usize..self.of[i].1 as usize {
+            // A NaN bound fails the comparison and takes the cluster.
+            if turned(self.centre[k]).y - self.radius[k] > limit {
+                continue;
+            }
+            let start = if k == 0 { 0 } else { self.end[k - 1] as usize };
+            let end = self.end[k] as usize;
+            let run = self.points[start..end].iter().zip(&self.index[start..end]);
+            found.extend(
+                run.map(|(&x, &n)| (n, turned(x)))
+                    .filter(|(_, t)| t.y <= limit),
+            );
+        }
+        found.sort_unstable_by_key(|p| p.0);
+        out.extend(found.into_iter().map(|p| p.1));
+    }
+
+    /// The least of atan2(y, u) over fragment `i`'s rest points turned by `q` about `c`,
+    /// with r = q (x − c) − `pivot`, u = r·`fall`, y = r.y, for y > `tol` (infinite when no
+    /// point qualifies): `Support::landing`'s number. For y > 0 the least angle is the point
+    /// with the greatest u / y, whose atan2 is returned. A cluster is skipped when the greatest
+    /// u / y its bounding sphere allows, u_hi / max(y_lo, tol) (0 when u_hi ≤ 0), is below the
+    /// greatest found; the radii's slack covers the rounding.
+    pub fn landing(
+        &mut self,
+        (i, pts, c, q): (usize, &[Vec3], Vec3, Quat),
+        pivot: Vec3,
+        fall: Vec3,
+        tol: f32,
+    ) -> f32 {
+        // (u / y, y, u) of the best point so far.
+        let mut best = (f32::NEG_INFINITY, 0.0f32, 0.0f32);
+        let take = |best: &mut (f32, f32, f32), run: &[Vec3]| {
+            for &x in run {
+                let r = q * (x - c) - pivot;
+                if r.y > tol {
+                    let u = r.dot(fall);
+                    let cot = u / r.y;
+                    if cot > best.0 {
+                        *best = (cot, r.y, u);
+                    }
+                }
+            }
+        };
+        if pts.len() <= WHOLE {
+            take(&mut best, pts);
+        } else {
+            if self.of[i] == UNMADE {
+                self.of[i] = self.add(pts, c);
+            }
+            let clusters = self.of[i].0 as usize..self.of[i].1 as usize;
+            let bound = |k: usize| {
+                let m = q * (self.centre[k] - c) - pivot;
+                let rho = self.radius[k];
+                let u_hi = m.dot(fall) + rho;
+                if u_hi > 0.0 {
+                    u_hi / (m.y - rho).max(tol)
+                } else {
+                    0.0
+                }
+            };
+            let run = |k: usize| {
+                let start = if k == 0 { 0 } else { self.end[k - 1] as usize };
+                &self.points[start..self.end[k] as usize]
+            };
+            let first = clusters
+                .clone()
+                .max_by(|&a, &b| bound(a).total_cmp(&bound(b)))
+                .unwrap_or(clusters.start);
+            take(&mut best, run(first));
+            for k in clusters {
+                // A NaN bound fails the comparison and takes the cluster.
+                if k == first || bound(k) < best.0 {
+                    continue;
+                }
+                take(&mut best, run(k));
+            }
+        }
+        if best.0 == f32::NEG_INFINITY {
+            f32::INFINITY
+        } else {
+            libm::atan2f(best.1, best.2)
+        }
     }
 
     /// Number of clusters over every fragment.

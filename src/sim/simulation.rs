@@ -15,7 +15,7 @@ use super::lowest::Clusters;
 use super::params::{BlastParams, ParamError};
 use super::scale::ModelScale;
 use super::shape::FragmentShape;
-use super::support::support;
+use super::support::{support_of_turned, surely_stands, SUPPORT_TOL};
 
 /// Where and when a blast goes off.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -364,17 +364,26 @@ impl Simulation {
             if let Some(y0) = contact.ground {
                 if x.y - bound[i] < y0 {
                     let pts = &points[point_start[i] as usize..point_start[i + 1] as usize];
-                    let lowest = clusters.lowest(i, pts, centre[i], q) + x.y;
+                    let below_centre = clusters.lowest(i, pts, centre[i], q);
+                    let lowest = below_centre + x.y;
                     if lowest < y0 {
                         x.y += y0 - lowest;
                         touched = true;
                         let body = Body {
+                            i,
                             points: pts,
                             centre: centre[i],
                             bound: bound[i],
+                            lowest: below_centre,
                         };
-                        let (rests, tipped) =
-                            contact.resolve(&mut v, &mut omega[i], h, p1, (&mut x, &mut q), &body);
+                        let (rests, tipped) = contact.resolve(
+                            &mut v,
+                            &mut omega[i],
+                            h,
+                            p1,
+                            (&mut x, &mut q),
+                            (&body, &mut *clusters),
+                        );
                         turned[i] += tipped;
                         if rests {
                             state[i] = FragmentState::Resting;
@@ -881,7 +890,7 @@ impl Contact {
         h: f32,
         push: Vec3,
         (x, q): (&mut Vec3, &mut Quat),
-        body: &Body,
+        (body, clusters): (&Body, &mut Clusters),
     ) -> (bool, f32) {
         let vn = v.y.min(0.0);
         v.y -= (1.0 + self.restitution) * vn;
@@ -898,13 +907,21 @@ impl Contact {
         }
         *v = Vec3::ZERO;
         *w = Vec3::ZERO;
-        let Some(tip) = support(body.points, body.centre, *q, body.bound) else {
-            return (true, 0.0);
-        };
-        if tip.stands() || self.gravity <= 0.0 {
+        if self.gravity <= 0.0 {
             return (true, 0.0);
         }
-        let land = tip.landing(body.points, body.centre, *q, body.bound);
+        let key = (body.i, body.points, body.centre, *q);
+        let mut turned = Vec::new();
+        let limit = body.lowest + SUPPORT_TOL * body.bound;
+        clusters.turned_below(key, limit, &mut turned);
+        if surely_stands(&turned, body.lowest) {
+            return (true, 0.0);
+        }
+        let tip = support_of_turned(&turned, body.lowest, body.bound);
+        if tip.stands() {
+            return (true, 0.0);
+        }
+        let land = clusters.landing(key, tip.pivot, tip.fall, SUPPORT_TOL * body.bound);
         // Nothing would land past that edge, or a pose that holds its centre over the support
         // would only tip to one no lower: as still as it can be.
         if !land.is_finite() || (!tip.falls() && !tip.lowers(land)) {
@@ -919,11 +936,14 @@ impl Contact {
     }
 }
 
-/// A fragment's rest points, rest centre and bounding radius, for its support.
+/// A fragment in contact: its index, rest points, rest centre, bounding radius and lowest
+/// point's height relative to its centre, for its support.
 struct Body<'a> {
+    i: usize,
     points: &'a [Vec3],
     centre: Vec3,
     bound: f32,
+    lowest: f32,
 }
 
 /// The default half extent of a blast's grid: 3 × the radius of the fragments' bounding

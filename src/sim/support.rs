@@ -8,7 +8,8 @@
 //!           tol = SUPPORT_TOL × the fragment's bounding radius
 //!   H     = convex hull of S projected on the ground (x, z), counter-clockwise, by gift
 //!           wrapping over the points in their stored order (no storage: the GPU twin runs
-//!           the same loops, shaders/fragments.wgsl `support`)
+//!           the same loops, shaders/fragments.wgsl `support_of`); points within
+//!           HULL_EPS × the bounding radius of each other are one, and of a line are on it
 //!   d     = min over the edges of H of the signed distance of x's projection to the edge's
 //!           line (> 0 inside); a hull of one point: d = −|x − p| (horizontal)
 //!   θ     = atan2(d, x.y − min y)               the toppling angle: the tilt about the nearest
@@ -34,6 +35,9 @@ pub const SUPPORT_TOL: f32 = 0.05;
 /// Most hull edges walked (a hull of more is cut short there: its angle is then an upper
 /// bound, from the edges found).
 pub const MAX_HULL_EDGES: u32 = 64;
+/// Support points closer than this share of the bounding radius are one point, and one this
+/// close to a hull edge's line is on it.
+pub const HULL_EPS: f32 = 1e-4;
 /// The least toppling angle of a pose that stands (rad): 10°.
 pub const STAND_ANGLE: f32 = 10.0 * std::f32::consts::PI / 180.0;
 
@@ -66,7 +70,7 @@ impl Support {
     pub fn lowers(&self, angle: f32) -> bool {
         let r = -self.pivot;
         let (u, y) = (r.dot(self.fall), r.y);
-        let (sin, cos) = angle.sin_cos();
+        let (sin, cos) = (libm::sinf(angle), libm::cosf(angle));
         -u * sin + y * cos < y * (1.0 - 1e-3)
     }
 
@@ -92,7 +96,7 @@ impl Support {
         for &p in points {
             let r = q * (p - centre) - self.pivot;
             if r.y > tol {
-                first = first.min(r.y.atan2(r.dot(self.fall)));
+                first = first.min(libm::atan2f(r.y, r.dot(self.fall)));
             }
         }
         first
@@ -125,32 +129,83 @@ pub fn support(points: &[Vec3], centre: Vec3, q: Quat, bound: f32) -> Option<Sup
         .map(|t| Vec2::new(t.x, t.z))
         .collect();
     let height = -lowest;
-    Some(hull_support(&s, height))
+    Some(hull_support(&s, height, HULL_EPS * bound))
+}
+
+/// Directions of [`surely_stands`]'s inner polygon.
+const INNER: usize = 16;
+
+/// True when the support (points turned and filtered as for [`support_of_turned`]) surely
+/// stands: the polygon of its extreme points in 16 directions, which lies inside its hull,
+/// holds the centre of mass at least height × tan([`STAND_ANGLE`]) from every edge (so the
+/// hull does too). A quick test for a piece lying on a face; false says nothing.
+pub fn surely_stands(turned: &[Vec3], lowest: f32) -> bool {
+    let need = -lowest * libm::tanf(STAND_ANGLE);
+    let dirs: [Vec2; INNER] = std::array::from_fn(|k| {
+        let a = std::f32::consts::TAU * k as f32 / INNER as f32;
+        Vec2::new(libm::cosf(a), libm::sinf(a))
+    });
+    let mut best = [(f32::NEG_INFINITY, Vec2::ZERO); INNER];
+    for t in turned {
+        let p = Vec2::new(t.x, t.z);
+        for (b, d) in best.iter_mut().zip(&dirs) {
+            let along = d.dot(p);
+            if along > b.0 {
+                *b = (along, p);
+            }
+        }
+    }
+    let mut distinct = 0;
+    for k in 0..INNER {
+        let (a, b) = (best[k].1, best[(k + 1) % INNER].1);
+        if a == b {
+            continue;
+        }
+        distinct += 1;
+        let e = b - a;
+        let d = cross(e, -a) / e.length();
+        if d.is_nan() || d < need {
+            return false;
+        }
+    }
+    distinct >= 3
+}
+
+/// [`support`] from the support's points already turned and filtered (`turned`: q (p − c)
+/// within the tolerance of `lowest`, in any order), as the simulation gets them from its
+/// clusters.
+pub fn support_of_turned(turned: &[Vec3], lowest: f32, bound: f32) -> Support {
+    let s: Vec<Vec2> = turned.iter().map(|t| Vec2::new(t.x, t.z)).collect();
+    hull_support(&s, -lowest, HULL_EPS * bound)
 }
 
 /// [`support`] over the projected support points `s` (relative to the centre of mass's
-/// projection) with the centre `height` above the lowest point.
-fn hull_support(s: &[Vec2], height: f32) -> Support {
+/// projection) with the centre `height` above the lowest point; points closer than `eps` are
+/// one point, and a point within `eps` of a line is on it (a mesh's near-coincident vertices
+/// must not turn the walk inwards).
+fn hull_support(s: &[Vec2], height: f32, eps: f32) -> Support {
     // The start: the least x, then the least z.
     let start = s
         .iter()
         .copied()
         .reduce(|a, b| if (b.x, b.y) < (a.x, a.y) { b } else { a })
         .unwrap_or(Vec2::ZERO);
+    let eps2 = eps * eps;
     let mut best = (f32::INFINITY, Vec2::ZERO, start);
     let mut p = start;
     for _ in 0..MAX_HULL_EDGES {
         let mut next: Option<Vec2> = None;
         for &c in s {
-            if c == p {
+            if (c - p).length_squared() <= eps2 {
                 continue;
             }
             next = Some(match next {
                 None => c,
                 Some(q) => {
-                    let turn = cross(q - p, c - p);
+                    // c's signed distance from the line p→q (> 0: left of it).
+                    let side = cross(q - p, c - p) / (q - p).length();
                     let longer = (c - p).length_squared() > (q - p).length_squared();
-                    if turn < 0.0 || (turn == 0.0 && longer) {
+                    if side < -eps || (side <= eps && longer) {
                         c
                     } else {
                         q
@@ -169,7 +224,7 @@ fn hull_support(s: &[Vec2], height: f32) -> Support {
             best = (d, Vec2::new(e.y, -e.x) / len, p);
         }
         p = q;
-        if p == start {
+        if (p - start).length_squared() <= eps2 {
             break;
         }
     }
@@ -182,9 +237,9 @@ fn hull_support(s: &[Vec2], height: f32) -> Support {
     }
     let (d, fall, pivot) = best;
     Support {
-        angle: d.atan2(height.max(0.0)),
+        angle: libm::atan2f(d, height.max(0.0)),
         fall: Vec3::new(fall.x, 0.0, fall.y),
-        lever: d.hypot(height).max(1e-9),
+        lever: libm::hypotf(d, height).max(1e-9),
         pivot: Vec3::new(pivot.x, -height, pivot.y),
     }
 }
@@ -266,6 +321,40 @@ mod tests {
         let q = Quat::from_rotation_z(5f32.to_radians());
         let s = support(&pts, Vec3::ZERO, q, 1.5).unwrap();
         assert!(!s.stands(), "{s:?}");
+    }
+
+    #[test]
+    fn the_quick_test_agrees_with_the_hull_where_it_answers() {
+        let plate = square(1.0);
+        for (tilt, centre) in [(0.0f32, 0.1f32), (0.0, 10.0), (3.0, 0.1), (90.0, 0.05)] {
+            let q = Quat::from_rotation_z(tilt.to_radians());
+            let c = Vec3::new(0.0, centre, 0.0);
+            let s = support(&plate, c, q, 1.5).unwrap();
+            let lowest = plate
+                .iter()
+                .map(|&p| (q * (p - c)).y)
+                .fold(f32::INFINITY, f32::min);
+            let turned: Vec<Vec3> = plate
+                .iter()
+                .map(|&p| q * (p - c))
+                .filter(|t| t.y <= lowest + SUPPORT_TOL * 1.5)
+                .collect();
+            if surely_stands(&turned, lowest) {
+                assert!(s.stands(), "{tilt}° {centre}: {s:?}");
+            }
+            assert_eq!(support_of_turned(&turned, lowest, 1.5), s);
+        }
+        // Lying flat, low: the quick test answers; a tall centre over it: too steep to stand.
+        let flat: Vec<Vec3> = plate
+            .iter()
+            .map(|&p| p - Vec3::new(0.0, 0.1, 0.0))
+            .collect();
+        assert!(surely_stands(&flat, -0.1));
+        let tall: Vec<Vec3> = plate
+            .iter()
+            .map(|&p| p - Vec3::new(0.0, 10.0, 0.0))
+            .collect();
+        assert!(!surely_stands(&tall, -10.0));
     }
 
     #[test]

@@ -572,9 +572,41 @@ impl BlastView {
     }
 
     /// Goes back to the start view: the model at about a third of the height, room around it
-    /// for the debris.
+    /// for the debris (and follows the blast from there, when that is on).
     pub fn frame_model(&mut self) {
         self.session.frame_model();
+    }
+
+    /// "Follow the blast" on or off: the view backs off smoothly as the debris spreads (never
+    /// closer, at most twice the start distance) until the user moves the camera.
+    pub fn set_follow(&mut self, on: bool) {
+        self.session.set_follow(on);
+    }
+
+    /// Whether the view is following the blast now.
+    pub fn following(&self) -> bool {
+        self.session.follow().1
+    }
+
+    /// The camera now: `{ target: [x, y, z], yaw, pitch, distance, fovY }` (m, rad).
+    pub fn camera(&self) -> JsValue {
+        #[derive(Serialize)]
+        #[serde(rename_all = "camelCase")]
+        struct Camera {
+            target: [f32; 3],
+            yaw: f32,
+            pitch: f32,
+            distance: f32,
+            fov_y: f32,
+        }
+        let c = self.session.view().camera;
+        to_js(&Camera {
+            target: c.target.to_array(),
+            yaw: c.yaw,
+            pitch: c.pitch,
+            distance: c.distance,
+            fov_y: c.fov_y,
+        })
     }
 
     /// Switches a display option: `"front"`, `"slice"`, `"arrows"`, `"cracks"` or `"ground"`.

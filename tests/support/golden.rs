@@ -10,7 +10,7 @@ pub const STEPS: u32 = 200;
 
 /// `Simulation::state_hash` of the default teapot scene after [`STEPS`] steps. Changing the
 /// defaults, the teapot, the fracture or the integrator changes it: update it deliberately.
-pub const GOLDEN_HASH: u64 = 0x8737_609c_6d0c_6e41;
+pub const GOLDEN_HASH: u64 = 0x4c78_2fa4_54ff_0a46;
 
 /// Runs the golden scene and returns its state hash.
 pub fn golden_run() -> u64 {
