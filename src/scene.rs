@@ -92,6 +92,8 @@ pub struct Scene {
     pub sim: Simulation,
     /// The camera a view of this scene starts with (see [`Scene::start_camera`]).
     pub start_view: OrbitCamera,
+    /// The blast point when none is given ([`Broken::blast_point`]).
+    pub default_blast: Vec3,
 }
 
 /// Share of the model's outer surface below the default blast point.
@@ -103,33 +105,56 @@ pub const BLAST_SURFACE_BELOW: f32 = 0.35;
 /// it, so that most of the model is above the blast and is thrown up and out whatever its
 /// shape (a quarter of a sphere's height; lower in a box, whose floor holds much of its
 /// area). Without area, a quarter of the height.
+///
+/// Linear in the triangles (a weighted selection, not a sort: a million-triangle model
+/// takes a few milliseconds); computed with the cut ([`Broken::blast_point`]), in the
+/// loading worker where there is one.
 pub fn default_blast_point(bounds: &Aabb, shapes: &[&FragmentShape]) -> Vec3 {
     let c = bounds.center();
     let half = 0.5 * (bounds.max - bounds.min);
-    let mut by_height: Vec<(f32, f32)> = shapes
-        .iter()
-        .flat_map(|s| {
-            s.triangles.iter().map(|t| {
-                let [a, b, d] = t.map(|i| s.vertices[i as usize]);
-                ((a.y + b.y + d.y) / 3.0, 0.5 * (b - a).cross(d - a).length())
-            })
-        })
-        .filter(|(y, area)| y.is_finite() && area.is_finite())
-        .collect();
-    by_height.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let total: f32 = by_height.iter().map(|p| p.1).sum();
-    let mut y = bounds.min.y + 0.5 * half.y;
-    if total > 0.0 {
-        let mut below = 0.0;
-        for (h, area) in by_height {
-            below += area;
-            if below >= BLAST_SURFACE_BELOW * total {
-                y = h.clamp(bounds.min.y, bounds.max.y);
-                break;
+    let count = shapes.iter().map(|s| s.triangles.len()).sum();
+    let mut by_height = Vec::with_capacity(count);
+    for s in shapes {
+        for t in &s.triangles {
+            let [a, b, d] = t.map(|i| s.vertices[i as usize]);
+            let (y, area) = ((a.y + b.y + d.y) / 3.0, 0.5 * (b - a).cross(d - a).length());
+            if y.is_finite() && area.is_finite() {
+                by_height.push((y, area));
             }
         }
     }
+    let total: f32 = by_height.iter().map(|p| p.1).sum();
+    let y = if total > 0.0 {
+        weighted_quantile(&mut by_height, BLAST_SURFACE_BELOW * total)
+            .clamp(bounds.min.y, bounds.max.y)
+    } else {
+        bounds.min.y + 0.5 * half.y
+    };
     Vec3::new(c.x, y, c.z + 0.45 * half.z)
+}
+
+/// The least height `h` of `(height, weight)` pairs whose weights at heights ≤ `h` sum to
+/// at least `target` (the last height when none does): what a sort by height and a running
+/// sum give, found by repeated partition about a middle element, in expected linear time.
+/// The pairs are reordered.
+pub fn weighted_quantile(pairs: &mut [(f32, f32)], mut target: f32) -> f32 {
+    let mut v = pairs;
+    let mut last = f32::NAN;
+    while !v.is_empty() {
+        let mid = v.len() / 2;
+        let (lo, pivot, hi) = v.select_nth_unstable_by(mid, |a, b| a.0.total_cmp(&b.0));
+        let below: f32 = lo.iter().map(|p| p.1).sum();
+        if below >= target && !lo.is_empty() {
+            v = lo;
+        } else if below + pivot.1 >= target {
+            return pivot.0;
+        } else {
+            target -= below + pivot.1;
+            last = pivot.0;
+            v = hi;
+        }
+    }
+    last
 }
 
 /// `mesh` in metres: scaled by the unit's size when it is not metres.
@@ -153,9 +178,25 @@ pub struct Broken {
     pub fractured: Fractured,
     /// The camera a view of it starts with ([`OrbitCamera::start_view`] of its vertices).
     pub start_view: OrbitCamera,
+    /// The default blast point ([`default_blast_point`] of its fragments' shapes, m).
+    pub blast_point: Vec3,
 }
 
 impl Broken {
+    /// `fractured` (of a model with bounds `bounds`) with the camera and the blast point
+    /// derived from it.
+    pub fn of(bounds: Aabb, fractured: Fractured) -> Self {
+        let start_view = OrbitCamera::start_view(&fractured.render.positions);
+        let shapes: Vec<&FragmentShape> = fractured.fragments.iter().map(|f| &f.shape).collect();
+        let blast_point = default_blast_point(&bounds, &shapes);
+        Self {
+            bounds,
+            fractured,
+            start_view,
+            blast_point,
+        }
+    }
+
     /// Cuts `mesh` (in `settings.units`) with `cut`, the shell thickness being the parameter
     /// `thickness` made effective; `progress` hears the fraction done (0 to 1) now and then.
     ///
@@ -184,12 +225,7 @@ impl Broken {
         };
         let fractured = fracture::fracture_with_progress(&mesh, &cut, progress)
             .map_err(SceneError::Fracture)?;
-        let start_view = OrbitCamera::start_view(&fractured.render.positions);
-        Ok(Self {
-            bounds,
-            fractured,
-            start_view,
-        })
+        Ok(Self::of(bounds, fractured))
     }
 
     /// `mesh` (in `settings.units`) as it stands, one fragment with no inner shell
@@ -205,12 +241,7 @@ impl Broken {
             .filter(|_| !mesh.triangles.is_empty())
             .ok_or(SceneError::Empty)?;
         let fractured = fracture::whole(&mesh).map_err(SceneError::Fracture)?;
-        let start_view = OrbitCamera::start_view(&fractured.render.positions);
-        Ok(Self {
-            bounds,
-            fractured,
-            start_view,
-        })
+        Ok(Self::of(bounds, fractured))
     }
 }
 
@@ -245,13 +276,14 @@ impl Scene {
             bounds,
             fractured,
             start_view,
+            blast_point,
         } = broken;
         if !(bounds.min.is_finite() && bounds.max.is_finite()) || fractured.fragments.is_empty() {
             return Err(SceneError::Empty);
         }
         let scale = ModelScale::of_box(bounds.min, bounds.max);
         let params = scale.effective(&settings.params, settings.mode);
-        let sim = simulate(&fractured, params, blasts, &bounds, scale)?;
+        let sim = simulate(&fractured, params, blasts, blast_point, scale)?;
         Ok(Self {
             bounds,
             scale,
@@ -259,6 +291,7 @@ impl Scene {
             fractured,
             sim,
             start_view,
+            default_blast: blast_point,
         })
     }
 
@@ -281,7 +314,13 @@ impl Scene {
         blasts: &[BlastSpec],
     ) -> Result<(), SceneError> {
         let params = self.scale.effective(&settings.params, settings.mode);
-        self.sim = simulate(&self.fractured, params, blasts, &self.bounds, self.scale)?;
+        self.sim = simulate(
+            &self.fractured,
+            params,
+            blasts,
+            self.default_blast,
+            self.scale,
+        )?;
         self.settings = Settings {
             units: self.settings.units,
             ..settings.clone()
@@ -310,15 +349,103 @@ fn simulate(
     fractured: &Fractured,
     params: BlastParams,
     blasts: &[BlastSpec],
-    bounds: &Aabb,
+    default_blast: Vec3,
     scale: ModelScale,
 ) -> Result<Simulation, SceneError> {
     let shapes: Vec<&FragmentShape> = fractured.fragments.iter().map(|f| &f.shape).collect();
-    let default = [BlastSpec::at(default_blast_point(bounds, &shapes))];
+    let default = [BlastSpec::at(default_blast)];
     let blasts = if blasts.is_empty() {
         &default[..]
     } else {
         blasts
     };
     Simulation::with_scale(params, &shapes, blasts, scale).map_err(SceneError::Sim)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// What [`weighted_quantile`] stands for: sort by height, sum the weights in order.
+    fn by_sorting(pairs: &[(f32, f32)], target: f32) -> f32 {
+        let mut v = pairs.to_vec();
+        v.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut sum = 0.0;
+        for &(h, w) in &v {
+            sum += w;
+            if sum >= target {
+                return h;
+            }
+        }
+        v.last().map_or(f32::NAN, |p| p.0)
+    }
+
+    #[test]
+    fn the_weighted_selection_is_the_sorted_running_sum() {
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut u = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 40) as f32 / (1u64 << 24) as f32
+        };
+        for case in 0..400 {
+            let n = [1, 2, 3, 7, 50, 1000, 20_000][case % 7];
+            // Weights small integers (sums exact whatever the order), heights with ties.
+            let levels = [1.0, 3.0, 100.0, 1e6][case % 4];
+            let pairs: Vec<(f32, f32)> = (0..n)
+                .map(|_| ((u() * levels).floor(), (u() * 4.0).floor()))
+                .collect();
+            let total: f32 = pairs.iter().map(|p| p.1).sum();
+            for share in [0.0, 1e-3, 0.35, 0.5, 0.999, 1.0, 1.5] {
+                let target = share * total;
+                let want = by_sorting(&pairs, target);
+                let got = weighted_quantile(&mut pairs.clone(), target);
+                assert_eq!(
+                    got.to_bits(),
+                    want.to_bits(),
+                    "case {case}, n {n}, share {share}"
+                );
+            }
+        }
+        assert!(weighted_quantile(&mut [], 1.0).is_nan());
+    }
+
+    #[test]
+    fn the_default_point_has_the_share_of_the_surface_below_it() {
+        // A unit cube's surface: the floor is 1/6 of it, the walls 4/6 spread over the
+        // height; 35 % below is the floor and (0.35 − 1/6) / (4/6) of the walls' height.
+        let corner = |i: u32| Vec3::new((i & 1) as f32, (i >> 1 & 1) as f32, (i >> 2 & 1) as f32);
+        let quads = [
+            [0, 1, 5, 4],
+            [2, 3, 7, 6],
+            [0, 2, 6, 4],
+            [1, 3, 7, 5],
+            [0, 1, 3, 2],
+            [4, 5, 7, 6],
+        ];
+        let shape = FragmentShape {
+            vertices: (0..8).map(corner).collect(),
+            triangles: quads
+                .iter()
+                .flat_map(|[a, b, c, d]| [[*a, *b, *c], [*a, *c, *d]])
+                .collect(),
+        };
+        let bounds = Aabb {
+            min: Vec3::ZERO,
+            max: Vec3::ONE,
+        };
+        let p = default_blast_point(&bounds, &[&shape]);
+        assert_eq!((p.x, p.z), (0.5, 0.5 + 0.45 * 0.5));
+        // Two triangles a wall, centroids at 1/3 and 2/3 of the height: the share lands on
+        // the walls' lower centroids.
+        assert!((p.y - 1.0 / 3.0).abs() < 1e-6, "{p}");
+        // No area (every triangle degenerate): a quarter of the height.
+        let flat = FragmentShape {
+            vertices: vec![Vec3::ZERO; 3],
+            triangles: vec![[0, 1, 2]],
+        };
+        let p = default_blast_point(&bounds, &[&flat]);
+        assert_eq!(p.y, 0.25);
+    }
 }

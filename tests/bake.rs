@@ -460,6 +460,7 @@ fn bad_options_and_empty_scenes_are_errors() {
         .unwrap(),
         scale: scene.scale,
         start_view: scene.start_view,
+        default_blast: Vec3::ZERO,
         settings: Settings::default(),
     };
     let e = bake_glb(&mut empty, &BakeOptions::default()).unwrap_err();

@@ -416,6 +416,32 @@ fn a_damaged_start_view_is_refused_or_frames_finitely() {
     }
 }
 
+#[test]
+fn a_damaged_blast_point_is_refused_or_lies_in_the_model() {
+    // After the camera (28 bytes at 32), the default blast point: 3 × 4 bytes at 60.
+    let (s, request, good) = small_recut();
+    let bounds = s.scene().bounds;
+    for bit in 8 * 60..8 * 72 {
+        let mut bad = good.clone();
+        bad.meta[bit / 8] ^= 1 << (bit % 8);
+        match CutResult::unpack(bad) {
+            Ok(r) => {
+                let p = r.broken.blast_point;
+                assert!(
+                    p.is_finite() && p.cmpge(bounds.min).all() && p.cmple(bounds.max).all(),
+                    "bit {bit}: {p}"
+                );
+                let mut t = s.clone();
+                t.install_cut(&request, r).unwrap();
+                // A re-cut keeps the blast the session had; the cut's point is its default.
+                assert_eq!(t.scene().default_blast, p, "bit {bit}");
+                assert_eq!(t.blast_point(), s.blast_point(), "bit {bit}");
+            }
+            Err(e) => assert_eq!(e, WireError("blast point"), "bit {bit}"),
+        }
+    }
+}
+
 /// A short bake: 0.4 s at 10 samples per second.
 fn short_bake() -> BakeOptions {
     BakeOptions {

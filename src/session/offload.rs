@@ -194,6 +194,7 @@ impl CutResult {
         let c = &self.broken.start_view;
         w.floats(&c.target.to_array());
         w.floats(&[c.yaw, c.pitch, c.distance, c.fov_y]);
+        w.floats(&self.broken.blast_point.to_array());
         wire::put_fractured(&mut w, self.broken.fractured);
         w.bool(self.model.is_some());
         if let Some(m) = self.model {
@@ -263,11 +264,17 @@ impl CutResult {
         if !(target.is_finite() && finite.iter().all(|x| x.is_finite()) && sane) {
             return Err(WireError("camera"));
         }
+        let blast_point = Vec3::new(r.f32("blast")?, r.f32("blast")?, r.f32("blast")?);
+        let inside = blast_point.cmpge(bounds.min).all() && blast_point.cmple(bounds.max).all();
+        if !(blast_point.is_finite() && inside) {
+            return Err(WireError("blast point"));
+        }
         let parts = wire::get_fractured_parts(&mut r)?;
         Ok(CutReading {
             reader: r,
             bounds,
             start_view,
+            blast_point,
             cut_ms,
             part: Part::Arrays(Box::new(parts)),
         })
@@ -279,6 +286,7 @@ pub struct CutReading {
     reader: Reader,
     bounds: Aabb,
     start_view: OrbitCamera,
+    blast_point: Vec3,
     cut_ms: f64,
     part: Part,
 }
@@ -331,6 +339,7 @@ impl CutReading {
                 bounds: self.bounds,
                 fractured,
                 start_view: self.start_view,
+                blast_point: self.blast_point,
             },
             cut_ms: self.cut_ms,
         })
@@ -428,6 +437,7 @@ impl Session {
                 bounds: self.scene.bounds,
                 fractured: self.scene.fractured.clone(),
                 start_view: self.scene.start_view,
+                blast_point: self.scene.default_blast,
             },
         }
     }
