@@ -1,12 +1,12 @@
 //! The WebGL2 build (feature `webgl2`) has no WGSL front end: every shader is parsed and
 //! validated here, when the crate is built, and written as naga IR (postcard bytes) to
-//! `$OUT_DIR/<name>.naga`, which `render::shader` hands wgpu. Other builds hand wgpu the WGSL.
+//! `$OUT_DIR/<name>.naga`, which `gpu::shader` hands wgpu. Other builds hand wgpu the WGSL.
 
 fn main() {
     println!("cargo::rerun-if-changed=build.rs");
     #[cfg(feature = "webgl2")]
     {
-        // Every shader in the folder (a new file needs only its `render::shader::Shader`
+        // Every shader in the folder (a new file needs only its `gpu::shader::Shader`
         // variant, whose unit test checks that the two agree).
         println!("cargo::rerun-if-changed=shaders");
         let mut names: Vec<String> = std::fs::read_dir("shaders")

@@ -12,7 +12,7 @@ use blastfield::model::teapot::teapot_default;
 use blastfield::model::Mesh;
 use criterion::{criterion_group, criterion_main, Criterion};
 
-#[path = "../tests/fracture_meshes.rs"]
+#[path = "../tests/common/meshes.rs"]
 mod meshes;
 
 fn cut(c: &mut Criterion, name: &str, mesh: &Mesh) {

@@ -10,7 +10,7 @@
 //! waited for; the figure is the median round's time divided by its steps (the wait for the
 //! queue to drain included, so it is what a caller stepping that many at a time pays).
 
-#[path = "../tests/support/gpu.rs"]
+#[path = "../tests/common/gpu.rs"]
 mod gpu;
 
 use std::time::Instant;

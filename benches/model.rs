@@ -15,7 +15,7 @@ use blastfield::scene::{Scene, Settings};
 
 use criterion::{criterion_group, criterion_main, Criterion};
 
-#[path = "../tests/model_support/mod.rs"]
+#[path = "../tests/common/gltf.rs"]
 mod model_support;
 
 fn teapot_build(c: &mut Criterion) {

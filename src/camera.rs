@@ -1,7 +1,7 @@
 //! An orbit camera: yaw/pitch/distance around a target, with pan and zoom, and the start view
 //! that frames the volume a blast's debris will reach.
 
-use crate::sim::hwmath::{greater, lesser};
+use crate::math::{greater, lesser};
 use glam::{Mat4, Vec3, Vec4};
 
 /// Orbit camera looking at `target` from `distance` along the direction set by yaw and pitch.

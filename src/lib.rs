@@ -5,6 +5,7 @@
 //! a scalar field obeying a diffusion equation, advanced with the Douglas ADI scheme; its
 //! speed and gradient push rigid fragments, which tumble by a torque rule.
 //!
+//! - [`math`]: square roots, `max` and `min` with the same bits natively and in wasm.
 //! - [`sim`]: the flow field, the wave front, fragment motion and the per-step loop.
 //! - [`model`]: meshes, glTF import, the built-in Utah teapot.
 //! - [`fracture`]: cutting a mesh into fragments.
@@ -14,6 +15,8 @@
 //! - [`camera`]: the orbit camera and the start view that frames the debris.
 //! - [`view`]: the camera and display options a renderer draws with.
 //! - [`session`]: one blast view's state and every user action on it, without GPU or web.
+//! - `gpu` (feature `gpu`, or `webgl2`): the foundation `render` and `compute` share:
+//!   devices, shaders, the transforms' layout, read-backs.
 //! - `render` (feature `gpu`, or `webgl2`): the wgpu renderer, offscreen pictures.
 //! - `compute` (feature `gpu`, or `webgl2`): the simulation's steps in compute shaders, checked against
 //!   [`sim`].
@@ -29,6 +32,9 @@ pub mod camera;
 #[cfg(feature = "draw")]
 pub mod compute;
 pub mod fracture;
+#[cfg(feature = "draw")]
+pub mod gpu;
+pub mod math;
 pub mod model;
 #[cfg(feature = "draw")]
 pub mod render;

@@ -1,6 +1,7 @@
 //! The command-line tool: success on good input, a one-line error and exit 1 on bad input,
 //! never a panic trace.
 
+#[path = "common/gltf.rs"]
 mod model_support;
 
 use std::process::Command;

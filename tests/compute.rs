@@ -5,9 +5,9 @@
 
 #![cfg(not(target_arch = "wasm32"))]
 
-#[path = "support/gpu.rs"]
+#[path = "common/gpu.rs"]
 mod gpu;
-#[path = "support/rng.rs"]
+#[path = "common/rng.rs"]
 mod rng;
 
 use blastfield::compute::GpuField;

@@ -7,15 +7,15 @@
 
 #![cfg(not(target_arch = "wasm32"))]
 
-#[path = "support/gpu.rs"]
+#[path = "common/gpu.rs"]
 mod gpu;
-#[path = "support/rng.rs"]
+#[path = "common/rng.rs"]
 mod rng;
 
 use blastfield::compute::GpuSimulation;
 use blastfield::fracture::FractureParams;
+use blastfield::gpu::FragmentRaw;
 use blastfield::model::teapot_default;
-use blastfield::render::FragmentRaw;
 use blastfield::scene::{Scene, Settings};
 use blastfield::sim::{
     BlastParams, BlastSpec, FragmentShape, FragmentState, Kind, ModelScale, Simulation, FIELDS,

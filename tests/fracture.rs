@@ -1,7 +1,7 @@
 //! Fracture: area conservation, coverage, counts, straight cracks, shells, determinism, on
 //! open, closed, concave, non-manifold, disjoint and multi-material meshes.
 
-#[path = "fracture_meshes.rs"]
+#[path = "common/meshes.rs"]
 mod meshes;
 
 use blastfield::fracture::{

@@ -1,6 +1,6 @@
 //! The golden determinism hash, natively (the browser test checks the same constant).
 
-#[path = "support/golden.rs"]
+#[path = "common/golden.rs"]
 mod golden;
 
 #[test]

@@ -1,5 +1,6 @@
 //! The glTF loader on small files built here: every supported construct and every error.
 
+#[path = "common/gltf.rs"]
 mod model_support;
 
 use std::collections::HashMap;

@@ -3,6 +3,7 @@
 //! codecs and filters), each decoded and compared with the uncompressed source within the
 //! quantisation step.
 
+#[path = "common/gltf.rs"]
 mod model_support;
 
 use blastfield::model::{load_gltf, LoadedModel, NoResources};

@@ -2,6 +2,7 @@
 //! overwrites, truncations, splices, JSON number edits) must each load or fail with an error,
 //! never panic. A native stand-in for the cargo-fuzz target `fuzz/fuzz_targets/load_gltf.rs`.
 
+#[path = "common/gltf.rs"]
 mod model_support;
 
 use blastfield::model::{load_gltf, NoResources};

@@ -3,6 +3,7 @@
 //! fragments move.
 
 use blastfield::fracture::FractureParams;
+use blastfield::gpu::device::{self, Wanted};
 use blastfield::model::teapot::teapot_default;
 use blastfield::render::{Offscreen, OrbitCamera, Renderer, View, OFFSCREEN_FORMAT};
 use blastfield::scene::{Scene, Settings};
@@ -15,18 +16,18 @@ fn device() -> (wgpu::Device, wgpu::Queue, String) {
         backends: wgpu::Backends::VULKAN | wgpu::Backends::GL,
         ..wgpu::InstanceDescriptor::new_without_display_handle()
     });
-    let adapter =
-        pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default()))
-            .expect("a wgpu adapter (install mesa-vulkan-drivers for lavapipe; `make test` does)");
-    let info = adapter.get_info();
     // The browser's WebGL2 path is the weakest target: hold the native device to its limits.
-    let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-        label: Some("blastfield test device"),
-        required_limits: wgpu::Limits::downlevel_webgl2_defaults(),
-        ..Default::default()
-    }))
-    .expect("device");
-    (device, queue, format!("{} ({:?})", info.name, info.backend))
+    let wanted = Wanted {
+        power: wgpu::PowerPreference::default(),
+        limits: Some(wgpu::Limits::downlevel_webgl2_defaults()),
+        label: "blastfield test device",
+        ..Wanted::default()
+    };
+    let o = pollster::block_on(device::open(&instance, wanted)).unwrap_or_else(|e| {
+        panic!("{e} (install mesa-vulkan-drivers for lavapipe; `make test` does)")
+    });
+    let name = format!("{} ({:?})", o.info.name, o.info.backend);
+    (o.device, o.queue, name)
 }
 
 fn render(

@@ -7,7 +7,7 @@
 use blastfield::session::actions::{decode, run_script, start_of, Action};
 use blastfield::session::monotonic_ms;
 
-#[path = "support/rng.rs"]
+#[path = "common/rng.rs"]
 mod rng;
 use rng::Rng;
 

@@ -2,8 +2,9 @@
 //! the same action done in place gives; the packed form survives the trip unchanged and a
 //! damaged one is refused with a message, never a panic.
 
+#[path = "common/gltf.rs"]
 mod model_support;
-#[path = "support/rng.rs"]
+#[path = "common/rng.rs"]
 mod rng;
 
 use blastfield::bake::BakeOptions;

@@ -13,7 +13,7 @@
 //! ```
 //! Other sizes are compared at the reference times × the model's time scale (Froude).
 
-#[path = "fracture_meshes.rs"]
+#[path = "common/meshes.rs"]
 mod meshes;
 
 use blastfield::fracture::FractureParams;

@@ -4,11 +4,12 @@
 //! step in compute shaders follow the CPU's on WebGPU.
 #![cfg(target_arch = "wasm32")]
 
-#[path = "support/golden.rs"]
+#[path = "common/golden.rs"]
 mod golden;
 
 use blastfield::compute::{GpuField, GpuSimulation};
 use blastfield::fracture::FractureParams;
+use blastfield::gpu::device::{self, Opened, Wanted};
 use blastfield::model::teapot_default;
 use blastfield::render::{Offscreen, OrbitCamera, Renderer, View, OFFSCREEN_FORMAT};
 use blastfield::scene::{Scene, Settings};
@@ -78,21 +79,20 @@ async fn render_teapot(backend: wgpu::Backends) -> (String, f32) {
     let surface = instance
         .create_surface(wgpu::SurfaceTarget::Canvas(canvas))
         .expect("surface");
-    let adapter = instance
-        .request_adapter(&wgpu::RequestAdapterOptions {
-            compatible_surface: Some(&surface),
-            ..Default::default()
-        })
+    let wanted = Wanted {
+        surface: Some(&surface),
+        power: wgpu::PowerPreference::default(),
+        limits: Some(wgpu::Limits::downlevel_webgl2_defaults()),
+        ..Wanted::default()
+    };
+    let Opened {
+        device,
+        queue,
+        info,
+        ..
+    } = device::open(&instance, wanted)
         .await
-        .unwrap_or_else(|e| panic!("no {backend:?} adapter: {e}"));
-    let (device, queue) = adapter
-        .request_device(&wgpu::DeviceDescriptor {
-            required_limits: wgpu::Limits::downlevel_webgl2_defaults()
-                .using_resolution(adapter.limits()),
-            ..Default::default()
-        })
-        .await
-        .expect("device");
+        .unwrap_or_else(|e| panic!("no {backend:?} device: {e}"));
     let scene = Scene::new(
         &teapot_default(),
         &FractureParams::default(),
@@ -120,7 +120,7 @@ async fn render_teapot(backend: wgpu::Backends) -> (String, f32) {
     // Where the model is, it is lit ceramic: brighter than the background.
     let mean = covered.iter().map(|p| f32::from(p[0])).sum::<f32>() / covered.len().max(1) as f32;
     assert!(mean > 60.0, "model pixels too dark: {mean}");
-    (format!("{:?}", adapter.get_info().backend), coverage)
+    (format!("{:?}", info.backend), coverage)
 }
 
 #[wasm_bindgen_test]
@@ -143,15 +143,15 @@ async fn webgpu() -> (wgpu::Adapter, wgpu::Device, wgpu::Queue) {
         backends: wgpu::Backends::BROWSER_WEBGPU,
         ..wgpu::InstanceDescriptor::new_without_display_handle()
     });
-    let adapter = instance
-        .request_adapter(&wgpu::RequestAdapterOptions::default())
+    let wanted = Wanted {
+        power: wgpu::PowerPreference::default(),
+        limits: Some(wgpu::Limits::default()),
+        ..Wanted::default()
+    };
+    let o = device::open(&instance, wanted)
         .await
-        .expect("a WebGPU adapter");
-    let (device, queue) = adapter
-        .request_device(&wgpu::DeviceDescriptor::default())
-        .await
-        .expect("device");
-    (adapter, device, queue)
+        .unwrap_or_else(|e| panic!("WebGPU: {e}"));
+    (o.adapter, o.device, o.queue)
 }
 
 /// A whole step in compute shaders (`blastfield::compute::GpuSimulation`: wake-up, Douglas,

@@ -4,11 +4,8 @@ use glam::Vec4;
 use wgpu::util::DeviceExt;
 
 use super::{buffer_entry, compute_pipelines, Shader};
-use crate::render::offscreen::read_buffer;
+use crate::gpu::readback::read_buffer;
 use crate::sim::Field;
-
-/// WGSL of the field's compute passes.
-pub const DOUGLAS_WGSL: &str = include_str!("../../shaders/douglas.wgsl");
 
 /// Invocations per workgroup of the line solves (`solve_x`, `solve_y`, `solve_z`).
 const LINE_GROUP: u32 = 64;
@@ -260,4 +257,15 @@ impl GpuField {
         let bytes = read_buffer(device, queue, &self.sampled).await?;
         Ok(bytemuck::pod_collect_to_vec(&bytes))
     }
+}
+
+/// What the layout tests (`compute::tests`) compare with `douglas.wgsl`.
+#[cfg(test)]
+pub(super) mod tests_layout {
+    /// Invocations per workgroup of the line solves.
+    pub const LINE_GROUP: u32 = super::LINE_GROUP;
+    /// Workgroup edge of the node passes.
+    pub const NODE_GROUP: u32 = super::NODE_GROUP;
+    /// Size of the `Params` block.
+    pub const PARAMS_SIZE: usize = std::mem::size_of::<super::ParamsRaw>();
 }

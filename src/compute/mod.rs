@@ -14,9 +14,11 @@
 mod field;
 mod simulation;
 
-use crate::render::shader::Shader;
+#[cfg(not(target_arch = "wasm32"))]
+use crate::gpu::device::{DeviceError, Wanted};
+use crate::gpu::shader::Shader;
 
-pub use field::{GpuField, DOUGLAS_WGSL};
+pub use field::GpuField;
 
 /// A compute-stage buffer binding `binding` of kind `ty` (with a dynamic offset when
 /// `dynamic`), for the bind group layouts of the passes here.
@@ -62,7 +64,7 @@ fn compute_pipelines<const N: usize>(
         })
     })
 }
-pub use simulation::{GpuSimulation, FRAGMENTS_WGSL, MAX_GPU_BLASTS};
+pub use simulation::{GpuSimulation, MAX_GPU_BLASTS};
 
 /// A compute-capable device on this machine (natively: Vulkan, Metal or DX12, the
 /// high-performance adapter first; lavapipe where there is no GPU) with `limits` (raised to
@@ -76,20 +78,64 @@ pub fn native_device(limits: wgpu::Limits) -> Result<(wgpu::Device, wgpu::Queue,
         backends: wgpu::Backends::VULKAN | wgpu::Backends::METAL | wgpu::Backends::DX12,
         ..wgpu::InstanceDescriptor::new_without_display_handle()
     });
-    let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-        power_preference: wgpu::PowerPreference::HighPerformance,
-        ..Default::default()
-    }))
-    .map_err(|e| {
-        format!("no GPU adapter with compute ({e}); without a GPU, Mesa's lavapipe (mesa-vulkan-drivers) provides one")
-    })?;
-    let info = adapter.get_info();
-    let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-        label: Some("blastfield compute device"),
-        required_limits: limits.using_resolution(adapter.limits()),
-        ..Default::default()
-    }))
-    .map_err(|e| format!("the GPU refused a device: {e}"))?;
-    let name = format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type);
-    Ok((device, queue, name))
+    let wanted = Wanted {
+        limits: Some(limits),
+        label: "blastfield compute device",
+        ..Wanted::default()
+    };
+    match pollster::block_on(crate::gpu::device::open(&instance, wanted)) {
+        Ok(o) => Ok((o.device.clone(), o.queue.clone(), o.name())),
+        Err(DeviceError::NoAdapter(e)) => Err(format!(
+            "no GPU adapter with compute ({e}); without a GPU, Mesa's lavapipe (mesa-vulkan-drivers) provides one"
+        )),
+        Err(e) => Err(e.to_string()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The compute passes' Rust layouts against their shaders, read with naga: the structs'
+    //! sizes, the constants and the workgroup sizes the dispatches assume.
+    use super::field::tests_layout as field;
+    use super::simulation::tests_layout as simulation;
+    use crate::gpu::shader::naga_layout::{constant, module, struct_size, workgroup_size};
+    use crate::gpu::shader::Shader;
+    use crate::gpu::transforms::TEXELS_PER_FRAGMENT;
+
+    #[test]
+    fn the_douglas_passes_are_laid_out_as_the_shader() {
+        let m = module(Shader::Douglas);
+        assert_eq!(struct_size(&m, "Params") as usize, field::PARAMS_SIZE);
+        for entry in ["solve_x", "solve_y", "solve_z"] {
+            assert_eq!(
+                workgroup_size(&m, entry),
+                [field::LINE_GROUP, 1, 1],
+                "{entry}"
+            );
+        }
+        for entry in ["rhs", "gradient"] {
+            let n = field::NODE_GROUP;
+            assert_eq!(workgroup_size(&m, entry), [n, n, 1], "{entry}");
+        }
+    }
+
+    #[test]
+    fn the_fragment_passes_are_laid_out_as_the_shader() {
+        let m = module(Shader::Fragments);
+        for (name, size) in simulation::STRUCT_SIZES {
+            assert_eq!(struct_size(&m, name) as usize, size, "struct {name}");
+        }
+        assert_eq!(struct_size(&m, "Transform"), 16 * TEXELS_PER_FRAGMENT);
+        assert_eq!(constant(&m, "MAX_BLASTS") as usize, super::MAX_GPU_BLASTS);
+        for (name, value) in simulation::STATES {
+            assert_eq!(constant(&m, name), value, "const {name}");
+        }
+        for entry in ["wake", "move_fragments"] {
+            assert_eq!(
+                workgroup_size(&m, entry),
+                [simulation::GROUP, 1, 1],
+                "{entry}"
+            );
+        }
+    }
 }

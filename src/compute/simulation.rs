@@ -8,16 +8,13 @@ use wgpu::util::DeviceExt;
 
 use super::field::GpuField;
 use super::{buffer_entry, compute_pipelines, Shader};
-use crate::render::offscreen::{map_read, read_buffer};
-use crate::render::FragmentRaw;
+use crate::gpu::readback::{map_read, read_buffer};
+use crate::gpu::FragmentRaw;
 use crate::sim::{
     step_end,
     support::{HULL_EPS, MAX_HULL_EDGES, STAND_ANGLE, SUPPORT_TOL},
     Checkpoint, FragmentState, Front, Simulation, DRAG_STEP, MAX_SPEED, MAX_SUBSTEPS,
 };
-
-/// WGSL of the fragments' compute passes.
-pub const FRAGMENTS_WGSL: &str = include_str!("../../shaders/fragments.wgsl");
 
 /// Most blasts one GPU simulation takes (`MAX_BLASTS` in `fragments.wgsl`).
 pub const MAX_GPU_BLASTS: usize = 8;
@@ -293,7 +290,7 @@ impl GpuSimulation {
     }
 
     /// The fragments' transforms after the last step: a [`FragmentRaw`] per fragment, in rows
-    /// of [`crate::render::TRANSFORMS_PER_ROW`] (the tail of the last row zero), as
+    /// of [`crate::gpu::transforms::TRANSFORMS_PER_ROW`] (the tail of the last row zero), as
     /// `COPY_SRC`: a `copy_buffer_to_texture` into the renderer's transform texture.
     pub fn transforms(&self) -> &wgpu::Buffer {
         &self.transforms
@@ -755,4 +752,30 @@ fn points(sim: &Simulation) -> Vec<[f32; 4]> {
         .iter()
         .map(|p| p.extend(0.0).to_array())
         .collect()
+}
+
+/// What the layout tests (`compute::tests`) compare with `fragments.wgsl`.
+#[cfg(test)]
+pub(super) mod tests_layout {
+    use super::{BodyRaw, FragRaw, GridRaw, LawRaw, StepRaw, WakeRaw};
+    use crate::sim::FragmentState;
+    use std::mem::size_of;
+
+    /// Invocations per workgroup of `wake` and `move_fragments`.
+    pub const GROUP: u32 = super::GROUP;
+    /// Each Rust block's size by its shader struct's name.
+    pub const STRUCT_SIZES: [(&str, usize); 6] = [
+        ("Grid", size_of::<GridRaw>()),
+        ("Law", size_of::<LawRaw>()),
+        ("Step", size_of::<StepRaw>()),
+        ("Frag", size_of::<FragRaw>()),
+        ("Body", size_of::<BodyRaw>()),
+        ("Wake", size_of::<WakeRaw>()),
+    ];
+    /// The state codes the blocks carry (`FragmentState`'s discriminants).
+    pub const STATES: [(&str, u32); 3] = [
+        ("STILL", FragmentState::Still as u32),
+        ("MOVING", FragmentState::Moving as u32),
+        ("RESTING", FragmentState::Resting as u32),
+    ];
 }

@@ -10,7 +10,7 @@
 //! side wall    per boundary edge a→b: quad (a, a′, b′, b), facing away from the fragment
 //! ```
 
-use crate::sim::hwmath::{lesser, Length};
+use crate::math::{lesser, Length};
 use std::ops::Range;
 
 use glam::{Vec2, Vec3, Vec4};

@@ -35,7 +35,7 @@ mod seeds;
 mod weld;
 mod whole;
 
-use crate::sim::hwmath::Length;
+use crate::math::Length;
 use std::fmt;
 use std::ops::Range;
 

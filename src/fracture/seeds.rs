@@ -13,7 +13,7 @@
 //! candidates within `d_max / √ρ_min` of a new seed can get closer to it, so each update visits
 //! a small neighbourhood of a uniform grid: near-linear in M overall.
 
-use crate::sim::hwmath::Length;
+use crate::math::Length;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 

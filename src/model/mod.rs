@@ -14,4 +14,8 @@ pub use self::gltf::{
     Resources,
 };
 pub use mesh::{Aabb, Material, Mesh, Texture};
+
+/// Most base-colour images a model is drawn with; materials whose image comes later are drawn
+/// with their base colour (the renderer's array texture has a layer per image).
+pub const MAX_TEXTURES: usize = 64;
 pub use teapot::{teapot, teapot_default};

@@ -25,7 +25,7 @@
 //! so the teapot rests on y = 0 with its body axis on x = z = 0: 0.32 m from handle to spout,
 //! 0.2 m body diameter, 0.158 m tall. The spout points to +X.
 
-use crate::sim::hwmath::Length;
+use crate::math::Length;
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
 

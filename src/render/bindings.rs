@@ -2,8 +2,9 @@
 //! texture, the base-colour images (one layer of an array texture per textured material) and
 //! their sampler, the field slice; and the bind group that ties them to the layout.
 
-use super::uploads::{GlobalsRaw, TRANSFORM_TEX_WIDTH};
+use super::uploads::GlobalsRaw;
 use super::{MAX_SLICE, TRANSFORMS_PER_ROW};
+use crate::gpu::transforms::TRANSFORM_TEX_WIDTH;
 
 /// The bound resources.
 pub(super) struct Bindings {

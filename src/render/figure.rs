@@ -2,6 +2,7 @@
 //! view a user starts with, side by side in one picture (`blastfield figure`).
 
 use super::{sample_count_for, Offscreen, Renderer, View, OFFSCREEN_FORMAT};
+use crate::gpu::device::{DeviceError, Wanted};
 use crate::scene::Scene;
 
 /// An RGBA8 picture, rows top first.
@@ -38,20 +39,19 @@ pub async fn headless_device() -> Result<(wgpu::Adapter, wgpu::Device, wgpu::Que
         backends: wgpu::Backends::VULKAN | wgpu::Backends::GL | wgpu::Backends::METAL,
         ..wgpu::InstanceDescriptor::new_without_display_handle()
     });
-    let adapter = instance
-        .request_adapter(&wgpu::RequestAdapterOptions::default())
-        .await
-        .map_err(|e| format!("no GPU adapter ({e}); on Linux install mesa-vulkan-drivers"))?;
-    let (device, queue) = adapter
-        .request_device(&wgpu::DeviceDescriptor {
-            label: Some("blastfield figure device"),
-            required_limits: wgpu::Limits::downlevel_webgl2_defaults()
-                .using_resolution(adapter.limits()),
-            ..Default::default()
-        })
-        .await
-        .map_err(|e| format!("the GPU refused a device: {e}"))?;
-    Ok((adapter, device, queue))
+    let wanted = Wanted {
+        power: wgpu::PowerPreference::default(),
+        limits: Some(wgpu::Limits::downlevel_webgl2_defaults()),
+        label: "blastfield figure device",
+        ..Wanted::default()
+    };
+    match crate::gpu::device::open(&instance, wanted).await {
+        Ok(o) => Ok((o.adapter, o.device, o.queue)),
+        Err(DeviceError::NoAdapter(e)) => Err(format!(
+            "no GPU adapter ({e}); on Linux install mesa-vulkan-drivers"
+        )),
+        Err(e) => Err(e.to_string()),
+    }
 }
 
 /// Where a figure is seen from.

@@ -14,7 +14,6 @@ mod bindings;
 mod frame;
 pub mod offscreen;
 mod pipelines;
-pub mod shader;
 pub mod uploads;
 
 use bytemuck::{Pod, Zeroable};
@@ -28,19 +27,16 @@ pub use crate::view::View;
 
 #[cfg(not(target_arch = "wasm32"))]
 pub mod figure;
+pub use crate::gpu::transforms::{
+    FragmentRaw, TEXELS_PER_FRAGMENT, TRANSFORMS_PER_ROW, TRANSFORM_TEX_WIDTH,
+};
 pub use offscreen::{Offscreen, OFFSCREEN_FORMAT};
-pub use uploads::{FragmentRaw, TEXELS_PER_FRAGMENT};
 
 use bindings::Bindings;
 use frame::{Geometry, Pass, Targets};
 use pipelines::Pipelines;
 use uploads::{FrameInputs, GlobalsRaw, Slice};
 
-/// WGSL of the renderer (mesh, ground, wave front, field slice).
-pub const MESH_WGSL: &str = include_str!("../../shaders/mesh.wgsl");
-
-/// Fragments per transform-texture row (`PER_ROW` in `shaders/mesh.wgsl`; a test checks).
-pub const TRANSFORMS_PER_ROW: u32 = 256;
 /// Largest field slice the renderer keeps (the largest grid allowed, 257 nodes).
 const MAX_SLICE: u32 = 257;
 /// Depth format of the main pass.
@@ -71,7 +67,7 @@ impl VertexRaw {
 
 /// Most base-colour images a model draws with (layers of the array texture; the vertex flags
 /// hold eight bits of layer, and every browser allows 256 layers).
-pub const MAX_TEXTURE_LAYERS: u32 = crate::session::MAX_TEXTURES as u32;
+pub const MAX_TEXTURE_LAYERS: u32 = crate::model::MAX_TEXTURES as u32;
 
 /// Vertex `i` of a fractured model as the GPU reads it. Material base colours are multiplied
 /// into the vertex colours; `layers[m]` is the base-colour layer material `m` samples, where

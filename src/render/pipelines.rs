@@ -8,8 +8,8 @@
 
 use std::sync::OnceLock;
 
-use super::shader::Shader;
 use super::{VertexRaw, DEPTH_FORMAT};
+use crate::gpu::shader::Shader;
 
 /// The bind-group layout and the pipelines built on it.
 pub(super) struct Pipelines {

@@ -7,9 +7,7 @@ use crate::model::{self, Mesh, Resources, Texture};
 /// Largest glTF file a session accepts (bytes); bigger files are refused before parsing.
 pub const MAX_FILE_BYTES: usize = 256 * 1024 * 1024;
 
-/// Most base-colour images a model is drawn with; materials whose image comes later are drawn
-/// with their base colour (the renderer's array texture has a layer per image).
-pub const MAX_TEXTURES: usize = 64;
+pub use crate::model::MAX_TEXTURES;
 
 /// Most bytes of base-colour images the renderer holds for one model, all layers together
 /// ([`texture_layer_size`] shrinks the layers to fit).

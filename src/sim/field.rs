@@ -40,10 +40,10 @@ use std::borrow::Cow;
 use glam::{Vec3, Vec4};
 
 use super::grid::Grid;
-use super::hwmath::{greater, non_negative};
 use super::lanes::{zip_update, F4};
 use super::plane;
 use super::tridiag::ThomasFactors;
+use crate::math::{greater, non_negative};
 
 /// The speed field on a [`Grid`] with its Douglas stepper and the sampled speed/gradient.
 #[derive(Clone, Debug)]

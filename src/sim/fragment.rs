@@ -21,8 +21,8 @@
 //!   ω  = (T·n1) n1 + (T·n2) n2                       applied every step:  q ← exp(ω τ) q
 //! ```
 
-use super::hwmath::Length;
 use super::lowest::Clusters;
+use crate::math::Length;
 use glam::{Quat, Vec3};
 
 use super::params::PushLaw;

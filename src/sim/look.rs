@@ -16,9 +16,9 @@
 use glam::Vec3;
 
 use super::fragment::FragmentState;
-use super::hwmath::Length;
 use super::simulation::Simulation;
 use super::support::support;
+use crate::math::Length;
 
 /// Centres this many diagonals above the ground are in the air (when touching nothing).
 pub const AIRBORNE_HEIGHT: f32 = 0.1;

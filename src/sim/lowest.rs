@@ -24,7 +24,7 @@
 
 use glam::{Quat, Vec3};
 
-use super::hwmath::{greater, lesser};
+use crate::math::{greater, lesser};
 
 /// Fragments with at most this many points are not clustered: all are taken.
 const WHOLE: usize = 32;

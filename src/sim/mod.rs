@@ -12,7 +12,6 @@ pub mod field;
 pub mod fragment;
 pub mod front;
 pub mod grid;
-pub mod hwmath;
 mod lanes;
 pub mod look;
 pub mod lowest;

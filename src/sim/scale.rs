@@ -19,7 +19,7 @@
 //! with gravity unchanged; the simulation (field, front, fragments, ground) is then the same
 //! problem in different units, step for step, so the look is the same at every size.
 
-use super::hwmath::Length;
+use crate::math::Length;
 use glam::Vec3;
 
 use super::params::BlastParams;

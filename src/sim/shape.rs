@@ -6,7 +6,7 @@
 //! mass                   m = density × thickness × Σ Aᵢ   (thin shell)
 //! ```
 
-use super::hwmath::Length;
+use crate::math::Length;
 use glam::Vec3;
 
 /// The outer surface of one fragment, in rest pose (world space, metres).

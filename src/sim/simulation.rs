@@ -1,6 +1,6 @@
 //! The per-step loop of docs/method.md §4 (Step 4), for one or several blasts.
 
-use super::hwmath::{greater, unit_quat, Length};
+use crate::math::{greater, unit_quat, Length};
 use std::borrow::Borrow;
 use std::fmt;
 use std::sync::atomic::{AtomicU64, Ordering};

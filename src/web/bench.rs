@@ -106,14 +106,10 @@ pub async fn bench_gpu_douglas(n: u32, steps: u32) -> Result<js_sys::Array, JsVa
         backends: wgpu::Backends::BROWSER_WEBGPU,
         ..wgpu::InstanceDescriptor::new_without_display_handle()
     });
-    let adapter = instance
-        .request_adapter(&wgpu::RequestAdapterOptions::default())
-        .await
-        .map_err(|e| fail("no WebGPU adapter", &e))?;
-    let (device, queue) = adapter
-        .request_device(&wgpu::DeviceDescriptor::default())
+    let opened = crate::gpu::device::open(&instance, Default::default())
         .await
         .map_err(|e| fail("no WebGPU device", &e))?;
+    let (device, queue) = (opened.device, opened.queue);
     let n = (n as usize | 1).clamp(5, 257);
     let mut f = Field::new(Grid::centred(Vec3::ZERO, 0.6, n), 0.2, -15.0, 0.01);
     f.set_sphere(80.0, 0.2);
@@ -130,7 +126,7 @@ pub async fn bench_gpu_douglas(n: u32, steps: u32) -> Result<js_sys::Array, JsVa
         .await
         .map_err(|e| fail("read-back", &e))?;
     let ms = (now_ms() - t0) / f64::from(steps);
-    let info = adapter.get_info();
+    let info = opened.info;
     let name = format!("{} {}", info.name, info.driver).trim().to_owned();
     let name = if name.is_empty() {
         "WebGPU (the browser hides the adapter's name)".to_owned()

@@ -9,6 +9,7 @@ use web_sys::HtmlCanvasElement;
 
 use super::gpu_solver::{self, Compute};
 use super::{console_error, err, now_ms};
+use crate::gpu::device::{DeviceError, Opened, Wanted};
 use crate::render::{self, Led, Renderer};
 use crate::session::{Revision, Session, Solver};
 
@@ -74,37 +75,27 @@ impl Gpu {
                     "the canvas cannot be drawn into with {backend}: {e}"
                 ))
             })?;
-        let adapter = instance
-            .request_adapter(&wgpu::RequestAdapterOptions {
-                power_preference: wgpu::PowerPreference::HighPerformance,
-                force_fallback_adapter: false,
-                compatible_surface: Some(&surface),
-                apply_limit_buckets: false,
-            })
-            .await
-            .map_err(|e| {
-                err(format!(
-                    "no GPU adapter for {backend} ({e}); this browser may lack WebGPU and WebGL2, or have them disabled"
-                ))
-            })?;
-        let info = adapter.get_info();
+        let wanted = Wanted {
+            surface: Some(&surface),
+            ..Wanted::default()
+        };
         // WebGPU's defaults (every WebGPU adapter has them) hold the GPU solver's compute
-        // passes; WebGL2 has no compute.
-        let limits = if info.backend == wgpu::Backend::BrowserWebGpu {
-            wgpu::Limits::default()
-        } else {
-            wgpu::Limits::downlevel_webgl2_defaults()
-        }
-        .using_resolution(adapter.limits());
-        let max_dim = limits.max_texture_dimension_2d;
-        let (device, queue) = adapter
-            .request_device(&wgpu::DeviceDescriptor {
-                label: Some("blastfield device"),
-                required_limits: limits,
-                ..Default::default()
-            })
+        // passes; WebGL2 has no compute and gets its own.
+        let Opened {
+            adapter,
+            device,
+            queue,
+            info,
+            limits,
+        } = crate::gpu::device::open(&instance, wanted)
             .await
-            .map_err(|e| err(format!("the GPU refused a device: {e}")))?;
+            .map_err(|e| match e {
+                DeviceError::NoAdapter(e) => err(format!(
+                    "no GPU adapter for {backend} ({e}); this browser may lack WebGPU and WebGL2, or have them disabled"
+                )),
+                e => err(e.to_string()),
+            })?;
+        let max_dim = limits.max_texture_dimension_2d;
         let lost = Arc::new(AtomicBool::new(false));
         let flag = lost.clone();
         device.set_device_lost_callback(move |_reason, _msg| flag.store(true, Ordering::Relaxed));

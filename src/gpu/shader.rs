@@ -3,9 +3,12 @@
 //! `webgl2`) has none, and gets the naga IR that build.rs parsed and validated from the same
 //! files when the crate was built.
 
-use crate::compute::{DOUGLAS_WGSL, FRAGMENTS_WGSL};
-
-use super::MESH_WGSL;
+/// WGSL of the renderer (mesh, ground, wave front, field slice).
+pub const MESH_WGSL: &str = include_str!("../../shaders/mesh.wgsl");
+/// WGSL of the field's compute passes.
+pub const DOUGLAS_WGSL: &str = include_str!("../../shaders/douglas.wgsl");
+/// WGSL of the fragments' compute passes.
+pub const FRAGMENTS_WGSL: &str = include_str!("../../shaders/fragments.wgsl");
 
 /// One of the crate's shaders (`shaders/*.wgsl`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -70,6 +73,54 @@ impl Shader {
             )
         });
         wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(module))
+    }
+}
+
+/// What the layout tests read from a shader with naga (wgpu's own front end): its module,
+/// its `const` values, its structs' sizes.
+#[cfg(test)]
+pub(crate) mod naga_layout {
+    use super::Shader;
+
+    /// `shader` parsed.
+    pub fn module(shader: Shader) -> naga::Module {
+        naga::front::wgsl::parse_str(shader.wgsl())
+            .unwrap_or_else(|e| panic!("{} parses: {e}", shader.file()))
+    }
+
+    /// The value of the shader's `const name: u32` (or `i32`).
+    pub fn constant(m: &naga::Module, name: &str) -> u32 {
+        let (_, c) = m
+            .constants
+            .iter()
+            .find(|(_, c)| c.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("the shader has no const {name}"));
+        match m.global_expressions[c.init] {
+            naga::Expression::Literal(naga::Literal::U32(v)) => v,
+            naga::Expression::Literal(naga::Literal::I32(v)) => v as u32,
+            ref e => panic!("const {name} is not a literal: {e:?}"),
+        }
+    }
+
+    /// The size of the shader's struct `name` (bytes).
+    pub fn struct_size(m: &naga::Module, name: &str) -> u32 {
+        let mut layouter = naga::proc::Layouter::default();
+        layouter.update(m.to_ctx()).unwrap();
+        let (handle, _) = m
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("the shader has no struct {name}"));
+        layouter[handle].size
+    }
+
+    /// The workgroup size of the shader's entry point `entry`.
+    pub fn workgroup_size(m: &naga::Module, entry: &str) -> [u32; 3] {
+        m.entry_points
+            .iter()
+            .find(|e| e.name == entry)
+            .unwrap_or_else(|| panic!("the shader has no entry point {entry}"))
+            .workgroup_size
     }
 }
 
