@@ -512,12 +512,22 @@ fn the_renderer_draws_the_gpu_solvers_fragments_as_it_draws_the_cpus() {
 
 #[test]
 fn a_session_on_the_gpu_solver_plays_the_cpu_sessions_blast_and_survives_a_lost_device() {
+    use blastfield::compute::{GpuSolver, Spawn};
     use blastfield::session::{monotonic_ms, Session, Solver};
-    // What the page does each frame with the GPU solver (src/web/gpu_solver.rs), with the
-    // read-backs waited for here: the steps the clock asks for run on the GPU, a checkpoint
-    // comes back every 9 frames, and at frame 40 the device is lost (the CPU replays from the
-    // last checkpoint, a new GPU simulation is made from that).
+    use std::cell::RefCell;
+    use std::future::Future;
+    use std::pin::Pin;
+    use std::rc::Rc;
+    // The page's own driver (`GpuSolver`), its background work queued and run to the end
+    // after each frame: the steps the clock asks for run on the GPU, a checkpoint comes back
+    // every 150 ms, and at frame 40 the device is lost (the CPU replays from the last
+    // checkpoint, a new GPU simulation is made from that).
+    type Queued = Rc<RefCell<Vec<Pin<Box<dyn Future<Output = ()>>>>>>;
     let (device, queue, _) = gpu::device(wgpu::Limits::default());
+    let queued: Queued = Rc::default();
+    let into = Rc::clone(&queued);
+    let spawn: Spawn = Rc::new(move |f| into.borrow_mut().push(f));
+    let mut solver = GpuSolver::new(spawn);
     let mut s = Session::new(monotonic_ms).unwrap();
     let mut reference = Session::new(monotonic_ms).unwrap();
     for session in [&mut s, &mut reference] {
@@ -526,38 +536,50 @@ fn a_session_on_the_gpu_solver_plays_the_cpu_sessions_blast_and_survives_a_lost_
     s.set_solver(Solver::Gpu);
     s.detonate();
     reference.detonate();
-    let mut gpu: Option<(u64, GpuSimulation)> = None;
+    let (mut checkpoints, mut steps) = (0, 0);
     for frame in 0..=90 {
         let now = f64::from(frame) * 1000.0 / 60.0;
         s.tick(now);
         reference.tick(now);
         if frame == 40 {
-            gpu = None;
+            solver.forget();
         }
-        let generation = s.scene().sim.generation();
-        if gpu.as_ref().map(|g| g.0) != Some(generation) {
-            s.catch_up();
-            let sim = &s.scene().sim;
-            gpu = Some((sim.generation(), GpuSimulation::new(&device, sim).unwrap()));
-        }
-        let (base, g) = gpu.as_mut().unwrap();
-        g.step(&device, &queue, s.take_gpu_steps());
-        s.gpu_stepped_to(*base, g.steps());
-        if frame % 9 == 8 {
-            let c = pollster::block_on(g.read_checkpoint(&device, &queue)).unwrap();
-            s.install_checkpoint(&c).unwrap();
-            *base = s.scene().sim.generation();
-        }
+        let before = s.scene().sim.steps();
+        let stepped = solver.run(&device, &queue, &mut s, now).unwrap();
+        steps = stepped.expect("the GPU solver runs").steps;
+        let background: Vec<_> = queued.borrow_mut().drain(..).collect();
+        background.into_iter().for_each(pollster::block_on);
+        checkpoints += usize::from(s.scene().sim.steps() != before);
     }
-    let (_, g) = gpu.unwrap();
+    // The clock stopped (no steps asked): a read-back starts at once, and the next frame
+    // takes it in, so the session holds the GPU's last step.
+    for _ in 0..2 {
+        solver.run(&device, &queue, &mut s, 1600.0).unwrap();
+        let background: Vec<_> = queued.borrow_mut().drain(..).collect();
+        background.into_iter().for_each(pollster::block_on);
+    }
+    assert_eq!(s.scene().sim.steps(), reference.scene().sim.steps());
+    assert!(checkpoints >= 5, "{checkpoints} checkpoints came back");
     assert_eq!(s.stats().time, reference.stats().time);
-    let end = pollster::block_on(g.read_checkpoint(&device, &queue)).unwrap();
+    assert_eq!(steps, reference.scene().sim.steps());
+    let (transforms, count) = solver.transforms().expect("a GPU copy");
+    assert_eq!(count as usize, reference.scene().sim.fragments().len());
+    let raw: Vec<FragmentRaw> = bytemuck::pod_collect_to_vec(
+        &pollster::block_on(blastfield::gpu::readback::read_buffer(
+            &device, &queue, transforms,
+        ))
+        .unwrap(),
+    );
     let f = reference.scene().sim.fragments();
     let diagonal = reference.scene().scale.diagonal;
-    assert_eq!(end.steps, reference.scene().sim.steps());
-    for i in 0..f.len() {
-        assert_eq!(end.state[i], f.state[i], "fragment {i}");
-        let e = (end.position[i] - f.position[i]).length() / diagonal;
+    for (i, r) in raw.iter().enumerate().take(f.len()) {
+        let at = glam::Vec4::from(r.centre).truncate();
+        let e = (at - f.position[i]).length() / diagonal;
         assert!(e <= 1e-4, "fragment {i}: {e:e} of the diagonal");
+    }
+    // What the session took back is the GPU's state.
+    let c = s.scene().sim.fragments();
+    for i in 0..f.len() {
+        assert_eq!(c.state[i], f.state[i], "fragment {i}");
     }
 }

@@ -11,6 +11,7 @@
 //!   push, exact drag with sub-steps, gravity, tumbling, ground contact), the transforms
 //!   written in the renderer's layout.
 
+pub mod driver;
 mod field;
 mod simulation;
 
@@ -18,6 +19,7 @@ mod simulation;
 use crate::gpu::device::{DeviceError, Wanted};
 use crate::gpu::shader::Shader;
 
+pub use driver::{GpuSolver, Spawn, Stepped};
 pub use field::GpuField;
 
 /// A compute-stage buffer binding `binding` of kind `ty` (with a dynamic offset when

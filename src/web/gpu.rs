@@ -7,8 +7,8 @@ use std::sync::Arc;
 use wasm_bindgen::JsValue;
 use web_sys::HtmlCanvasElement;
 
-use super::gpu_solver::{self, Compute};
 use super::{console_error, err, now_ms};
+use crate::compute::{GpuSolver, Stepped};
 use crate::gpu::device::{DeviceError, Opened, Wanted};
 use crate::render::{self, Led, Renderer};
 use crate::session::{Revision, Session, Solver};
@@ -53,7 +53,7 @@ pub struct Gpu {
     /// What the renderer holds is a model shown whole.
     holds_whole: bool,
     /// The GPU solver's copy of the simulation, while the session uses it.
-    compute: Option<Compute>,
+    compute: GpuSolver,
 }
 
 impl Gpu {
@@ -121,7 +121,7 @@ impl Gpu {
             upload_pending: Arc::new(AtomicBool::new(false)),
             at_once: true,
             holds_whole: false,
-            compute: None,
+            compute: GpuSolver::new(std::rc::Rc::new(wasm_bindgen_futures::spawn_local)),
         })
     }
 
@@ -190,20 +190,19 @@ impl Gpu {
 
     /// The GPU solver's part of the frame (it steps even while a model is uploading); `None`
     /// with the CPU solver. A blast it cannot run goes to the CPU.
-    fn run_solver(&mut self, session: &mut Session) -> Option<gpu_solver::Stepped> {
+    fn run_solver(&mut self, session: &mut Session) -> Option<Stepped> {
         if !self.has_compute() {
             return None;
         }
         let queue = self.renderer.queue().clone();
-        gpu_solver::run(&mut self.compute, &self.device, &queue, session, now_ms()).unwrap_or_else(
-            |e| {
-                console_error(&format!(
-                    "blastfield: the GPU solver cannot run this blast ({e}); it runs on the CPU"
-                ));
-                session.set_solver(Solver::Cpu);
-                None
-            },
-        )
+        let stepped = self.compute.run(&self.device, &queue, session, now_ms());
+        stepped.unwrap_or_else(|e| {
+            console_error(&format!(
+                "blastfield: the GPU solver cannot run this blast ({e}); it runs on the CPU"
+            ));
+            session.set_solver(Solver::Cpu);
+            None
+        })
     }
 
     /// Marks the upload work submitted so far pending until the GPU reports it done.
@@ -286,9 +285,8 @@ impl Gpu {
         let (w, h) = (self.config.width, self.config.height);
         let (sim, view) = (&session.scene().sim, session.view());
         // Nothing new to show (paused, settled, untouched): the canvas keeps the last frame.
-        let new = match (&stepped, &self.compute) {
-            (Some(stepped), Some(compute)) => {
-                let (transforms, count) = compute.transforms();
+        let new = match (&stepped, self.compute.transforms()) {
+            (Some(stepped), Some((transforms, count))) => {
                 let led = Led {
                     transforms,
                     count,

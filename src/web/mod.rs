@@ -17,7 +17,6 @@ pub mod bench;
 #[cfg(feature = "browser")]
 mod gpu;
 #[cfg(feature = "browser")]
-mod gpu_solver;
 #[cfg(feature = "browser")]
 mod view;
 #[cfg(feature = "worker")]

@@ -1,14 +1,23 @@
-//! The GPU solver in the page: a [`GpuSimulation`] copy of the session's simulation, stepped
-//! with the frame clock's steps, its transforms copied into the renderer's texture on the GPU,
+//! The GPU solver's per-frame driver: a [`GpuSimulation`] copy of a session's simulation,
+//! stepped with the frame clock's steps, its transforms for the renderer to copy on the GPU,
 //! and its state read back in the background every [`CHECKPOINT_MS`] into the session (for
 //! the statistics, `settled`, picking, and resuming on a new device).
+//!
+//! The background work (the device's verdict on the passes, the read-backs) goes to a
+//! [`Spawn`] the caller gives: `wasm_bindgen_futures::spawn_local` in the browser, a queue a
+//! test drains natively.
 
 use std::cell::RefCell;
+use std::future::Future;
+use std::pin::Pin;
 use std::rc::Rc;
 
-use crate::compute::GpuSimulation;
+use super::GpuSimulation;
 use crate::session::{Session, Solver};
 use crate::sim::Checkpoint;
+
+/// Runs a future in the background, to completion.
+pub type Spawn = Rc<dyn Fn(Pin<Box<dyn Future<Output = ()>>>)>;
 
 /// Milliseconds between two read-backs of the GPU's state.
 pub const CHECKPOINT_MS: f64 = 150.0;
@@ -18,7 +27,7 @@ pub const CHECKPOINT_MS: f64 = 150.0;
 type Returned = Rc<RefCell<Option<(u64, Result<Checkpoint, String>)>>>;
 
 /// The GPU copy of a session's simulation.
-pub struct Compute {
+struct Compute {
     sim: GpuSimulation,
     /// The generation of the session's simulation this copy follows.
     base: u64,
@@ -39,23 +48,57 @@ pub struct Stepped {
     pub moved: bool,
 }
 
-impl Compute {
-    /// The GPU simulation's transforms and fragment count, for the renderer.
-    pub fn transforms(&self) -> (&wgpu::Buffer, u32) {
-        (self.sim.transforms(), self.sim.len() as u32)
+/// The GPU solver of one view: the copy it steps (none with the CPU solver) and where its
+/// background work runs.
+pub struct GpuSolver {
+    compute: Option<Compute>,
+    spawn: Spawn,
+}
+
+impl GpuSolver {
+    /// A solver with no copy yet, whose background work goes to `spawn`.
+    pub fn new(spawn: Spawn) -> Self {
+        Self {
+            compute: None,
+            spawn,
+        }
+    }
+
+    /// The GPU simulation's transforms and fragment count, for the renderer, when there is a
+    /// copy.
+    pub fn transforms(&self) -> Option<(&wgpu::Buffer, u32)> {
+        let c = self.compute.as_ref()?;
+        Some((c.sim.transforms(), c.sim.len() as u32))
+    }
+
+    /// Drops the copy (a lost device): the next [`GpuSolver::run`] makes it anew.
+    pub fn forget(&mut self) {
+        self.compute = None;
+    }
+
+    /// Runs the GPU solver's part of a frame at `now` (ms): takes a returned checkpoint into
+    /// `session`, makes the GPU copy anew when the session's simulation changed (a reset, a
+    /// new blast point or settings, a new device: the CPU first replays to the GPU's last
+    /// step), runs the steps the clock asked for, and starts a read-back when one is due.
+    /// `None` with the CPU solver.
+    ///
+    /// # Errors
+    /// The simulation cannot run on this device (too many blasts, a grid too large): the
+    /// caller hands the blast to the CPU.
+    pub fn run(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        session: &mut Session,
+        now: f64,
+    ) -> Result<Option<Stepped>, String> {
+        run(&mut self.compute, &self.spawn, device, queue, session, now)
     }
 }
 
-/// Runs the GPU solver's part of a frame: takes a returned checkpoint into `session`, makes
-/// the GPU copy anew when the session's simulation changed (a reset, a new blast point or
-/// settings, a new device: the CPU first replays to the GPU's last step), runs the steps the
-/// clock asked for, and starts a read-back when one is due. `None` with the CPU solver.
-///
-/// # Errors
-/// The simulation cannot run on this device (too many blasts, a grid too large): the caller
-/// hands the blast to the CPU.
-pub fn run(
+fn run(
     compute: &mut Option<Compute>,
+    spawn: &Spawn,
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     session: &mut Session,
@@ -84,7 +127,7 @@ pub fn run(
     let generation = session.scene().sim.generation();
     if compute.as_ref().map(|c| c.base) != Some(generation) {
         session.catch_up();
-        *compute = Some(Compute::new(device, &session.scene().sim, now)?);
+        *compute = Some(Compute::new(device, &session.scene().sim, now, spawn)?);
     }
     let Some(c) = compute.as_mut() else {
         return Ok(None);
@@ -99,7 +142,7 @@ pub fn run(
     let behind = session.scene().sim.steps() < c.sim.steps();
     let due = (steps > 0 && now - c.last_read >= CHECKPOINT_MS) || (steps == 0 && behind);
     if due && !c.in_flight && c.is_valid() {
-        c.begin_read(device, queue, now);
+        c.begin_read(device, queue, now, spawn);
     }
     // Once every piece has been reached and has come to rest (as of the last read-back; a
     // resting piece stays at rest), further steps change nothing drawn but the front: the
@@ -114,20 +157,25 @@ pub fn run(
 
 impl Compute {
     /// A GPU copy of `sim`, the device's verdict on it to come.
-    fn new(device: &wgpu::Device, sim: &crate::sim::Simulation, now: f64) -> Result<Self, String> {
+    fn new(
+        device: &wgpu::Device,
+        sim: &crate::sim::Simulation,
+        now: f64,
+        spawn: &Spawn,
+    ) -> Result<Self, String> {
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let gpu = GpuSimulation::new(device, sim);
         let check = scope.pop();
         let gpu = gpu?;
         let verdict: Rc<RefCell<Option<Result<(), String>>>> = Rc::default();
         let slot = Rc::clone(&verdict);
-        wasm_bindgen_futures::spawn_local(async move {
+        spawn(Box::pin(async move {
             let result = match check.await {
                 Some(e) => Err(format!("the device rejected the compute passes: {e}")),
                 None => Ok(()),
             };
             *slot.borrow_mut() = Some(result);
-        });
+        }));
         Ok(Self {
             sim: gpu,
             base: sim.generation(),
@@ -145,15 +193,15 @@ impl Compute {
     }
 
     /// Starts reading the state back; it lands in `returned`.
-    fn begin_read(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, now: f64) {
+    fn begin_read(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, now: f64, spawn: &Spawn) {
         self.in_flight = true;
         self.last_read = now;
         let reading = self.sim.begin_checkpoint(device, queue);
         let (slot, base) = (Rc::clone(&self.returned), self.base);
-        wasm_bindgen_futures::spawn_local(async move {
+        spawn(Box::pin(async move {
             let result = reading.await;
             *slot.borrow_mut() = Some((base, result));
-        });
+        }));
     }
 
     /// Installs a checkpoint that came back, if the session's simulation is still the one it
