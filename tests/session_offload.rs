@@ -12,8 +12,8 @@ use blastfield::fracture::{FractureParams, Fractured, SurfaceKind};
 use blastfield::model::NoResources;
 use blastfield::session::wire::{Packed, WireError};
 use blastfield::session::{
-    monotonic_ms, run_bake, run_cut, BakeRequest, CutRequest, CutResult, Model, Session,
-    SessionError, Source,
+    monotonic_ms, run_bake, run_cut, BakeRequest, CutError, CutRequest, CutResult, Cutter, Job,
+    Model, Session, Source,
 };
 use blastfield::sim::Units;
 use rng::Rng;
@@ -22,17 +22,18 @@ fn teapot() -> Session {
     Session::new(monotonic_ms).expect("the teapot session")
 }
 
-/// What the worker does: unpack the request, load and cut, pack the result.
-fn worker(request: Packed, file: Option<(&str, &[u8])>) -> Result<Packed, SessionError> {
-    let (request, model) = CutRequest::unpack(request).expect("a well-formed request");
-    let source = match (file, model) {
-        (Some((name, bytes)), _) => Source::Gltf {
+/// What the worker does (`Cutter`, as src/web/worker.rs calls it): unpack the request, load
+/// and cut, pack the result.
+fn worker(request: Packed, file: Option<(&str, &[u8])>) -> Result<Packed, CutError> {
+    let (_, model) = CutRequest::unpack(request.clone()).expect("a well-formed request");
+    let job = match (file, model) {
+        (Some((name, bytes)), _) => Job::Gltf {
             name,
             bytes,
             resources: &NoResources,
         },
-        (None, Some(m)) => Source::Model(Box::new(m)),
-        (None, None) => Source::Teapot,
+        (None, Some(_)) => Job::Recut,
+        (None, None) => Job::Teapot,
     };
     let mut last = -1.0f32;
     let mut progress = |f: f32| {
@@ -42,9 +43,44 @@ fn worker(request: Packed, file: Option<(&str, &[u8])>) -> Result<Packed, Sessio
         );
         last = f;
     };
-    let result = run_cut(&request, source, monotonic_ms, &mut progress)?;
+    let packed = Cutter::default().cut(0, request, job, monotonic_ms, &mut progress)?;
     assert_eq!(last, 1.0, "progress ends at 1");
-    Ok(result.pack())
+    Ok(packed)
+}
+
+#[test]
+fn the_worker_keeps_each_views_model_for_its_recuts() {
+    let s = teapot();
+    let mut cutter = Cutter::default();
+    let request = s.request_cut(8, 2, false).unwrap();
+    let glb = small_box_glb();
+    let job = Job::Gltf {
+        name: "box.glb",
+        bytes: &glb,
+        resources: &NoResources,
+    };
+    cutter
+        .cut(3, s.request_load().pack(), job, monotonic_ms, &mut |_| {})
+        .unwrap();
+    assert!(cutter.has_model(3) && !cutter.has_model(4));
+    // A re-cut sent without a model cuts the one kept for its view.
+    let packed = cutter
+        .cut(3, request.pack(), Job::Recut, monotonic_ms, &mut |_| {})
+        .unwrap();
+    let cut = CutResult::unpack(packed).unwrap();
+    assert!(cut.model.is_none());
+    let b = cut.broken.bounds;
+    assert!(
+        b.max.y - b.min.y < 1e-6 && b.max.x - b.min.x > 0.99,
+        "the flat grid: {b:?}"
+    );
+    assert!(cutter.has_model(3));
+    // Another view's, or a forgotten one, is an error the page can read.
+    let none = cutter.cut(4, request.pack(), Job::Recut, monotonic_ms, &mut |_| {});
+    assert!(matches!(none, Err(CutError::NoModel)), "{:?}", none.err());
+    cutter.forget(3);
+    let gone = cutter.cut(3, request.pack(), Job::Recut, monotonic_ms, &mut |_| {});
+    assert!(gone.unwrap_err().to_string().contains("holds no model"));
 }
 
 fn same_blast(a: &mut Session, b: &mut Session) {

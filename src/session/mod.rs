@@ -43,7 +43,8 @@ pub use model::{
     texture_layer_size, BaseTextures, Model, MAX_FILE_BYTES, MAX_TEXTURES, TEXTURE_BUDGET_BYTES,
 };
 pub use offload::{
-    pack_model, run_bake, run_cut, BakeRequest, BuiltCut, CutReading, CutRequest, CutResult, Source,
+    pack_model, run_bake, run_cut, BakeRequest, BuiltCut, CutError, CutReading, CutRequest,
+    CutResult, Cutter, Job, Source,
 };
 pub use pick::{pick, Hit};
 pub use solver::Solver;

@@ -1,7 +1,7 @@
 //! The loading worker's side (the core build: no wgpu, no canvas): a model is parsed, decoded
 //! and cut here, off the page's thread, and handed back packed for
 //! [`crate::session::Session::install_cut`] in the page's instance. The worker keeps the last
-//! model it made for each view (a `slot`), so a re-cut needs no model sent over. Bakes are
+//! model it made for each view (a `slot`, [`Cutter`]), so a re-cut needs no model sent over. Bakes are
 //! made here too, from the scene a view packs ([`worker_bake`]).
 
 use std::cell::RefCell;
@@ -11,29 +11,29 @@ use wasm_bindgen::prelude::*;
 
 use super::{err, now_ms, packed_from_js, packed_to_js};
 use crate::bake::BakeOptions;
-use crate::session::{run_bake, run_cut, BakeRequest, CutRequest, Model, Source};
+use crate::session::{run_bake, BakeRequest, Cutter, Job};
 
 thread_local! {
     /// The last model made or received for each view.
-    static MODELS: RefCell<HashMap<u32, Model>> = RefCell::new(HashMap::new());
+    static CUTTER: RefCell<Cutter> = RefCell::new(Cutter::default());
 }
 
 /// Whether the worker holds a model for `slot` (a re-cut sent without one needs it).
 #[wasm_bindgen]
 pub fn worker_has_model(slot: u32) -> bool {
-    MODELS.with(|m| m.borrow().contains_key(&slot))
+    CUTTER.with(|c| c.borrow().has_model(slot))
 }
 
 /// Forgets the model of `slot` (its view is gone).
 #[wasm_bindgen]
 pub fn worker_forget(slot: u32) {
-    MODELS.with(|m| m.borrow_mut().remove(&slot));
+    CUTTER.with(|c| c.borrow_mut().forget(slot));
 }
 
 /// Carries out a cut request for view `slot`. `kind`: `"gltf"` (the file `name`, `bytes`,
 /// with the other files as `names` / `files`), `"teapot"`, or `"recut"` (the model in `model`,
 /// packed by the page, or else the one this worker made last for `slot`). `request` is the
-/// packed [`CutRequest`]; `progress` hears the fraction done (0 to 1) now and then. Returns the
+/// packed [`crate::session::CutRequest`]; `progress` hears the fraction done (0 to 1) now and then. Returns the
 /// packed [`crate::session::CutResult`].
 ///
 /// # Errors
@@ -53,26 +53,17 @@ pub fn worker_cut(
     progress: &js_sys::Function,
 ) -> Result<js_sys::Array, JsValue> {
     let parts: Vec<&js_sys::Array> = std::iter::once(request).chain(model.as_ref()).collect();
-    let (request, sent) = CutRequest::unpack(packed_from_js(&parts)?).map_err(err)?;
+    let packed = packed_from_js(&parts)?;
     let resources = resource_map(names, &files);
-    let source = match kind {
-        "gltf" => Source::Gltf {
+    let job = match kind {
+        "gltf" => Job::Gltf {
             name: &name,
             bytes,
             resources: &resources,
         },
-        "teapot" => Source::Teapot,
-        "recut" => {
-            let m = sent.or_else(|| MODELS.with(|m| m.borrow_mut().remove(&slot)));
-            Source::Model(Box::new(m.ok_or_else(|| {
-                err("the loading worker holds no model for this view")
-            })?))
-        }
+        "teapot" => Job::Teapot,
+        "recut" => Job::Recut,
         other => return Err(err(format!("unknown cut kind \"{other}\""))),
-    };
-    let keep = match &source {
-        Source::Model(m) => Some((**m).clone()),
-        _ => None,
     };
     // A message per percent at most: each one is a postMessage to the page.
     let mut last = -1.0f32;
@@ -82,12 +73,8 @@ pub fn worker_cut(
             let _ = progress.call1(&JsValue::NULL, &JsValue::from_f64(f64::from(f)));
         }
     };
-    let result = run_cut(&request, source, now_ms, &mut tell).map_err(err)?;
-    let made = result.model.clone().or(keep);
-    if let Some(m) = made {
-        MODELS.with(|models| models.borrow_mut().insert(slot, m));
-    }
-    Ok(packed_to_js(result.pack()))
+    let result = CUTTER.with(|c| c.borrow_mut().cut(slot, packed, job, now_ms, &mut tell));
+    Ok(packed_to_js(result.map_err(err)?))
 }
 
 /// Bakes the scene a view packed ([`crate::web::BlastView::bake_request`]) into an animated
