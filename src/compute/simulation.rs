@@ -13,7 +13,7 @@ use crate::gpu::FragmentRaw;
 use crate::sim::{
     step_end,
     support::{HULL_EPS, MAX_HULL_EDGES, STAND_ANGLE, SUPPORT_TOL},
-    Checkpoint, FragmentState, Front, Simulation, DRAG_STEP, MAX_SPEED, MAX_SUBSTEPS,
+    Checkpoint, Contact, FragmentState, Front, Simulation, DRAG_STEP, MAX_SPEED, MAX_SUBSTEPS,
 };
 
 /// Most blasts one GPU simulation takes (`MAX_BLASTS` in `fragments.wgsl`).
@@ -610,18 +610,20 @@ fn law(sim: &Simulation) -> LawRaw {
         };
         offset += (g.n * g.n * g.n) as u32;
     }
+    // The contact's coefficients as the CPU derives them (one rule, `sim::Contact`).
+    let contact = Contact::of(p);
     LawRaw {
         gravity: p.gravity.to_array(),
         alpha: p.push_alpha,
         drag_k: p.drag_k,
         push_sum: u32::from(p.push_law == crate::sim::PushLaw::Sum),
-        ground: u32::from(p.ground_height().is_some()),
-        ground_y: p.ground,
-        restitution: p.restitution,
-        friction: p.friction,
-        spin_damping: p.spin_damping,
-        rest_speed: p.rest_speed,
-        rest_accel: 0.5 * p.gravity.length(),
+        ground: u32::from(contact.ground.is_some()),
+        ground_y: contact.ground.unwrap_or(p.ground),
+        restitution: contact.restitution,
+        friction: contact.friction,
+        spin_damping: contact.spin_damping,
+        rest_speed: contact.rest_speed,
+        rest_accel: contact.rest_accel,
         inv_tau: 1.0 / p.tau,
         count: sim.fragments().len() as u32,
         blasts: sim.blast_count() as u32,
@@ -630,11 +632,7 @@ fn law(sim: &Simulation) -> LawRaw {
         max_substeps: MAX_SUBSTEPS as f32,
         support_tol: SUPPORT_TOL,
         stand_angle: STAND_ANGLE,
-        down: if p.topple {
-            (-p.gravity.y).max(0.0)
-        } else {
-            0.0
-        },
+        down: contact.gravity,
         launch_after: sim.launch_after(),
         max_hull_edges: MAX_HULL_EDGES,
         hull_eps: HULL_EPS,

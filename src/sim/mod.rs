@@ -4,10 +4,12 @@
 //!   params ──validate──▶ Simulation::new ──▶ per blast: Grid + Field (Douglas ADI) + Front
 //!                                       └──▶ Fragments (from FragmentShape: centre, normal, mass)
 //!   Simulation::step:  front → wake + tumble → Douglas x/y/z → gradient → move fragments
+//!                      (motion.rs: the law per fragment; checkpoint.rs: the state kept)
 //! ```
 //!
 //! Depends on glam only: no GPU, no web. The same code runs natively and in wasm.
 
+pub mod checkpoint;
 pub mod field;
 pub mod fragment;
 pub mod front;
@@ -15,6 +17,7 @@ pub mod grid;
 mod lanes;
 pub mod look;
 pub mod lowest;
+pub mod motion;
 pub mod params;
 mod plane;
 pub mod scale;
@@ -23,19 +26,20 @@ pub mod simulation;
 pub mod support;
 pub mod tridiag;
 
+pub use checkpoint::Checkpoint;
 pub use field::Field;
 pub use fragment::{FragmentState, Fragments, Tumble};
 pub use front::Front;
 pub use grid::Grid;
 pub use look::Look;
+pub use motion::{Contact, DRAG_STEP, MAX_SPEED, MAX_SUBSTEPS};
 pub use params::{
     field, field_name, BlastParams, FieldInfo, FrontLaw, Kind, ParamError, PushLaw, Unit, FIELDS,
 };
 pub use scale::{ModelScale, ScaleMode, Units, REFERENCE_SIZE};
 pub use shape::{FragmentShape, ShapeProps};
 pub use simulation::{
-    step_end, step_time, steps_to_reach, BlastSpec, Checkpoint, SimError, Simulation, Wake,
-    DRAG_STEP, LAUNCH_AFTER, MAX_SPEED, MAX_SUBSTEPS,
+    step_end, step_time, steps_to_reach, BlastSpec, SimError, Simulation, Wake, LAUNCH_AFTER,
 };
 pub use tridiag::ThomasFactors;
 

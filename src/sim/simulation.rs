@@ -12,10 +12,10 @@ use super::fragment::{tumble, FragmentState, Fragments, MotionLaw};
 use super::front::Front;
 use super::grid::Grid;
 use super::lowest::Clusters;
+use super::motion::{clamp_length, translate, Body, Contact};
 use super::params::{BlastParams, ParamError};
 use super::scale::ModelScale;
 use super::shape::FragmentShape;
-use super::support::{support_of_turned, surely_stands, SUPPORT_TOL};
 
 /// Where and when a blast goes off.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -79,50 +79,41 @@ impl From<ParamError> for SimError {
 /// One blast: its field on a grid centred on the point, its front, and the fragments sorted
 /// by distance so that waking them costs O(woken), not O(all), per step.
 #[derive(Clone, Debug)]
-struct BlastState {
-    spec: BlastSpec,
-    field: Field,
-    front: Front,
+pub(super) struct BlastState {
+    pub(super) spec: BlastSpec,
+    pub(super) field: Field,
+    pub(super) front: Front,
     /// Fragment indices by increasing distance from the point.
     order: Vec<u32>,
     /// Distances matching `order`.
-    distance: Vec<f32>,
+    pub(super) distance: Vec<f32>,
     /// Entries of `order` already reached by the front.
-    reached: usize,
+    pub(super) reached: usize,
 }
 
 /// Lower bound on a fragment's mass, so that a zero-area fragment cannot divide by zero (kg).
 const MIN_MASS: f32 = 1e-12;
-/// Largest relative change of speed the drag may make within one fragment sub-step
-/// (k/m)·|v|·dt; steps where it would be larger are split (up to [`MAX_SUBSTEPS`]).
-pub const DRAG_STEP: f32 = 0.05;
 /// How long after waking a fragment's velocity is its launch, at the reference size (s; ×
 /// the model's time scale).
 pub const LAUNCH_AFTER: f32 = 0.02;
-/// Most sub-steps per step.
-pub const MAX_SUBSTEPS: u32 = 64;
-/// Speeds (m/s) and spin rates (rad/s) are capped here: hostile parameters give absurd but
-/// finite motion, never an infinity or NaN.
-pub const MAX_SPEED: f32 = 1e6;
-
 /// Grid, front(s) and fragments, advanced by [`Simulation::step`].
 #[derive(Clone, Debug)]
 pub struct Simulation {
-    params: BlastParams,
+    pub(super) params: BlastParams,
     scale: ModelScale,
     law: MotionLaw,
-    blasts: Vec<BlastState>,
-    fragments: Fragments,
-    time: f32,
+    pub(super) blasts: Vec<BlastState>,
+    pub(super) fragments: Fragments,
+    pub(super) time: f32,
     accumulator: f32,
-    steps: u64,
-    generation: u64,
+    pub(super) steps: u64,
+    pub(super) generation: u64,
 }
 
 /// Source of [`Simulation::generation`]s: unique across every simulation of the process.
 static GENERATIONS: AtomicU64 = AtomicU64::new(1);
 
-fn next_generation() -> u64 {
+pub(super) fn next_generation() -> u64 {
     GENERATIONS.fetch_add(1, Ordering::Relaxed)
 }
 
@@ -561,158 +552,6 @@ impl Simulation {
         any_woke
             && (0..f.len()).all(|i| f.state[i] != FragmentState::Moving || f.position[i].y < floor)
     }
-
-    /// The state stepping has changed, to [`Simulation::restore`] later.
-    pub fn checkpoint(&self) -> Checkpoint {
-        let f = &self.fragments;
-        Checkpoint {
-            steps: self.steps,
-            position: f.position.clone(),
-            velocity: f.velocity.clone(),
-            rotation: f.rotation.clone(),
-            omega: f.omega.clone(),
-            state: f.state.clone(),
-            wake_time: f.wake_time.clone(),
-            push: f.push.clone(),
-            peak_y: f.peak_y.clone(),
-            turned: f.turned.clone(),
-            reach: f.reach.clone(),
-            launch: f.launch.clone(),
-            grounded: f.grounded.clone(),
-            speeds: self
-                .blasts
-                .iter()
-                .map(|b| b.field.speed().to_vec())
-                .collect(),
-            field_steps: self.blasts.iter().map(|b| b.field.steps()).collect(),
-        }
-    }
-
-    /// Puts the simulation in the state of `c`, taken from this simulation or one built
-    /// alike (the same fragments, blasts and parameters) after `c.steps` steps: the time and
-    /// the fronts' wake-up cursors follow from the step count. The clock's carried remainder
-    /// is kept. Stepping on then runs as it would have from there.
-    ///
-    /// # Errors
-    /// `c` has other counts of fragments, blasts or grid nodes, or a non-finite position or
-    /// velocity; nothing changes then.
-    pub fn restore(&mut self, c: &Checkpoint) -> Result<(), String> {
-        let n = self.fragments.len();
-        let lengths = [
-            c.position.len(),
-            c.velocity.len(),
-            c.rotation.len(),
-            c.omega.len(),
-            c.state.len(),
-            c.wake_time.len(),
-            c.push.len(),
-            c.peak_y.len(),
-            c.turned.len(),
-            c.reach.len(),
-            c.launch.len(),
-            c.grounded.len(),
-        ];
-        if lengths.iter().any(|&l| l != n) {
-            return Err(format!(
-                "a checkpoint of {lengths:?} fragments for a simulation of {n}"
-            ));
-        }
-        if c.speeds.len() != self.blasts.len()
-            || c.field_steps.len() != self.blasts.len()
-            || c.speeds
-                .iter()
-                .zip(&self.blasts)
-                .any(|(s, b)| s.len() != b.field.speed().len())
-        {
-            return Err("the checkpoint's fields do not match this simulation's grids".into());
-        }
-        if !c.position.iter().chain(&c.velocity).all(|v| v.is_finite()) {
-            return Err("the checkpoint holds a non-finite position or velocity".into());
-        }
-        self.generation = next_generation();
-        let f = &mut self.fragments;
-        f.position.clone_from(&c.position);
-        f.velocity.clone_from(&c.velocity);
-        f.rotation.clone_from(&c.rotation);
-        f.omega.clone_from(&c.omega);
-        f.state.clone_from(&c.state);
-        f.wake_time.clone_from(&c.wake_time);
-        f.push.clone_from(&c.push);
-        f.peak_y.clone_from(&c.peak_y);
-        f.turned.clone_from(&c.turned);
-        f.reach.clone_from(&c.reach);
-        f.launch.clone_from(&c.launch);
-        f.grounded.clone_from(&c.grounded);
-        self.steps = c.steps;
-        self.time = step_time(c.steps, self.params.tau);
-        for ((blast, speed), &steps) in self.blasts.iter_mut().zip(&c.speeds).zip(&c.field_steps) {
-            blast.field.restore(speed, steps)?;
-            let local = self.time - blast.spec.delay;
-            blast.reached = if c.steps == 0 || local < 0.0 {
-                0
-            } else {
-                let radius = blast.front.radius(local);
-                blast.distance.partition_point(|&d| d <= radius)
-            };
-        }
-        Ok(())
-    }
-
-    /// FNV-1a hash over the bits of every fragment's pose and velocity, its state, and every
-    /// field value: equal hashes mean bit-identical state.
-    pub fn state_hash(&self) -> u64 {
-        let mut h = Fnv::default();
-        let f = &self.fragments;
-        for i in 0..f.len() {
-            h.vec3(f.position[i]);
-            h.vec3(f.velocity[i]);
-            h.floats(&f.rotation[i].to_array());
-            h.vec3(f.omega[i]);
-            h.byte(f.state[i] as u8);
-        }
-        for b in &self.blasts {
-            h.floats(b.field.speed());
-        }
-        h.floats(&[self.time]);
-        h.0
-    }
-}
-
-/// What stepping changes in a [`Simulation`], at a whole step: the fragments' motion state and
-/// every blast's speed field. [`Simulation::checkpoint`] takes one, [`Simulation::restore`]
-/// puts it back; a solver that steps elsewhere (the GPU) hands its state back as one.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Checkpoint {
-    /// Steps taken.
-    pub steps: u64,
-    /// Fragment centres (m).
-    pub position: Vec<Vec3>,
-    /// Fragment velocities (m/s).
-    pub velocity: Vec<Vec3>,
-    /// Orientations relative to the rest pose.
-    pub rotation: Vec<Quat>,
-    /// Angular velocities (rad/s).
-    pub omega: Vec<Vec3>,
-    /// Life-cycle states.
-    pub state: Vec<FragmentState>,
-    /// When each fragment woke (s), NaN while still.
-    pub wake_time: Vec<f32>,
-    /// The push at the end of the last step (m/s²), NaN before the first after waking.
-    pub push: Vec<Vec3>,
-    /// Highest centre heights so far (m).
-    pub peak_y: Vec<f32>,
-    /// Rotation since waking, ∫|ω| dt (rad).
-    pub turned: Vec<f32>,
-    /// Farthest distances from rest so far (m).
-    pub reach: Vec<f32>,
-    /// Launch velocities (m/s), NaN until taken.
-    pub launch: Vec<Vec3>,
-    /// Touching the ground at the last step.
-    pub grounded: Vec<bool>,
-    /// Every blast's speed at every node.
-    pub speeds: Vec<Vec<f32>>,
-    /// Every blast's field steps (fewer than `steps` for a blast that went off late).
-    pub field_steps: Vec<u64>,
 }
 
 /// How a blast wakes a fragment ([`Simulation::wake`]).
@@ -749,7 +588,7 @@ pub fn step_end(steps: u64, tau: f32) -> f32 {
 }
 
 /// The spin fragment `i` of `f` takes when the front of a blast at `point` reaches it (the
-/// torque rule with coefficient `b`), capped at [`MAX_SPEED`].
+/// torque rule with coefficient `b`), capped at [`super::MAX_SPEED`].
 fn spin_at_wake(f: &Fragments, i: usize, point: Vec3, b: f32) -> Vec3 {
     let t = tumble(f.points_of(i), f.rest_centre[i], f.normal[i], point, b);
     clamp_length(t.omega())
@@ -775,175 +614,6 @@ fn sample_all(blasts: &[BlastState], time: f32, p: Vec3) -> Vec4 {
         }
     }
     sample
-}
-
-/// Moves a fragment at `x` with velocity `v` through `h` seconds of push rising linearly
-/// from `pa` to `pb` (accelerations), gravity and quadratic drag `beta` = k / (m / A).
-///
-/// ```text
-///   d = β|v|h ≤ 0.05 (the common case), one step:
-///     x += v h / (1 + d/2) + h² (P_a/3 + P_b/6 + gravity/2)
-///     v  = v / (1 + d) + h ((P_a + P_b)/2 + gravity) / (1 + d/2)
-///   otherwise n = ⌈d / 0.05⌉ sub-steps (at most 64), each a Strang splitting with the push
-///   linear across it:
-///     v ← drag(v, dt/2)
-///     x += v dt + dt² (P_a/3 + P_b/6 + gravity/2);   v += dt ((P_a + P_b)/2 + gravity)
-///     v ← drag(v, dt/2)        drag(v, t) = v / (1 + β|v| t), exact for dv/dt = −β|v|v
-/// ```
-#[inline]
-fn translate(x: &mut Vec3, v: &mut Vec3, h: f32, pa: Vec3, pb: Vec3, gravity: Vec3, beta: f32) {
-    let speed = v.norm();
-    let drag_step = beta * speed * h;
-    if drag_step <= DRAG_STEP {
-        // One step (the common case; the drag changes the speed by ≤ 5 %): the coasting
-        // speed decays exactly, v / (1 + β|v|h), the kick gained during the step by half as
-        // much, and the position moves at the mid-step speed. Both factors share one |v|.
-        let coast = *v / (1.0 + drag_step);
-        let mid = 1.0 / (1.0 + 0.5 * drag_step);
-        *x += (*v * mid) * h + (h * h) * (pa * (1.0 / 3.0) + pb * (1.0 / 6.0) + 0.5 * gravity);
-        *v = clamp_length(coast + (h * mid) * (0.5 * (pa + pb) + gravity));
-        return;
-    }
-    let n = ((drag_step / DRAG_STEP).ceil() as u32).clamp(1, MAX_SUBSTEPS);
-    let dt = h / n as f32;
-    let slope = (pb - pa) / n as f32;
-    let mut a0 = pa;
-    for _ in 0..n {
-        let a1 = a0 + slope;
-        *v = drag(*v, beta, 0.5 * dt);
-        *x += *v * dt + (dt * dt) * (a0 * (1.0 / 3.0) + a1 * (1.0 / 6.0) + 0.5 * gravity);
-        *v += dt * (0.5 * (a0 + a1) + gravity);
-        *v = clamp_length(drag(*v, beta, 0.5 * dt));
-        a0 = a1;
-    }
-}
-
-/// Quadratic drag over `t`: the exact solution of dv/dt = −β|v|v along v's direction.
-#[inline]
-fn drag(v: Vec3, beta: f32, t: f32) -> Vec3 {
-    let s = 1.0 + beta * v.norm() * t;
-    if s.is_finite() {
-        v / s
-    } else {
-        Vec3::ZERO
-    }
-}
-
-/// `v` with its length capped at [`MAX_SPEED`]; NaN becomes zero.
-#[inline]
-fn clamp_length(v: Vec3) -> Vec3 {
-    let l2 = v.length_squared();
-    if l2 <= MAX_SPEED * MAX_SPEED {
-        v
-    } else if l2.is_finite() {
-        v * (MAX_SPEED / l2.sqrt())
-    } else {
-        // NaN, or so large that its square overflows.
-        Vec3::ZERO
-    }
-}
-
-/// Ground contact: the plane, bounce, friction, spin damping and the rest condition.
-#[derive(Clone, Copy)]
-struct Contact {
-    ground: Option<f32>,
-    restitution: f32,
-    friction: f32,
-    spin_damping: f32,
-    rest_speed: f32,
-    /// A push (acceleration) below this lets a slow piece come to rest: half of gravity.
-    rest_accel: f32,
-    /// Gravity's pull towards the ground (m/s², ≥ 0), which tips a piece that cannot stand;
-    /// without it (or with `topple` off: 0) every slow piece rests where it is.
-    gravity: f32,
-}
-
-impl Contact {
-    fn of(p: &BlastParams) -> Self {
-        Self {
-            ground: p.ground_height(),
-            restitution: p.restitution,
-            friction: p.friction,
-            spin_damping: p.spin_damping,
-            rest_speed: p.rest_speed,
-            rest_accel: 0.5 * p.gravity.norm(),
-            gravity: if p.topple {
-                (-p.gravity.y).max(0.0)
-            } else {
-                0.0
-            },
-        }
-    }
-
-    /// A fragment touching the ground for `h` seconds with velocity `v`, spin `w`, the
-    /// field's push `push` (acceleration) and pose `(x, q)`: bounce off (restitution),
-    /// Coulomb friction on the tangential speed, spin decay with the contact time. A slow
-    /// piece with little push comes to rest only in a pose that stands (`support.rs`); in
-    /// any other it tips over its nearest support edge for this step instead: one whose
-    /// centre is past the edge always, one with its centre over the support by less than the
-    /// standing angle where the landing lowers the centre (the roll carrying it on). Returns
-    /// whether it rests, and the angle it tipped by (rad).
-    fn resolve(
-        &self,
-        v: &mut Vec3,
-        w: &mut Vec3,
-        h: f32,
-        push: Vec3,
-        (x, q): (&mut Vec3, &mut Quat),
-        (body, clusters): (&Body, &mut Clusters),
-    ) -> (bool, f32) {
-        let vn = v.y.min(0.0);
-        v.y -= (1.0 + self.restitution) * vn;
-        // The tangential impulse is bounded by μ × the normal one.
-        let vt = Vec3::new(v.x, 0.0, v.z);
-        let vt_len = vt.norm();
-        let dv = (self.friction * (1.0 + self.restitution) * -vn).min(vt_len);
-        if vt_len > 0.0 {
-            *v -= vt * (dv / vt_len);
-        }
-        *w *= libm::expf(-self.spin_damping * h);
-        if v.norm() >= self.rest_speed || push.norm() >= self.rest_accel {
-            return (false, 0.0);
-        }
-        *v = Vec3::ZERO;
-        *w = Vec3::ZERO;
-        if self.gravity <= 0.0 {
-            return (true, 0.0);
-        }
-        let key = (body.i, body.points, body.centre, *q);
-        let mut turned = Vec::new();
-        let limit = body.lowest + SUPPORT_TOL * body.bound;
-        clusters.turned_below(key, limit, &mut turned);
-        if surely_stands(&turned, body.lowest) {
-            return (true, 0.0);
-        }
-        let tip = support_of_turned(&turned, body.lowest, body.bound);
-        if tip.stands() {
-            return (true, 0.0);
-        }
-        let land = clusters.landing(key, tip.pivot, tip.fall, SUPPORT_TOL * body.bound);
-        // Nothing would land past that edge, or a pose that holds its centre over the support
-        // would only tip to one no lower: as still as it can be.
-        if !land.is_finite() || (!tip.falls() && !tip.lowers(land)) {
-            return (true, 0.0);
-        }
-        // Turn about the pivot edge, at the pendulum's rate, no further than the landing.
-        let angle = (tip.tip_rate(self.gravity) * h).min(land);
-        let r = Quat::from_axis_angle(tip.axis(), angle);
-        *q = unit_quat(r * *q);
-        *x += tip.pivot - r * tip.pivot;
-        (false, angle)
-    }
-}
-
-/// A fragment in contact: its index, rest points, rest centre, bounding radius and lowest
-/// point's height relative to its centre, for its support.
-struct Body<'a> {
-    i: usize,
-    points: &'a [Vec3],
-    centre: Vec3,
-    bound: f32,
-    lowest: f32,
 }
 
 /// The default half extent of a blast's grid: 3 × the radius of the fragments' bounding
@@ -1007,29 +677,4 @@ fn build_fragments<S: Borrow<FragmentShape>>(params: &BlastParams, shapes: &[S])
     f.grounded = vec![false; n];
     f.clusters = Clusters::new(n);
     f
-}
-
-/// 64-bit FNV-1a.
-struct Fnv(u64);
-
-impl Default for Fnv {
-    fn default() -> Self {
-        Self(0xcbf2_9ce4_8422_2325)
-    }
-}
-
-impl Fnv {
-    fn byte(&mut self, b: u8) {
-        self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    fn floats(&mut self, xs: &[f32]) {
-        for x in xs {
-            for b in x.to_bits().to_le_bytes() {
-                self.byte(b);
-            }
-        }
-    }
-    fn vec3(&mut self, v: Vec3) {
-        self.floats(&v.to_array());
-    }
 }
