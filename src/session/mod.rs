@@ -27,18 +27,22 @@
 //! ```
 
 pub mod actions;
+mod install;
+use install::{build, build_whole};
+mod camera;
+mod error;
 mod model;
 mod offload;
 mod pick;
+mod playback;
 mod solver;
 mod stats;
 mod timing;
 pub mod wire;
 
-use std::fmt;
-
 use glam::Vec3;
 
+pub use error::SessionError;
 pub use model::{
     texture_layer_size, BaseTextures, Model, MAX_FILE_BYTES, MAX_TEXTURES, TEXTURE_BUDGET_BYTES,
 };
@@ -51,13 +55,13 @@ pub use solver::Solver;
 pub use stats::{ModelInfo, Stats};
 pub use timing::{Smoothed, Timing, MAX_FRAME_SECONDS};
 
-use crate::bake::{self, BakeError, BakeOptions, BakeStats};
+use crate::bake::{self, BakeOptions, BakeStats};
 use crate::camera::OrbitCamera;
 use crate::fracture::{FractureError, FractureParams, Fractured, MAX_PIECES};
-use crate::model::{LoadError, Resources};
-use crate::scene::{Broken, Scene, SceneError, Settings};
-use crate::sim::{BlastSpec, FragmentState, ParamError, ScaleMode, Units};
-use crate::view::{Toggle, View};
+use crate::model::Resources;
+use crate::scene::{Scene, Settings};
+use crate::sim::{FragmentState, ScaleMode, Units};
+use crate::view::View;
 
 /// Milliseconds on a monotonic clock; the session times its cuts, steps and frames with it
 /// (`performance.now()` in the browser, [`monotonic_ms`] natively).
@@ -83,98 +87,6 @@ pub const MAX_TIME_SCALE: f32 = 1e4;
 /// How far behind the surface a picked blast point sits, as a fraction of the model's
 /// bounding radius: inside a shell model, near its wall, as in the paper.
 pub const PICK_DEPTH: f32 = 0.08;
-
-/// Why an action was refused. `Display` gives a message for the user.
-#[derive(Clone, Debug, PartialEq)]
-pub enum SessionError {
-    /// A file above [`MAX_FILE_BYTES`].
-    FileTooLarge {
-        /// The file's name.
-        name: String,
-        /// Its size.
-        bytes: usize,
-    },
-    /// The loader rejected a file.
-    Load {
-        /// The file's name.
-        name: String,
-        /// Why.
-        error: LoadError,
-    },
-    /// The model could not be cut or simulated.
-    Scene {
-        /// The model's name.
-        name: String,
-        /// Why.
-        error: SceneError,
-    },
-    /// The cut settings are out of range.
-    Cut(FractureError),
-    /// A parameter value out of range, or an unknown parameter.
-    Param(ParamError),
-    /// The blast point is not three finite numbers.
-    BlastPoint,
-    /// A playback rate outside (0, [`MAX_TIME_SCALE`]].
-    TimeScale(f32),
-    /// The bake options are out of range.
-    Bake(BakeError),
-    /// A cut made elsewhere came back damaged.
-    Malformed(wire::WireError),
-    /// A state read back from the GPU that does not fit the session's simulation.
-    Checkpoint {
-        /// Why.
-        message: String,
-    },
-    /// A name that is not one of the choices (a mode, a unit, a display option).
-    Unknown {
-        /// What was named.
-        what: &'static str,
-        /// The name given.
-        given: String,
-        /// The choices, in words.
-        choices: &'static str,
-    },
-}
-
-impl fmt::Display for SessionError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::FileTooLarge { name, bytes } => write!(
-                f,
-                "{name} is {} MB; the page accepts files up to {} MB",
-                bytes >> 20,
-                MAX_FILE_BYTES >> 20
-            ),
-            Self::Load { name, error } => write!(f, "{name}: {error}"),
-            Self::Scene { name, error } => write!(f, "{name}: {error}"),
-            Self::Cut(e) => e.fmt(f),
-            Self::Param(e) => e.fmt(f),
-            Self::BlastPoint => f.write_str("the blast point must be three finite numbers"),
-            Self::TimeScale(s) => write!(f, "time scale {s} must be in (0, {MAX_TIME_SCALE}]"),
-            Self::Bake(e) => e.fmt(f),
-            Self::Malformed(e) => e.fmt(f),
-            Self::Checkpoint { message } => write!(f, "the GPU's state: {message}"),
-            Self::Unknown {
-                what,
-                given,
-                choices,
-            } => write!(f, "{what} `{given}`: use {choices}"),
-        }
-    }
-}
-
-impl std::error::Error for SessionError {}
-
-impl SessionError {
-    /// `given` is not one of the `choices` for `what`.
-    pub fn unknown(what: &'static str, given: &str, choices: &'static str) -> Self {
-        Self::Unknown {
-            what,
-            given: given.to_owned(),
-            choices,
-        }
-    }
-}
 
 /// How fast the simulation plays.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -477,212 +389,6 @@ impl Session {
         })
     }
 
-    // ---- the blast ----------------------------------------------------------------------
-
-    /// Places the blast at world point `p` (m) and resets.
-    ///
-    /// # Errors
-    /// A point that is not finite, or one the simulation rejects.
-    pub fn set_blast(&mut self, p: Vec3) -> Result<(), SessionError> {
-        if !p.is_finite() {
-            return Err(SessionError::BlastPoint);
-        }
-        self.scene
-            .resimulate(&self.settings, &[BlastSpec::at(p)])
-            .map_err(|e| self.scene_error(e))?;
-        self.run.detonated = false;
-        Ok(())
-    }
-
-    /// The blast point (world, m).
-    pub fn blast_point(&self) -> Vec3 {
-        self.scene.sim.blast(0).point
-    }
-
-    /// Casts a ray through canvas point (`x`, `y`) of a `width × height` canvas; when it hits
-    /// the model, places the blast [`PICK_DEPTH`] behind the surface and returns the point.
-    pub fn pick(&mut self, x: f32, y: f32, width: f32, height: f32) -> Option<Vec3> {
-        if !(width > 0.0 && height > 0.0) {
-            return None;
-        }
-        let (ndc_x, ndc_y) = (2.0 * x / width - 1.0, 1.0 - 2.0 * y / height);
-        let (origin, dir) = self.view.camera.ray(ndc_x, ndc_y, width / height);
-        let hit = pick(&self.scene.fractured, origin, dir)?;
-        let inside = hit.point + dir * PICK_DEPTH * self.scene.bounds.radius();
-        self.set_blast(inside).ok()?;
-        Some(inside)
-    }
-
-    /// Starts the blast (from the beginning if it already ran).
-    pub fn detonate(&mut self) {
-        if self.run.detonated {
-            self.scene.sim.reset();
-        }
-        self.run.detonated = true;
-        self.run.paused = false;
-        self.follow_debris();
-    }
-
-    /// Puts every fragment back and waits for the next detonation.
-    pub fn reset(&mut self) {
-        self.scene.sim.reset();
-        self.run.detonated = false;
-        self.follow_debris();
-    }
-
-    /// Pauses or resumes the simulation.
-    pub fn set_paused(&mut self, paused: bool) {
-        self.run.paused = paused;
-    }
-
-    /// One fixed step (τ), e.g. while paused; counts as detonated.
-    pub fn step_once(&mut self) {
-        self.run.detonated = true;
-        if self.lead.solver == Solver::Gpu {
-            self.ask_gpu(1);
-            return;
-        }
-        let t0 = self.now();
-        self.scene.sim.step();
-        self.timing.step_ms.set(self.now() - t0);
-        self.follow_debris();
-    }
-
-    /// Plays at `rate` simulated seconds per real second.
-    ///
-    /// # Errors
-    /// A rate outside (0, [`MAX_TIME_SCALE`]].
-    pub fn set_time_scale(&mut self, rate: f32) -> Result<(), SessionError> {
-        if !(rate > 0.0 && rate <= MAX_TIME_SCALE) {
-            return Err(SessionError::TimeScale(rate));
-        }
-        self.run.playback = Playback::Rate(rate);
-        Ok(())
-    }
-
-    /// Plays at the model's own time scale again (the default).
-    pub fn follow_model_time(&mut self) {
-        self.run.playback = Playback::ModelTime;
-    }
-
-    /// The playback rate in force (simulated seconds per real second).
-    pub fn time_scale(&self) -> f32 {
-        match self.run.playback {
-            Playback::ModelTime => self.scene.scale.time_scale(),
-            Playback::Rate(r) => r,
-        }
-    }
-
-    /// Advances the simulation by the real time since the previous frame (`now` in ms, e.g.
-    /// the `requestAnimationFrame` timestamp) × the playback rate, in fixed steps; returns
-    /// the steps taken.
-    pub fn tick(&mut self, now: f64) -> u32 {
-        let dt = self.timing.frame_at(now);
-        if !self.run.detonated || self.run.paused {
-            return 0;
-        }
-        let dt = dt as f32 * self.time_scale();
-        if self.lead.solver == Solver::Gpu {
-            let steps = self.scene.sim.steps_due(dt);
-            self.ask_gpu(steps);
-            return steps;
-        }
-        let t0 = self.now();
-        let steps = self.scene.sim.advance(dt);
-        let ms = self.now() - t0;
-        self.timing.steps_took(steps, ms);
-        self.follow_debris();
-        steps
-    }
-
-    /// Stops the frame clock: the next [`Session::tick`] advances nothing, so a view that
-    /// stopped drawing for a while (a lost GPU) resumes where it stood.
-    pub fn pause_clock(&mut self) {
-        self.timing.forget_last_frame();
-    }
-
-    /// Records that a whole frame (simulation and drawing) took `ms`.
-    pub fn frame_took(&mut self, ms: f64) {
-        self.timing.frame_ms.add(ms);
-    }
-
-    /// True once a detonated blast has come to rest: every fragment still or resting, or
-    /// fallen [`OUT_OF_VIEW_DIAGONALS`] below the model.
-    pub fn settled(&self) -> bool {
-        let floor = self.scene.bounds.min.y - OUT_OF_VIEW_DIAGONALS * self.scene.scale.diagonal;
-        self.run.detonated && self.scene.sim.settled(floor)
-    }
-
-    // ---- the view -----------------------------------------------------------------------
-
-    /// Tells the session the drawing's width / height (for framing and picking).
-    pub fn set_aspect(&mut self, aspect: f32) {
-        if aspect.is_finite() && aspect > 0.0 {
-            self.aspect = aspect;
-        }
-    }
-
-    /// Rotates the camera by a pointer drag of (`dx`, `dy`) CSS pixels (and stops following
-    /// the blast until the view is framed again).
-    pub fn orbit(&mut self, dx: f32, dy: f32) {
-        self.follow.from = None;
-        self.view.camera.orbit(dx, dy, 0.008);
-    }
-
-    /// Zooms by `factor` (> 1 moves away); stops following the blast.
-    pub fn zoom(&mut self, factor: f32) {
-        self.follow.from = None;
-        self.view.camera.zoom(factor);
-    }
-
-    /// Pans by a fraction of the view height; stops following the blast.
-    pub fn pan(&mut self, dx: f32, dy: f32) {
-        self.follow.from = None;
-        self.view.camera.pan(dx, dy);
-    }
-
-    /// Back to the start view: the model at about a third of the height, room for the debris;
-    /// the view follows the blast from there again (when that is on).
-    pub fn frame_model(&mut self) {
-        let start = self.scene.start_camera().widened_for(self.aspect);
-        self.follow.from = Some(start);
-        self.view.camera = start;
-        self.follow_debris();
-    }
-
-    /// "Follow the blast" on or off: on, the view backs off smoothly as the debris spreads
-    /// (never closer, at most twice the start distance; [`OrbitCamera::following`]) until the
-    /// user moves the camera; off, it stays where it is.
-    pub fn set_follow(&mut self, on: bool) {
-        self.follow.on = on;
-        if on && self.follow.from.is_none() {
-            self.frame_model();
-        }
-    }
-
-    /// Whether "follow the blast" is on, and whether the view is following now (the user has
-    /// not moved the camera since it was framed).
-    pub fn follow(&self) -> (bool, bool) {
-        (self.follow.on, self.follow.on && self.follow.from.is_some())
-    }
-
-    /// Puts the camera where following the debris puts it now.
-    fn follow_debris(&mut self) {
-        if let (true, Some(from)) = (self.follow.on, self.follow.from) {
-            self.view.camera = from.following(self.scene.sim.spread());
-        }
-    }
-
-    /// Switches a display option.
-    pub fn set_toggle(&mut self, toggle: Toggle, on: bool) {
-        self.view.set(toggle, on, &self.scene);
-    }
-
-    /// The camera and display options.
-    pub fn view(&self) -> &View {
-        &self.view
-    }
-
     // ---- reading ------------------------------------------------------------------------
 
     /// The scene: bounds, scale, fragments and simulation.
@@ -818,127 +524,4 @@ impl Session {
         self.reset();
         baked
     }
-
-    // ---- internals ----------------------------------------------------------------------
-
-    fn blasts(&self) -> Vec<BlastSpec> {
-        vec![BlastSpec::at(self.blast_point())]
-    }
-
-    fn scene_error(&self, error: SceneError) -> SessionError {
-        SessionError::Scene {
-            name: self.model.name.clone(),
-            error,
-        }
-    }
-
-    /// Re-cuts with `cut` and `settings`, keeping the view.
-    fn rebuild(
-        &mut self,
-        cut: FractureParams,
-        settings: Settings,
-        blasts: &[BlastSpec],
-    ) -> Result<(), SessionError> {
-        let (scene, ms) = build(&self.model, &cut, &settings, blasts, self.clock)?;
-        self.timing.cut_ms = ms;
-        self.cut = cut;
-        self.settings = settings;
-        self.install(scene, false);
-        Ok(())
-    }
-
-    /// Rebuilds the simulation for `next` (re-cutting when the units or the thickness
-    /// change); nothing changes when it fails.
-    fn apply(&mut self, next: Settings) -> Result<(), SessionError> {
-        if self.scene.needs_recut(&next) {
-            let (scene, ms) = self.build_as_now(&self.cut, &next, &self.blasts())?;
-            self.timing.cut_ms = ms;
-            self.settings = next;
-            self.install_as_now(scene, false);
-            return Ok(());
-        }
-        self.scene
-            .resimulate(&next, &self.blasts())
-            .map_err(|e| self.scene_error(e))?;
-        self.settings = next;
-        self.run.detonated = false;
-        Ok(())
-    }
-
-    /// The scene of the model with `settings`: cut with `cut`, or whole again while the
-    /// session shows it whole (a new unit or thickness need no cut before the first one).
-    fn build_as_now(
-        &self,
-        cut: &FractureParams,
-        settings: &Settings,
-        blasts: &[BlastSpec],
-    ) -> Result<(Scene, f64), SessionError> {
-        if self.whole {
-            build_whole(&self.model, settings, blasts, self.clock)
-        } else {
-            build(&self.model, cut, settings, blasts, self.clock)
-        }
-    }
-
-    /// [`Session::install`] of a scene [`Session::build_as_now`] made: whole stays whole.
-    fn install_as_now(&mut self, scene: Scene, reframe: bool) {
-        let whole = self.whole;
-        self.install(scene, reframe);
-        self.whole = whole;
-    }
-
-    /// Makes `scene` current; `reframe`: back to the start view, cracks sized to the model.
-    fn install(&mut self, scene: Scene, reframe: bool) {
-        self.scene = scene;
-        self.whole = false;
-        self.revision.cut += 1;
-        self.run.detonated = false;
-        if reframe {
-            self.frame_model();
-            if self.view.is_on(Toggle::Cracks) {
-                self.view.crack_width = View::crack_width_for(&self.scene);
-            }
-        }
-    }
-}
-
-/// [`build`] with `model` whole ([`Broken::whole`]): no cells, no shell.
-fn build_whole(
-    model: &Model,
-    settings: &Settings,
-    blasts: &[BlastSpec],
-    clock: Clock,
-) -> Result<(Scene, f64), SessionError> {
-    timed(model, clock, || {
-        Broken::whole(&model.mesh, settings)
-            .and_then(|whole| Scene::from_broken(whole, settings, blasts))
-    })
-}
-
-/// `make()`'s scene of `model` and the milliseconds it took by `clock`.
-fn timed(
-    model: &Model,
-    clock: Clock,
-    make: impl FnOnce() -> Result<Scene, SceneError>,
-) -> Result<(Scene, f64), SessionError> {
-    let t0 = clock();
-    let scene = make().map_err(|error| SessionError::Scene {
-        name: model.name.clone(),
-        error,
-    })?;
-    Ok((scene, clock() - t0))
-}
-
-/// The scene of `model` cut with `cut` and simulated with `settings`, and the milliseconds
-/// that took by `clock`.
-fn build(
-    model: &Model,
-    cut: &FractureParams,
-    settings: &Settings,
-    blasts: &[BlastSpec],
-    clock: Clock,
-) -> Result<(Scene, f64), SessionError> {
-    timed(model, clock, || {
-        Scene::new(&model.mesh, cut, settings, blasts)
-    })
 }
