@@ -28,7 +28,7 @@ use json::{Extras, Index};
 use meshoptimizer_rs::codec::{self, ExpMode, IndexEncoding, VertexEncoding};
 use meshoptimizer_rs::Workspace;
 
-use super::{V_ANIM, V_COLOR, V_INDEX, V_NORMAL, V_POSITION};
+use super::writer::{V_ANIM, V_COLOR, V_INDEX, V_NORMAL, V_POSITION};
 
 const EXT: &str = "EXT_meshopt_compression";
 const QUANTIZATION: &str = "KHR_mesh_quantization";
