@@ -11,6 +11,7 @@
 //!   push, exact drag with sub-steps, gravity, tumbling, ground contact), the transforms
 //!   written in the renderer's layout.
 
+mod blocks;
 pub mod driver;
 mod field;
 mod simulation;
@@ -98,8 +99,8 @@ pub fn native_device(limits: wgpu::Limits) -> Result<(wgpu::Device, wgpu::Queue,
 mod tests {
     //! The compute passes' Rust layouts against their shaders, read with naga: the structs'
     //! sizes, the constants and the workgroup sizes the dispatches assume.
+    use super::blocks::tests_layout as simulation;
     use super::field::tests_layout as field;
-    use super::simulation::tests_layout as simulation;
     use crate::gpu::shader::naga_layout::{constant, module, struct_size, workgroup_size};
     use crate::gpu::shader::Shader;
     use crate::gpu::transforms::TEXELS_PER_FRAGMENT;
