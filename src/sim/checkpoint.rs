@@ -4,8 +4,9 @@
 
 use glam::{Quat, Vec3};
 
+use super::clock::step_time;
 use super::fragment::FragmentState;
-use super::simulation::{next_generation, step_time, Simulation};
+use super::simulation::{next_generation, Simulation};
 
 /// What stepping changes in a [`Simulation`], at a whole step: the fragments' motion state and
 /// every blast's speed field. [`Simulation::checkpoint`] takes one, [`Simulation::restore`]

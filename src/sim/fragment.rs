@@ -21,7 +21,11 @@
 //!   ω  = (T·n1) n1 + (T·n2) n2                       applied every step:  q ← exp(ω τ) q
 //! ```
 
+use std::borrow::Borrow;
+
 use super::lowest::Clusters;
+use super::params::BlastParams;
+use super::shape::FragmentShape;
 use crate::math::Length;
 use glam::{Quat, Vec3};
 
@@ -250,5 +254,49 @@ impl Fragments {
         self.reach.iter_mut().for_each(|r| *r = 0.0);
         self.launch.iter_mut().for_each(|l| *l = Vec3::NAN);
         self.grounded.iter_mut().for_each(|g| *g = false);
+    }
+}
+
+/// Lower bound on a fragment's mass, so that a zero-area fragment cannot divide by zero (kg).
+const MIN_MASS: f32 = 1e-12;
+
+impl Fragments {
+    /// The fragments of `shapes` (rest pose) at rest, their masses from `params`' shell
+    /// thickness and density.
+    pub fn of_shapes<S: Borrow<FragmentShape>>(params: &BlastParams, shapes: &[S]) -> Self {
+        let mut f = Self::default();
+        f.point_start.push(0);
+        for s in shapes {
+            let s = s.borrow();
+            let props = s.props();
+            f.rest_centre.push(props.centre);
+            f.normal.push(props.normal);
+            let mass = (props.area * params.thickness * params.density).max(MIN_MASS);
+            f.mass.push(mass);
+            f.load.push(props.area / mass);
+            f.bound_radius.push(
+                s.vertices
+                    .iter()
+                    .fold(0.0f32, |m, p| m.max((*p - props.centre).length_squared()))
+                    .sqrt(),
+            );
+            f.points.extend_from_slice(&s.vertices);
+            f.point_start.push(f.points.len() as u32);
+        }
+        let n = shapes.len();
+        f.position = f.rest_centre.clone();
+        f.velocity = vec![Vec3::ZERO; n];
+        f.rotation = vec![Quat::IDENTITY; n];
+        f.omega = vec![Vec3::ZERO; n];
+        f.state = vec![FragmentState::Still; n];
+        f.wake_time = vec![f32::NAN; n];
+        f.push = vec![Vec3::NAN; n];
+        f.peak_y = f.rest_centre.iter().map(|c| c.y).collect();
+        f.turned = vec![0.0; n];
+        f.reach = vec![0.0; n];
+        f.launch = vec![Vec3::NAN; n];
+        f.grounded = vec![false; n];
+        f.clusters = Clusters::new(n);
+        f
     }
 }

@@ -83,3 +83,31 @@ impl Grid {
         (p - self.origin) / self.h
     }
 }
+
+impl Grid {
+    /// The default half extent of a blast's grid: 3 × the radius of the fragments' bounding
+    /// sphere, and at least 1.5 × the farthest fragment vertex from the blast along any axis, so
+    /// that a blast placed off the model still covers it; `size` without fragments.
+    pub fn default_extent(points: &[Vec3], blast: Vec3, size: f32) -> f32 {
+        let Some(&first) = points.first() else {
+            return size;
+        };
+        let (lo, hi) = points
+            .iter()
+            .fold((first, first), |(l, h), &p| (l.min(p), h.max(p)));
+        let centre = 0.5 * (lo + hi);
+        // One square root for the farthest point (the same value: the root is monotonic and
+        // correctly rounded), not one per point.
+        let r = points
+            .iter()
+            .fold(0.0f32, |m, p| m.max((*p - centre).length_squared()))
+            .sqrt();
+        let reach = (lo - blast).abs().max((hi - blast).abs()).max_element();
+        let e = (3.0 * r).max(1.5 * reach);
+        if e > 0.0 && e.is_finite() {
+            e
+        } else {
+            size
+        }
+    }
+}

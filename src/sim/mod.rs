@@ -10,6 +10,7 @@
 //! Depends on glam only: no GPU, no web. The same code runs natively and in wasm.
 
 pub mod checkpoint;
+pub mod clock;
 pub mod field;
 pub mod fragment;
 pub mod front;
@@ -27,6 +28,7 @@ pub mod support;
 pub mod tridiag;
 
 pub use checkpoint::Checkpoint;
+pub use clock::{step_end, step_time, steps_to_reach};
 pub use field::Field;
 pub use fragment::{FragmentState, Fragments, Tumble};
 pub use front::Front;
@@ -38,9 +40,7 @@ pub use params::{
 };
 pub use scale::{ModelScale, ScaleMode, Units, REFERENCE_SIZE};
 pub use shape::{FragmentShape, ShapeProps};
-pub use simulation::{
-    step_end, step_time, steps_to_reach, BlastSpec, SimError, Simulation, Wake, LAUNCH_AFTER,
-};
+pub use simulation::{BlastSpec, SimError, Simulation, Wake, LAUNCH_AFTER};
 pub use tridiag::ThomasFactors;
 
 /// Uniform values in [0, 1) from a xorshift generator (24 bits each), for the unit tests'

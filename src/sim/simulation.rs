@@ -7,11 +7,11 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use glam::{Quat, Vec3, Vec4};
 
+use super::clock::{step_end, steps_to_reach};
 use super::field::Field;
 use super::fragment::{tumble, FragmentState, Fragments, MotionLaw};
 use super::front::Front;
 use super::grid::Grid;
-use super::lowest::Clusters;
 use super::motion::{clamp_length, translate, Body, Contact};
 use super::params::{BlastParams, ParamError};
 use super::scale::ModelScale;
@@ -91,8 +91,6 @@ pub(super) struct BlastState {
     pub(super) reached: usize,
 }
 
-/// Lower bound on a fragment's mass, so that a zero-area fragment cannot divide by zero (kg).
-const MIN_MASS: f32 = 1e-12;
 /// How long after waking a fragment's velocity is its launch, at the reference size (s; ×
 /// the model's time scale).
 pub const LAUNCH_AFTER: f32 = 0.02;
@@ -165,12 +163,12 @@ impl Simulation {
             }
         }
 
-        let fragments = build_fragments(&params, shapes);
+        let fragments = Fragments::of_shapes(&params, shapes);
         let extents: Vec<f32> = blasts
             .iter()
             .map(|spec| {
                 params.fixed_extent().unwrap_or_else(|| {
-                    default_extent(&fragments.points, spec.point, scale.diagonal)
+                    Grid::default_extent(&fragments.points, spec.point, scale.diagonal)
                 })
             })
             .collect();
@@ -566,14 +564,6 @@ pub struct Wake {
     pub omega: Vec3,
 }
 
-/// The simulated time after `steps` steps of `tau` (s): 0, then [`step_end`] of the last.
-pub fn step_time(steps: u64, tau: f32) -> f32 {
-    match steps {
-        0 => 0.0,
-        s => step_end(s - 1, tau),
-    }
-}
-
 /// More moving fragments than nodes / this take the gradient table. Measured (cachegrind, the
 /// paper scene on 21³): a sample computed from the speeds, eight corners with their
 /// differences and face tests, costs 400 instructions or more (0.04 M a step for at most 99
@@ -581,28 +571,11 @@ pub fn step_time(steps: u64, tau: f32) -> f32 {
 /// or more; 32 leans towards the table. Either gives the same numbers.
 const CORNERS_PER_NODE: usize = 32;
 
-/// The time at the end of step `steps` + 1 of `tau` (in f64, so that a long run does not
-/// drift).
-pub fn step_end(steps: u64, tau: f32) -> f32 {
-    ((steps + 1) as f64 * f64::from(tau)) as f32
-}
-
 /// The spin fragment `i` of `f` takes when the front of a blast at `point` reaches it (the
 /// torque rule with coefficient `b`), capped at [`super::MAX_SPEED`].
 fn spin_at_wake(f: &Fragments, i: usize, point: Vec3, b: f32) -> Vec3 {
     let t = tumble(f.points_of(i), f.rest_centre[i], f.normal[i], point, b);
     clamp_length(t.omega())
-}
-
-/// The number of steps of `tau` that first reaches time `t` (a time within 0.1 % of a step
-/// past a whole number of steps counts as that number: `0.28 / 0.01` is 28 steps, not 29).
-pub fn steps_to_reach(t: f32, tau: f32) -> u64 {
-    let n = f64::from(t) / f64::from(tau);
-    if n.is_finite() {
-        (n - 1e-3).ceil().max(0.0) as u64
-    } else {
-        0
-    }
 }
 
 /// Sum of the `(v, ∇v)` samples of every blast that has gone off by `time`.
@@ -614,67 +587,4 @@ fn sample_all(blasts: &[BlastState], time: f32, p: Vec3) -> Vec4 {
         }
     }
     sample
-}
-
-/// The default half extent of a blast's grid: 3 × the radius of the fragments' bounding
-/// sphere, and at least 1.5 × the farthest fragment vertex from the blast along any axis, so
-/// that a blast placed off the model still covers it; `size` without fragments.
-fn default_extent(points: &[Vec3], blast: Vec3, size: f32) -> f32 {
-    let Some(&first) = points.first() else {
-        return size;
-    };
-    let (lo, hi) = points
-        .iter()
-        .fold((first, first), |(l, h), &p| (l.min(p), h.max(p)));
-    let centre = 0.5 * (lo + hi);
-    // One square root for the farthest point (the same value: the root is monotonic and
-    // correctly rounded), not one per point.
-    let r = points
-        .iter()
-        .fold(0.0f32, |m, p| m.max((*p - centre).length_squared()))
-        .sqrt();
-    let reach = (lo - blast).abs().max((hi - blast).abs()).max_element();
-    let e = (3.0 * r).max(1.5 * reach);
-    if e > 0.0 && e.is_finite() {
-        e
-    } else {
-        size
-    }
-}
-
-fn build_fragments<S: Borrow<FragmentShape>>(params: &BlastParams, shapes: &[S]) -> Fragments {
-    let mut f = Fragments::default();
-    f.point_start.push(0);
-    for s in shapes {
-        let s = s.borrow();
-        let props = s.props();
-        f.rest_centre.push(props.centre);
-        f.normal.push(props.normal);
-        let mass = (props.area * params.thickness * params.density).max(MIN_MASS);
-        f.mass.push(mass);
-        f.load.push(props.area / mass);
-        f.bound_radius.push(
-            s.vertices
-                .iter()
-                .fold(0.0f32, |m, p| m.max((*p - props.centre).length_squared()))
-                .sqrt(),
-        );
-        f.points.extend_from_slice(&s.vertices);
-        f.point_start.push(f.points.len() as u32);
-    }
-    let n = shapes.len();
-    f.position = f.rest_centre.clone();
-    f.velocity = vec![Vec3::ZERO; n];
-    f.rotation = vec![Quat::IDENTITY; n];
-    f.omega = vec![Vec3::ZERO; n];
-    f.state = vec![FragmentState::Still; n];
-    f.wake_time = vec![f32::NAN; n];
-    f.push = vec![Vec3::NAN; n];
-    f.peak_y = f.rest_centre.iter().map(|c| c.y).collect();
-    f.turned = vec![0.0; n];
-    f.reach = vec![0.0; n];
-    f.launch = vec![Vec3::NAN; n];
-    f.grounded = vec![false; n];
-    f.clusters = Clusters::new(n);
-    f
 }
