@@ -30,6 +30,7 @@ pub mod actions;
 mod install;
 use install::{build, build_whole};
 mod camera;
+mod cutter;
 mod error;
 mod model;
 mod offload;
@@ -42,13 +43,13 @@ pub mod wire;
 
 use glam::Vec3;
 
+pub use cutter::{CutError, Cutter, Job};
 pub use error::SessionError;
 pub use model::{
     texture_layer_size, BaseTextures, Model, MAX_FILE_BYTES, MAX_TEXTURES, TEXTURE_BUDGET_BYTES,
 };
 pub use offload::{
-    pack_model, run_bake, run_cut, BakeRequest, BuiltCut, CutError, CutReading, CutRequest,
-    CutResult, Cutter, Job, Source,
+    pack_model, run_bake, run_cut, BakeRequest, BuiltCut, CutReading, CutRequest, CutResult, Source,
 };
 pub use pick::{pick, Hit};
 pub use solver::Solver;

@@ -1,0 +1,108 @@
+//! The loading worker's side of a cut: what it is asked to cut from ([`Job`]), and the model
+//! it keeps per view for the next re-cut ([`Cutter`]). `src/web/worker.rs` only marshals
+//! to and from these.
+
+use super::offload::{run_cut, CutRequest, Source};
+use super::wire::{Packed, WireError};
+use super::{Clock, Model, SessionError};
+use crate::model::Resources;
+
+/// What a loading worker is asked to cut from, besides the request.
+pub enum Job<'a> {
+    /// A `.glb`/`.gltf` called `name`; `resources` holds the external files it refers to.
+    Gltf {
+        /// The file's name.
+        name: &'a str,
+        /// Its bytes.
+        bytes: &'a [u8],
+        /// Its external files.
+        resources: &'a dyn Resources,
+    },
+    /// The built-in teapot.
+    Teapot,
+    /// The view's own model again: the one the request carries, or else the one this worker
+    /// made last for the view.
+    Recut,
+}
+
+/// Why a loading worker's cut failed.
+#[derive(Debug)]
+pub enum CutError {
+    /// The packed request does not read.
+    Request(WireError),
+    /// A re-cut sent without its model, for a view this worker holds none for.
+    NoModel,
+    /// The load or the cut failed.
+    Session(SessionError),
+}
+
+impl std::fmt::Display for CutError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Request(e) => write!(f, "{e}"),
+            Self::NoModel => write!(f, "the loading worker holds no model for this view"),
+            Self::Session(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+/// A loading worker's state: the model it made last for each view (a slot, the page's number
+/// for the view), so that a re-cut needs no model sent over.
+#[derive(Default)]
+pub struct Cutter {
+    models: std::collections::HashMap<u32, Model>,
+}
+
+impl Cutter {
+    /// Whether the worker holds a model for `slot`.
+    pub fn has_model(&self, slot: u32) -> bool {
+        self.models.contains_key(&slot)
+    }
+
+    /// Forgets the model of `slot` (its view is gone).
+    pub fn forget(&mut self, slot: u32) {
+        self.models.remove(&slot);
+    }
+
+    /// Carries out the packed [`CutRequest`] `packed` for view `slot` from `job`, keeps the
+    /// model for the view's next re-cut, and returns the packed [`CutResult`]; `progress`
+    /// hears the fraction done.
+    ///
+    /// # Errors
+    /// A malformed request, a re-cut with no model, or a load or cut that fails.
+    pub fn cut(
+        &mut self,
+        slot: u32,
+        packed: Packed,
+        job: Job<'_>,
+        clock: Clock,
+        progress: &mut dyn FnMut(f32),
+    ) -> Result<Packed, CutError> {
+        let (request, sent) = CutRequest::unpack(packed).map_err(CutError::Request)?;
+        let source = match job {
+            Job::Gltf {
+                name,
+                bytes,
+                resources,
+            } => Source::Gltf {
+                name,
+                bytes,
+                resources,
+            },
+            Job::Teapot => Source::Teapot,
+            Job::Recut => {
+                let m = sent.or_else(|| self.models.remove(&slot));
+                Source::Model(Box::new(m.ok_or(CutError::NoModel)?))
+            }
+        };
+        let keep = match &source {
+            Source::Model(m) => Some((**m).clone()),
+            _ => None,
+        };
+        let result = run_cut(&request, source, clock, progress).map_err(CutError::Session)?;
+        if let Some(m) = result.model.clone().or(keep) {
+            self.models.insert(slot, m);
+        }
+        Ok(result.pack())
+    }
+}
