@@ -446,7 +446,7 @@ fn a_gpu_checkpoint_lets_the_cpu_and_a_new_gpu_simulation_step_on() {
 
 #[test]
 fn the_renderer_draws_the_gpu_solvers_fragments_as_it_draws_the_cpus() {
-    use blastfield::render::{Led, Offscreen, OrbitCamera, Renderer, View, OFFSCREEN_FORMAT};
+    use blastfield::render::{GpuMoved, Offscreen, OrbitCamera, Renderer, View, OFFSCREEN_FORMAT};
     const W: u32 = 320;
     const H: u32 = 240;
     let (device, queue, _) = gpu::device(wgpu::Limits::default());
@@ -459,9 +459,9 @@ fn the_renderer_draws_the_gpu_solvers_fragments_as_it_draws_the_cpus() {
     let target = Offscreen::new(&device, W, H);
     let mut renderer = Renderer::new(&device, &queue, OFFSCREEN_FORMAT, 1);
     renderer.set_model(&scene.fractured, &[]);
-    let mut picture = |sim: &Simulation, led: Option<&Led<'_>>| {
-        let drawn = match led {
-            Some(led) => renderer.prepare_led(sim, &view, (W, H), led),
+    let mut picture = |sim: &Simulation, moved: Option<&GpuMoved<'_>>| {
+        let drawn = match moved {
+            Some(moved) => renderer.prepare_gpu_moved(sim, &view, (W, H), moved),
             None => renderer.prepare(sim, &view, (W, H)),
         };
         assert!(drawn, "a new frame was not drawn");
@@ -478,13 +478,13 @@ fn the_renderer_draws_the_gpu_solvers_fragments_as_it_draws_the_cpus() {
     gpu.step(&device, &queue, 30);
     // The session's simulation stays where it was (before the blast): the fragments and the
     // front come from the GPU.
-    let led = Led {
+    let from_gpu = GpuMoved {
         transforms: gpu.transforms(),
         count: gpu.len() as u32,
         steps: gpu.steps(),
         moved: true,
     };
-    let on_gpu = picture(&scene.sim, Some(&led));
+    let on_gpu = picture(&scene.sim, Some(&from_gpu));
     let differs = |a: &[u8], b: &[u8], i: usize| {
         (0..3).any(|c| (i32::from(a[i * 4 + c]) - i32::from(b[i * 4 + c])).abs() > 12)
     };
@@ -495,11 +495,11 @@ fn the_renderer_draws_the_gpu_solvers_fragments_as_it_draws_the_cpus() {
     assert!(moved > n / 50, "the blast changed too little: {moved} px");
     assert!(apart <= n / 500, "{apart} px differ between the solvers");
     // The same frame again is skipped; moved fragments are drawn.
-    let still = Led {
+    let still = GpuMoved {
         moved: false,
-        ..led
+        ..from_gpu
     };
-    assert!(!renderer.prepare_led(&scene.sim, &view, (W, H), &still));
+    assert!(!renderer.prepare_gpu_moved(&scene.sim, &view, (W, H), &still));
     std::fs::create_dir_all("target/artifacts").unwrap();
     let file = std::fs::File::create("target/artifacts/gpu_solver_30_steps.png").unwrap();
     let mut png = png::Encoder::new(std::io::BufWriter::new(file), W, H);

@@ -83,16 +83,16 @@ pub struct Renderer {
     drawn: Option<FrameKey>,
     drawn_transforms: Vec<FragmentRaw>,
     drawn_slice: Vec<f32>,
-    /// The steps of the frame prepared by [`Renderer::prepare_led`]; `None` when the
+    /// The steps of the frame prepared by [`Renderer::prepare_gpu_moved`]; `None` when the
     /// transforms are `sim`'s.
-    led_steps: Option<u64>,
+    gpu_steps: Option<u64>,
     /// The rest pose's bounds, for [`Renderer::prepare`]: once the front is past all of it,
     /// how much farther it is changes nothing drawn unless the shell is shown.
     rest_bounds: Option<Aabb>,
 }
 
-/// Fragments moved by the GPU solver, for [`Renderer::prepare_led`].
-pub struct Led<'a> {
+/// Fragments moved by the GPU solver, for [`Renderer::prepare_gpu_moved`].
+pub struct GpuMoved<'a> {
     /// Their transforms, a [`FragmentRaw`] each in rows of [`TRANSFORMS_PER_ROW`].
     pub transforms: &'a wgpu::Buffer,
     /// How many.
@@ -138,7 +138,7 @@ impl Renderer {
             prepared: None,
             drawn: None,
             drawn_transforms: Vec::new(),
-            led_steps: None,
+            gpu_steps: None,
             drawn_slice: Vec::new(),
             rest_bounds: None,
         }
@@ -335,7 +335,7 @@ impl Renderer {
     /// Uploads the fragments' current transforms ([`FragmentRaw`] each) and, when `slice` is
     /// set, the speed on the horizontal plane through blast 0.
     pub fn update(&mut self, sim: &Simulation, slice: bool) {
-        self.led_steps = None;
+        self.gpu_steps = None;
         self.drawn = None;
         self.prepared = None;
         uploads::fill_transforms(&mut self.staging, self.bindings.transform_capacity, sim);
@@ -351,7 +351,7 @@ impl Renderer {
     /// nothing, when it would not — the canvas already shows it, so [`Renderer::render`] can
     /// be skipped and a paused, settled or untouched view costs no GPU time.
     pub fn prepare(&mut self, sim: &Simulation, view: &View, size: (u32, u32)) -> bool {
-        self.led_steps = None;
+        self.gpu_steps = None;
         uploads::fill_transforms(&mut self.staging, self.bindings.transform_capacity, sim);
         let slice = view.show_slice && sim.blast_count() > 0;
         if slice {
@@ -373,18 +373,18 @@ impl Renderer {
     }
 
     /// [`Renderer::prepare`] for a frame whose fragments the GPU solver has moved: their
-    /// transforms are copied from `led.transforms` (`crate::compute::GpuSimulation`'s, in
-    /// the transform texture's layout) on the GPU, and the front is drawn after `led.steps`
+    /// transforms are copied from `moved.transforms` (`crate::compute::GpuSimulation`'s, in
+    /// the transform texture's layout) on the GPU, and the front is drawn after `moved.steps`
     /// steps. The field slice, if shown, is `sim`'s (its last checkpoint). Returns false, and
     /// copies nothing, when nothing has changed since the last frame drawn.
-    pub fn prepare_led(
+    pub fn prepare_gpu_moved(
         &mut self,
         sim: &Simulation,
         view: &View,
         size: (u32, u32),
-        led: &Led<'_>,
+        moved: &GpuMoved<'_>,
     ) -> bool {
-        self.led_steps = Some(led.steps);
+        self.gpu_steps = Some(moved.steps);
         // The next CPU frame finds its transforms new.
         self.staging.clear();
         let slice = view.show_slice && sim.blast_count() > 0;
@@ -392,7 +392,7 @@ impl Renderer {
             self.slice.fill(sim);
         }
         let key = self.key(sim, view, size);
-        let same = !led.moved
+        let same = !moved.moved
             && self.drawn == Some(key)
             && self.drawn_transforms.is_empty()
             && (!slice || self.drawn_slice == self.slice.data());
@@ -403,8 +403,8 @@ impl Renderer {
             &self.device,
             &self.queue,
             &self.bindings.transforms,
-            led.transforms,
-            led.count.min(self.bindings.transform_capacity),
+            moved.transforms,
+            moved.count.min(self.bindings.transform_capacity),
         );
         if slice {
             self.slice.write(&self.queue, &self.bindings.slice_texture);
@@ -434,7 +434,7 @@ impl Renderer {
 
     fn inputs(&self, size: (u32, u32)) -> FrameInputs {
         FrameInputs {
-            steps: self.led_steps,
+            steps: self.gpu_steps,
             aspect: size.0 as f32 / size.1 as f32,
             has_texture: self.bindings.has_texture(),
             slice: (self.slice.scale, self.slice.n),
@@ -470,7 +470,7 @@ impl Renderer {
                 arrows: m.fragment_count.min(self.bindings.transform_capacity),
             }),
             slice_nodes: self.slice.n,
-            front_radius: uploads::front_of(sim, self.led_steps).1,
+            front_radius: uploads::front_of(sim, self.gpu_steps).1,
         };
         let mut encoder = self
             .device

@@ -10,7 +10,7 @@ use web_sys::HtmlCanvasElement;
 use super::{console_error, err, now_ms};
 use crate::compute::{GpuSolver, Stepped};
 use crate::gpu::device::{DeviceError, Opened, Wanted};
-use crate::render::{self, Led, Renderer};
+use crate::render::{self, GpuMoved, Renderer};
 use crate::session::{Revision, Session, Solver};
 
 /// Milliseconds of a frame a model upload may take (a million-triangle cut is about 100 MB:
@@ -287,13 +287,13 @@ impl Gpu {
         // Nothing new to show (paused, settled, untouched): the canvas keeps the last frame.
         let new = match (&stepped, self.compute.transforms()) {
             (Some(stepped), Some((transforms, count))) => {
-                let led = Led {
+                let moved = GpuMoved {
                     transforms,
                     count,
                     steps: stepped.steps,
                     moved: stepped.moved,
                 };
-                self.renderer.prepare_led(sim, view, (w, h), &led)
+                self.renderer.prepare_gpu_moved(sim, view, (w, h), &moved)
             }
             _ => self.renderer.prepare(sim, view, (w, h)),
         };
