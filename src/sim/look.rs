@@ -42,14 +42,14 @@ pub struct Look {
     pub stable: f32,
 }
 
-/// The `q`-quantile of `xs` (nearest rank; NaN sorts last); 0 when empty.
+/// The `q`-quantile of `xs` (nearest rank; NaN sorts last); 0 when empty. A selection, not a
+/// sort (linear: the view following the debris takes one a frame); `xs` is reordered.
 pub fn quantile(xs: &mut [f32], q: f32) -> f32 {
     if xs.is_empty() {
         return 0.0;
     }
-    xs.sort_by(f32::total_cmp);
     let i = ((q * xs.len() as f32).ceil() as usize).clamp(1, xs.len()) - 1;
-    xs[i]
+    *xs.select_nth_unstable_by(i, f32::total_cmp).1
 }
 
 impl Simulation {
@@ -153,5 +153,29 @@ impl Simulation {
                     .total_cmp(&(*b - p).length_squared())
             })
             .unwrap_or(p)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::quantile;
+
+    #[test]
+    fn the_quantile_is_the_sorted_rank() {
+        let mut u = crate::sim::uniform(7);
+        for n in [1, 2, 3, 10, 99, 1000] {
+            let mut xs: Vec<f32> = (0..n).map(|_| (u() * 20.0).floor()).collect();
+            if n > 3 {
+                xs[1] = f32::NAN;
+            }
+            let mut sorted = xs.clone();
+            sorted.sort_by(f32::total_cmp);
+            for q in [0.0, 0.1, 0.5, 0.9, 1.0] {
+                let i = ((q * n as f32).ceil() as usize).clamp(1, n) - 1;
+                let got = quantile(&mut xs, q);
+                assert_eq!(got.to_bits(), sorted[i].to_bits(), "n {n}, q {q}");
+            }
+        }
+        assert_eq!(quantile(&mut [], 0.5), 0.0);
     }
 }
