@@ -27,13 +27,13 @@ fn teapot() -> Session {
 fn worker(request: Packed, file: Option<(&str, &[u8])>) -> Result<Packed, CutError> {
     let (_, model) = CutRequest::unpack(request.clone()).expect("a well-formed request");
     let job = match (file, model) {
-        (Some((name, bytes)), _) => Job::Gltf {
+        (Some((name, bytes)), _) => Job::Load(Source::Gltf {
             name,
             bytes,
             resources: &NoResources,
-        },
+        }),
         (None, Some(_)) => Job::Recut,
-        (None, None) => Job::Teapot,
+        (None, None) => Job::Load(Source::Teapot),
     };
     let mut last = -1.0f32;
     let mut progress = |f: f32| {
@@ -54,11 +54,11 @@ fn the_worker_keeps_each_views_model_for_its_recuts() {
     let mut cutter = Cutter::default();
     let request = s.request_cut(8, 2, false).unwrap();
     let glb = small_box_glb();
-    let job = Job::Gltf {
+    let job = Job::Load(Source::Gltf {
         name: "box.glb",
         bytes: &glb,
         resources: &NoResources,
-    };
+    });
     cutter
         .cut(3, s.request_load().pack(), job, monotonic_ms, &mut |_| {})
         .unwrap();

@@ -87,7 +87,10 @@ pub fn native_device(limits: wgpu::Limits) -> Result<(wgpu::Device, wgpu::Queue,
         ..Wanted::default()
     };
     match pollster::block_on(crate::gpu::device::open(&instance, wanted)) {
-        Ok(o) => Ok((o.device.clone(), o.queue.clone(), o.name())),
+        Ok(o) => {
+            let name = o.name();
+            Ok((o.device, o.queue, name))
+        }
         Err(DeviceError::NoAdapter(e)) => Err(format!(
             "no GPU adapter with compute ({e}); without a GPU, Mesa's lavapipe (mesa-vulkan-drivers) provides one"
         )),

@@ -5,21 +5,11 @@
 use super::offload::{run_cut, CutRequest, Source};
 use super::wire::{Packed, WireError};
 use super::{Clock, Model, SessionError};
-use crate::model::Resources;
 
 /// What a loading worker is asked to cut from, besides the request.
 pub enum Job<'a> {
-    /// A `.glb`/`.gltf` called `name`; `resources` holds the external files it refers to.
-    Gltf {
-        /// The file's name.
-        name: &'a str,
-        /// Its bytes.
-        bytes: &'a [u8],
-        /// Its external files.
-        resources: &'a dyn Resources,
-    },
-    /// The built-in teapot.
-    Teapot,
+    /// A model the request does not hold: a file, the teapot, or one given here.
+    Load(Source<'a>),
     /// The view's own model again: the one the request carries, or else the one this worker
     /// made last for the view.
     Recut,
@@ -80,16 +70,7 @@ impl Cutter {
     ) -> Result<Packed, CutError> {
         let (request, sent) = CutRequest::unpack(packed).map_err(CutError::Request)?;
         let source = match job {
-            Job::Gltf {
-                name,
-                bytes,
-                resources,
-            } => Source::Gltf {
-                name,
-                bytes,
-                resources,
-            },
-            Job::Teapot => Source::Teapot,
+            Job::Load(source) => source,
             Job::Recut => {
                 let m = sent.or_else(|| self.models.remove(&slot));
                 Source::Model(Box::new(m.ok_or(CutError::NoModel)?))

@@ -11,7 +11,7 @@ use wasm_bindgen::prelude::*;
 
 use super::{err, now_ms, packed_from_js, packed_to_js};
 use crate::bake::BakeOptions;
-use crate::session::{run_bake, BakeRequest, Cutter, Job};
+use crate::session::{run_bake, BakeRequest, Cutter, Job, Source};
 
 thread_local! {
     /// The last model made or received for each view.
@@ -56,12 +56,12 @@ pub fn worker_cut(
     let packed = packed_from_js(&parts)?;
     let resources = resource_map(names, &files);
     let job = match kind {
-        "gltf" => Job::Gltf {
+        "gltf" => Job::Load(Source::Gltf {
             name: &name,
             bytes,
             resources: &resources,
-        },
-        "teapot" => Job::Teapot,
+        }),
+        "teapot" => Job::Load(Source::Teapot),
         "recut" => Job::Recut,
         other => return Err(err(format!("unknown cut kind \"{other}\""))),
     };
