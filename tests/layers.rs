@@ -67,7 +67,7 @@ fn used() -> Graph {
                 .as_os_str()
                 .to_string_lossy();
             let module = first.trim_end_matches(".rs").to_owned();
-            if module == "lib" || module == "main" {
+            if module == "lib" || module == "cli" {
                 continue; // the crate root and the CLI, above every layer
             }
             let uses = out.entry(module.clone()).or_default();
