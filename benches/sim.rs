@@ -6,27 +6,13 @@
 
 use std::time::{Duration, Instant};
 
-use blastfield::model::teapot_default;
-use blastfield::scene::Scene;
-use blastfield::sim::{BlastParams, BlastSpec, Field, FragmentShape, Grid, Simulation};
+use blastfield::workload;
 use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
-use glam::Vec3;
-
-/// A field a few steps after detonation (values spread over the grid, as in use).
-fn warm_field(n: usize) -> Field {
-    let grid = Grid::centred(Vec3::ZERO, 0.6, n);
-    let mut f = Field::new(grid, 0.2, -15.0, 0.01);
-    f.set_sphere(80.0, 0.2);
-    for _ in 0..3 {
-        f.step();
-    }
-    f
-}
 
 fn douglas(c: &mut Criterion) {
     let mut g = c.benchmark_group("douglas_step_ms");
     for n in [21usize, 65, 129] {
-        let mut f = warm_field(n);
+        let mut f = workload::warm_field(n);
         g.throughput(Throughput::Elements((n * n * n) as u64));
         g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
             b.iter(|| f.douglas())
@@ -35,7 +21,7 @@ fn douglas(c: &mut Criterion) {
     g.finish();
 
     let mut g = c.benchmark_group("gradient_ms");
-    let mut f = warm_field(65);
+    let mut f = workload::warm_field(65);
     g.throughput(Throughput::Elements(65 * 65 * 65));
     g.bench_function(BenchmarkId::from_parameter(65), |b| {
         b.iter(|| f.update_gradient())
@@ -43,7 +29,7 @@ fn douglas(c: &mut Criterion) {
     g.finish();
 
     let mut g = c.benchmark_group("explicit_sweep_ms");
-    let mut f = warm_field(65);
+    let mut f = workload::warm_field(65);
     g.throughput(Throughput::Elements(65 * 65 * 65));
     g.bench_function(BenchmarkId::from_parameter(65), |b| {
         b.iter(|| f.explicit_sweep())
@@ -51,24 +37,12 @@ fn douglas(c: &mut Criterion) {
     g.finish();
 }
 
-fn plates(count: usize) -> Vec<FragmentShape> {
-    FragmentShape::plate_cloud(count)
-}
-
 fn fragments(c: &mut Criterion) {
     let mut g = c.benchmark_group("fragments_update_ms");
     for count in [86usize, 10_000, 100_000] {
-        let params = BlastParams {
-            ground_enabled: false,
-            ..Default::default()
-        };
-        let mut sim =
-            Simulation::new(params, &plates(count), &[BlastSpec::at(Vec3::ZERO)]).unwrap();
-        // Wake everything (front past 0.25 m) while the field is still strong; at the
-        // defaults the plates are still inside the field, so every update samples it.
-        for _ in 0..5 {
-            sim.step();
-        }
+        // Everything woken while the field is still strong; at the defaults the plates are
+        // still inside the field, so every update samples it.
+        let sim = workload::woken_plates(count).expect("plates");
         g.throughput(Throughput::Elements(count as u64));
         g.bench_with_input(BenchmarkId::from_parameter(count), &count, |b, _| {
             b.iter_batched_ref(
@@ -81,21 +55,13 @@ fn fragments(c: &mut Criterion) {
     g.finish();
 }
 
-/// Warm-up steps before the paper scene is timed: `bench_paper_scene` in `src/web/bench.rs`
-/// takes the same three.
-const PAPER_WARM_UP_STEPS: usize = 3;
 /// The run whose mean step time is measured: `tests/e2e/bench.mjs` calls
 /// `bench_paper_scene(200)`, 200 consecutive steps after the warm-up.
 const PAPER_RUN_STEPS: u64 = 200;
 
 fn paper_scene(c: &mut Criterion) {
-    // The scene the wasm key of the same name measures: the built-in teapot cut into 86
-    // pieces, 21³ grid, default settings and blast point.
-    let scene = Scene::with_defaults(&teapot_default()).expect("teapot scene");
-    let mut warm = scene.sim;
-    for _ in 0..PAPER_WARM_UP_STEPS {
-        warm.step();
-    }
+    // The scene the wasm key of the same name measures, warmed up the same way.
+    let warm = workload::paper_scene().expect("teapot scene");
     // One iteration is one step() of that 200-step run (the pieces fly out, fall and come to
     // rest); the steps taken follow each other through the run, which starts again from the
     // warm state (copied off the clock) when it ends, so every step of it is timed equally

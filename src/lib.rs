@@ -40,8 +40,11 @@ pub mod model;
 pub mod render;
 pub mod report;
 pub mod scene;
+#[cfg(feature = "draw")]
+pub mod screen;
 pub mod session;
 pub mod sim;
 pub mod view;
 #[cfg(all(target_arch = "wasm32", any(feature = "browser", feature = "worker")))]
 pub mod web;
+pub mod workload;

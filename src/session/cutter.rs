@@ -5,6 +5,7 @@
 use super::offload::{run_cut, CutRequest, Source};
 use super::wire::{Packed, WireError};
 use super::{Clock, Model, SessionError};
+use crate::model::Resources;
 
 /// What a loading worker is asked to cut from, besides the request.
 pub enum Job<'a> {
@@ -13,6 +14,31 @@ pub enum Job<'a> {
     /// The view's own model again: the one the request carries, or else the one this worker
     /// made last for the view.
     Recut,
+}
+
+impl<'a> Job<'a> {
+    /// The job the page names `kind`: `"gltf"` (the file `name` with its `bytes` and
+    /// `resources`), `"teapot"` or `"recut"`.
+    ///
+    /// # Errors
+    /// Another kind.
+    pub fn named(
+        kind: &str,
+        name: &'a str,
+        bytes: &'a [u8],
+        resources: &'a dyn Resources,
+    ) -> Result<Self, CutError> {
+        match kind {
+            "gltf" => Ok(Job::Load(Source::Gltf {
+                name,
+                bytes,
+                resources,
+            })),
+            "teapot" => Ok(Job::Load(Source::Teapot)),
+            "recut" => Ok(Job::Recut),
+            other => Err(CutError::Kind(other.to_owned())),
+        }
+    }
 }
 
 /// Why a loading worker's cut failed.
@@ -24,6 +50,8 @@ pub enum CutError {
     NoModel,
     /// The load or the cut failed.
     Session(SessionError),
+    /// A job of no known kind.
+    Kind(String),
 }
 
 impl std::fmt::Display for CutError {
@@ -32,6 +60,7 @@ impl std::fmt::Display for CutError {
             Self::Request(e) => write!(f, "{e}"),
             Self::NoModel => write!(f, "the loading worker holds no model for this view"),
             Self::Session(e) => write!(f, "{e}"),
+            Self::Kind(k) => write!(f, "unknown cut kind \"{k}\""),
         }
     }
 }
@@ -56,7 +85,8 @@ impl Cutter {
 
     /// Carries out the packed [`CutRequest`] `packed` for view `slot` from `job`, keeps the
     /// model for the view's next re-cut, and returns the packed [`CutResult`]; `progress`
-    /// hears the fraction done.
+    /// hears the fraction done, once per percent at most (in the browser each is a message
+    /// to the page).
     ///
     /// # Errors
     /// A malformed request, a re-cut with no model, or a load or cut that fails.
@@ -80,7 +110,14 @@ impl Cutter {
             Source::Model(m) => Some((**m).clone()),
             _ => None,
         };
-        let result = run_cut(&request, source, clock, progress).map_err(CutError::Session)?;
+        let mut last = -1.0f32;
+        let mut tell = |f: f32| {
+            if f >= 1.0 || f - last >= 0.01 {
+                last = f;
+                progress(f);
+            }
+        };
+        let result = run_cut(&request, source, clock, &mut tell).map_err(CutError::Session)?;
         if let Some(m) = result.model.clone().or(keep) {
             self.models.insert(slot, m);
         }

@@ -33,10 +33,12 @@ mod camera;
 mod cutter;
 mod error;
 mod model;
+mod names;
 mod offload;
 mod pick;
 mod playback;
 mod solver;
+mod stage;
 mod stats;
 mod timing;
 pub mod wire;
@@ -48,11 +50,13 @@ pub use error::SessionError;
 pub use model::{
     texture_layer_size, BaseTextures, Model, MAX_FILE_BYTES, MAX_TEXTURES, TEXTURE_BUDGET_BYTES,
 };
+pub use names::{mode_named, param_rows, units_named, CameraInfo, ParamRow, SolverChoice};
 pub use offload::{
     pack_model, run_bake, run_cut, BakeRequest, BuiltCut, CutReading, CutRequest, CutResult, Source,
 };
 pub use pick::{pick, Hit};
 pub use solver::Solver;
+pub use stage::CutStage;
 pub use stats::{ModelInfo, Stats};
 pub use timing::{Smoothed, Timing, MAX_FRAME_SECONDS};
 

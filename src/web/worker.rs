@@ -11,7 +11,7 @@ use wasm_bindgen::prelude::*;
 
 use super::{err, now_ms, packed_from_js, packed_to_js};
 use crate::bake::BakeOptions;
-use crate::session::{run_bake, BakeRequest, Cutter, Job, Source};
+use crate::session::{run_bake, BakeRequest, Cutter, Job};
 
 thread_local! {
     /// The last model made or received for each view.
@@ -55,23 +55,9 @@ pub fn worker_cut(
     let parts: Vec<&js_sys::Array> = std::iter::once(request).chain(model.as_ref()).collect();
     let packed = packed_from_js(&parts)?;
     let resources = resource_map(names, &files);
-    let job = match kind {
-        "gltf" => Job::Load(Source::Gltf {
-            name: &name,
-            bytes,
-            resources: &resources,
-        }),
-        "teapot" => Job::Load(Source::Teapot),
-        "recut" => Job::Recut,
-        other => return Err(err(format!("unknown cut kind \"{other}\""))),
-    };
-    // A message per percent at most: each one is a postMessage to the page.
-    let mut last = -1.0f32;
+    let job = Job::named(kind, &name, bytes, &resources).map_err(err)?;
     let mut tell = |f: f32| {
-        if f >= 1.0 || f - last >= 0.01 {
-            last = f;
-            let _ = progress.call1(&JsValue::NULL, &JsValue::from_f64(f64::from(f)));
-        }
+        let _ = progress.call1(&JsValue::NULL, &JsValue::from_f64(f64::from(f)));
     };
     let result = CUTTER.with(|c| c.borrow_mut().cut(slot, packed, job, now_ms, &mut tell));
     Ok(packed_to_js(result.map_err(err)?))
