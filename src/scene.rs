@@ -92,7 +92,7 @@ pub struct Scene {
     pub sim: Simulation,
     /// The camera a view of this scene starts with (see [`Scene::start_camera`]).
     pub start_view: OrbitCamera,
-    /// The blast point when none is given ([`Broken::blast_point`]).
+    /// The blast point when none is given ([`CutModel::blast_point`]).
     pub default_blast: Vec3,
 }
 
@@ -107,7 +107,7 @@ pub const BLAST_SURFACE_BELOW: f32 = 0.35;
 /// area). Without area, a quarter of the height.
 ///
 /// Linear in the triangles (a weighted selection, not a sort: a million-triangle model
-/// takes a few milliseconds); computed with the cut ([`Broken::blast_point`]), in the
+/// takes a few milliseconds); computed with the cut ([`CutModel::blast_point`]), in the
 /// loading worker where there is one.
 pub fn default_blast_point(bounds: &Aabb, shapes: &[&FragmentShape]) -> Vec3 {
     let c = bounds.center();
@@ -169,9 +169,9 @@ pub fn in_metres(mesh: &Mesh, units: Units) -> Cow<'_, Mesh> {
 }
 
 /// A model cut into fragments, before its simulation: what a loading worker hands back to
-/// the page ([`Scene::from_broken`] adds the simulation).
+/// the page ([`Scene::from_cut_model`] adds the simulation).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Broken {
+pub struct CutModel {
     /// Bounds of the unbroken model (m, after units).
     pub bounds: Aabb,
     /// The fragments (render mesh + per-fragment shapes), in metres.
@@ -182,7 +182,7 @@ pub struct Broken {
     pub blast_point: Vec3,
 }
 
-impl Broken {
+impl CutModel {
     /// `fractured` (of a model with bounds `bounds`) with the camera and the blast point
     /// derived from it.
     pub fn of(bounds: Aabb, fractured: Fractured) -> Self {
@@ -259,25 +259,25 @@ impl Scene {
         settings: &Settings,
         blasts: &[BlastSpec],
     ) -> Result<Self, SceneError> {
-        let broken = Broken::new(mesh, cut, settings, &mut |_| {})?;
-        Self::from_broken(broken, settings, blasts)
+        let cut_model = CutModel::new(mesh, cut, settings, &mut |_| {})?;
+        Self::from_cut_model(cut_model, settings, blasts)
     }
 
     /// The simulation of a cut model with `settings` and `blasts` (as in [`Scene::new`]).
     ///
     /// # Errors
     /// Parameters or blasts the simulation rejects.
-    pub fn from_broken(
-        broken: Broken,
+    pub fn from_cut_model(
+        cut_model: CutModel,
         settings: &Settings,
         blasts: &[BlastSpec],
     ) -> Result<Self, SceneError> {
-        let Broken {
+        let CutModel {
             bounds,
             fractured,
             start_view,
             blast_point,
-        } = broken;
+        } = cut_model;
         if !(bounds.min.is_finite() && bounds.max.is_finite()) || fractured.fragments.is_empty() {
             return Err(SceneError::Empty);
         }

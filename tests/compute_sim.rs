@@ -18,7 +18,7 @@ use blastfield::gpu::FragmentRaw;
 use blastfield::model::teapot_default;
 use blastfield::scene::{Scene, Settings};
 use blastfield::sim::{
-    BlastParams, BlastSpec, FragmentShape, FragmentState, Kind, ModelScale, Simulation, FIELDS,
+    BlastParams, BlastSpec, FragmentShape, FragmentState, Kind, ModelScale, Simulation, PARAMS,
 };
 use glam::{Quat, Vec3};
 use rng::Rng;
@@ -374,7 +374,7 @@ fn the_gpu_step_follows_the_cpu_over_random_parameter_sets_and_sizes() {
         let scale = ModelScale::of_points(shapes.iter().flat_map(|s| s.vertices.iter()));
         let mut set = BlastParams::default();
         // `topple` stays off (as in `untoppled`: the tip tests are measured on their own).
-        for f in FIELDS.iter().filter(|f| f.name != "topple") {
+        for f in PARAMS.iter().filter(|f| f.name != "topple") {
             if rng.below(3) == 0 {
                 f.write_unchecked(&mut set, inside(&mut rng, f.kind));
             }

@@ -6,7 +6,7 @@ mod model_support;
 use std::collections::HashMap;
 
 use blastfield::model::gltf::{MAX_INPUT_BYTES, MAX_TRIANGLES};
-use blastfield::model::{load_gltf, LoadError, LoadedModel, NoResources};
+use blastfield::model::{load_gltf, Imported, LoadError, NoResources};
 use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
 use model_support::{glb, Builder, FLOAT, U16, U32, U8};
 use serde_json::json;
@@ -18,7 +18,7 @@ const FAN: u32 = 6;
 /// One counter-clockwise triangle in the XY plane (normal +Z).
 const TRI: [f32; 9] = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
 
-fn load(bytes: &[u8]) -> LoadedModel {
+fn load(bytes: &[u8]) -> Imported {
     let model = load_gltf(bytes, &NoResources).unwrap_or_else(|e| panic!("{e}"));
     model.mesh.assert_valid();
     model

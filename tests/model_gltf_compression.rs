@@ -6,7 +6,7 @@
 #[path = "common/gltf.rs"]
 mod model_support;
 
-use blastfield::model::{load_gltf, LoadedModel, NoResources};
+use blastfield::model::{load_gltf, Imported, NoResources};
 use glam::{Mat4, Vec2, Vec3};
 use model_support::Builder;
 use serde_json::{json, Value};
@@ -16,7 +16,7 @@ const U8: u32 = 5121;
 const I16: u32 = 5122;
 const U16: u32 = 5123;
 
-fn load(bytes: &[u8]) -> LoadedModel {
+fn load(bytes: &[u8]) -> Imported {
     let model = load_gltf(bytes, &NoResources).unwrap_or_else(|e| panic!("{e}"));
     model.mesh.assert_valid();
     model
@@ -445,7 +445,7 @@ fn packed_octahedron(extension: &'static str, index_mode: &'static str, version:
 /// The decoded octahedron matches its source: positions within the exponential filter's
 /// 15-bit mantissa, normals within the 8-bit octahedral encoding, the same triangles (the
 /// triangle codec may rotate the corners of each).
-fn assert_octahedron(model: &LoadedModel, label: &str) {
+fn assert_octahedron(model: &Imported, label: &str) {
     let src = source();
     let m = &model.mesh;
     assert!(model.warnings.is_empty(), "{label}: {:?}", model.warnings);

@@ -69,7 +69,7 @@ fn the_worker_keeps_each_views_model_for_its_recuts() {
         .unwrap();
     let cut = CutResult::unpack(packed).unwrap();
     assert!(cut.model.is_none());
-    let b = cut.broken.bounds;
+    let b = cut.cut_model.bounds;
     assert!(
         b.max.y - b.min.y < 1e-6 && b.max.x - b.min.x > 0.99,
         "the flat grid: {b:?}"
@@ -463,7 +463,7 @@ fn a_damaged_blast_point_is_refused_or_lies_in_the_model() {
         bad.meta[bit / 8] ^= 1 << (bit % 8);
         match CutResult::unpack(bad) {
             Ok(r) => {
-                let p = r.broken.blast_point;
+                let p = r.cut_model.blast_point;
                 assert!(
                     p.is_finite() && p.cmpge(bounds.min).all() && p.cmple(bounds.max).all(),
                     "bit {bit}: {p}"

@@ -14,7 +14,7 @@ use std::sync::Mutex;
 
 use blastfield::sim::{
     BlastParams, BlastSpec, FragmentShape, Kind, ModelScale, ScaleMode, SimError, Simulation,
-    FIELDS,
+    PARAMS,
 };
 use glam::Vec3;
 
@@ -94,7 +94,7 @@ fn params(rng: &mut Rng, scale: f32, mode: ScaleMode) -> BlastParams {
     let mut p = BlastParams::default();
     // Only a few fields differ from the defaults in most sets, all of them in some.
     let touch = if rng.unit() < 0.3 { 1.0 } else { 0.35 };
-    for f in FIELDS {
+    for f in PARAMS {
         if rng.unit() > touch {
             continue;
         }
@@ -180,7 +180,7 @@ fn one_set(seed: u64, seconds: Option<f32>, counts: &Counts) {
             Err(SimError::Param(e)) => {
                 let text = e.to_string();
                 assert!(
-                    FIELDS.iter().any(|f| f.name == e.name)
+                    PARAMS.iter().any(|f| f.name == e.name)
                         || ["gravity.x", "gravity.z"].contains(&e.name),
                     "rejection names no parameter: {text}"
                 );

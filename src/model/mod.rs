@@ -10,7 +10,7 @@ pub mod teapot;
 mod teapot_data;
 
 pub use self::gltf::{
-    buffer_contents, external_uris, load_gltf, LoadError, LoadStats, LoadedModel, NoResources,
+    buffer_contents, external_uris, load_gltf, Imported, LoadError, LoadStats, NoResources,
     Resources,
 };
 pub use mesh::{Aabb, Material, Mesh, Texture};

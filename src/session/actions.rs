@@ -14,7 +14,7 @@ use glam::Vec3;
 use super::{run_cut, CutResult, Model, Session, SessionError, Source};
 use crate::bake::BakeOptions;
 use crate::model::{self, NoResources};
-use crate::sim::{ScaleMode, Units, FIELDS};
+use crate::sim::{ScaleMode, Units, PARAMS};
 use crate::view::Toggle;
 
 /// The largest grid (nodes per axis) a script runs.
@@ -57,7 +57,7 @@ pub enum Action {
     LoadBytes(Vec<u8>),
     /// Set the cut (pieces, seed, use parts, re-cut now).
     SetCut(u32, u32, bool, bool),
-    /// Set parameter `FIELDS[i]` to a value.
+    /// Set parameter `PARAMS[i]` to a value.
     SetParam(usize, f32),
     /// Relative or absolute values.
     SetMode(ScaleMode),
@@ -110,7 +110,7 @@ impl Action {
             | Self::Bake(..)
             | Self::CutElsewhere(..) => true,
             Self::SetCut(_, _, _, recut) => recut,
-            Self::SetParam(i, _) => FIELDS[i % FIELDS.len()].name == "thickness",
+            Self::SetParam(i, _) => PARAMS[i % PARAMS.len()].name == "thickness",
             _ => false,
         }
     }
@@ -166,7 +166,7 @@ impl Reader<'_> {
                 Action::LoadBytes(taken)
             }
             2 => Action::SetCut(self.u32() % 80, self.u32(), self.flag(), self.flag()),
-            3 | 4 => Action::SetParam(usize::from(self.byte()) % FIELDS.len(), self.f32()),
+            3 | 4 => Action::SetParam(usize::from(self.byte()) % PARAMS.len(), self.f32()),
             5 => Action::SetMode(if self.flag() {
                 ScaleMode::Absolute
             } else {
@@ -230,7 +230,7 @@ pub fn perform(s: &mut Session, action: &Action) -> Result<bool, SessionError> {
             s.set_cut(pieces, seed, parts, recut)?;
         }
         Action::SetParam(i, value) => {
-            let name = FIELDS[i % FIELDS.len()].name;
+            let name = PARAMS[i % PARAMS.len()].name;
             let too_slow = match name {
                 "grid_nodes" => value > MAX_SCRIPT_GRID,
                 "max_steps_per_advance" => value > MAX_SCRIPT_STEPS,

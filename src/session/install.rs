@@ -3,7 +3,7 @@
 
 use super::{Clock, Model, Session, SessionError};
 use crate::fracture::FractureParams;
-use crate::scene::{Broken, Scene, SceneError, Settings};
+use crate::scene::{CutModel, Scene, SceneError, Settings};
 use crate::sim::BlastSpec;
 use crate::view::{Toggle, View};
 
@@ -89,7 +89,7 @@ impl Session {
     }
 }
 
-/// [`build`] with `model` whole ([`Broken::whole`]): no cells, no shell.
+/// [`build`] with `model` whole ([`CutModel::whole`]): no cells, no shell.
 pub(super) fn build_whole(
     model: &Model,
     settings: &Settings,
@@ -97,8 +97,8 @@ pub(super) fn build_whole(
     clock: Clock,
 ) -> Result<(Scene, f64), SessionError> {
     timed(model, clock, || {
-        Broken::whole(&model.mesh, settings)
-            .and_then(|whole| Scene::from_broken(whole, settings, blasts))
+        CutModel::whole(&model.mesh, settings)
+            .and_then(|whole| Scene::from_cut_model(whole, settings, blasts))
     })
 }
 

@@ -199,7 +199,7 @@ impl Session {
         Ok(Self::with_scene(model, cut, settings, scene, cut_ms, clock))
     }
 
-    /// A session on `model` shown whole, not cut yet ([`Broken::whole`]: a fraction of a
+    /// A session on `model` shown whole, not cut yet ([`CutModel::whole`]: a fraction of a
     /// cut's time), so that a view can draw it at once and have it cut elsewhere; `cut` and
     /// `settings` are what it is to be cut and simulated with. It simulates like any scene,
     /// but [`Session::is_cut_as`] is false until a cut is put in ([`Session::install_cut`],

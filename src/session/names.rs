@@ -5,7 +5,7 @@
 use serde::Serialize;
 
 use super::{Session, SessionError};
-use crate::sim::{ScaleMode, Units, FIELDS};
+use crate::sim::{ScaleMode, Units, PARAMS};
 use crate::view::Toggle;
 
 /// One row of the parameter table as the page shows it.
@@ -31,7 +31,7 @@ pub struct ParamRow {
 
 /// Every parameter, in the table's order.
 pub fn param_rows() -> Vec<ParamRow> {
-    FIELDS
+    PARAMS
         .iter()
         .map(|f| ParamRow {
             name: f.name,

@@ -17,7 +17,7 @@ use crate::camera::OrbitCamera;
 use crate::fracture::Fractured;
 use crate::fracture::{FractureError, FractureParams, MAX_PIECES};
 use crate::model::{Aabb, Resources};
-use crate::scene::{Broken, Scene, Settings};
+use crate::scene::{CutModel, Scene, Settings};
 use crate::sim::{BlastSpec, Units};
 use glam::Vec3;
 
@@ -66,7 +66,7 @@ pub struct CutResult {
     /// The newly loaded model (`None` for a re-cut of the session's own).
     pub model: Option<Model>,
     /// The fragments.
-    pub broken: Broken,
+    pub cut_model: CutModel,
     /// Milliseconds the load and cut took.
     pub cut_ms: f64,
 }
@@ -102,15 +102,14 @@ pub fn run_cut(
         Source::Model(m) => (*m, false, 0.0),
     };
     let mut scaled = |f: f32| progress(from + (1.0 - from) * f);
-    let broken = Broken::new(&model.mesh, &request.cut, &request.settings, &mut scaled).map_err(
-        |error| SessionError::Scene {
+    let cut_model = CutModel::new(&model.mesh, &request.cut, &request.settings, &mut scaled)
+        .map_err(|error| SessionError::Scene {
             name: model.name.clone(),
             error,
-        },
-    )?;
+        })?;
     Ok(CutResult {
         model: fresh.then_some(model),
-        broken,
+        cut_model,
         cut_ms: clock() - t0,
     })
 }
@@ -189,13 +188,13 @@ impl CutResult {
     pub fn pack(self) -> Packed {
         let mut w = Writer::default();
         w.f64(self.cut_ms);
-        w.floats(&self.broken.bounds.min.to_array());
-        w.floats(&self.broken.bounds.max.to_array());
-        let c = &self.broken.start_view;
+        w.floats(&self.cut_model.bounds.min.to_array());
+        w.floats(&self.cut_model.bounds.max.to_array());
+        let c = &self.cut_model.start_view;
         w.floats(&c.target.to_array());
         w.floats(&[c.yaw, c.pitch, c.distance, c.fov_y]);
-        w.floats(&self.broken.blast_point.to_array());
-        wire::put_fractured(&mut w, self.broken.fractured);
+        w.floats(&self.cut_model.blast_point.to_array());
+        wire::put_fractured(&mut w, self.cut_model.fractured);
         w.bool(self.model.is_some());
         if let Some(m) = self.model {
             put_model(&mut w, m);
@@ -335,7 +334,7 @@ impl CutReading {
         let (fractured, model) = *done;
         Ok(CutResult {
             model,
-            broken: Broken {
+            cut_model: CutModel {
                 bounds: self.bounds,
                 fractured,
                 start_view: self.start_view,
@@ -356,7 +355,7 @@ pub struct BakeRequest {
     /// The blast point (world, m).
     pub blast: Vec3,
     /// The fragments.
-    pub broken: Broken,
+    pub cut_model: CutModel,
 }
 
 impl BakeRequest {
@@ -368,7 +367,7 @@ impl BakeRequest {
         w.floats(&self.blast.to_array());
         let cut = CutResult {
             model: None,
-            broken: self.broken,
+            cut_model: self.cut_model,
             cut_ms: 0.0,
         }
         .pack();
@@ -400,7 +399,7 @@ impl BakeRequest {
             name,
             settings,
             blast,
-            broken: cut.broken,
+            cut_model: cut.cut_model,
         })
     }
 }
@@ -418,9 +417,9 @@ pub fn run_bake(
         name,
         settings,
         blast,
-        broken,
+        cut_model,
     } = request;
-    let mut scene = Scene::from_broken(broken, &settings, &[BlastSpec::at(blast)])
+    let mut scene = Scene::from_cut_model(cut_model, &settings, &[BlastSpec::at(blast)])
         .map_err(|error| SessionError::Scene { name, error })?;
     bake::bake_glb_with_stats(&mut scene, opts).map_err(SessionError::Bake)
 }
@@ -433,7 +432,7 @@ impl Session {
             name: self.model.name.clone(),
             settings: self.settings.clone(),
             blast: self.blast_point(),
-            broken: Broken {
+            cut_model: CutModel {
                 bounds: self.scene.bounds,
                 fractured: self.scene.fractured.clone(),
                 start_view: self.scene.start_view,
@@ -558,7 +557,7 @@ impl Session {
             .model
             .as_ref()
             .map_or_else(|| self.model.name.clone(), |m| m.name.clone());
-        let scene = Scene::from_broken(result.broken, &settings, &blasts)
+        let scene = Scene::from_cut_model(result.cut_model, &settings, &blasts)
             .map_err(|error| SessionError::Scene { name, error })?;
         Ok(BuiltCut {
             model: result.model,

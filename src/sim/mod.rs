@@ -36,7 +36,7 @@ pub use grid::Grid;
 pub use look::Look;
 pub use motion::{Contact, DRAG_STEP, MAX_SPEED, MAX_SUBSTEPS};
 pub use params::{
-    field, field_name, BlastParams, FieldInfo, FrontLaw, Kind, ParamError, PushLaw, Unit, FIELDS,
+    param, param_name, BlastParams, FrontLaw, Kind, ParamError, ParamInfo, PushLaw, Unit, PARAMS,
 };
 pub use scale::{ModelScale, ScaleMode, Units, REFERENCE_SIZE};
 pub use shape::{FragmentShape, ShapeProps};

@@ -1,7 +1,7 @@
 //! Every parameter of the simulation, written once: one table gives each parameter's name,
 //! unit, default, accepted range, slider range and description, and generates the struct
 //! [`BlastParams`], its `Default`, [`BlastParams::get`] / [`BlastParams::set`] by name,
-//! [`BlastParams::validate`] and the [`FIELDS`] list that user interfaces and the generated
+//! [`BlastParams::validate`] and the [`PARAMS`] list that user interfaces and the generated
 //! parameter reference (`docs/parameters.md`, `blastfield params`) read.
 //!
 //! Values come from users (a page, a command line), so they are validated once, at the edge;
@@ -161,7 +161,7 @@ pub enum Kind {
 
 /// One parameter as user interfaces see it; built by the table in this file.
 #[derive(Clone, Copy)]
-pub struct FieldInfo {
+pub struct ParamInfo {
     /// Name accepted by [`BlastParams::get`] / [`BlastParams::set`] (the struct field's name).
     pub name: &'static str,
     /// Unit and scaling.
@@ -178,9 +178,9 @@ pub struct FieldInfo {
     put: fn(&mut BlastParams, f32),
 }
 
-impl fmt::Debug for FieldInfo {
+impl fmt::Debug for ParamInfo {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_struct("FieldInfo")
+        f.debug_struct("ParamInfo")
             .field("name", &self.name)
             .field("unit", &self.unit)
             .field("kind", &self.kind)
@@ -188,8 +188,8 @@ impl fmt::Debug for FieldInfo {
     }
 }
 
-impl FieldInfo {
-    /// The first sentence of [`FieldInfo::doc`], for a tooltip or a table.
+impl ParamInfo {
+    /// The first sentence of [`ParamInfo::doc`], for a tooltip or a table.
     pub fn summary(&self) -> &'static str {
         let d = self.doc.trim_start();
         let end = d.find(['\n']).unwrap_or(d.len());
@@ -309,7 +309,7 @@ pub fn format_number(x: f32) -> String {
 /// A parameter outside its accepted range; the message names the parameter and the range.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ParamError {
-    /// Parameter name, as in [`FIELDS`].
+    /// Parameter name, as in [`PARAMS`].
     pub name: &'static str,
     /// The rejected value, formatted.
     pub value: String,
@@ -329,7 +329,7 @@ impl fmt::Display for ParamError {
 
 impl std::error::Error for ParamError {}
 
-/// Writes the struct, its `Default` and the [`FIELDS`] table from one list. Each entry:
+/// Writes the struct, its `Default` and the [`PARAMS`] table from one list. Each entry:
 /// doc lines, `name: Type = default`, then `[unit, accepted values, slider min, slider max]`
 /// and how to read and write it as a number.
 macro_rules! parameters {
@@ -343,8 +343,8 @@ macro_rules! parameters {
         /// Parameters of one simulation, in SI units at whatever size the model has. The
         /// defaults are the reference values for the built-in teapot (a model
         /// [`crate::sim::scale::REFERENCE_SIZE`] across); [`crate::sim::scale`] turns them into
-        /// values for a model of any size. Every field names its unit and accepted range (at
-        /// the reference size) in [`FIELDS`] and in `docs/parameters.md`.
+        /// values for a model of any size. Every parameter names its unit and accepted range (at
+        /// the reference size) in [`PARAMS`] and in `docs/parameters.md`.
         #[derive(Clone, Debug, PartialEq)]
         pub struct BlastParams {
             $(
@@ -363,8 +363,8 @@ macro_rules! parameters {
         }
 
         /// Every parameter settable by name, in display order.
-        pub const FIELDS: &[FieldInfo] = &[
-            $(FieldInfo {
+        pub const PARAMS: &[ParamInfo] = &[
+            $(ParamInfo {
                 name: stringify!($name),
                 unit: Unit::$unit,
                 kind: $kind,
@@ -524,29 +524,29 @@ pub const MAX_GRID_BYTES: f64 = 256.0 * 1024.0 * 1024.0;
 pub const MAX_MESH_RATIO: f32 = 1e6;
 
 impl BlastParams {
-    /// Checks every field against its range at the reference size.
+    /// Checks every parameter against its range at the reference size.
     ///
     /// # Errors
-    /// The first field found outside its range (NaN and infinities are always outside).
+    /// The first parameter found outside its range (NaN and infinities are always outside).
     pub fn validate(&self) -> Result<(), ParamError> {
         self.validate_at(1.0)
     }
 
-    /// Checks every field against its range scaled to size ratio `scale` = L / L_ref (see
+    /// Checks every parameter against its range scaled to size ratio `scale` = L / L_ref (see
     /// [`Unit::froude_exponent`]); `scale` itself must be positive and finite.
     ///
     /// # Errors
-    /// The first field found outside its range.
+    /// The first parameter found outside its range.
     pub fn validate_at(&self, scale: f32) -> Result<(), ParamError> {
         let scale = if scale.is_finite() && scale > 0.0 {
             scale
         } else {
             1.0
         };
-        for f in FIELDS {
+        for f in PARAMS {
             f.check((f.get)(self), scale)?;
         }
-        let gravity = field("gravity").expect("gravity is in the table");
+        let gravity = param("gravity").expect("gravity is in the table");
         for (name, g) in [("gravity.x", self.gravity.x), ("gravity.z", self.gravity.z)] {
             gravity
                 .check(g, scale)
@@ -555,7 +555,7 @@ impl BlastParams {
         Ok(())
     }
 
-    /// The conditions that join several fields with the grid a blast gets: spacing h > 0,
+    /// The conditions that join several parameters with the grid a blast gets: spacing h > 0,
     /// mesh ratio a τ / h² finite and ≤ [`MAX_MESH_RATIO`], and `blasts` grids of
     /// `grid_nodes`³ within [`MAX_GRID_BYTES`].
     ///
@@ -621,27 +621,27 @@ impl BlastParams {
         (self.extent != 0.0).then_some(self.extent)
     }
 
-    /// Every parameter's value, in the order of [`FIELDS`].
+    /// Every parameter's value, in the order of [`PARAMS`].
     pub fn values(&self) -> Vec<f32> {
-        FIELDS.iter().map(|f| (f.get)(self)).collect()
+        PARAMS.iter().map(|f| (f.get)(self)).collect()
     }
 
     /// Parameters from [`BlastParams::values`]' list, unchecked (they were checked when set);
     /// `None` when the list's length is not the table's.
     pub fn from_values(values: &[f32]) -> Option<Self> {
-        if values.len() != FIELDS.len() {
+        if values.len() != PARAMS.len() {
             return None;
         }
         let mut p = Self::default();
-        for (f, &v) in FIELDS.iter().zip(values) {
+        for (f, &v) in PARAMS.iter().zip(values) {
             (f.put)(&mut p, v);
         }
         Some(p)
     }
 
-    /// The value of parameter `name` (see [`FIELDS`]), `None` for an unknown name.
+    /// The value of parameter `name` (see [`PARAMS`]), `None` for an unknown name.
     pub fn get(&self, name: &str) -> Option<f32> {
-        field(name).map(|f| (f.get)(self))
+        param(name).map(|f| (f.get)(self))
     }
 
     /// Sets parameter `name` to `value` when it is within its range at the reference size;
@@ -660,7 +660,7 @@ impl BlastParams {
     /// # Errors
     /// As [`BlastParams::set`].
     pub fn set_at(&mut self, name: &str, value: f32, scale: f32) -> Result<(), ParamError> {
-        let f = field(name).ok_or_else(|| ParamError {
+        let f = param(name).ok_or_else(|| ParamError {
             name: "name",
             value: name.to_owned(),
             range: format!("one of {}", names().collect::<Vec<_>>().join(", ")),
@@ -675,7 +675,7 @@ impl BlastParams {
     /// dimensionless numbers are unchanged; so are gravity and density.
     pub fn scaled(&self, scale: f32) -> BlastParams {
         let mut p = self.clone();
-        for f in FIELDS {
+        for f in PARAMS {
             if f.exponent() != 0.0 {
                 (f.put)(&mut p, (f.get)(self) * scale_factor(f.unit, scale));
             }
@@ -685,17 +685,17 @@ impl BlastParams {
 }
 
 /// The table entry for `name`.
-pub fn field(name: &str) -> Option<&'static FieldInfo> {
-    FIELDS.iter().find(|f| f.name == name)
+pub fn param(name: &str) -> Option<&'static ParamInfo> {
+    PARAMS.iter().find(|f| f.name == name)
 }
 
-/// The `&'static str` spelling of a parameter name from [`FIELDS`].
-pub fn field_name(name: &str) -> Option<&'static str> {
-    field(name).map(|f| f.name)
+/// The `&'static str` spelling of a parameter name from [`PARAMS`].
+pub fn param_name(name: &str) -> Option<&'static str> {
+    param(name).map(|f| f.name)
 }
 
 fn names() -> impl Iterator<Item = &'static str> {
-    FIELDS.iter().map(|f| f.name)
+    PARAMS.iter().map(|f| f.name)
 }
 
 /// The parameter reference as a Markdown page: how values relate to the model's size, then
@@ -725,7 +725,7 @@ pub fn markdown_table() -> String {
         "| name | unit | default | accepted (reference size) | slider | scales as λ^ | what it does |\n\
          |---|---|---|---|---|---|---|\n",
     );
-    for f in FIELDS {
+    for f in PARAMS {
         let doc = f.doc.split_whitespace().collect::<Vec<_>>().join(" ");
         s.push_str(&format!(
             "| `{}` | {} | {} | {} | {} … {} | {} | {} |\n",
@@ -749,7 +749,7 @@ mod tests {
     #[test]
     fn defaults_are_valid_and_inside_their_sliders() {
         BlastParams::default().validate().unwrap();
-        for f in FIELDS {
+        for f in PARAMS {
             let d = f.default_value();
             assert!(
                 f.min <= d && d <= f.max,
@@ -855,9 +855,9 @@ mod tests {
     }
 
     #[test]
-    fn every_field_round_trips_and_bad_values_leave_params_unchanged() {
+    fn every_param_round_trips_and_bad_values_leave_params_unchanged() {
         let mut p = BlastParams::default();
-        for f in FIELDS {
+        for f in PARAMS {
             let v = p.get(f.name).unwrap_or_else(|| panic!("get {}", f.name));
             p.set(f.name, v)
                 .unwrap_or_else(|e| panic!("set {}: {e}", f.name));
@@ -884,7 +884,7 @@ mod tests {
 
     #[test]
     fn froude_exponents_follow_the_units() {
-        let e = |name: &str| field(name).unwrap().exponent();
+        let e = |name: &str| param(name).unwrap().exponent();
         assert_eq!(e("u"), 0.5);
         assert_eq!(e("tau"), 0.5);
         assert_eq!(e("radius"), 1.0);
@@ -901,7 +901,7 @@ mod tests {
     #[test]
     fn scaled_values_pass_the_scaled_ranges_at_the_bounds() {
         for scale in [0.01f32, 0.0241, 1.0, 3.7, 488.0, 1e3] {
-            for f in FIELDS {
+            for f in PARAMS {
                 if let Kind::Real { lo, lo_open, hi } = f.kind {
                     for v in [if lo_open { hi * 1e-6 } else { lo }, hi] {
                         let mut p = BlastParams::default();

@@ -225,7 +225,7 @@ mod tests {
         let p = BlastParams::default();
         let abs = s.convert(&p, ScaleMode::Relative, ScaleMode::Absolute);
         let back = s.convert(&abs, ScaleMode::Absolute, ScaleMode::Relative);
-        for f in crate::sim::FIELDS {
+        for f in crate::sim::PARAMS {
             let (a, b) = (p.get(f.name).unwrap(), back.get(f.name).unwrap());
             assert!(
                 (a - b).abs() <= 1e-5 * a.abs().max(1e-3),

@@ -145,9 +145,10 @@ pub struct LoadStats {
     pub computed_normals: usize,
 }
 
-/// A loaded scene: one merged mesh, plus what the user should know about the file.
+/// What the loader made of a file: one merged mesh, plus what the user should know about it
+/// (the session wraps it as a `Model` with its name and textures).
 #[derive(Clone, Debug, PartialEq)]
-pub struct LoadedModel {
+pub struct Imported {
     pub mesh: Mesh,
     /// Things that were ignored or repaired, one sentence each.
     pub warnings: Vec<String>,
@@ -159,7 +160,7 @@ pub struct LoadedModel {
 ///
 /// # Errors
 /// Any input that is not a loadable glTF 2.0 scene gives a [`LoadError`]; no input panics.
-pub fn load_gltf(bytes: &[u8], resources: &dyn Resources) -> Result<LoadedModel, LoadError> {
+pub fn load_gltf(bytes: &[u8], resources: &dyn Resources) -> Result<Imported, LoadError> {
     if bytes.len() > MAX_INPUT_BYTES {
         return Err(LoadError::TooLarge {
             what: "the file".to_owned(),
@@ -327,7 +328,7 @@ impl Loader<'_> {
         })
     }
 
-    fn finish(mut self) -> LoadedModel {
+    fn finish(mut self) -> Imported {
         if self.stats.degenerate_triangles > 0 {
             self.warnings.push(format!(
                 "{} degenerate (zero-area) triangles were dropped",
@@ -337,7 +338,7 @@ impl Loader<'_> {
         let (materials, textures) = self.materials.into_parts();
         self.mesh.materials = materials;
         self.mesh.textures = textures;
-        LoadedModel {
+        Imported {
             mesh: self.mesh,
             warnings: self.warnings,
             stats: self.stats,
