@@ -1,9 +1,22 @@
 //! The WebGL2 build (feature `webgl2`) has no WGSL front end: every shader is parsed and
 //! validated here, when the crate is built, and written as naga IR (postcard bytes) to
 //! `$OUT_DIR/<name>.naga`, which `gpu::shader` hands wgpu. Other builds hand wgpu the WGSL.
+//! It also sets `cfg(draw)` and `cfg(browser)`, the parts several features share.
 
 fn main() {
     println!("cargo::rerun-if-changed=build.rs");
+    // Two names for what several features share: `draw` (the renderer and the compute code:
+    // `gpu`, or `webgl2`'s GL back end and naga IR) and `browser` (the browser handle over
+    // any back end: `web` or `webgl2`).
+    println!("cargo::rustc-check-cfg=cfg(draw)");
+    println!("cargo::rustc-check-cfg=cfg(browser)");
+    let on = |f: &str| std::env::var_os(format!("CARGO_FEATURE_{f}")).is_some();
+    if on("GPU") || on("WEBGL2") {
+        println!("cargo::rustc-cfg=draw");
+    }
+    if on("WEB") || on("WEBGL2") {
+        println!("cargo::rustc-cfg=browser");
+    }
     #[cfg(feature = "webgl2")]
     {
         // Every shader in the folder (a new file needs only its `gpu::shader::Shader`

@@ -20,31 +20,30 @@
 //! - `render` (feature `gpu`, or `webgl2`): the wgpu renderer, offscreen pictures.
 //! - `compute` (feature `gpu`, or `webgl2`): the simulation's steps in compute shaders, checked against
 //!   [`sim`].
-//! - `web` (feature `web`, or `webgl2`; wasm32 only): the browser handle, a thin layer over a
-//!   session.
+//! - `screen` (feature `gpu`, or `webgl2`): a session drawn on a wgpu surface a frame at a
+//!   time, and the view that holds both.
+//! - [`workload`]: the benchmarks' workloads (the native benches and the page's).
+//! - `web` (feature `web`, or `webgl2`; wasm32 only): the browser handle, marshalling only.
 
-// `draw` and `browser` are the parts `gpu`, `web` and `webgl2` share, not builds of their own.
-#[cfg(all(feature = "draw", not(any(feature = "gpu", feature = "webgl2"))))]
-compile_error!("feature `draw` needs `gpu` (WGSL, every back end) or `webgl2` (the WebGL2 build)");
-
+// `cfg(draw)` and `cfg(browser)` (set by build.rs) are what `gpu`, `web` and `webgl2` share.
 pub mod bake;
 pub mod camera;
-#[cfg(feature = "draw")]
+#[cfg(draw)]
 pub mod compute;
 pub mod fracture;
-#[cfg(feature = "draw")]
+#[cfg(draw)]
 pub mod gpu;
 pub mod math;
 pub mod model;
-#[cfg(feature = "draw")]
+#[cfg(draw)]
 pub mod render;
 pub mod report;
 pub mod scene;
-#[cfg(feature = "draw")]
+#[cfg(draw)]
 pub mod screen;
 pub mod session;
 pub mod sim;
 pub mod view;
-#[cfg(all(target_arch = "wasm32", any(feature = "browser", feature = "worker")))]
+#[cfg(all(target_arch = "wasm32", any(browser, feature = "worker")))]
 pub mod web;
 pub mod workload;

@@ -84,7 +84,7 @@ pub fn mean_ms(clock: fn() -> f64, iters: u32, mut run: impl FnMut()) -> f64 {
 ///
 /// # Errors
 /// No adapter or device, or a failed read-back, in words.
-#[cfg(feature = "draw")]
+#[cfg(draw)]
 pub async fn gpu_douglas_ms(
     instance: &wgpu::Instance,
     n: usize,

@@ -12,12 +12,12 @@
 //! Plain scalars, typed arrays and plain objects cross the boundary; every fallible call
 //! returns `Result<_, JsValue>` whose error is a message a user can read.
 
-#[cfg(all(feature = "bench-exports", feature = "browser"))]
+#[cfg(all(feature = "bench-exports", browser))]
 pub mod bench;
-#[cfg(feature = "browser")]
+#[cfg(browser)]
 mod gpu;
-#[cfg(feature = "browser")]
-#[cfg(feature = "browser")]
+#[cfg(browser)]
+#[cfg(browser)]
 mod view;
 #[cfg(feature = "worker")]
 mod worker;
@@ -29,7 +29,7 @@ use wasm_bindgen::JsCast;
 
 use crate::session::wire::Packed;
 
-#[cfg(feature = "browser")]
+#[cfg(browser)]
 pub use view::{parameter_table, unit_names, BlastView, CutStage, GpuContext};
 #[cfg(feature = "worker")]
 pub use worker::{
@@ -77,7 +77,7 @@ pub fn self_test_panic(message: String) {
 }
 
 /// A plain JavaScript object (or array) of `value`'s fields.
-#[cfg(feature = "browser")]
+#[cfg(browser)]
 fn to_js<T: serde::Serialize>(value: &T) -> JsValue {
     serde_json::to_string(value)
         .ok()
