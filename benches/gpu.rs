@@ -64,7 +64,9 @@ fn main() {
     // `cargo bench` passes `--bench`; `cargo test --all-targets` runs this without it: a quick
     // check that the benchmark still runs, which writes nothing.
     let benching = std::env::args().any(|a| a == "--bench");
-    let (device, queue, adapter_name) = gpu::device(wgpu::Limits::default());
+    let Some((device, queue, adapter_name)) = gpu::device(wgpu::Limits::default()) else {
+        return;
+    };
     let mut out = serde_json::Map::new();
     let sizes: &[(usize, u32)] = if benching {
         &[(65, 50), (129, 20)]

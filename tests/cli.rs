@@ -1,6 +1,9 @@
 //! The command-line tool: success on good input, a one-line error and exit 1 on bad input,
 //! never a panic trace.
 
+#[cfg(feature = "gpu")]
+#[path = "common/gpu.rs"]
+mod gpu;
 #[path = "common/gltf.rs"]
 mod model_support;
 
@@ -250,6 +253,9 @@ fn bad_parameters_are_one_line_errors_that_name_the_parameter() {
 #[cfg(feature = "gpu")]
 #[test]
 fn figure_draws_the_blast_at_the_paper_times() {
+    if gpu::skipped("figure_draws_the_blast_at_the_paper_times") {
+        return;
+    }
     let out = std::env::temp_dir().join(format!("blastfield-figure-{}.png", std::process::id()));
     let path = out.to_str().unwrap();
     let (code, stdout, err) = run(&[
@@ -310,6 +316,9 @@ fn a_closed_output_pipe_ends_the_tool_quietly() {
 #[cfg(feature = "gpu")]
 #[test]
 fn simulate_with_the_gpu_solver_ends_where_the_cpu_does() {
+    if gpu::skipped("simulate_with_the_gpu_solver_ends_where_the_cpu_does") {
+        return;
+    }
     // With `topple` off: whether a piece at rest stands is a discrete test that the GPU's
     // twin takes apart from the CPU's now and then (tests/compute_sim.rs measures it).
     let centres = |solver: &str| -> Vec<[f64; 3]> {

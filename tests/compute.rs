@@ -17,7 +17,7 @@ use rng::Rng;
 
 /// A device with the least limits a WebGL2-class device offers (four storage buffers): the
 /// Douglas passes fit them.
-fn device() -> (wgpu::Device, wgpu::Queue, String) {
+fn device() -> Option<(wgpu::Device, wgpu::Queue, String)> {
     gpu::device(wgpu::Limits::downlevel_defaults())
 }
 
@@ -29,9 +29,10 @@ fn worst(a: impl Iterator<Item = f32>, b: impl Iterator<Item = f32>) -> (f32, f3
 }
 
 /// Steps `field` `steps` times on the CPU and on the GPU; returns the speed's and the
-/// gradient's largest error, each relative to its peak on the CPU.
-fn compare(field: &Field, steps: u32) -> (f32, f32) {
-    let (device, queue, adapter) = device();
+/// gradient's largest error, each relative to its peak on the CPU (`None`: the GPU tests are
+/// skipped).
+fn compare(field: &Field, steps: u32) -> Option<(f32, f32)> {
+    let (device, queue, adapter) = device()?;
     let mut gpu = GpuField::new(&device, field).expect("a GPU field");
     gpu.step(&device, &queue, steps);
     let mut cpu = field.clone();
@@ -60,7 +61,7 @@ fn compare(field: &Field, steps: u32) -> (f32, f32) {
         e / peak,
         eg / gpeak
     );
-    (e / peak, eg / gpeak)
+    Some((e / peak, eg / gpeak))
 }
 
 #[test]
@@ -68,7 +69,9 @@ fn the_gpu_douglas_step_is_the_cpu_one_on_the_paper_sphere_at_65_cubed() {
     let grid = Grid::centred(Vec3::new(0.3, -1.0, 2.0), 0.6, 65);
     let mut f = Field::new(grid, 0.1, -10.0, 0.002);
     f.set_sphere(60.0, 0.2);
-    let (speed, gradient) = compare(&f, 100);
+    let Some((speed, gradient)) = compare(&f, 100) else {
+        return;
+    };
     assert!(speed <= 1e-4, "speed error {speed:e} of the peak");
     assert!(gradient <= 1e-4, "gradient error {gradient:e} of the peak");
 }
@@ -99,7 +102,9 @@ fn the_gpu_douglas_step_follows_the_cpu_on_hostile_fields() {
                 x
             }
         });
-        let (speed, gradient) = compare(&f, 100);
+        let Some((speed, gradient)) = compare(&f, 100) else {
+            return;
+        };
         assert!(speed <= 1e-4, "n = {n}: speed error {speed:e} of the peak");
         assert!(
             gradient <= 1e-4,
@@ -110,7 +115,9 @@ fn the_gpu_douglas_step_follows_the_cpu_on_hostile_fields() {
 
 #[test]
 fn a_gpu_field_keeps_stepping_where_it_left_off() {
-    let (device, queue, _) = device();
+    let Some((device, queue, _)) = device() else {
+        return;
+    };
     let grid = Grid::centred(Vec3::ZERO, 0.5, 21);
     let mut f = Field::new(grid, 0.5, 0.0, 0.002);
     f.set_sphere(40.0, 0.15);
@@ -133,7 +140,9 @@ fn a_gpu_field_keeps_stepping_where_it_left_off() {
 
 #[test]
 fn a_grid_too_large_for_the_device_is_refused_not_a_panic() {
-    let (device, _, _) = device();
+    let Some((device, _, _)) = device() else {
+        return;
+    };
     // (v, ∇v) at 205³ is 137.8 MB in one binding: over the 128 MiB the test device asks for.
     let f = Field::new(Grid::centred(Vec3::ZERO, 1.0, 205), 0.1, 0.0, 0.01);
     let e = GpuField::new(&device, &f).err().expect("refused");

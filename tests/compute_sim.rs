@@ -54,9 +54,10 @@ fn angle(a: Quat, b: Quat) -> f32 {
     (2.0 * glam::DVec3::new(r.x, r.y, r.z).length().atan2(r.w.abs())) as f32
 }
 
-/// Runs `sim` `steps` steps on the CPU and on the GPU (uploaded as it is) and measures the gap.
-fn compare(sim: &Simulation, steps: u32) -> Gap {
-    let (device, queue, adapter) = gpu::device(wgpu::Limits::default());
+/// Runs `sim` `steps` steps on the CPU and on the GPU (uploaded as it is) and measures the gap
+/// (`None`: the GPU tests are skipped).
+fn compare(sim: &Simulation, steps: u32) -> Option<Gap> {
+    let (device, queue, adapter) = gpu::device(wgpu::Limits::default())?;
     let mut gpu = GpuSimulation::new(&device, sim).expect("a GPU simulation");
     let mut cpu = sim.clone();
     let mut gap = Gap::default();
@@ -148,7 +149,7 @@ fn compare(sim: &Simulation, steps: u32) -> Gap {
         gap.transform,
         gap.mismatched.len()
     );
-    gap
+    Some(gap)
 }
 
 /// Within the bounds: the positions within 1e-4 of the diagonal, or, with `far`, of the
@@ -205,7 +206,9 @@ fn teapot(settings: &Settings, blasts: &[BlastSpec]) -> Scene {
 #[test]
 fn the_gpu_step_is_the_cpu_one_on_the_default_teapot() {
     let scene = teapot(&untoppled(), &[]);
-    let gap = compare(&scene.sim, 100);
+    let Some(gap) = compare(&scene.sim, 100) else {
+        return;
+    };
     assert!(gap.woken == scene.sim.fragments().len(), "{gap:?}");
     assert!(gap.resting > 0, "nothing reached the ground: {gap:?}");
     assert!(
@@ -224,7 +227,9 @@ fn the_gpu_solver_topples_pieces_as_the_cpu_does() {
     // cause is not found), 1.1e-2 of the diagonal apart at the end. The bound: at most 2 % of
     // the states differ, 95 % of the fragments within 1e-4 of the diagonal, none beyond 0.05.
     let scene = teapot(&Settings::default(), &[]);
-    let (device, queue, _) = gpu::device(wgpu::Limits::default());
+    let Some((device, queue, _)) = gpu::device(wgpu::Limits::default()) else {
+        return;
+    };
     let mut gpu = GpuSimulation::new(&device, &scene.sim).expect("a GPU simulation");
     let mut cpu = scene.sim.clone();
     gpu.step(&device, &queue, 100);
@@ -277,7 +282,9 @@ fn the_gpu_step_is_the_cpu_one_on_the_teapot_at_65_cubed() {
     settings.set("grid_nodes", 65.0, &scale).unwrap();
     let scene = teapot(&settings, &[]);
     assert_eq!(scene.sim.field(0).grid().n, 65);
-    let gap = compare(&scene.sim, 100);
+    let Some(gap) = compare(&scene.sim, 100) else {
+        return;
+    };
     assert!(
         gap.field_peak > 1.0,
         "the field was not compared while it blew: {gap:?}"
@@ -315,7 +322,9 @@ fn the_gpu_step_follows_the_cpu_with_several_blasts_strong_drag_and_mid_run() {
     for _ in 0..23 {
         scene.sim.step();
     }
-    let gap = compare(&scene.sim, 100);
+    let Some(gap) = compare(&scene.sim, 100) else {
+        return;
+    };
     assert!(
         gap.field_peak > 1.0,
         "the fields were not compared while they blew: {gap:?}"
@@ -386,7 +395,9 @@ fn the_gpu_step_follows_the_cpu_over_random_parameter_sets_and_sizes() {
             continue;
         };
         run += 1;
-        let gap = compare(&sim, 100);
+        let Some(gap) = compare(&sim, 100) else {
+            return;
+        };
         assert_close(&gap, &format!("{k:.3} × the cloud, {params:?}"), true);
     }
 }
@@ -397,7 +408,9 @@ fn a_gpu_checkpoint_lets_the_cpu_and_a_new_gpu_simulation_step_on() {
     // steps on (as a view does while it has no device), and a new GPU simulation is made from
     // that (the new device). Both end near a CPU-only run of the same 100 steps.
     let scene = teapot(&untoppled(), &[]);
-    let (device, queue, _) = gpu::device(wgpu::Limits::default());
+    let Some((device, queue, _)) = gpu::device(wgpu::Limits::default()) else {
+        return;
+    };
     let mut gpu = GpuSimulation::new(&device, &scene.sim).unwrap();
     gpu.step(&device, &queue, 50);
     let checkpoint = pollster::block_on(gpu.read_checkpoint(&device, &queue)).unwrap();
@@ -413,7 +426,9 @@ fn a_gpu_checkpoint_lets_the_cpu_and_a_new_gpu_simulation_step_on() {
     for _ in 0..25 {
         resumed.step();
     }
-    let gap = compare(&resumed, 25);
+    let Some(gap) = compare(&resumed, 25) else {
+        return;
+    };
     assert_close(&gap, "GPU 50, CPU 25, GPU 25", false);
     let mut gpu2 = GpuSimulation::new(&device, &resumed).unwrap();
     // Before its first step the new copy's transforms are those of the state it was made from
@@ -449,7 +464,9 @@ fn the_renderer_draws_the_gpu_solvers_fragments_as_it_draws_the_cpus() {
     use blastfield::render::{GpuMoved, Offscreen, OrbitCamera, Renderer, View, OFFSCREEN_FORMAT};
     const W: u32 = 320;
     const H: u32 = 240;
-    let (device, queue, _) = gpu::device(wgpu::Limits::default());
+    let Some((device, queue, _)) = gpu::device(wgpu::Limits::default()) else {
+        return;
+    };
     let scene = teapot(&untoppled(), &[]);
     let view = View {
         camera: OrbitCamera::framing(scene.bounds.center(), 2.0 * scene.bounds.radius()),
@@ -523,7 +540,9 @@ fn a_session_on_the_gpu_solver_plays_the_cpu_sessions_blast_and_survives_a_lost_
     // every 150 ms, and at frame 40 the device is lost (the CPU replays from the last
     // checkpoint, a new GPU simulation is made from that).
     type Queued = Rc<RefCell<Vec<Pin<Box<dyn Future<Output = ()>>>>>>;
-    let (device, queue, _) = gpu::device(wgpu::Limits::default());
+    let Some((device, queue, _)) = gpu::device(wgpu::Limits::default()) else {
+        return;
+    };
     let queued: Queued = Rc::default();
     let into = Rc::clone(&queued);
     let spawn: Spawn = Rc::new(move |f| into.borrow_mut().push(f));

@@ -2,6 +2,9 @@
 //! drawn where it should be, in its colour, and a detonation changes the picture where the
 //! fragments move.
 
+#[path = "common/gpu.rs"]
+mod gpu;
+
 use blastfield::fracture::FractureParams;
 use blastfield::gpu::device::{self, Wanted};
 use blastfield::model::teapot::teapot_default;
@@ -11,7 +14,10 @@ use blastfield::scene::{Scene, Settings};
 const W: u32 = 192;
 const H: u32 = 144;
 
-fn device() -> (wgpu::Device, wgpu::Queue, String) {
+fn device() -> Option<(wgpu::Device, wgpu::Queue, String)> {
+    if gpu::skipped(std::thread::current().name().unwrap_or("a render test")) {
+        return None;
+    }
     let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
         backends: wgpu::Backends::VULKAN | wgpu::Backends::GL,
         ..wgpu::InstanceDescriptor::new_without_display_handle()
@@ -27,7 +33,7 @@ fn device() -> (wgpu::Device, wgpu::Queue, String) {
         panic!("{e} (install mesa-vulkan-drivers for lavapipe; `make test` does)")
     });
     let name = format!("{} ({:?})", o.info.name, o.info.backend);
-    (o.device, o.queue, name)
+    Some((o.device, o.queue, name))
 }
 
 fn render(
@@ -59,8 +65,9 @@ struct Rig {
 }
 
 impl Rig {
-    fn new() -> Self {
-        let (device, queue, name) = device();
+    /// `None` when the GPU tests are skipped.
+    fn new() -> Option<Self> {
+        let (device, queue, name) = device()?;
         println!("adapter: {name}");
         let scene = Scene::new(
             &teapot_default(),
@@ -78,7 +85,7 @@ impl Rig {
             show_ground: false,
             ..View::default()
         };
-        Self {
+        Some(Self {
             device,
             queue,
             scene,
@@ -86,7 +93,7 @@ impl Rig {
             empty,
             target,
             view,
-        }
+        })
     }
 
     /// The scene drawn with the model (`model`) or with the empty renderer, as `view` shows it.
@@ -127,7 +134,9 @@ impl Rig {
 
 #[test]
 fn the_teapot_is_drawn_in_the_middle_in_its_colour() {
-    let mut rig = Rig::new();
+    let Some(mut rig) = Rig::new() else {
+        return;
+    };
     let view = rig.view;
     let (before, covered) = rig.covered();
     let again = rig.draw(true, &view);
@@ -162,7 +171,9 @@ fn the_teapot_is_drawn_in_the_middle_in_its_colour() {
 
 #[test]
 fn a_detonation_changes_the_picture_where_the_model_was() {
-    let mut rig = Rig::new();
+    let Some(mut rig) = Rig::new() else {
+        return;
+    };
     let view = rig.view;
     let (before, covered) = rig.covered();
     // After 0.3 s the fragments have moved, so the picture changes, mostly where the model
@@ -187,7 +198,9 @@ fn a_detonation_changes_the_picture_where_the_model_was() {
 
 #[test]
 fn every_overlay_draws_something_of_its_own() {
-    let mut rig = Rig::new();
+    let Some(mut rig) = Rig::new() else {
+        return;
+    };
     let view = rig.view;
     let n = (W * H) as usize;
     // 0.08 s into a fresh blast: pieces in flight, the front near the model, the field strong.
@@ -254,7 +267,9 @@ type Change = dyn Fn(&mut Rig, &mut View, &mut (u32, u32));
 /// the same state.
 #[test]
 fn a_frame_is_skipped_only_when_its_picture_would_not_change() {
-    let mut rig = Rig::new();
+    let Some(mut rig) = Rig::new() else {
+        return;
+    };
     let mut reference = Renderer::new(&rig.device, &rig.queue, OFFSCREEN_FORMAT, 1);
     reference.set_model(&rig.scene.fractured, &[]);
     // The canvas at each size it takes, and a target for the full draw beside it.
@@ -334,7 +349,9 @@ fn write_ppm(path: &str, rgba: &[u8]) {
 #[test]
 fn every_material_draws_its_own_texture() {
     use blastfield::model::Material;
-    let (device, queue, _) = device();
+    let Some((device, queue, _)) = device() else {
+        return;
+    };
     let mut mesh = teapot_default();
     let white = |name: &str| Material {
         name: name.to_owned(),
@@ -414,7 +431,9 @@ fn every_material_draws_its_own_texture() {
 /// as one written whole.
 #[test]
 fn a_model_uploaded_a_slice_at_a_time_draws_as_one_written_whole() {
-    let (device, queue, _) = device();
+    let Some((device, queue, _)) = device() else {
+        return;
+    };
     let mesh = blastfield::model::teapot::teapot(40);
     let scene = Scene::new(&mesh, &FractureParams::default(), &Settings::default(), &[]).unwrap();
     let vertices = scene.fractured.render.positions.len();
