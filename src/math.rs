@@ -1,4 +1,5 @@
-//! Square roots, `max` and `min` through the instructions wasm has, with the same results.
+//! Square roots, `max` and `min` through the instructions wasm has, with the same results;
+//! weighted quantiles by selection.
 //!
 //! glam is built with `libm` so that its sines, cosines and exponentials give the same bits
 //! natively and in wasm. That routes its `sqrt` through libm too, which on wasm32 with stable
@@ -12,6 +13,9 @@
 //! `f32.max` returns NaN where Rust's returns the other operand): [`non_negative`],
 //! [`greater`] and [`lesser`] are a compare and a select, one `f32x4.pmax` / `pmin` per four
 //! values once vectorised.
+//!
+//! [`weighted_quantile`] finds a weighted quantile by selection, in linear time, where a sort
+//! would take n log n on the page's thread (the default blast point of a million triangles).
 
 use glam::{DVec3, Quat, Vec3};
 
@@ -96,9 +100,78 @@ pub fn lesser(a: f32, b: f32) -> f32 {
     }
 }
 
+/// The least height `h` of `(height, weight)` pairs whose weights at heights ≤ `h` sum to
+/// at least `target` (the last height when none does): what a sort by height and a running
+/// sum give, found by repeated partition about a middle element, in expected linear time.
+/// The pairs are reordered.
+pub fn weighted_quantile(pairs: &mut [(f32, f32)], mut target: f32) -> f32 {
+    let mut v = pairs;
+    let mut last = f32::NAN;
+    while !v.is_empty() {
+        let mid = v.len() / 2;
+        let (lo, pivot, hi) = v.select_nth_unstable_by(mid, |a, b| a.0.total_cmp(&b.0));
+        let below: f32 = lo.iter().map(|p| p.1).sum();
+        if below >= target && !lo.is_empty() {
+            v = lo;
+        } else if below + pivot.1 >= target {
+            return pivot.0;
+        } else {
+            target -= below + pivot.1;
+            last = pivot.0;
+            v = hi;
+        }
+    }
+    last
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// What [`weighted_quantile`] stands for: sort by height, sum the weights in order.
+    fn by_sorting(pairs: &[(f32, f32)], target: f32) -> f32 {
+        let mut v = pairs.to_vec();
+        v.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut sum = 0.0;
+        for &(h, w) in &v {
+            sum += w;
+            if sum >= target {
+                return h;
+            }
+        }
+        v.last().map_or(f32::NAN, |p| p.0)
+    }
+
+    #[test]
+    fn the_weighted_selection_is_the_sorted_running_sum() {
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut u = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 40) as f32 / (1u64 << 24) as f32
+        };
+        for case in 0..400 {
+            let n = [1, 2, 3, 7, 50, 1000, 20_000][case % 7];
+            // Weights small integers (sums exact whatever the order), heights with ties.
+            let levels = [1.0, 3.0, 100.0, 1e6][case % 4];
+            let pairs: Vec<(f32, f32)> = (0..n)
+                .map(|_| ((u() * levels).floor(), (u() * 4.0).floor()))
+                .collect();
+            let total: f32 = pairs.iter().map(|p| p.1).sum();
+            for share in [0.0, 1e-3, 0.35, 0.5, 0.999, 1.0, 1.5] {
+                let target = share * total;
+                let want = by_sorting(&pairs, target);
+                let got = weighted_quantile(&mut pairs.clone(), target);
+                assert_eq!(
+                    got.to_bits(),
+                    want.to_bits(),
+                    "case {case}, n {n}, share {share}"
+                );
+            }
+        }
+        assert!(weighted_quantile(&mut [], 1.0).is_nan());
+    }
 
     /// A spread of awkward values: zero, subnormals, huge, tiny, negative, non-finite.
     fn values() -> Vec<f32> {

@@ -125,36 +125,12 @@ pub fn default_blast_point(bounds: &Aabb, shapes: &[&FragmentShape]) -> Vec3 {
     }
     let total: f32 = by_height.iter().map(|p| p.1).sum();
     let y = if total > 0.0 {
-        weighted_quantile(&mut by_height, BLAST_SURFACE_BELOW * total)
+        crate::math::weighted_quantile(&mut by_height, BLAST_SURFACE_BELOW * total)
             .clamp(bounds.min.y, bounds.max.y)
     } else {
         bounds.min.y + 0.5 * half.y
     };
     Vec3::new(c.x, y, c.z + 0.45 * half.z)
-}
-
-/// The least height `h` of `(height, weight)` pairs whose weights at heights ≤ `h` sum to
-/// at least `target` (the last height when none does): what a sort by height and a running
-/// sum give, found by repeated partition about a middle element, in expected linear time.
-/// The pairs are reordered.
-pub fn weighted_quantile(pairs: &mut [(f32, f32)], mut target: f32) -> f32 {
-    let mut v = pairs;
-    let mut last = f32::NAN;
-    while !v.is_empty() {
-        let mid = v.len() / 2;
-        let (lo, pivot, hi) = v.select_nth_unstable_by(mid, |a, b| a.0.total_cmp(&b.0));
-        let below: f32 = lo.iter().map(|p| p.1).sum();
-        if below >= target && !lo.is_empty() {
-            v = lo;
-        } else if below + pivot.1 >= target {
-            return pivot.0;
-        } else {
-            target -= below + pivot.1;
-            last = pivot.0;
-            v = hi;
-        }
-    }
-    last
 }
 
 /// `mesh` in metres: scaled by the unit's size when it is not metres.
@@ -365,51 +341,6 @@ fn simulate(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// What [`weighted_quantile`] stands for: sort by height, sum the weights in order.
-    fn by_sorting(pairs: &[(f32, f32)], target: f32) -> f32 {
-        let mut v = pairs.to_vec();
-        v.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut sum = 0.0;
-        for &(h, w) in &v {
-            sum += w;
-            if sum >= target {
-                return h;
-            }
-        }
-        v.last().map_or(f32::NAN, |p| p.0)
-    }
-
-    #[test]
-    fn the_weighted_selection_is_the_sorted_running_sum() {
-        let mut state = 0x2545_f491_4f6c_dd1d_u64;
-        let mut u = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 40) as f32 / (1u64 << 24) as f32
-        };
-        for case in 0..400 {
-            let n = [1, 2, 3, 7, 50, 1000, 20_000][case % 7];
-            // Weights small integers (sums exact whatever the order), heights with ties.
-            let levels = [1.0, 3.0, 100.0, 1e6][case % 4];
-            let pairs: Vec<(f32, f32)> = (0..n)
-                .map(|_| ((u() * levels).floor(), (u() * 4.0).floor()))
-                .collect();
-            let total: f32 = pairs.iter().map(|p| p.1).sum();
-            for share in [0.0, 1e-3, 0.35, 0.5, 0.999, 1.0, 1.5] {
-                let target = share * total;
-                let want = by_sorting(&pairs, target);
-                let got = weighted_quantile(&mut pairs.clone(), target);
-                assert_eq!(
-                    got.to_bits(),
-                    want.to_bits(),
-                    "case {case}, n {n}, share {share}"
-                );
-            }
-        }
-        assert!(weighted_quantile(&mut [], 1.0).is_nan());
-    }
 
     #[test]
     fn the_default_point_has_the_share_of_the_surface_below_it() {
