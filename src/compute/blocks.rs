@@ -1,6 +1,6 @@
 //! The blocks `shaders/fragments.wgsl` reads and writes, as Rust: the law (from the
 //! parameters and `sim::Contact`), the per-fragment state, bodies and wake-ups, filled from a
-//! [`Simulation`] and read back into a [`Checkpoint`]; the layout tests (`compute::tests`)
+//! [`Simulation`] and read back into a [`Checkpoint`]; the layout test below
 //! pin each against the shader.
 
 use glam::{Quat, Vec3};
@@ -264,28 +264,44 @@ pub(super) fn points(sim: &Simulation) -> Vec<[f32; 4]> {
         .collect()
 }
 
-/// What the layout tests (`compute::tests`) compare with `fragments.wgsl`.
 #[cfg(test)]
-pub(super) mod tests_layout {
+mod tests {
+    //! The fragment passes' Rust blocks against `fragments.wgsl`, read with naga: each
+    //! block's size, the transform's, the constants and the workgroup sizes the dispatches
+    //! assume.
     use super::{BodyRaw, FragRaw, GridRaw, LawRaw, StepRaw, WakeRaw};
+    use crate::compute::simulation::GROUP;
+    use crate::compute::MAX_GPU_BLASTS;
+    use crate::gpu::shader::naga_layout::{constant, module, struct_size, workgroup_size};
+    use crate::gpu::shader::Shader;
+    use crate::gpu::transforms::TEXELS_PER_FRAGMENT;
     use crate::sim::FragmentState;
     use std::mem::size_of;
 
-    /// Invocations per workgroup of `wake` and `move_fragments`.
-    pub const GROUP: u32 = super::super::simulation::GROUP;
-    /// Each Rust block's size by its shader struct's name.
-    pub const STRUCT_SIZES: [(&str, usize); 6] = [
-        ("Grid", size_of::<GridRaw>()),
-        ("Law", size_of::<LawRaw>()),
-        ("Step", size_of::<StepRaw>()),
-        ("Frag", size_of::<FragRaw>()),
-        ("Body", size_of::<BodyRaw>()),
-        ("Wake", size_of::<WakeRaw>()),
-    ];
-    /// The state codes the blocks carry (`FragmentState`'s discriminants).
-    pub const STATES: [(&str, u32); 3] = [
-        ("STILL", FragmentState::Still as u32),
-        ("MOVING", FragmentState::Moving as u32),
-        ("RESTING", FragmentState::Resting as u32),
-    ];
+    #[test]
+    fn the_fragment_passes_are_laid_out_as_the_shader() {
+        let m = module(Shader::Fragments);
+        for (name, size) in [
+            ("Grid", size_of::<GridRaw>()),
+            ("Law", size_of::<LawRaw>()),
+            ("Step", size_of::<StepRaw>()),
+            ("Frag", size_of::<FragRaw>()),
+            ("Body", size_of::<BodyRaw>()),
+            ("Wake", size_of::<WakeRaw>()),
+        ] {
+            assert_eq!(struct_size(&m, name) as usize, size, "struct {name}");
+        }
+        assert_eq!(struct_size(&m, "Transform"), 16 * TEXELS_PER_FRAGMENT);
+        assert_eq!(constant(&m, "MAX_BLASTS") as usize, MAX_GPU_BLASTS);
+        for (name, state) in [
+            ("STILL", FragmentState::Still),
+            ("MOVING", FragmentState::Moving),
+            ("RESTING", FragmentState::Resting),
+        ] {
+            assert_eq!(constant(&m, name), state as u32, "const {name}");
+        }
+        for entry in ["wake", "move_fragments"] {
+            assert_eq!(workgroup_size(&m, entry), [GROUP, 1, 1], "{entry}");
+        }
+    }
 }

@@ -259,13 +259,27 @@ impl GpuField {
     }
 }
 
-/// What the layout tests (`compute::tests`) compare with `douglas.wgsl`.
 #[cfg(test)]
-pub(super) mod tests_layout {
-    /// Invocations per workgroup of the line solves.
-    pub const LINE_GROUP: u32 = super::LINE_GROUP;
-    /// Workgroup edge of the node passes.
-    pub const NODE_GROUP: u32 = super::NODE_GROUP;
-    /// Size of the `Params` block.
-    pub const PARAMS_SIZE: usize = std::mem::size_of::<super::ParamsRaw>();
+mod tests {
+    //! The Douglas passes' Rust layout against `douglas.wgsl`, read with naga: the `Params`
+    //! block's size and the workgroup sizes the dispatches assume.
+    use super::{ParamsRaw, LINE_GROUP, NODE_GROUP};
+    use crate::gpu::shader::naga_layout::{module, struct_size, workgroup_size};
+    use crate::gpu::shader::Shader;
+
+    #[test]
+    fn the_douglas_passes_are_laid_out_as_the_shader() {
+        let m = module(Shader::Douglas);
+        assert_eq!(
+            struct_size(&m, "Params") as usize,
+            std::mem::size_of::<ParamsRaw>()
+        );
+        for entry in ["solve_x", "solve_y", "solve_z"] {
+            assert_eq!(workgroup_size(&m, entry), [LINE_GROUP, 1, 1], "{entry}");
+        }
+        for entry in ["rhs", "gradient"] {
+            let n = NODE_GROUP;
+            assert_eq!(workgroup_size(&m, entry), [n, n, 1], "{entry}");
+        }
+    }
 }
