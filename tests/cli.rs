@@ -127,6 +127,48 @@ fn bake_writes_a_glb_and_rejects_bad_numbers() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// docs/cli.md describes every command and option the tool's usage lists, and no other.
+#[test]
+fn docs_cli_describes_every_command_and_option() {
+    let docs = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/cli.md"))
+        .expect("docs/cli.md");
+    let (code, usage, _) = run(&["--help"]);
+    assert_eq!(code, 0);
+    let words = |text: &str| -> std::collections::BTreeSet<String> {
+        text.split(|c: char| !(c.is_ascii_alphanumeric() || c == '-'))
+            .filter(|w| w.starts_with("--") && w[2..].starts_with(|c: char| c.is_ascii_lowercase()))
+            .map(str::to_owned)
+            .collect()
+    };
+    // The page's own lines that run cargo name cargo's options, not the tool's.
+    let prose = docs
+        .lines()
+        .filter(|l| !l.starts_with("cargo "))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let (used, documented) = (words(&usage), words(&prose));
+    let missing: Vec<_> = used.difference(&documented).collect();
+    assert!(
+        missing.is_empty(),
+        "docs/cli.md does not describe {missing:?}"
+    );
+    let stale: Vec<_> = documented.difference(&used).collect();
+    assert!(
+        stale.is_empty(),
+        "docs/cli.md names options the tool lacks: {stale:?}"
+    );
+    for line in usage
+        .lines()
+        .filter(|l| l.trim_start().starts_with("blastfield "))
+    {
+        let command = line.split_whitespace().nth(1).unwrap();
+        assert!(
+            docs.contains(&format!("| `{command}")),
+            "docs/cli.md has no row for `{command}`"
+        );
+    }
+}
+
 #[test]
 fn the_parameter_reference_in_docs_is_generated_from_the_table() {
     let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/parameters.md"))
