@@ -8,67 +8,88 @@ use super::clock::step_time;
 use super::fragment::FragmentState;
 use super::simulation::{next_generation, Simulation};
 
-/// What stepping changes in a [`Simulation`], at a whole step: the fragments' motion state and
-/// every blast's speed field. [`Simulation::checkpoint`] takes one, [`Simulation::restore`]
-/// puts it back; a solver that steps elsewhere (the GPU) hands its state back as one.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Checkpoint {
-    /// Steps taken.
-    pub steps: u64,
+/// Declares [`Checkpoint`] with one `Vec` per fragment motion field named here, and the
+/// copies between it and [`super::Fragments`]: each field is listed once, so a new one
+/// cannot be left out of the checkpoint, the restore or the length check.
+macro_rules! motion_state {
+    ($($(#[$doc:meta])* $name:ident: $ty:ty,)*) => {
+        /// What stepping changes in a [`Simulation`], at a whole step: the fragments' motion
+        /// state and every blast's speed field. [`Simulation::checkpoint`] takes one,
+        /// [`Simulation::restore`] puts it back; a solver that steps elsewhere (the GPU) hands
+        /// its state back as one.
+        #[derive(Clone, Debug, Default, PartialEq)]
+        pub struct Checkpoint {
+            /// Steps taken.
+            pub steps: u64,
+            $($(#[$doc])* pub $name: Vec<$ty>,)*
+            /// Every blast's speed at every node.
+            pub speeds: Vec<Vec<f32>>,
+            /// Every blast's field steps (fewer than `steps` for a blast that went off late).
+            pub field_steps: Vec<u64>,
+        }
+
+        impl Checkpoint {
+            /// `f`'s motion state, with `steps` and no fields.
+            fn of_motion(f: &super::Fragments, steps: u64) -> Self {
+                Self {
+                    steps,
+                    $($name: f.$name.clone(),)*
+                    speeds: Vec::new(),
+                    field_steps: Vec::new(),
+                }
+            }
+
+            /// The length of each motion field (one per fragment in a whole checkpoint).
+            fn motion_lengths(&self) -> Vec<usize> {
+                vec![$(self.$name.len()),*]
+            }
+
+            /// Copies the motion state into `f`.
+            fn put_motion(&self, f: &mut super::Fragments) {
+                $(f.$name.clone_from(&self.$name);)*
+            }
+        }
+    };
+}
+
+motion_state! {
     /// Fragment centres (m).
-    pub position: Vec<Vec3>,
+    position: Vec3,
     /// Fragment velocities (m/s).
-    pub velocity: Vec<Vec3>,
+    velocity: Vec3,
     /// Orientations relative to the rest pose.
-    pub rotation: Vec<Quat>,
+    rotation: Quat,
     /// Angular velocities (rad/s).
-    pub omega: Vec<Vec3>,
+    omega: Vec3,
     /// Life-cycle states.
-    pub state: Vec<FragmentState>,
+    state: FragmentState,
     /// When each fragment woke (s), NaN while still.
-    pub wake_time: Vec<f32>,
+    wake_time: f32,
     /// The push at the end of the last step (m/s²), NaN before the first after waking.
-    pub push: Vec<Vec3>,
+    push: Vec3,
     /// Highest centre heights so far (m).
-    pub peak_y: Vec<f32>,
+    peak_y: f32,
     /// Rotation since waking, ∫|ω| dt (rad).
-    pub turned: Vec<f32>,
+    turned: f32,
     /// Farthest distances from rest so far (m).
-    pub reach: Vec<f32>,
+    reach: f32,
     /// Launch velocities (m/s), NaN until taken.
-    pub launch: Vec<Vec3>,
+    launch: Vec3,
     /// Touching the ground at the last step.
-    pub grounded: Vec<bool>,
-    /// Every blast's speed at every node.
-    pub speeds: Vec<Vec<f32>>,
-    /// Every blast's field steps (fewer than `steps` for a blast that went off late).
-    pub field_steps: Vec<u64>,
+    grounded: bool,
 }
 
 impl Simulation {
     /// The state stepping has changed, to [`Simulation::restore`] later.
     pub fn checkpoint(&self) -> Checkpoint {
-        let f = &self.fragments;
         Checkpoint {
-            steps: self.steps,
-            position: f.position.clone(),
-            velocity: f.velocity.clone(),
-            rotation: f.rotation.clone(),
-            omega: f.omega.clone(),
-            state: f.state.clone(),
-            wake_time: f.wake_time.clone(),
-            push: f.push.clone(),
-            peak_y: f.peak_y.clone(),
-            turned: f.turned.clone(),
-            reach: f.reach.clone(),
-            launch: f.launch.clone(),
-            grounded: f.grounded.clone(),
             speeds: self
                 .blasts
                 .iter()
                 .map(|b| b.field.speed().to_vec())
                 .collect(),
             field_steps: self.blasts.iter().map(|b| b.field.steps()).collect(),
+            ..Checkpoint::of_motion(&self.fragments, self.steps)
         }
     }
 
@@ -82,20 +103,7 @@ impl Simulation {
     /// velocity; nothing changes then.
     pub fn restore(&mut self, c: &Checkpoint) -> Result<(), String> {
         let n = self.fragments.len();
-        let lengths = [
-            c.position.len(),
-            c.velocity.len(),
-            c.rotation.len(),
-            c.omega.len(),
-            c.state.len(),
-            c.wake_time.len(),
-            c.push.len(),
-            c.peak_y.len(),
-            c.turned.len(),
-            c.reach.len(),
-            c.launch.len(),
-            c.grounded.len(),
-        ];
+        let lengths = c.motion_lengths();
         if lengths.iter().any(|&l| l != n) {
             return Err(format!(
                 "a checkpoint of {lengths:?} fragments for a simulation of {n}"
@@ -114,19 +122,7 @@ impl Simulation {
             return Err("the checkpoint holds a non-finite position or velocity".into());
         }
         self.generation = next_generation();
-        let f = &mut self.fragments;
-        f.position.clone_from(&c.position);
-        f.velocity.clone_from(&c.velocity);
-        f.rotation.clone_from(&c.rotation);
-        f.omega.clone_from(&c.omega);
-        f.state.clone_from(&c.state);
-        f.wake_time.clone_from(&c.wake_time);
-        f.push.clone_from(&c.push);
-        f.peak_y.clone_from(&c.peak_y);
-        f.turned.clone_from(&c.turned);
-        f.reach.clone_from(&c.reach);
-        f.launch.clone_from(&c.launch);
-        f.grounded.clone_from(&c.grounded);
+        c.put_motion(&mut self.fragments);
         self.steps = c.steps;
         self.time = step_time(c.steps, self.params.tau);
         for ((blast, speed), &steps) in self.blasts.iter_mut().zip(&c.speeds).zip(&c.field_steps) {
