@@ -1,48 +1,94 @@
 // Completes the npm package that `wasm-pack build --target web` wrote into DIR: adds the
-// <blast-view> widget module and its TypeScript declarations (both importing the generated
-// bindings beside them), the WebGPU-only build the widget prefers (webgpu/, from www/pkg-webgpu),
-// the loading worker with the core build it runs (cutter.js, cut-worker.js, cut-job.js, core/, from
-// www/pkg-core), the Draco decoding module and Google's decoder it loads on demand (draco.js,
-// draco/, from `make web`'s www/draco), and the package.json fields a consumer needs.
+// <blast-view> widget (blast-view.js and every module it reaches: blast-view/, the shared
+// util.js, the loading worker cutter.js, cut-worker.js and cut-job.js, the Draco modules
+// draco.js and draco-decoder.js) and its TypeScript declarations, the WebGPU-only build the
+// widget prefers (webgpu/, from www/pkg-webgpu), the core build the loading worker runs (core/,
+// from www/pkg-core), Google's Draco decoder loaded on demand (draco/, from `make web`'s
+// www/draco), and the package.json fields a consumer needs.
+//
+// The modules are found by following the relative imports (static, dynamic and `new URL(…,
+// import.meta.url)`) from www/blast-view.js, keeping their folders; every specifier must name a
+// file or folder that is there, or the script fails. A specifier that names one of the builds
+// (www/pkg, www/pkg-webgpu, www/pkg-core) is rewritten to where the package holds it: the
+// package's own bindings, webgpu/ or core/.
 // Usage: node scripts/npm_package.mjs DIR
-import { readFile, writeFile, mkdir, copyFile } from 'node:fs/promises';
-import { join } from 'node:path';
+import { readFile, writeFile, mkdir, copyFile, stat } from 'node:fs/promises';
+import { join, posix } from 'node:path';
 
-const WEBGPU_FILES = ['blastfield.js', 'blastfield_bg.wasm', 'blastfield.d.ts', 'blastfield_bg.wasm.d.ts'];
-const CORE_FILES = WEBGPU_FILES;
-const DRACO_FILES = ['draco.js', 'draco/draco_decoder.js', 'draco/draco_decoder.wasm'];
+const WWW = 'www';
+const BUILD_FILES = ['blastfield.js', 'blastfield_bg.wasm', 'blastfield.d.ts', 'blastfield_bg.wasm.d.ts'];
+const DECODER_FILES = ['draco/draco_decoder.js', 'draco/draco_decoder.wasm'];
+// www/ folder → the package's folder for the same build ('' : the package's root, where
+// wasm-pack wrote the WebGL2 build that www/pkg holds).
+const BUILDS = { pkg: '', 'pkg-webgpu': 'webgpu', 'pkg-core': 'core' };
+
 const dir = process.argv[2];
 if (!dir) throw new Error('usage: node scripts/npm_package.mjs DIR');
-const widget = await readFile('www/blast-view.js', 'utf8');
-for (const build of ["'./pkg/blastfield.js'", "'./pkg-webgpu/blastfield.js'"]) {
-  if (!widget.includes(build)) throw new Error(`www/blast-view.js no longer loads ${build}`);
+
+const SPECIFIER = /(\bfrom\s*|\bimport\(\s*|\bnew URL\(\s*)(['"])(\.{1,2}\/[^'"]*)\2/g;
+const exists = (path) => stat(join(WWW, path)).then(() => true, () => false);
+
+/** A path under www/ as the package holds it. */
+function packaged(path) {
+  const [top, ...rest] = path.split('/');
+  return top in BUILDS ? posix.join(BUILDS[top], ...rest) : path;
 }
-await writeFile(join(dir, 'blast-view.js'), widget.replaceAll("'./pkg/blastfield.js'", "'./blastfield.js'").replaceAll("'./pkg-webgpu/blastfield.js'", "'./webgpu/blastfield.js'"));
-// The WebGPU-only build (`make web`'s www/pkg-webgpu), which the widget loads where WebGPU works.
-await mkdir(join(dir, 'webgpu'), { recursive: true });
-for (const f of WEBGPU_FILES) await copyFile(join('www/pkg-webgpu', f), join(dir, 'webgpu', f));
-// The loading worker: blast-view.js imports ./cutter.js, which starts ./cut-worker.js, which
-// imports the core build (www/pkg-core → core/).
-if (!widget.includes("from './cutter.js'")) throw new Error('www/blast-view.js no longer imports ./cutter.js');
-// Both run their jobs through ./cut-job.js, which loads the core build (also on the page's
-// thread, where no worker can run).
-const job = await readFile('www/cut-job.js', 'utf8');
-if (!job.includes("'./pkg-core/blastfield.js'")) throw new Error('www/cut-job.js no longer loads ./pkg-core/blastfield.js');
-await writeFile(join(dir, 'cut-job.js'), job.replaceAll("'./pkg-core/blastfield.js'", "'./core/blastfield.js'"));
-for (const f of ['cutter.js', 'cut-worker.js']) {
-  if (!(await readFile(join('www', f), 'utf8')).includes("'./cut-job.js'")) throw new Error(`www/${f} no longer imports ./cut-job.js`);
-  await copyFile(join('www', f), join(dir, f));
+
+// The widget's modules, from blast-view.js along their relative specifiers; the builds each
+// one names (www/ folder → the module that named it first).
+const modules = new Map(); // www path → source
+const buildsUsed = new Map();
+const queue = ['blast-view.js'];
+while (queue.length) {
+  const path = queue.shift();
+  if (modules.has(path)) continue;
+  const source = await readFile(join(WWW, path), 'utf8');
+  modules.set(path, source);
+  for (const [, , , spec] of source.matchAll(SPECIFIER)) {
+    const target = posix.normalize(posix.join(posix.dirname(path), spec));
+    if (target.startsWith('..')) throw new Error(`www/${path}: ${spec} is outside www/`);
+    if (!(await exists(target))) throw new Error(`www/${path}: ${spec} names www/${target}, which does not exist`);
+    const top = target.split('/')[0];
+    if (top in BUILDS) { if (!buildsUsed.has(top)) buildsUsed.set(top, path); }
+    else if (target.endsWith('.js')) queue.push(target);
+  }
 }
-await mkdir(join(dir, 'core'), { recursive: true });
-for (const f of CORE_FILES) await copyFile(join('www/pkg-core', f), join(dir, 'core', f));
-// KHR_draco_mesh_compression: the loading worker (or the page's thread, where no worker runs)
-// imports ./draco.js for such files, which loads the decoder from ./draco/ beside it.
-if (!job.includes("import('./draco.js')")) throw new Error('www/cut-job.js no longer imports ./draco.js');
+for (const [top, module] of [['pkg', 'the widget'], ['pkg-webgpu', 'the widget'], ['pkg-core', 'the loading worker']]) {
+  if (!buildsUsed.has(top)) throw new Error(`${module} no longer loads www/${top}/blastfield.js: the package would ship a build nothing loads`);
+}
+for (const needed of ['cutter.js', 'cut-worker.js', 'cut-job.js', 'draco.js']) {
+  if (!modules.has(needed)) throw new Error(`www/blast-view.js no longer reaches www/${needed}`);
+}
+
+/** `source` of www module `path` with each specifier of a build rewritten for the package. */
+function rewrite(path, source) {
+  return source.replace(SPECIFIER, (whole, lead, quote, spec) => {
+    const target = posix.normalize(posix.join(posix.dirname(path), spec));
+    const inPackage = packaged(target);
+    if (inPackage === target) return whole;
+    let rel = posix.relative(posix.dirname(path), inPackage);
+    if (!rel.startsWith('.')) rel = `./${rel}`;
+    return `${lead}${quote}${rel}${quote}`;
+  });
+}
+
+for (const [path, source] of modules) {
+  await mkdir(join(dir, posix.dirname(path)), { recursive: true });
+  await writeFile(join(dir, path), rewrite(path, source));
+}
+// The builds beside the bindings wasm-pack wrote: WebGPU-only (the widget's choice where WebGPU
+// works) and the core build (the loading worker's, also run on the page's thread where no
+// worker can run).
+for (const top of ['pkg-webgpu', 'pkg-core']) {
+  await mkdir(join(dir, BUILDS[top]), { recursive: true });
+  for (const f of BUILD_FILES) await copyFile(join(WWW, top, f), join(dir, BUILDS[top], f));
+}
+// KHR_draco_mesh_compression: draco-decoder.js loads Google's decoder from ./draco/ beside it.
 await mkdir(join(dir, 'draco'), { recursive: true });
-for (const f of DRACO_FILES) await copyFile(join('www', f), join(dir, f));
-const types = await readFile('www/blast-view.d.ts', 'utf8');
+for (const f of DECODER_FILES) await copyFile(join(WWW, f), join(dir, f));
+const types = await readFile(join(WWW, 'blast-view.d.ts'), 'utf8');
 if (!types.includes("'./pkg/blastfield.js'")) throw new Error('www/blast-view.d.ts no longer imports ./pkg/blastfield.js');
-await writeFile(join(dir, 'blast-view.d.ts'), types.replaceAll("'./pkg/blastfield.js'", "'./blastfield.js'"));
+await writeFile(join(dir, 'blast-view.d.ts'), rewrite('blast-view.d.ts', types));
 
 const pkgPath = join(dir, 'package.json');
 const pkg = JSON.parse(await readFile(pkgPath, 'utf8'));
@@ -51,7 +97,8 @@ pkg.license = 'MIT OR Apache-2.0';
 pkg.type = 'module';
 pkg.module = 'blastfield.js';
 pkg.types = 'blastfield.d.ts';
-pkg.files = [...new Set([...(pkg.files || []), 'blastfield.js', 'blastfield_bg.wasm', 'blastfield.d.ts', 'blastfield_bg.wasm.d.ts', 'blast-view.js', 'blast-view.d.ts', 'cutter.js', 'cut-worker.js', 'cut-job.js', 'README.md', ...CORE_FILES.map((f) => `core/${f}`), ...WEBGPU_FILES.map((f) => `webgpu/${f}`), ...DRACO_FILES])];
+pkg.files = [...new Set([...(pkg.files || []), ...BUILD_FILES, ...modules.keys(), 'blast-view.d.ts', 'README.md',
+  ...BUILD_FILES.map((f) => `core/${f}`), ...BUILD_FILES.map((f) => `webgpu/${f}`), ...DECODER_FILES])];
 pkg.exports = {
   '.': { types: './blastfield.d.ts', default: './blastfield.js' },
   './blast-view.js': { types: './blast-view.d.ts', default: './blast-view.js' },

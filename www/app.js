@@ -2,6 +2,9 @@
 // loads models, decodes their textures, runs the frame loop and handles the pointer; this file
 // only turns the panel's inputs and the URL into the element's attributes and method calls,
 // and shows what the element reports (its events, `stats`, `speedProfile()`).
+import { message } from './util.js';
+import { defaultOf } from './blast-view/attributes.js';
+
 const $ = (id) => document.getElementById(id);
 const el = $('view');
 const url = new URL(location.href);
@@ -19,7 +22,6 @@ function showError(text) {
 }
 function clearError() { $('error').hidden = true; $('error').textContent = ''; }
 function status(text) { $('status').textContent = text; }
-const message = (e) => (e && e.message) ? e.message : String(e);
 const nextFrame = () => new Promise((r) => requestAnimationFrame(() => r()));
 // Lets a status line paint before a long synchronous cut or bake.
 const paint = async (text) => { status(text); await nextFrame(); await nextFrame(); };
@@ -100,8 +102,10 @@ function refreshParams() {
   }
   $('mode').value = s.mode;
   $('units').value = s.units;
+  // The teapot's size, the reference the relative values are for: the time scale is √(L / L_ref).
+  const reference = s.diagonal / s.modelTimeScale ** 2;
   $('mode-hint').textContent = relative
-    ? `Values are for the teapot (0.41 m); this model is ${s.diagonal.toPrecision(3)} m across, so each scales with its unit (→ the value used here).`
+    ? `Values are for the teapot (${reference.toPrecision(2)} m); this model is ${s.diagonal.toPrecision(3)} m across, so each scales with its unit (→ the value used here).`
     : `SI values used as they are for this ${s.diagonal.toPrecision(3)} m model.`;
 }
 
@@ -169,10 +173,11 @@ function syncUrl() {
     const v = values[p.name];
     if (v !== undefined && Math.abs(v - p.default) > 1e-9 * Math.max(1, Math.abs(p.default))) u.searchParams.set(`p.${p.name}`, String(+v.toPrecision(6)));
   }
-  if (s.mode !== 'relative') u.searchParams.set('mode', s.mode); else u.searchParams.delete('mode');
-  if (s.units !== 'm') u.searchParams.set('units', s.units); else u.searchParams.delete('units');
+  // The URL lists what differs from the widget's defaults.
+  if (s.mode !== defaultOf('mode')) u.searchParams.set('mode', s.mode); else u.searchParams.delete('mode');
+  if (s.units !== defaultOf('units')) u.searchParams.set('units', s.units); else u.searchParams.delete('units');
   if ($('real-time').checked) u.searchParams.set('realtime', '1'); else u.searchParams.delete('realtime');
-  if ($('solver').value !== 'auto') u.searchParams.set('solver', $('solver').value); else u.searchParams.delete('solver');
+  if ($('solver').value !== defaultOf('solver')) u.searchParams.set('solver', $('solver').value); else u.searchParams.delete('solver');
   if (el.src) u.searchParams.set('model', el.src); else u.searchParams.delete('model');
   u.searchParams.set('pieces', $('pieces').value);
   u.searchParams.set('seed', $('seed').value);
@@ -364,7 +369,7 @@ async function main() {
   wireElement();
   wireCrash();
   applyUrl();
-  status(`Starting (${q.get('backend') || 'auto'})…`);
+  status(`Starting (${q.get('backend') || defaultOf('backend')})…`);
   try {
     await import('./blast-view.js'); // defines <blast-view>: the element starts with the attributes above
   } catch (e) {

@@ -1,6 +1,6 @@
-// Types of the <blast-view> custom element (blast-view.js). Importing the module defines the
-// element; `document.querySelector('blast-view')` and `document.createElement('blast-view')`
-// are then typed as BlastViewElement.
+// Types of the <blast-view> custom element (blast-view.js; docs/widget.md is its reference).
+// Importing the module defines the element; `document.querySelector('blast-view')` and
+// `document.createElement('blast-view')` are then typed as BlastViewElement.
 import type { BlastView } from './pkg/blastfield.js';
 
 /** What a load (or re-cut) produced: the `load` event's detail and `modelInfo`. */
@@ -131,6 +131,9 @@ export declare class BlastViewElement extends HTMLElement {
    *  draco_decoder.wasm), fetched only for a file that uses KHR_draco_mesh_compression; null
    *  (default): the draco/ folder beside the widget's module. */
   static dracoDecoderUrl: string | null;
+  /** Bytes of the loading worker's wasm memory after its last cut (0 before the first); the
+   *  worker serves every view on the page. */
+  static readonly workerMemoryBytes: number;
   /** A fresh wasm module instance and every <blast-view> on the page rebuilt from its
    *  attributes and the model it last loaded (what a panic does by itself). Resolves to true
    *  when every view is loaded again. */

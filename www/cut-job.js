@@ -14,8 +14,7 @@
 //                                     the instance's memory, where asked
 //          { id, needModel: true }    a re-cut for a view whose model this instance lacks
 //          { id, error, panic }       the reason; `panic`: the instance is poisoned
-
-const message = (e) => (e && e.message) ? e.message : String(e);
+import { message } from './util.js';
 
 /** The core build, instantiated: {core: the module, exports: the instance's (`memory` among
  *  them)}. `instance` > 0 asks for a module of its own (after a panic poisoned the last). */

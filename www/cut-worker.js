@@ -8,8 +8,8 @@
 // Messages out: cut-job.js's replies, and { id, error, start: true } when the core build
 //               cannot be started here
 import { loadCore, runJob } from './cut-job.js';
+import { message } from './util.js';
 
-const message = (e) => (e && e.message) ? e.message : String(e);
 const ready = loadCore();
 ready.catch(() => {}); // reported with the first job
 

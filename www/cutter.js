@@ -9,9 +9,9 @@
 // view builds hold no loader and no baker. Only where the core build cannot be had there
 // either does a job reject with `inPlace: true`; the widget then cuts the model it shows on its
 // own thread, and a file or a bake fails with that reason.
+import { message, nextTask } from './util.js';
 
 const WORKER_URL = new URL('./cut-worker.js', import.meta.url).href;
-const message = (e) => (e && e.message) ? e.message : String(e);
 
 // The core build on the page's thread (cut-job.js with its loadCore()), instantiated for the
 // first job that needs it; after a panic the next job gets a fresh instance.
@@ -50,7 +50,7 @@ class HereWorker {
         return;
       }
       // A turn first, so that the page paints what it said before the job holds it.
-      await new Promise((r) => setTimeout(r, 0));
+      await nextTask();
       if (!live()) return;
       await built.job.runJob(built, data, (reply) => { if (live()) this.onmessage?.({ data: reply }); }, { here: true, live });
     });

@@ -147,8 +147,10 @@ before(async () => {
 });
 after(async () => { await ctx?.close(); await srv?.close(); });
 
-/** The decoder's files (and draco.js) among the requests a page made. */
-const dracoRequests = (urls) => urls.map((u) => new URL(u).pathname).filter((p) => /\/draco(\.js|\/)/.test(p));
+/** The decoder's files (and draco.js, draco-decoder.js) among the requests a page made. */
+const dracoRequests = (urls) => urls.map((u) => new URL(u).pathname).filter((p) => /\/draco(\.js|-decoder\.js|\/)/.test(p));
+/** What a Draco file fetches, once: the two modules and the decoder's two files. */
+const DRACO_FETCHES = ['/draco-decoder.js', '/draco.js', '/draco/draco_decoder.js', '/draco/draco_decoder.wasm'];
 
 /** What the page's own thread fetched (its resource timing; a worker keeps its own). */
 const pageResources = (p) => p.evaluate(() => performance.getEntriesByType('resource').map((e) => e.name));
@@ -180,7 +182,7 @@ test('a Draco .glb loads in the widget: the source\'s triangles and size, the de
   const again = dracoRequests(requests);
   assert.deepEqual(teapot, [], 'the teapot fetched the Draco decoder');
   assert.deepEqual(afterPlain, [], 'a plain .glb fetched the Draco decoder');
-  assert.deepEqual(afterDraco.sort(), ['/draco.js', '/draco/draco_decoder.js', '/draco/draco_decoder.wasm']);
+  assert.deepEqual(afterDraco.sort(), DRACO_FETCHES);
   assert.deepEqual(again.sort(), afterDraco, 'the decoder was fetched again for a second file');
   // Decoded in the loading worker: the page's own thread fetched none of it.
   assert.deepEqual(dracoRequests(await pageResources(p)), [], 'the page\'s thread fetched the decoder');
@@ -272,7 +274,7 @@ test('where no worker can run, the page decodes Draco itself', async () => {
       return (await w.load(new Uint8Array(b))).triangles;
     }, [...files.draco]);
     assert.equal(triangles, enc.faces);
-    assert.deepEqual(dracoRequests(await pageResources(p)).sort(), ['/draco.js', '/draco/draco_decoder.js', '/draco/draco_decoder.wasm']);
+    assert.deepEqual(dracoRequests(await pageResources(p)).sort(), DRACO_FETCHES);
     assert.deepEqual(problems.filter((x) => !/404/.test(x)), []);
     await p.close();
   } finally {
@@ -294,7 +296,7 @@ test('the page on WebGPU: a Draco .gltf with its .bin from the file input loads;
   await p.waitForFunction(() => window.blastfield.model?.name === 'sphere.gltf', null, { timeout: 60_000 });
   const r = await p.evaluate(() => ({ triangles: window.blastfield.model.triangles, backend: window.blastfield.view.stats().backend, errors: window.blastfield.errors }));
   assert.deepEqual(before, []);
-  assert.deepEqual(dracoRequests(requests).sort(), ['/draco.js', '/draco/draco_decoder.js', '/draco/draco_decoder.wasm']);
+  assert.deepEqual(dracoRequests(requests).sort(), DRACO_FETCHES);
   assert.deepEqual(r, { triangles: enc.faces, backend: 'webgpu', errors: [] });
   assert.deepEqual(problems, []);
   await p.close();

@@ -42,7 +42,9 @@ test('package.json points at the module, the types and the widget', async () => 
   assert.equal(pkg.module, 'blastfield.js');
   assert.equal(pkg.types, 'blastfield.d.ts');
   assert.equal(pkg.license, 'MIT OR Apache-2.0');
-  for (const f of ['blastfield.js', 'blastfield_bg.wasm', 'blastfield.d.ts', 'blast-view.js', 'blast-view.d.ts', 'README.md', 'webgpu/blastfield.js', 'webgpu/blastfield_bg.wasm', 'draco.js', 'draco/draco_decoder.js', 'draco/draco_decoder.wasm']) {
+  for (const f of ['blastfield.js', 'blastfield_bg.wasm', 'blastfield.d.ts', 'blast-view.js', 'blast-view.d.ts', 'README.md', 'webgpu/blastfield.js', 'webgpu/blastfield_bg.wasm',
+    'blast-view/base.js', 'blast-view/attributes.js', 'blast-view/wasm.js', 'util.js', 'cutter.js', 'cut-worker.js', 'cut-job.js', 'core/blastfield.js', 'core/blastfield_bg.wasm',
+    'draco.js', 'draco-decoder.js', 'draco/draco_decoder.js', 'draco/draco_decoder.wasm']) {
     assert.ok(pkg.files.includes(f), `files lacks ${f}`);
     await readFile(join(dir, f));
   }
@@ -148,19 +150,28 @@ test('blast-view.d.ts declares what the installed element has: attributes, prope
   const api = await p.evaluate(async () => {
     await customElements.whenDefined('blast-view');
     const El = customElements.get('blast-view');
-    const proto = El.prototype;
-    const members = Object.getOwnPropertyNames(proto).filter((n) => n !== 'constructor' && !n.startsWith('_') && !/Callback$/.test(n));
-    const source = await (await fetch('./node_modules/blastfield/blast-view.js')).text();
-    const events = [...new Set([...source.matchAll(/new CustomEvent\('([^']+)'/g)].map((m) => m[1]))];
+    // The element is a base and feature mixins: its members are on every prototype up to
+    // HTMLElement's, its static members on every constructor up to HTMLElement.
+    const members = new Set(), statics = new Set();
+    for (let c = El; c && c !== HTMLElement; c = Object.getPrototypeOf(c)) {
+      for (const n of Object.getOwnPropertyNames(c.prototype)) if (n !== 'constructor' && !n.startsWith('_') && !/Callback$/.test(n)) members.add(n);
+      for (const n of Object.getOwnPropertyNames(c)) if (!['length', 'name', 'prototype'].includes(n) && !n.startsWith('_')) statics.add(n);
+    }
     const el = document.getElementById('w');
     const reflected = El.observedAttributes.map((a) => {
       const prop = a.replace(/-([a-z])/g, (_, c) => c.toUpperCase());
       return [a, prop, prop in el];
     });
-    return { attributes: El.observedAttributes, members, events, reflected, statics: ['live', 'gpuRetryMs', 'dracoDecoderUrl', 'observedAttributes'].filter((n) => n in El) };
+    return { attributes: El.observedAttributes, members: [...members], reflected, statics: [...statics] };
   });
   await p.close();
-  const dts = await readFile(join(scratch, 'node_modules', 'blastfield', 'blast-view.d.ts'), 'utf8');
+  const dir = join(scratch, 'node_modules', 'blastfield');
+  const pkg = JSON.parse(await readFile(join(dir, 'package.json'), 'utf8'));
+  // The events the installed modules fire, from their source (every module the package ships).
+  const sources = await Promise.all(pkg.files.filter((f) => f.endsWith('.js')).map((f) => readFile(join(dir, f), 'utf8')));
+  const events = [...new Set(sources.flatMap((source) => [...source.matchAll(/new CustomEvent\('([^']+)'/g)].map((m) => m[1])))];
+  for (const s of ['live', 'gpuRetryMs', 'dracoDecoderUrl', 'observedAttributes', 'restart', 'selfTestPanic']) assert.ok(api.statics.includes(s), `the element has no static ${s}`);
+  const dts = await readFile(join(dir, 'blast-view.d.ts'), 'utf8');
   const declared = (name) => new RegExp(`^\\s*(?:readonly |static |static readonly |get |set )?${name}\\??[(:]`, 'm').test(dts);
   for (const [attr, prop, present] of api.reflected) {
     assert.ok(present, `the element has no property for attribute ${attr}`);
@@ -168,6 +179,6 @@ test('blast-view.d.ts declares what the installed element has: attributes, prope
   }
   for (const m of [...api.members, ...api.statics]) assert.ok(declared(m), `blast-view.d.ts does not declare ${m}`);
   const map = dts.slice(dts.indexOf('interface BlastViewEventMap'), dts.indexOf('export declare class'));
-  for (const e of api.events) assert.match(map, new RegExp(`^\\s*'?${e}'?: CustomEvent<`, 'm'), `BlastViewEventMap lacks ${e}`);
-  assert.ok(api.events.length >= 9, api.events.join(' '));
+  for (const e of events) assert.match(map, new RegExp(`^\\s*'?${e}'?: CustomEvent<`, 'm'), `BlastViewEventMap lacks ${e}`);
+  assert.ok(events.length >= 9, events.join(' '));
 });
