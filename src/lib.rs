@@ -47,3 +47,8 @@ pub mod view;
 #[cfg(all(target_arch = "wasm32", any(browser, feature = "worker")))]
 pub mod web;
 pub mod workload;
+
+/// The examples of `docs/library.md`, compiled and run as doctests so that they stay true.
+#[cfg(doctest)]
+#[doc = include_str!("../docs/library.md")]
+pub struct LibraryExamples;
