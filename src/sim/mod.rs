@@ -25,6 +25,7 @@ pub mod scale;
 pub mod shape;
 pub mod simulation;
 pub mod support;
+mod sweep;
 pub mod tridiag;
 
 pub use checkpoint::Checkpoint;
