@@ -5,18 +5,11 @@
 // pieces and seed, whole model), in Rust's default mode and unit, playing at the model's pace;
 // the table must say the same. Every numeric attribute whose name is a row of
 // parameter_table() must also have that row's default.
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { access } from 'node:fs/promises';
-import { serve, launch, openPage } from './browser.mjs';
+import { useBrowser, openPage } from './browser.mjs';
 
-let srv, ctx;
-before(async () => {
-  await access('www/pkg/blastfield_bg.wasm').catch(() => { throw new Error('www/pkg is missing: run `make web` first'); });
-  srv = await serve('www');
-  ctx = await launch();
-});
-after(async () => { await ctx?.close(); await srv?.close(); });
+const browser = useBrowser('www', { built: 'www/pkg/blastfield_bg.wasm' });
 
 test('the attribute table: one row per attribute and property, observedAttributes from it', async () => {
   const { ATTRIBUTES, ATTRIBUTE_NAMES, defaultOf } = await import('../../www/blast-view/attributes.js');
@@ -34,7 +27,7 @@ test('the attribute table: one row per attribute and property, observedAttribute
 });
 
 test('the attribute table\'s defaults are the ones the wasm module starts with', async () => {
-  const { p, problems } = await openPage(ctx, `${srv.url}no-page-here`);
+  const { p, problems } = await openPage(browser.ctx, `${browser.url}no-page-here`);
   const r = await p.evaluate(async () => {
     const { ATTRIBUTES } = await import('/blast-view/attributes.js');
     const m = await import('/pkg/blastfield.js');

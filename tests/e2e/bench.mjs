@@ -6,7 +6,7 @@
 // target/bench-browser.json, which scripts/bench_summary.py merges into the summary.
 import { readFile, writeFile, mkdir } from 'node:fs/promises';
 import zlib, { gzipSync, brotliCompressSync } from 'node:zlib';
-import { serve, launch, widgetPage, gridGlb, defineInPage } from './browser.mjs';
+import { serve, launch, widgetPage, defineFromModule } from './browser.mjs';
 
 const wasm = await readFile('www/pkg/blastfield_bg.wasm');
 const sizes = (bytes) => ({
@@ -272,7 +272,7 @@ async function workerBake(page) {
  * in and drawn (its peak: the cut copied in beside the old scene; target ≤ 512 MB).
  */
 async function workerLoad(page) {
-  await defineInPage(page, gridGlb);
+  await defineFromModule(page, 'grid-glb.mjs', 'gridGlb');
   // Made in a task of its own: generating the file is the test's work, not the load's.
   await page.evaluate(() => { window.bigGlb = gridGlb(708); });
   return page.evaluate(async () => {

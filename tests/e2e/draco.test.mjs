@@ -2,11 +2,10 @@
 // Google's Draco encoder (the draco3d package) load with the decoder fetched only for them, keep
 // the source's triangles and size within the encoder's quantization, and fail with messages
 // that say what went wrong while the previous model stays.
-import { test, before, after } from 'node:test';
+import { test, before } from 'node:test';
 import assert from 'node:assert/strict';
-import { access } from 'node:fs/promises';
 import draco3d from 'draco3d';
-import { serve, launch, widgetPage, openPage, glb, pad4 } from './browser.mjs';
+import { useBrowser, widgetPage, openPage, glb, pad4 } from './browser.mjs';
 
 // ---- Fixtures: a UV sphere, plain and Draco-compressed --------------------------------------
 
@@ -125,10 +124,8 @@ function dracoJson(enc, { buffer = {}, required = ['KHR_draco_mesh_compression']
 
 const diagonal = ({ min, max }) => Math.hypot(...max.map((v, k) => v - min[k]));
 
-let srv, ctx, mesh, enc, files;
+let mesh, enc, files;
 before(async () => {
-  await access('www/pkg/blastfield_bg.wasm').catch(() => { throw new Error('www/pkg is missing: run `make web` first'); });
-  await access('www/draco/draco_decoder.wasm').catch(() => { throw new Error('www/draco is missing: run `make web` first'); });
   mesh = sphere();
   enc = await dracoEncode(mesh);
   const instanced = dracoJson(enc, { required: ['KHR_draco_mesh_compression', 'EXT_mesh_gpu_instancing'] });
@@ -142,10 +139,8 @@ before(async () => {
     corrupt: glb(cut, enc.bytes),
     instanced: glb(instanced, enc.bytes),
   };
-  srv = await serve('www');
-  ctx = await launch();
 });
-after(async () => { await ctx?.close(); await srv?.close(); });
+const browser = useBrowser('www', { built: ['www/pkg/blastfield_bg.wasm', 'www/draco/draco_decoder.wasm'] });
 
 /** The decoder's files (and draco.js, draco-decoder.js) among the requests a page made. */
 const dracoRequests = (urls) => urls.map((u) => new URL(u).pathname).filter((p) => /\/draco(\.js|-decoder\.js|\/)/.test(p));
@@ -157,7 +152,7 @@ const pageResources = (p) => p.evaluate(() => performance.getEntriesByType('reso
 
 /** The widget page, with every request it makes recorded in `requests`. */
 async function bare() {
-  const page = await widgetPage(ctx, srv.url);
+  const page = await widgetPage(browser.ctx, browser.url);
   const requests = [];
   page.p.on('request', (r) => requests.push(r.url()));
   return { ...page, requests };
@@ -201,7 +196,7 @@ test('a Draco .glb loads in the widget: the source\'s triangles and size, the de
 test('a Draco .gltf by URL: its percent-escaped .bin in a subfolder is found as the loader finds it', async () => {
   const json = dracoJson(enc, { buffer: { uri: 'parts/Draco%20%E2%9D%A4%20data%23.bin' } });
   const asked = [];
-  await ctx.route(`${srv.url}models/**`, (r) => {
+  await browser.ctx.route(`${browser.url}models/**`, (r) => {
     const path = decodeURIComponent(new URL(r.request().url()).pathname);
     asked.push(path);
     if (path === '/models/sphere.gltf') return r.fulfill({ contentType: 'model/gltf+json', body: JSON.stringify(json) });
@@ -216,7 +211,7 @@ test('a Draco .gltf by URL: its percent-escaped .bin in a subfolder is found as 
   assert.deepEqual(r, { name: 'sphere.gltf', triangles: enc.faces, src: 'models/sphere.gltf' });
   assert.deepEqual(asked, ['/models/sphere.gltf', '/models/parts/Draco ❤ data#.bin']);
   assert.deepEqual(problems, []);
-  await ctx.unroute(`${srv.url}models/**`);
+  await browser.ctx.unroute(`${browser.url}models/**`);
   await p.close();
 });
 
@@ -266,7 +261,7 @@ test('failures say what went wrong and keep the previous model: corrupt Draco da
 });
 
 test('where no worker can run, the page decodes Draco itself', async () => {
-  await ctx.route('**/cut-worker.js', (route) => route.fulfill({ status: 404, body: 'not here' }));
+  await browser.ctx.route('**/cut-worker.js', (route) => route.fulfill({ status: 404, body: 'not here' }));
   try {
     const { p, problems } = await bare();
     const triangles = await p.evaluate(async (b) => {
@@ -278,12 +273,12 @@ test('where no worker can run, the page decodes Draco itself', async () => {
     assert.deepEqual(problems.filter((x) => !/404/.test(x)), []);
     await p.close();
   } finally {
-    await ctx.unroute('**/cut-worker.js');
+    await browser.ctx.unroute('**/cut-worker.js');
   }
 });
 
 test('the page on WebGPU: a Draco .gltf with its .bin from the file input loads; the decoder was not fetched before', async () => {
-  const { p, problems } = await openPage(ctx, srv.url + 'index.html?backend=webgpu&pieces=20');
+  const { p, problems } = await openPage(browser.ctx, browser.url + 'index.html?backend=webgpu&pieces=20');
   const requests = [];
   p.on('request', (r) => requests.push(r.url()));
   await p.waitForFunction(() => window.blastfield.ready, null, { timeout: 90_000 });

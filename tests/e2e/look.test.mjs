@@ -2,19 +2,13 @@
 // (set through the camera's orbit, the widget's own view), a frame at 0.28 s shows debris
 // above where the top of the intact model was drawn: the pieces fly, they do not slump. On
 // both backends, with follow="off" so that the camera is the one set.
-import { test, before, after } from 'node:test';
+import { test, before } from 'node:test';
 import assert from 'node:assert/strict';
-import { mkdir, writeFile, access } from 'node:fs/promises';
-import { serve, launch, decodePng, widgetPage } from './browser.mjs';
+import { mkdir, writeFile } from 'node:fs/promises';
+import { useBrowser, decodePng, widgetPage } from './browser.mjs';
 
-let srv, ctx;
-before(async () => {
-  await access('www/pkg/blastfield_bg.wasm').catch(() => { throw new Error('www/pkg is missing: run `make web` first'); });
-  await mkdir('target/artifacts', { recursive: true });
-  srv = await serve('www');
-  ctx = await launch();
-});
-after(async () => { await ctx?.close(); await srv?.close(); });
+before(() => mkdir('target/artifacts', { recursive: true }));
+const browser = useBrowser('www', { built: 'www/pkg/blastfield_bg.wasm' });
 
 // A margin of the screenshot left out (the element's border and rounded corners).
 const M = 4;
@@ -56,7 +50,7 @@ function above(img, bg, row, tol = 24) {
 
 for (const backend of ['webgl', 'webgpu']) {
   test(`${backend}: seen level with the model, debris flies above the intact model's top at 0.28 s`, async () => {
-    const { p, problems } = await widgetPage(ctx, srv.url);
+    const { p, problems } = await widgetPage(browser.ctx, browser.url);
     const info = await p.evaluate(async (b) => {
       const w = await makeWidget({ id: 'w', backend: b, pieces: '86', show: 'cracks ground', follow: 'off' });
       const { boundsMin, boundsMax } = w.modelInfo;

@@ -3,18 +3,11 @@
 // stops simulating, and takes a new one when it comes back. Scrolling through all and back,
 // each view draws when seen, the browser never drops a context for lack of room, and the page
 // never freezes (the wait for each view in sight to draw gives up after 30 s).
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { access } from 'node:fs/promises';
-import { serve, launch, decodePng } from './browser.mjs';
+import { useBrowser, decodePng } from './browser.mjs';
 
-let srv, ctx;
-before(async () => {
-  await access('www/pkg/blastfield_bg.wasm').catch(() => { throw new Error('www/pkg is missing: run `make web` first'); });
-  srv = await serve('www');
-  ctx = await launch();
-});
-after(async () => { await ctx?.close(); await srv?.close(); });
+const browser = useBrowser('www', { built: 'www/pkg/blastfield_bg.wasm' });
 
 /** Fraction of the pixels inside `box` (a view's rectangle in sight, in CSS pixels of a DPR 1
  *  screenshot; its 1 px border left out) that are not the page's background (#15171b): a
@@ -36,14 +29,14 @@ function litFraction(img, box) {
 // bug, not covered here until it is understood.
 for (const backend of ['webgl']) {
   test(`${backend}: 24 views, at most 6 in sight, scrolled through and back: each draws when seen, no context is dropped`, async () => {
-    const p = await ctx.newPage();
+    const p = await browser.ctx.newPage();
     const problems = [], warnings = [];
     p.on('console', (m) => {
       if (m.type() === 'error') problems.push(`console: ${m.text()}`);
       if (/too many active webgl contexts|context lost/i.test(m.text())) warnings.push(m.text());
     });
     p.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
-    await p.goto(`${srv.url}many.html?backend=${backend}`);
+    await p.goto(`${browser.url}many.html?backend=${backend}`);
     await p.waitForFunction(() => document.querySelectorAll('blast-view').length === 24);
     await p.evaluate(() => {
       window.frameCount = new Map();

@@ -3,23 +3,25 @@
 // The widget's declarations (blast-view.d.ts) are compared with the element the browser
 // defines, and type-checked with a small consumer when the TypeScript compiler can be
 // required (a devDependency, installed by `make node-deps`).
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFile, writeFile, mkdtemp, readdir } from 'node:fs/promises';
 import { execFileSync } from 'node:child_process';
 import { createRequire } from 'node:module';
 import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
-import { serve, launch } from './browser.mjs';
+import { useBrowser } from './browser.mjs';
 
 const typescript = (() => {
   try { return createRequire(import.meta.url)('typescript'); } catch { return null; }
 })();
 
 const NPM = resolve(process.env.BLASTFIELD_NPM_DIR || join(process.env.CARGO_TARGET_DIR || 'target', 'npm'));
-let scratch, srv, ctx;
+let scratch;
 
-before(async () => {
+/** The served folder: a scratch folder outside the repository with the packed tarball
+ *  installed in it and a page of two widgets from it. */
+async function installScratch() {
   const tarball = (await readdir(NPM).catch(() => [])).find((f) => /^blastfield-.*\.tgz$/.test(f));
   if (!tarball) throw new Error(`no packed tarball in ${NPM}: run \`make npm\` first`);
   scratch = await mkdtemp(join(tmpdir(), 'blastfield-npm-'));
@@ -29,10 +31,9 @@ before(async () => {
 <script type="module" src="./node_modules/blastfield/blast-view.js"></script>
 <blast-view id="w" pieces="20" backend="webgl" style="height:240px"></blast-view>
 <blast-view id="g" pieces="20" style="height:240px"></blast-view>`);
-  srv = await serve(scratch);
-  ctx = await launch();
-});
-after(async () => { await ctx?.close(); await srv?.close(); });
+  return scratch;
+}
+const browser = useBrowser(installScratch);
 
 test('package.json points at the module, the types and the widget', async () => {
   const dir = join(scratch, 'node_modules', 'blastfield');
@@ -123,11 +124,11 @@ test('blast-view.d.ts type-checks for a consumer of the installed package', asyn
 });
 
 test('the installed widget renders and detonates in a page outside the repository, on either build', async () => {
-  const p = await ctx.newPage();
+  const p = await browser.ctx.newPage();
   const problems = [];
   p.on('console', (m) => { if (m.type() === 'error') problems.push(m.text()); });
   p.on('pageerror', (e) => problems.push(e.message));
-  await p.goto(srv.url);
+  await p.goto(browser.url);
   for (const id of ['w', 'g']) {
     await p.waitForFunction((id) => document.getElementById(id).view?.stats().fragments >= 20, id, { timeout: 90_000 });
     await p.evaluate((id) => document.getElementById(id).detonate(), id);
@@ -145,8 +146,8 @@ test('the installed widget renders and detonates in a page outside the repositor
 });
 
 test('blast-view.d.ts declares what the installed element has: attributes, properties, methods, events', async () => {
-  const p = await ctx.newPage();
-  await p.goto(srv.url);
+  const p = await browser.ctx.newPage();
+  await p.goto(browser.url);
   const api = await p.evaluate(async () => {
     await customElements.whenDefined('blast-view');
     const El = customElements.get('blast-view');

@@ -1,27 +1,20 @@
 // End-to-end tests of the demo page in headless Chromium, on both backends. Screenshots go to
 // target/artifacts/. Requires the built page (`make web`); `make test` builds it first.
-import { test, before, after } from 'node:test';
+import { test, before } from 'node:test';
 import assert from 'node:assert/strict';
-import { mkdir, writeFile, access } from 'node:fs/promises';
-import { serve, launch, decodePng, changedFraction, octahedronGlb } from './browser.mjs';
+import { mkdir, writeFile } from 'node:fs/promises';
+import { useBrowser, decodePng, changedFraction, octahedronGlb } from './browser.mjs';
 
 const ART = 'target/artifacts';
-let srv, ctx;
-
-before(async () => {
-  await access('www/pkg/blastfield_bg.wasm').catch(() => { throw new Error('www/pkg is missing: run `make web` first'); });
-  await mkdir(ART, { recursive: true });
-  srv = await serve('www');
-  ctx = await launch();
-});
-after(async () => { await ctx?.close(); await srv?.close(); });
+before(() => mkdir(ART, { recursive: true }));
+const browser = useBrowser('www', { built: 'www/pkg/blastfield_bg.wasm' });
 
 async function open(backend, query = '') {
-  const page = await ctx.newPage();
+  const page = await browser.ctx.newPage();
   const problems = [];
   page.on('console', (m) => { if (m.type() === 'error') problems.push(`console: ${m.text()}`); });
   page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
-  await page.goto(`${srv.url}?backend=${backend}${query}`);
+  await page.goto(`${browser.url}?backend=${backend}${query}`);
   await page.waitForFunction(() => window.blastfield.ready || !document.getElementById('error').hidden, null, { timeout: 90_000 });
   const error = await page.locator('#error').textContent();
   assert.equal(await page.locator('#error').isHidden(), true, `the page shows an error: ${error}`);

@@ -2,26 +2,20 @@
 // device destroyed as a driver reset would) is rebuilt and the same simulation goes on (how
 // fast: the benchmark's gpu_restore_ms_*); a device that cannot be had is said in words and tried again on the user's next action;
 // a panic fires `error` on every widget and rebuilds them all on a fresh module instance.
-import { test, before, after } from 'node:test';
+import { test, before } from 'node:test';
 import assert from 'node:assert/strict';
-import { access, mkdir, writeFile } from 'node:fs/promises';
-import { serve, launch, decodePng, changedFraction, octahedronGlb, widgetPage } from './browser.mjs';
+import { mkdir, writeFile } from 'node:fs/promises';
+import { useBrowser, decodePng, changedFraction, octahedronGlb, widgetPage } from './browser.mjs';
 
-let srv, ctx;
-before(async () => {
-  await access('www/pkg/blastfield_bg.wasm').catch(() => { throw new Error('www/pkg is missing: run `make web` first'); });
-  await mkdir('target/artifacts', { recursive: true });
-  srv = await serve('www');
-  ctx = await launch();
-});
-after(async () => { await ctx?.close(); await srv?.close(); });
+before(() => mkdir('target/artifacts', { recursive: true }));
+const browser = useBrowser('www', { built: 'www/pkg/blastfield_bg.wasm' });
 
-/** The widget page with its helpers (browser.mjs); only the user's click or the browser's
+/** The widget page with its helpers (lib/in-page.mjs); only the user's click or the browser's
  *  restoration can rebuild a lost context in these tests: the retry timer is pushed out of
  *  reach, so that what is checked is the path taken, not how fast this machine is. (How long a
  *  restoration takes is the benchmark's `gpu_restore_ms_*`.) */
 async function bare() {
-  const page = await widgetPage(ctx, srv.url);
+  const page = await widgetPage(browser.ctx, browser.url);
   await page.p.evaluate(() => { customElements.get('blast-view').gpuRetryMs = 3_600_000; });
   return page;
 }

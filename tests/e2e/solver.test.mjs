@@ -1,22 +1,16 @@
 // The GPU solver in headless Chromium (WebGPU on SwiftShader): the default on WebGPU, the
 // same blast as the CPU's (picture and state), a switch mid-blast that keeps the time, the
 // CPU on WebGL2 whatever is asked, and the page's control and stats.
-import { test, before, after } from 'node:test';
+import { test, before } from 'node:test';
 import assert from 'node:assert/strict';
-import { access, mkdir, writeFile } from 'node:fs/promises';
-import { serve, launch, decodePng, changedFraction, widgetPage, openPage } from './browser.mjs';
+import { mkdir, writeFile } from 'node:fs/promises';
+import { useBrowser, decodePng, changedFraction, widgetPage, openPage } from './browser.mjs';
 
-let srv, ctx;
-before(async () => {
-  await access('www/pkg-webgpu/blastfield_bg.wasm').catch(() => { throw new Error('www/pkg-webgpu is missing: run `make web` first'); });
-  await mkdir('target/artifacts', { recursive: true });
-  srv = await serve('www');
-  ctx = await launch();
-});
-after(async () => { await ctx?.close(); await srv?.close(); });
+before(() => mkdir('target/artifacts', { recursive: true }));
+const browser = useBrowser('www', { built: 'www/pkg-webgpu/blastfield_bg.wasm' });
 
 test('webgpu: the blast runs in compute shaders by default and is the CPU solver\'s blast', async () => {
-  const { p, problems } = await widgetPage(ctx, srv.url);
+  const { p, problems } = await widgetPage(browser.ctx, browser.url);
   const r = await p.evaluate(async () => {
     // topple=0: whether a piece at rest stands is a discrete test that the GPU's twin takes
     // apart from the CPU's now and then (tests/compute_sim.rs measures it); the pictures are
@@ -47,7 +41,7 @@ test('webgpu: the blast runs in compute shaders by default and is the CPU solver
 });
 
 test('webgpu: the blast moves on screen with the GPU solver, and a switch to the CPU keeps its time', async () => {
-  const { p, problems } = await widgetPage(ctx, srv.url);
+  const { p, problems } = await widgetPage(browser.ctx, browser.url);
   const shot = async () => decodePng(await p.locator('#w').screenshot());
   await p.evaluate(() => makeWidget({ id: 'w', backend: 'webgpu', pieces: '30' }));
   const still = await shot();
@@ -84,7 +78,7 @@ test('webgpu: the blast moves on screen with the GPU solver, and a switch to the
 });
 
 test('webgl: the CPU steps the blast whatever the solver attribute says', async () => {
-  const { p, problems } = await widgetPage(ctx, srv.url);
+  const { p, problems } = await widgetPage(browser.ctx, browser.url);
   const r = await p.evaluate(async () => {
     const w = await makeWidget({ id: 'w', backend: 'webgl', solver: 'gpu' });
     w.detonate();
@@ -99,7 +93,7 @@ test('webgl: the CPU steps the blast whatever the solver attribute says', async 
 });
 
 test('the page shows the solver and its control switches it', async () => {
-  const { p, problems } = await openPage(ctx, `${srv.url}index.html?backend=webgpu`);
+  const { p, problems } = await openPage(browser.ctx, `${browser.url}index.html?backend=webgpu`);
   await p.waitForFunction(() => window.blastfield?.stats?.solver, null, { timeout: 60_000 });
   assert.equal(await p.evaluate(() => window.blastfield.stats.solver), 'gpu');
   assert.match(await p.locator('#stats').innerText(), /solver\s+GPU \(compute shaders\)/);
@@ -111,7 +105,7 @@ test('the page shows the solver and its control switches it', async () => {
 });
 
 test('webgpu: a device lost before its state came back resumes the same blast as the CPU solver\'s', async () => {
-  const { p, problems } = await widgetPage(ctx, srv.url);
+  const { p, problems } = await widgetPage(browser.ctx, browser.url);
   const r = await p.evaluate(async () => {
     customElements.get('blast-view').gpuRetryMs = 3_600_000;
     // topple=0: whether a piece at rest stands is a discrete test that the GPU's twin takes

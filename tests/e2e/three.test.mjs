@@ -4,13 +4,13 @@
 // animation and draws it; at t = 1.5 s every fragment node is where the simulation has the
 // fragment's centre (`blastfield simulate --positions`), within 1e-3 of the model's diagonal.
 // The CLI is taken from BLASTFIELD_BIN, else $CARGO_TARGET_DIR/release/blastfield.
-import { test, before, after } from 'node:test';
+import { test, before } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
 import { existsSync } from 'node:fs';
 import { mkdir, writeFile } from 'node:fs/promises';
 import { join } from 'node:path';
-import { serve, launch, openPage, decodePng } from './browser.mjs';
+import { useBrowser, openPage, decodePng } from './browser.mjs';
 
 const target = process.env.CARGO_TARGET_DIR || 'target';
 const bin = process.env.BLASTFIELD_BIN || join(target, 'release', 'blastfield');
@@ -18,15 +18,12 @@ const ART = 'target/artifacts';
 const PIECES = '30';
 const T = 1.5;
 
-let srv, ctx;
 before(async () => {
   assert.ok(existsSync(bin), `no blastfield binary at ${bin} (cargo build --release, or set BLASTFIELD_BIN)`);
   assert.ok(existsSync('node_modules/three/build/three.module.js'), 'three is a devDependency (package.json): run npm install');
   await mkdir(ART, { recursive: true });
-  srv = await serve('.'); // the repository: node_modules/three and the baked file
-  ctx = await launch();
 });
-after(async () => { await ctx?.close(); await srv?.close(); });
+const browser = useBrowser('.'); // the repository: node_modules/three and the baked file
 
 // A page that imports three.js as an application would (an import map onto the npm package).
 const PAGE = `<!doctype html><meta charset="utf-8"><link rel="icon" href="data:,">
@@ -77,8 +74,8 @@ test('three.js (GLTFLoader + MeshoptDecoder) plays the compact bake, and at 1.5 
   const sim = JSON.parse(execFileSync(bin, ['simulate', 'teapot', '--pieces', PIECES, '--seconds', String(T), '--positions'], { encoding: 'utf8' }));
   assert.ok(Math.abs(sim.time - T) < 1e-4, `simulated to ${sim.time} s`);
 
-  await ctx.route(`${srv.url}three.html`, (r) => r.fulfill({ contentType: 'text/html', body: PAGE }));
-  const { p, problems } = await openPage(ctx, `${srv.url}three.html`);
+  await browser.ctx.route(`${browser.url}three.html`, (r) => r.fulfill({ contentType: 'text/html', body: PAGE }));
+  const { p, problems } = await openPage(browser.ctx, `${browser.url}three.html`);
   await p.waitForFunction(() => window.ready, null, { timeout: 60_000 });
   const r = await p.evaluate(([url, t]) => window.play(url, t), [`/${glb}`, T]);
 

@@ -1,22 +1,16 @@
 // The <blast-view> widget in headless Chromium: the example page with two widgets, the
 // add/detonate/remove lifecycle (more cycles than the browser allows live WebGL contexts, so a
 // leak fails), attribute changes, and the error event.
-import { test, before, after } from 'node:test';
+import { test, before } from 'node:test';
 import assert from 'node:assert/strict';
-import { mkdir, writeFile, access } from 'node:fs/promises';
+import { mkdir, writeFile } from 'node:fs/promises';
 import zlib from 'node:zlib';
-import { serve, launch, octahedronGlb, glb, decodePng, changedFraction, openPage, widgetPage } from './browser.mjs';
+import { useBrowser, octahedronGlb, glb, decodePng, changedFraction, openPage, widgetPage } from './browser.mjs';
 
-let srv, ctx;
-before(async () => {
-  await access('www/pkg/blastfield_bg.wasm').catch(() => { throw new Error('www/pkg is missing: run `make web` first'); });
-  await mkdir('target/artifacts', { recursive: true });
-  srv = await serve('www');
-  ctx = await launch();
-});
-after(async () => { await ctx?.close(); await srv?.close(); });
+before(() => mkdir('target/artifacts', { recursive: true }));
+const browser = useBrowser('www', { built: 'www/pkg/blastfield_bg.wasm' });
 
-const page = (path) => openPage(ctx, srv.url + path);
+const page = (path) => openPage(browser.ctx, browser.url + path);
 
 test('embed.html: two widgets side by side load, detonate and render', async () => {
   const { p, problems } = await page('embed.html');
@@ -76,7 +70,7 @@ test('lifecycle: 20 add/detonate/remove cycles leak no contexts, listeners or lo
 });
 
 test('the teapot is drawn whole first and cut before ready; a load asked for meanwhile supersedes that cut', async () => {
-  const { p, problems } = await widgetPage(ctx, srv.url);
+  const { p, problems } = await widgetPage(browser.ctx, browser.url);
   const bytes = [...octahedronGlb()];
   const r = await p.evaluate(async (bytes) => {
     const make = () => {
@@ -194,8 +188,8 @@ test('a widget plays any model at the teapot\'s pace, says so, and time-scale / 
 
 // ---- The element's conventions and its public API ---------------------------------------
 
-/** embed.html without its two widgets, with the page helpers of browser.mjs. */
-const bare = () => widgetPage(ctx, srv.url);
+/** embed.html without its two widgets, with the page helpers of lib/in-page.mjs. */
+const bare = () => widgetPage(browser.ctx, browser.url);
 
 test('backend="auto" falls back to the WebGL2 build when WebGPU has an adapter but refuses a device', async () => {
   const { p, problems } = await bare();
@@ -228,13 +222,17 @@ test('a view draws only when its picture changes: untouched, paused or settled i
   await count(2);
   const paused = await count(10);
   const still = await shotOf();
-  const change = (f) => p.evaluate(async (f) => {
-    const w = document.querySelector('blast-view');
-    const before = w.stats.framesDrawn;
-    (0, eval)(f)(w);
-    await frames(w, 4);
-    return w.stats.framesDrawn - before;
-  }, f.toString());
+  // `f` makes the change on the element, in the page; the frames drawn from just before it
+  // until 4 frames after are counted (a paused view draws nothing of its own meanwhile).
+  const change = async (f) => {
+    const w = p.locator('blast-view');
+    const before = await w.evaluate((w) => w.stats.framesDrawn);
+    await w.evaluate(f);
+    return w.evaluate(async (w, before) => {
+      await frames(w, 4);
+      return w.stats.framesDrawn - before;
+    }, before);
+  };
   const orbit = await change((w) => w.view.orbit(60, 0));
   const turned = await shotOf();
   const front = await change((w) => { w.show = 'front ground'; });
@@ -271,7 +269,7 @@ test('src = a .gltf URL: its percent-escaped buffer in a subfolder is fetched by
   const bin = glb.subarray(20 + jsonLength + 8);
   json.buffers[0].uri = 'parts/Unicode%20❤♻ Binary%23.bin';
   const asked = [];
-  await ctx.route(`${srv.url}models/**`, (r) => {
+  await browser.ctx.route(`${browser.url}models/**`, (r) => {
     const path = decodeURIComponent(new URL(r.request().url()).pathname);
     asked.push(path);
     if (path === '/models/oct.gltf') return r.fulfill({ contentType: 'model/gltf+json', body: JSON.stringify(json) });
@@ -287,7 +285,7 @@ test('src = a .gltf URL: its percent-escaped buffer in a subfolder is fetched by
   assert.deepEqual(r, { name: 'oct.gltf', triangles: 8 });
   assert.deepEqual(asked, ['/models/oct.gltf', '/models/parts/Unicode ❤♻ Binary#.bin']);
   assert.deepEqual(problems, []);
-  await ctx.unroute(`${srv.url}models/**`);
+  await browser.ctx.unroute(`${browser.url}models/**`);
   await p.close();
 });
 

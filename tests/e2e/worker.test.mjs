@@ -5,28 +5,22 @@
 // A bake is made there too, from the scene the view packs, while the view keeps drawing: the
 // same bytes as `blastfield bake` of the same cut (the CLI from BLASTFIELD_BIN, else
 // $CARGO_TARGET_DIR/release/blastfield).
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { access, readFile, mkdtemp, rm } from 'node:fs/promises';
+import { readFile, mkdtemp, rm } from 'node:fs/promises';
 import { existsSync } from 'node:fs';
 import { execFileSync } from 'node:child_process';
 import { join } from 'node:path';
 import { tmpdir } from 'node:os';
-import { serve, launch, widgetPage, gridGlb, defineInPage } from './browser.mjs';
+import { useBrowser, widgetPage, defineFromModule } from './browser.mjs';
 
-let srv, ctx;
-before(async () => {
-  await access('www/pkg-core/blastfield_bg.wasm').catch(() => { throw new Error('www/pkg-core is missing: run `make web` first'); });
-  srv = await serve('www');
-  ctx = await launch();
-});
-after(async () => { await ctx?.close(); await srv?.close(); });
+const browser = useBrowser('www', { built: 'www/pkg-core/blastfield_bg.wasm' });
 
-/** The widget page, with gridGlb(n) (an n × n vertex grid, 2 (n − 1)² triangles, as a .glb)
- *  and watch(w) (long tasks, frames and progress events from now on). */
+/** The widget page, with gridGlb(n) (lib/grid-glb.mjs: an n × n vertex grid, 2 (n − 1)²
+ *  triangles, as a .glb) and watch(w) (long tasks, frames and progress events from now on). */
 async function page() {
-  const out = await widgetPage(ctx, srv.url);
-  await defineInPage(out.p, gridGlb);
+  const out = await widgetPage(browser.ctx, browser.url);
+  await defineFromModule(out.p, 'grid-glb.mjs', 'gridGlb');
   await out.p.evaluate(() => {
     window.watch = (w) => {
       const seen = { tasks: [], frames: 0, progress: [], barShown: false, barText: '' };
@@ -195,7 +189,7 @@ test('a new shell thickness is cut in the worker: the slider\'s last value wins,
 });
 
 test('where no worker can run, loads, re-cuts and unit changes run in place', async () => {
-  await ctx.route('**/cut-worker.js', (route) => route.fulfill({ status: 404, body: 'not here' }));
+  await browser.ctx.route('**/cut-worker.js', (route) => route.fulfill({ status: 404, body: 'not here' }));
   try {
     const { p } = await page();
     const r = await p.evaluate(async () => {
@@ -217,7 +211,7 @@ test('where no worker can run, loads, re-cuts and unit changes run in place', as
     assert.deepEqual(r.cm, ['cm', true]);
     assert.equal(r.worker, 0, 'a worker ran');
   } finally {
-    await ctx.unroute('**/cut-worker.js');
+    await browser.ctx.unroute('**/cut-worker.js');
   }
 });
 
@@ -281,7 +275,7 @@ for (const backend of ['webgl', 'webgpu']) {
 }
 
 test('where no worker can run, a bake is made on the page\'s thread by the core build', async () => {
-  await ctx.route('**/cut-worker.js', (route) => route.fulfill({ status: 404, body: 'not here' }));
+  await browser.ctx.route('**/cut-worker.js', (route) => route.fulfill({ status: 404, body: 'not here' }));
   try {
     const { p } = await page();
     const r = await widgetBake(p, 'webgl', 3, 30);
@@ -290,6 +284,6 @@ test('where no worker can run, a bake is made on the page\'s thread by the core 
     assert.ok(same(r.bytes, cli), 'the bake differs from the CLI\'s');
     assert.equal(r.worker, 0, 'a worker ran');
   } finally {
-    await ctx.unroute('**/cut-worker.js');
+    await browser.ctx.unroute('**/cut-worker.js');
   }
 });
