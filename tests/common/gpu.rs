@@ -23,6 +23,7 @@ pub fn skipped(test: &str) -> bool {
 ///
 /// # Panics
 /// No device, unless the GPU tests are skipped.
+#[cfg(not(target_arch = "wasm32"))]
 pub fn device(limits: wgpu::Limits) -> Option<(wgpu::Device, wgpu::Queue, String)> {
     if skipped(std::thread::current().name().unwrap_or("a GPU test")) {
         return None;
