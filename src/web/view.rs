@@ -474,26 +474,12 @@ impl BlastView {
 
     /// Base-colour image `index` of the model, encoded (PNG/JPEG) as the file stores it.
     pub fn texture_bytes(&self, index: u32) -> Option<Vec<u8>> {
-        let t = self
-            .0
-            .session()
-            .model()
-            .textures
-            .images
-            .get(index as usize)?;
-        Some(t.bytes.clone())
+        self.image(index).map(|t| t.bytes.clone())
     }
 
     /// The MIME type of [`BlastView::texture_bytes`] `index`.
     pub fn texture_mime(&self, index: u32) -> Option<String> {
-        let t = self
-            .0
-            .session()
-            .model()
-            .textures
-            .images
-            .get(index as usize)?;
-        Some(t.mime_type.clone())
+        self.image(index).map(|t| t.mime_type.clone())
     }
 
     /// The size, `[width, height]`, every decoded image is to be scaled to, given the decoded
@@ -522,6 +508,13 @@ impl BlastView {
     /// warnings, texture}` of the scene.
     pub fn model_info(&self) -> JsValue {
         to_js(&self.0.session().model_info())
+    }
+}
+
+impl BlastView {
+    /// The model's base-colour image `index`, as the file stores it.
+    fn image(&self, index: u32) -> Option<&crate::model::Texture> {
+        self.0.session().model().textures.images.get(index as usize)
     }
 }
 
