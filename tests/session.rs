@@ -373,13 +373,13 @@ fn with_the_gpu_solver_the_clock_asks_the_view_for_steps_and_checkpoints_come_ba
         let now = f64::from(frame) * 1000.0 / 60.0;
         let steps = s.tick(now);
         reference.tick(now);
-        assert_eq!(s.take_gpu_steps(), steps);
-        assert_eq!(s.take_gpu_steps(), 0, "steps are handed over once");
+        assert_eq!(s.take_remote_steps(), steps);
+        assert_eq!(s.take_remote_steps(), 0, "steps are handed over once");
         for _ in 0..steps {
             copy.step();
         }
         asked += u64::from(steps);
-        s.gpu_stepped_to(base, copy.steps());
+        s.remote_stepped_to(base, copy.steps());
     }
     assert!(asked > 10, "the clock asked for {asked} steps");
     // The session's own simulation has not moved; the time shown is the copy's.
@@ -399,7 +399,7 @@ fn with_the_gpu_solver_the_clock_asks_the_view_for_steps_and_checkpoints_come_ba
     for _ in 0..7 {
         copy.step();
     }
-    s.gpu_stepped_to(base, copy.steps());
+    s.remote_stepped_to(base, copy.steps());
     s.catch_up();
     assert_eq!(s.scene().sim.state_hash(), copy.state_hash());
     // A checkpoint of another simulation is refused and changes nothing.
@@ -408,13 +408,13 @@ fn with_the_gpu_solver_the_clock_asks_the_view_for_steps_and_checkpoints_come_ba
     wrong.speeds.clear();
     let before = s.scene().sim.state_hash();
     let e = s.install_checkpoint(&wrong).unwrap_err();
-    assert!(e.to_string().contains("GPU's state"), "{e}");
+    assert!(e.to_string().contains("state handed back"), "{e}");
     assert_eq!(s.scene().sim.state_hash(), before);
     // After a reset the copy no longer follows: its steps are not the time shown, and
     // handing the blast to the CPU replays nothing.
     let stale = s.scene().sim.generation();
     s.reset();
-    s.gpu_stepped_to(stale, 500);
+    s.remote_stepped_to(stale, 500);
     assert_eq!(s.shown_steps(), 0);
     s.set_solver(Solver::Cpu);
     assert_eq!(s.scene().sim.steps(), 0);
@@ -423,7 +423,7 @@ fn with_the_gpu_solver_the_clock_asks_the_view_for_steps_and_checkpoints_come_ba
     s.tick(1000.0);
     s.tick(1100.0);
     assert!(s.scene().sim.steps() > 0);
-    assert_eq!(s.take_gpu_steps(), 0);
+    assert_eq!(s.take_remote_steps(), 0);
     assert_eq!(s.stats().solver, "cpu");
 }
 
@@ -438,7 +438,11 @@ fn gpu_steps_asked_for_are_dropped_by_a_reset_and_kept_by_a_switch_to_the_cpu() 
     s.step_once();
     s.step_once();
     s.reset();
-    assert_eq!(s.take_gpu_steps(), 0, "steps of the blast before the reset");
+    assert_eq!(
+        s.take_remote_steps(),
+        0,
+        "steps of the blast before the reset"
+    );
     // Asked for and not run yet when the blast goes to the CPU: the CPU runs them, after
     // replaying what the GPU had run (here 3 steps, reported by the view).
     let mut copy = s.scene().sim.clone();
@@ -446,11 +450,11 @@ fn gpu_steps_asked_for_are_dropped_by_a_reset_and_kept_by_a_switch_to_the_cpu() 
     for _ in 0..3 {
         s.step_once();
     }
-    assert_eq!(s.take_gpu_steps(), 3);
+    assert_eq!(s.take_remote_steps(), 3);
     for _ in 0..3 {
         copy.step();
     }
-    s.gpu_stepped_to(base, copy.steps());
+    s.remote_stepped_to(base, copy.steps());
     s.step_once();
     s.step_once();
     s.set_solver(Solver::Cpu);
@@ -463,5 +467,5 @@ fn gpu_steps_asked_for_are_dropped_by_a_reset_and_kept_by_a_switch_to_the_cpu() 
     s.step_once();
     let checkpoint = s.scene().sim.checkpoint();
     s.install_checkpoint(&checkpoint).unwrap();
-    assert_eq!(s.take_gpu_steps(), 1);
+    assert_eq!(s.take_remote_steps(), 1);
 }

@@ -132,11 +132,11 @@ fn run(
     let Some(c) = compute.as_mut() else {
         return Ok(None);
     };
-    let steps = session.take_gpu_steps();
+    let steps = session.take_remote_steps();
     if steps > 0 {
         c.sim.step(device, queue, steps);
     }
-    session.gpu_stepped_to(c.base, c.sim.steps());
+    session.remote_stepped_to(c.base, c.sim.steps());
     // While stepping, every CHECKPOINT_MS; once the clock stops (paused, or the tab idle), at
     // once, so that what the page reads of a paused blast is the blast shown.
     let behind = session.scene().sim.steps() < c.sim.steps();

@@ -78,7 +78,10 @@ impl fmt::Display for SessionError {
             Self::TimeScale(s) => write!(f, "time scale {s} must be in (0, {MAX_TIME_SCALE}]"),
             Self::Bake(e) => e.fmt(f),
             Self::Malformed(e) => e.fmt(f),
-            Self::Checkpoint { message } => write!(f, "the GPU's state: {message}"),
+            Self::Checkpoint { message } => write!(
+                f,
+                "the state handed back by the GPU or the step worker: {message}"
+            ),
             Self::Unknown {
                 what,
                 given,

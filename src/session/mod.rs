@@ -37,6 +37,7 @@ mod names;
 mod offload;
 mod pick;
 mod playback;
+mod relay;
 mod solver;
 mod stage;
 mod stats;
@@ -55,6 +56,7 @@ pub use offload::{
     pack_model, run_bake, run_cut, BakeRequest, BuiltCut, CutReading, CutRequest, CutResult, Source,
 };
 pub use pick::{pick, Hit};
+pub use relay::{Relay, StepServer, MAX_IN_FLIGHT, WHOLE_MS};
 pub use solver::Solver;
 pub use stage::CutStage;
 pub use stats::{ModelInfo, Stats};
@@ -140,8 +142,11 @@ pub struct Session {
     revision: Revision,
     /// The model is shown whole ([`Session::open_whole`]) and not cut yet.
     whole: bool,
-    /// The solver, and what the GPU solver has been asked for.
+    /// The solver, and what a remote solver has been asked for.
     lead: solver::Lead,
+    /// Steps the session's own simulation has taken (with a remote solver: only those of a
+    /// replay, after the remote copy was lost).
+    steps_here: u64,
     /// "Follow the blast": the view the camera backs off from as the debris spreads
     /// ([`OrbitCamera::following`]), while the setting is on and the user has not moved the
     /// camera since the view was framed.
@@ -250,6 +255,7 @@ impl Session {
             revision: Revision::default(),
             whole: false,
             lead: solver::Lead::default(),
+            steps_here: 0,
             follow: Follow {
                 on: true,
                 from: Some(scene_start),
@@ -469,6 +475,8 @@ impl Session {
             units: self.settings.units.symbol(),
             time: crate::sim::step_time(self.shown_steps(), sim.params().tau),
             solver: self.lead.solver.name(),
+            solver_thread: self.lead.solver.thread(),
+            steps_here: self.steps_here,
             state_time: sim.time(),
             detonated: self.run.detonated,
             settled: self.settled(),

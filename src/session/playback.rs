@@ -4,8 +4,7 @@
 use glam::Vec3;
 
 use super::{
-    pick, Playback, Session, SessionError, Solver, MAX_TIME_SCALE, OUT_OF_VIEW_DIAGONALS,
-    PICK_DEPTH,
+    pick, Playback, Session, SessionError, MAX_TIME_SCALE, OUT_OF_VIEW_DIAGONALS, PICK_DEPTH,
 };
 use crate::sim::BlastSpec;
 
@@ -69,12 +68,12 @@ impl Session {
     /// One fixed step (τ), e.g. while paused; counts as detonated.
     pub fn step_once(&mut self) {
         self.run.detonated = true;
-        if self.lead.solver == Solver::Gpu {
-            self.ask_gpu(1);
+        if self.lead.solver.is_remote() {
+            self.ask_remote(1);
             return;
         }
         let t0 = self.now();
-        self.scene.sim.step();
+        self.step_here();
         self.timing.step_ms.set(self.now() - t0);
         self.follow_debris();
     }
@@ -113,17 +112,26 @@ impl Session {
             return 0;
         }
         let dt = dt as f32 * self.time_scale();
-        if self.lead.solver == Solver::Gpu {
+        if self.lead.solver.is_remote() {
             let steps = self.scene.sim.steps_due(dt);
-            self.ask_gpu(steps);
+            self.ask_remote(steps);
             return steps;
         }
         let t0 = self.now();
         let steps = self.scene.sim.advance(dt);
+        self.steps_here += u64::from(steps);
         let ms = self.now() - t0;
         self.timing.steps_took(steps, ms);
         self.follow_debris();
         steps
+    }
+
+    /// One step of the session's own simulation, counted in [`Stats::steps_here`].
+    ///
+    /// [`Stats::steps_here`]: super::Stats::steps_here
+    pub(super) fn step_here(&mut self) {
+        self.scene.sim.step();
+        self.steps_here += 1;
     }
 
     /// Stops the frame clock: the next [`Session::tick`] advances nothing, so a view that

@@ -1,10 +1,12 @@
 //! Where a session's blast is stepped: on the CPU ([`crate::sim::Simulation`], the reference,
-//! and the only solver natively unless asked), or on the GPU (a copy of the simulation in
-//! compute shaders, `crate::compute::GpuSimulation`, which the view owns).
+//! and the only solver natively unless asked), on the GPU (a copy of the simulation in
+//! compute shaders, `crate::compute::GpuSimulation`, which the view owns), or on the CPU of
+//! another thread (a copy in a worker, driven through [`super::Relay`]).
 //!
-//! With the GPU solver the session's own simulation is not stepped: the frame clock's steps
-//! go to the view ([`Session::take_gpu_steps`]), which runs them on the GPU and reads the
-//! state back now and then ([`Session::install_checkpoint`]). Statistics, `settled` and
+//! With the GPU and worker solvers the session's own simulation is not stepped: the frame
+//! clock's steps go to the view ([`Session::take_remote_steps`]), which runs them elsewhere
+//! and hands the state back ([`Session::install_checkpoint`]: the GPU now and then, the
+//! worker every frame). Statistics, `settled` and
 //! picking read that checkpoint; the time shown is the GPU's. When the device is lost the CPU
 //! replays from the last checkpoint to the GPU's step ([`Session::catch_up`]), so the next
 //! device resumes the same simulation.
@@ -20,15 +22,32 @@ pub enum Solver {
     Cpu,
     /// The simulation in compute shaders (WebGPU, or Vulkan/Metal/DX12 natively).
     Gpu,
+    /// The simulation on the CPU of another thread (the browser's step worker): the same
+    /// numbers as [`Solver::Cpu`], off the thread that draws.
+    Worker,
 }
 
 impl Solver {
-    /// `cpu` or `gpu`.
+    /// `cpu` or `gpu` (the worker's is the CPU solver: [`Solver::thread`] tells them apart).
     pub fn name(self) -> &'static str {
         match self {
-            Solver::Cpu => "cpu",
+            Solver::Cpu | Solver::Worker => "cpu",
             Solver::Gpu => "gpu",
         }
+    }
+
+    /// Where the steps run as seen from the thread that draws: `worker` or `page`.
+    pub fn thread(self) -> &'static str {
+        match self {
+            Solver::Worker => "worker",
+            Solver::Cpu | Solver::Gpu => "page",
+        }
+    }
+
+    /// Whether the steps are taken elsewhere (the GPU, a worker) and the session's own
+    /// simulation only receives their state.
+    pub fn is_remote(self) -> bool {
+        self != Solver::Cpu
     }
 
     /// The solver named `name` (`cpu` or `gpu`).
@@ -44,16 +63,16 @@ impl Solver {
     }
 }
 
-/// The GPU solver's side of a session.
+/// The remote solvers' side of a session (the GPU's, the worker's).
 #[derive(Clone, Debug, Default)]
 pub(super) struct Lead {
     pub solver: Solver,
     /// Steps asked for since the view last took them, and the generation of the session's
     /// simulation they were asked at: a reset, a new blast point or settings drop them.
     pub due: (u32, u64),
-    /// The GPU simulation as the view last reported it: the generation of the session's
+    /// The remote copy as the view last reported it: the generation of the session's
     /// simulation it was made from or last synchronised with, and its step count.
-    pub gpu: Option<(u64, u64)>,
+    pub remote: Option<(u64, u64)>,
 }
 
 impl Session {
@@ -63,16 +82,20 @@ impl Session {
     }
 
     /// Steps the blast with `solver` from the next frame on. Switching to the CPU first
-    /// replays on the CPU what the GPU has run since its last checkpoint.
+    /// replays on the CPU what the remote solver has run since its last checkpoint; switching
+    /// between remote solvers lets the next one start from the session's state.
     pub fn set_solver(&mut self, solver: Solver) {
         if solver == Solver::Cpu {
-            // What the GPU has run, and what it was asked for and has not run yet.
+            // What the remote copy has run, and what it was asked for and has not run yet.
             let due = self.due_now();
             self.catch_up();
             for _ in 0..due {
-                self.scene.sim.step();
+                self.step_here();
             }
-            self.lead.gpu = None;
+            self.lead.remote = None;
+        } else if solver != self.lead.solver {
+            self.catch_up();
+            self.lead.remote = None;
         }
         self.lead.due = (0, 0);
         self.lead.solver = solver;
@@ -88,16 +111,16 @@ impl Session {
         }
     }
 
-    /// The steps the GPU solver is to take now (those the frame clock, or
+    /// The steps the remote solver is to take now (those the frame clock, or
     /// [`Session::step_once`], asked for since the last call).
-    pub fn take_gpu_steps(&mut self) -> u32 {
+    pub fn take_remote_steps(&mut self) -> u32 {
         let due = self.due_now();
         self.lead.due = (0, 0);
         due
     }
 
-    /// Asks the GPU solver for `steps` more (the clock's, or a single step).
-    pub(super) fn ask_gpu(&mut self, steps: u32) {
+    /// Asks the remote solver for `steps` more (the clock's, or a single step).
+    pub(super) fn ask_remote(&mut self, steps: u32) {
         let generation = self.scene.sim.generation();
         let before = self.due_now();
         self.lead.due = (before.saturating_add(steps), generation);
@@ -111,27 +134,29 @@ impl Session {
         }
     }
 
-    /// The view reports that its GPU simulation, a copy of the session's simulation at
-    /// generation `base` ([`crate::sim::Simulation::generation`]), has taken `steps` steps
-    /// in all.
-    pub fn gpu_stepped_to(&mut self, base: u64, steps: u64) {
-        self.lead.gpu = Some((base, steps));
+    /// The view reports that its remote copy of the session's simulation at generation
+    /// `base` ([`crate::sim::Simulation::generation`]) has taken `steps` steps in all.
+    pub fn remote_stepped_to(&mut self, base: u64, steps: u64) {
+        self.lead.remote = Some((base, steps));
     }
 
-    /// The GPU's step count, while its copy follows the session's simulation (nothing has
+    /// The remote copy's step count, while it follows the session's simulation (nothing has
     /// changed that since: no reset, new blast point or settings).
-    fn gpu_steps(&self) -> Option<u64> {
-        let (base, steps) = self.lead.gpu?;
-        (self.lead.solver == Solver::Gpu && base == self.scene.sim.generation()).then_some(steps)
+    fn remote_steps(&self) -> Option<u64> {
+        let (base, steps) = self.lead.remote?;
+        (self.lead.solver.is_remote() && base == self.scene.sim.generation()).then_some(steps)
     }
 
-    /// The steps the blast shown has taken: the GPU's where it leads.
+    /// The steps the blast shown has taken: with a remote solver, those it has been asked
+    /// for (its copy's, and those the clock or [`Session::step_once`] asked for since), so
+    /// that the time shown moves at once; the state shown follows within a frame or so.
     pub fn shown_steps(&self) -> u64 {
         let cpu = self.scene.sim.steps();
-        self.gpu_steps().map_or(cpu, |gpu| gpu.max(cpu))
+        let remote = self.remote_steps().map_or(cpu, |remote| remote.max(cpu));
+        remote + u64::from(self.due_now())
     }
 
-    /// Takes the GPU's state, read back at a whole step, into the session's simulation.
+    /// Takes the remote solver's state, at a whole step, into the session's simulation.
     ///
     /// # Errors
     /// A checkpoint of another simulation (the model, the cut or the settings changed while
@@ -147,14 +172,14 @@ impl Session {
         Ok(())
     }
 
-    /// Steps the session's simulation on the CPU up to the GPU's last reported step (after
-    /// the device was lost, or before handing the blast to the CPU): the same simulation,
-    /// replayed from the last checkpoint.
+    /// Steps the session's simulation on the CPU up to the remote copy's last reported step
+    /// (after the device was lost, or before handing the blast to the CPU): the same
+    /// simulation, replayed from the last checkpoint.
     pub fn catch_up(&mut self) {
         let before = self.scene.sim.generation();
-        if let Some(target) = self.gpu_steps() {
+        if let Some(target) = self.remote_steps() {
             while self.scene.sim.steps() < target {
-                self.scene.sim.step();
+                self.step_here();
             }
         }
         self.carry_due(before);

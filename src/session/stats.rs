@@ -39,6 +39,12 @@ pub struct Stats {
     pub time: f32,
     /// `cpu` or `gpu`: where the blast is stepped.
     pub solver: &'static str,
+    /// `worker` (the CPU solver on a thread of its own) or `page` (the thread that draws:
+    /// the CPU solver where no worker can run, and the GPU solver's driver).
+    pub solver_thread: &'static str,
+    /// Simulation steps this thread has taken since the view was made: none while a worker
+    /// steps the blast.
+    pub steps_here: u64,
     /// The simulated time (s) that `moving`, `resting` and `settled` describe: `time` on the
     /// CPU; with the GPU solver, that of its last state read back (a few times a second, and
     /// at once when the clock stops), so at most a fraction of a second behind.

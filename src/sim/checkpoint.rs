@@ -93,6 +93,14 @@ impl Simulation {
         }
     }
 
+    /// The fragments' motion state alone, without the fields: what a copy stepped elsewhere
+    /// (another thread) hands back every frame, a fraction of [`Simulation::checkpoint`]'s
+    /// size (a 65³ field is 1.1 MB). [`Simulation::restore`] then leaves the fields as they
+    /// are.
+    pub fn motion_checkpoint(&self) -> Checkpoint {
+        Checkpoint::of_motion(&self.fragments, self.steps)
+    }
+
     /// Puts the simulation in the state of `c`, taken from this simulation or one built
     /// alike (the same fragments, blasts and parameters) after `c.steps` steps: the time and
     /// the fronts' wake-up cursors follow from the step count. The clock's carried remainder
@@ -109,13 +117,14 @@ impl Simulation {
                 "a checkpoint of {lengths:?} fragments for a simulation of {n}"
             ));
         }
-        if c.speeds.len() != self.blasts.len()
+        let motion_only = c.speeds.is_empty() && c.field_steps.is_empty();
+        let fields_differ = c.speeds.len() != self.blasts.len()
             || c.field_steps.len() != self.blasts.len()
             || c.speeds
                 .iter()
                 .zip(&self.blasts)
-                .any(|(s, b)| s.len() != b.field.speed().len())
-        {
+                .any(|(s, b)| s.len() != b.field.speed().len());
+        if !motion_only && fields_differ {
             return Err("the checkpoint's fields do not match this simulation's grids".into());
         }
         if !c.position.iter().chain(&c.velocity).all(|v| v.is_finite()) {
@@ -125,8 +134,10 @@ impl Simulation {
         c.put_motion(&mut self.fragments);
         self.steps = c.steps;
         self.time = step_time(c.steps, self.params.tau);
-        for ((blast, speed), &steps) in self.blasts.iter_mut().zip(&c.speeds).zip(&c.field_steps) {
-            blast.field.restore(speed, steps)?;
+        for (i, blast) in self.blasts.iter_mut().enumerate() {
+            if !motion_only {
+                blast.field.restore(&c.speeds[i], c.field_steps[i])?;
+            }
             let local = self.time - blast.spec.delay;
             blast.reached = if c.steps == 0 || local < 0.0 {
                 0

@@ -8,6 +8,7 @@
 //! panic, and what it returns passes the same invariants the fracture guarantees (array
 //! lengths agree, every index is in range).
 
+mod checkpoint;
 mod fractured;
 
 use std::fmt;
@@ -20,6 +21,7 @@ use crate::model::{Material, Mesh, Texture};
 use crate::scene::Settings;
 use crate::sim::{BlastParams, ScaleMode, Units};
 
+pub use checkpoint::{get_checkpoint, put_checkpoint};
 pub use fractured::{get_fractured, get_fractured_parts, put_fractured, FracturedParts};
 
 /// A malformed packed model (the message says which part).

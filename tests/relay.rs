@@ -1,0 +1,296 @@
+//! The blast stepped in a worker (`session::Relay` on the page, `session::StepServer` in the
+//! worker), with the messages handed over in place: the page's session steps nothing itself
+//! and shows the same blast, bit for bit, as a session stepping in place; replies made for an
+//! older copy are dropped; a worker lost mid-blast is replaced by a replay that goes on as it
+//! would have; damaged messages are refused, never a panic.
+
+use blastfield::session::wire::Packed;
+use blastfield::session::{monotonic_ms, Relay, Session, Solver, StepServer, MAX_IN_FLIGHT};
+
+fn teapot() -> Session {
+    Session::new(monotonic_ms).expect("the teapot session")
+}
+
+/// A page session stepping in a worker, and the worker, with replies held back `lag`
+/// frames (as a busy worker would).
+struct Pair {
+    page: Session,
+    relay: Relay,
+    server: StepServer,
+    /// Replies on their way, with the frame they arrive in.
+    on_the_way: Vec<(u32, Packed)>,
+    frame: u32,
+    lag: u32,
+}
+
+impl Pair {
+    fn new(lag: u32) -> Self {
+        let mut page = teapot();
+        page.set_solver(Solver::Worker);
+        Self {
+            page,
+            relay: Relay::new(),
+            server: StepServer::new(),
+            on_the_way: Vec::new(),
+            frame: 0,
+            lag,
+        }
+    }
+
+    /// One animation frame at `now` ms: replies due now are installed, the clock ticks, the
+    /// requests go to the worker.
+    fn frame(&mut self, now: f64) {
+        self.frame += 1;
+        let (due, later): (Vec<_>, Vec<_>) = std::mem::take(&mut self.on_the_way)
+            .into_iter()
+            .partition(|(at, _)| *at <= self.frame);
+        self.on_the_way = later;
+        for (_, reply) in due {
+            self.relay.receive(&mut self.page, reply).unwrap();
+        }
+        self.page.tick(now);
+        self.relay.frame(&mut self.page, now);
+        for m in self.relay.take_outbox() {
+            if let Some(reply) = self.server.handle(m, monotonic_ms).unwrap() {
+                self.on_the_way.push((self.frame + self.lag, reply));
+            }
+        }
+    }
+
+    /// Frames until every reply is in (the clock stopped at `now`).
+    fn drain(&mut self, now: f64) {
+        for _ in 0..(self.lag + 3) * 2 {
+            self.frame(now);
+        }
+    }
+}
+
+fn play(s: &mut Session, frames: std::ops::Range<u32>) {
+    for f in frames {
+        s.tick(f64::from(f) * 1000.0 / 60.0);
+    }
+}
+
+#[test]
+fn the_page_steps_nothing_and_shows_the_blast_a_session_steps_in_place() {
+    for lag in [0, 1, 3] {
+        let mut pair = Pair::new(lag);
+        let mut reference = teapot();
+        pair.page.detonate();
+        reference.detonate();
+        for f in 0..40 {
+            pair.frame(f64::from(f) * 1000.0 / 60.0);
+        }
+        play(&mut reference, 0..40);
+        pair.page.set_paused(true);
+        reference.set_paused(true);
+        pair.drain(40.0 * 1000.0 / 60.0);
+        let stats = pair.page.stats();
+        assert_eq!(stats.steps_here, 0, "lag {lag}: the page stepped");
+        assert_eq!(stats.solver_thread, "worker");
+        assert_eq!(stats.solver, "cpu");
+        assert!(pair.page.scene().sim.steps() > 20, "lag {lag}");
+        assert_eq!(
+            pair.page.scene().sim.steps(),
+            reference.scene().sim.steps(),
+            "lag {lag}"
+        );
+        // Paused, the last reply is whole: fields and all, the same bits.
+        assert_eq!(
+            pair.page.scene().sim.state_hash(),
+            reference.scene().sim.state_hash(),
+            "lag {lag}"
+        );
+        assert_eq!(stats.moving, reference.stats().moving);
+        assert!(stats.moving > 0);
+        assert_eq!(stats.time, reference.stats().time);
+        assert_eq!(stats.state_time, stats.time);
+        // A step asked for shows in the time at once; the state follows with the reply.
+        pair.page.step_once();
+        let asked = pair.page.stats();
+        assert!(asked.time > stats.time, "lag {lag}");
+        assert_eq!(asked.state_time, stats.time);
+        pair.drain(40.0 * 1000.0 / 60.0);
+        assert_eq!(pair.page.stats().state_time, asked.time);
+    }
+}
+
+#[test]
+fn at_most_a_few_requests_are_out_and_the_steps_of_a_slow_worker_wait_in_the_session() {
+    let mut pair = Pair::new(20);
+    pair.page.detonate();
+    for f in 0..10 {
+        pair.frame(f64::from(f) * 1000.0 / 60.0);
+        assert!(pair.on_the_way.len() <= MAX_IN_FLIGHT as usize);
+    }
+    let mut reference = teapot();
+    reference.detonate();
+    play(&mut reference, 0..10);
+    pair.page.set_paused(true);
+    reference.set_paused(true);
+    pair.drain(10.0 * 1000.0 / 60.0);
+    assert_eq!(
+        pair.page.scene().sim.state_hash(),
+        reference.scene().sim.state_hash()
+    );
+}
+
+#[test]
+fn a_reset_or_a_new_blast_point_mid_blast_drops_the_replies_on_their_way() {
+    let mut pair = Pair::new(2);
+    let mut reference = teapot();
+    pair.page.detonate();
+    reference.detonate();
+    for f in 0..20 {
+        pair.frame(f64::from(f) * 1000.0 / 60.0);
+    }
+    play(&mut reference, 0..20);
+    // The user resets while replies are on their way, moves the blast, and sets it off again.
+    pair.page.reset();
+    reference.reset();
+    let p = pair.page.blast_point() + glam::Vec3::new(0.05, 0.0, 0.0);
+    pair.page.set_blast(p).unwrap();
+    reference.set_blast(p).unwrap();
+    pair.page.detonate();
+    reference.detonate();
+    for f in 20..50 {
+        pair.frame(f64::from(f) * 1000.0 / 60.0);
+    }
+    play(&mut reference, 20..50);
+    pair.page.set_paused(true);
+    reference.set_paused(true);
+    pair.drain(50.0 * 1000.0 / 60.0);
+    assert_eq!(
+        pair.page.scene().sim.state_hash(),
+        reference.scene().sim.state_hash()
+    );
+    assert_eq!(pair.page.stats().steps_here, 0);
+}
+
+#[test]
+fn a_new_cut_and_new_settings_reach_the_worker() {
+    let mut pair = Pair::new(1);
+    let mut reference = teapot();
+    for s in [&mut pair.page, &mut reference] {
+        s.set_cut(40, 7, false, true).unwrap();
+        s.set_param("u", 150.0).unwrap();
+        s.detonate();
+    }
+    for f in 0..30 {
+        pair.frame(f64::from(f) * 1000.0 / 60.0);
+    }
+    play(&mut reference, 0..30);
+    pair.page.set_paused(true);
+    reference.set_paused(true);
+    pair.drain(30.0 * 1000.0 / 60.0);
+    let n = pair.page.scene().sim.fragments().len();
+    assert!(n >= 40, "{n} fragments");
+    assert_eq!(n, reference.scene().sim.fragments().len());
+    assert_eq!(
+        pair.page.scene().sim.state_hash(),
+        reference.scene().sim.state_hash()
+    );
+}
+
+#[test]
+fn a_worker_lost_mid_blast_is_replaced_by_a_replay_that_goes_on_as_it_would_have() {
+    let mut pair = Pair::new(1);
+    let mut reference = teapot();
+    pair.page.detonate();
+    reference.detonate();
+    // Mid-blast, between whole states: the page holds motion only, its fields lag.
+    for f in 0..25 {
+        pair.frame(f64::from(f) * 1000.0 / 60.0);
+    }
+    play(&mut reference, 0..25);
+    // The worker goes away with replies on their way; the page takes the blast back.
+    pair.on_the_way.clear();
+    pair.relay.hand_back(&mut pair.page);
+    pair.page.set_solver(Solver::Cpu);
+    // The page replays from the last whole state through the steps of the lost replies: the
+    // same blast, fields and all; then it plays on in place.
+    assert_eq!(
+        pair.page.scene().sim.state_hash(),
+        reference.scene().sim.state_hash()
+    );
+    pair.page.set_paused(false);
+    for s in [&mut pair.page, &mut reference] {
+        for f in 25..40 {
+            s.tick(f64::from(f) * 1000.0 / 60.0);
+        }
+    }
+    assert_eq!(
+        pair.page.scene().sim.state_hash(),
+        reference.scene().sim.state_hash()
+    );
+    assert!(pair.page.stats().steps_here > 0);
+    assert_eq!(pair.page.stats().solver_thread, "page");
+}
+
+#[test]
+fn damaged_messages_are_refused_without_a_panic() {
+    let mut pair = Pair::new(0);
+    pair.page.detonate();
+    for f in 0..5 {
+        pair.frame(f64::from(f) * 1000.0 / 60.0);
+    }
+    // Every request of one frame, and its reply, cut short or with a word flipped.
+    pair.page.tick(6.0 * 1000.0 / 60.0);
+    pair.relay.frame(&mut pair.page, 100.0);
+    let requests = pair.relay.take_outbox();
+    assert!(!requests.is_empty());
+    let reply = pair
+        .server
+        .handle(requests[0].clone(), monotonic_ms)
+        .unwrap()
+        .unwrap();
+    let mut fresh = teapot();
+    fresh.set_solver(Solver::Worker);
+    let mut seed = 0x9e37_79b9_u32;
+    let mut next = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 17;
+        seed ^= seed << 5;
+        seed
+    };
+    for trial in 0..300 {
+        let mut m = if trial % 2 == 0 {
+            requests[0].clone()
+        } else {
+            reply.clone()
+        };
+        match next() % 3 {
+            0 => m.meta.truncate(next() as usize % m.meta.len().max(1)),
+            1 if !m.meta.is_empty() => {
+                let i = next() as usize % m.meta.len();
+                m.meta[i] ^= 1 << (next() % 8);
+            }
+            _ => {
+                if let Some(s) = m.sections.iter_mut().find(|s| !s.is_empty()) {
+                    s.pop();
+                } else {
+                    m.sections.clear();
+                }
+            }
+        }
+        let mut server = StepServer::new();
+        let _ = server.handle(m.clone(), monotonic_ms);
+        let mut page = fresh.clone();
+        let mut relay = Relay::new();
+        relay.frame(&mut page, 0.0);
+        let _ = relay.receive(&mut page, m);
+    }
+    // Steps for a copy the server does not hold are dropped; steps before any copy, and an
+    // unknown kind, are errors.
+    let mut server = StepServer::new();
+    assert!(server
+        .handle(requests[0].clone(), monotonic_ms)
+        .unwrap()
+        .is_none());
+    let mut step_first = requests[0].clone();
+    step_first.meta[4..8].copy_from_slice(&0u32.to_le_bytes());
+    assert!(server.handle(step_first, monotonic_ms).is_err());
+    let mut unknown = requests[0].clone();
+    unknown.meta[0..4].copy_from_slice(&9u32.to_le_bytes());
+    assert!(server.handle(unknown, monotonic_ms).is_err());
+}
