@@ -56,7 +56,7 @@ while (queue.length) {
 for (const [top, module] of [['pkg', 'the widget'], ['pkg-webgpu', 'the widget'], ['pkg-core', 'the loading worker']]) {
   if (!buildsUsed.has(top)) throw new Error(`${module} no longer loads www/${top}/blastfield.js: the package would ship a build nothing loads`);
 }
-for (const needed of ['cutter.js', 'cut-worker.js', 'cut-job.js', 'draco.js']) {
+for (const needed of ['cutter.js', 'cut-worker.js', 'cut-job.js', 'step-worker.js', 'draco.js']) {
   if (!modules.has(needed)) throw new Error(`www/blast-view.js no longer reaches www/${needed}`);
 }
 

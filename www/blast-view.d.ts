@@ -49,6 +49,11 @@ export interface BlastViewStats {
   /** The simulated time (s) `moving`, `resting` and `settled` describe: `time` on the CPU;
    *  with the GPU solver its last state read back (a few times a second, at once when paused). */
   stateTime: number;
+  /** 'worker': the CPU solver steps in a worker of the view's own; 'page': on the page's
+   *  thread (no worker may run here, or the GPU solver's driver). */
+  solverThread: 'worker' | 'page';
+  /** Simulation steps the page's thread has taken for this view: 0 while a worker steps. */
+  stepsHere: number;
   /** Frames drawn since the GPU context was made: a view redraws only when its picture
    *  changes (a paused, settled or untouched view draws nothing). */
   framesDrawn: number;

@@ -5,7 +5,8 @@
 use serde::Serialize;
 
 use super::{Screen, ScreenError};
-use crate::session::{Session, SessionError, Solver, SolverChoice, Stats};
+use crate::session::wire::Packed;
+use crate::session::{Relay, Session, SessionError, Solver, SolverChoice, Stats};
 
 /// The texture side assumed while a view has no screen (WebGL2 and WebGPU guarantee 2048 and
 /// 8192; the layer size is asked again once there is a device).
@@ -21,6 +22,9 @@ pub struct Viewer {
     adapter: String,
     /// The solver asked for.
     solver: SolverChoice,
+    /// The page's side of the step worker, while the platform has one for this view: the CPU
+    /// solver then steps there ([`Viewer::use_worker`]).
+    relay: Option<Relay>,
 }
 
 /// [`Stats`] with the screen's: its backend, adapter and frames drawn.
@@ -49,6 +53,7 @@ impl Viewer {
             screen: Some(screen),
             session,
             solver: SolverChoice::Auto,
+            relay: None,
         };
         viewer.apply_solver();
         viewer
@@ -75,16 +80,60 @@ impl Viewer {
         Ok(())
     }
 
-    /// The solver asked for, on the screen the view has.
+    /// The solver asked for, on the screen the view has: the CPU solver in the step worker
+    /// while there is one.
     fn apply_solver(&mut self) {
         let compute = self.screen.as_ref().is_some_and(Screen::has_compute);
         let solver = if self.solver != SolverChoice::Cpu && compute {
             Solver::Gpu
+        } else if self.relay.is_some() {
+            Solver::Worker
         } else {
             Solver::Cpu
         };
         if solver != self.session.solver() {
+            if let Some(relay) = self.relay.as_mut() {
+                relay.hand_back(&mut self.session);
+            }
             self.session.set_solver(solver);
+        }
+    }
+
+    /// Steps the CPU solver in a worker (`on`: the platform started one for this view, whose
+    /// messages go through [`Viewer::worker_messages`] and [`Viewer::worker_reply`]) or on
+    /// this thread again (the worker failed or is gone: the blast replays here from the
+    /// worker's last whole state and goes on as it would have).
+    pub fn use_worker(&mut self, on: bool) {
+        match (on, self.relay.take()) {
+            (true, relay) => self.relay = Some(relay.unwrap_or_default()),
+            (false, Some(mut relay)) => relay.hand_back(&mut self.session),
+            (false, None) => {}
+        }
+        self.apply_solver();
+    }
+
+    /// Whether a worker steps the blast.
+    pub fn in_worker(&self) -> bool {
+        self.session.solver() == Solver::Worker
+    }
+
+    /// The messages for the step worker since the last call.
+    pub fn worker_messages(&mut self) -> Vec<Packed> {
+        self.relay
+            .as_mut()
+            .map(Relay::take_outbox)
+            .unwrap_or_default()
+    }
+
+    /// A reply of the step worker.
+    ///
+    /// # Errors
+    /// A malformed reply or one that does not fit the blast: the caller stops the worker and
+    /// calls [`Viewer::use_worker`] with `false`.
+    pub fn worker_reply(&mut self, reply: Packed) -> Result<(), SessionError> {
+        match self.relay.as_mut() {
+            Some(relay) => relay.receive(&mut self.session, reply),
+            None => Ok(()),
         }
     }
 
@@ -157,6 +206,9 @@ impl Viewer {
         let clock = screen.platform.now;
         let t0 = clock();
         self.session.tick(now);
+        if let Some(relay) = self.relay.as_mut() {
+            relay.frame(&mut self.session, now);
+        }
         screen.draw(&mut self.session)?;
         self.session.frame_took(clock() - t0);
         Ok(())

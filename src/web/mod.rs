@@ -34,6 +34,7 @@ pub use view::{parameter_table, unit_names, BlastView, CutStage, GpuContext};
 #[cfg(feature = "worker")]
 pub use worker::{
     gltf_buffers, gltf_external_uris, worker_bake, worker_cut, worker_forget, worker_has_model,
+    StepWorker,
 };
 
 #[wasm_bindgen]

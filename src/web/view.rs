@@ -129,6 +129,40 @@ impl BlastView {
         self.0.session().solver().name().into()
     }
 
+    /// Steps the CPU solver in the step worker the page started for this view (`true`), or on
+    /// the page's thread again (`false`: the worker failed or could not start; the blast
+    /// replays here from its last whole state and goes on). The requests go out through
+    /// [`BlastView::worker_messages`], the replies come in through [`BlastView::worker_reply`].
+    pub fn use_worker(&mut self, on: bool) {
+        self.0.use_worker(on);
+    }
+
+    /// Whether the step worker steps the blast now.
+    pub fn in_worker(&self) -> bool {
+        self.0.in_worker()
+    }
+
+    /// The requests for the step worker since the last call (after [`BlastView::frame`]): an
+    /// array of packed messages, each an array of typed arrays to post with their buffers
+    /// transferred.
+    pub fn worker_messages(&mut self) -> js_sys::Array {
+        self.0
+            .worker_messages()
+            .into_iter()
+            .map(|m| JsValue::from(packed_to_js(m)))
+            .collect()
+    }
+
+    /// A reply of the step worker (`StepWorker::handle`'s).
+    ///
+    /// # Errors
+    /// A malformed reply, or one that does not fit the blast: stop the worker and call
+    /// [`BlastView::use_worker`] with `false`.
+    pub fn worker_reply(&mut self, reply: &js_sys::Array) -> Result<(), JsValue> {
+        let packed = packed_from_js(&[reply])?;
+        self.0.worker_reply(packed).map_err(err)
+    }
+
     /// Whether the GPU device or WebGL context is lost: [`BlastView::frame`] draws nothing
     /// and the simulation waits until [`BlastView::restore_gpu`].
     pub fn gpu_lost(&self) -> bool {

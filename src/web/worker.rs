@@ -11,7 +11,7 @@ use wasm_bindgen::prelude::*;
 
 use super::{err, now_ms, packed_from_js, packed_to_js};
 use crate::bake::BakeOptions;
-use crate::session::{run_bake, BakeRequest, Cutter, Job};
+use crate::session::{run_bake, BakeRequest, Cutter, Job, StepServer};
 
 thread_local! {
     /// The last model made or received for each view.
@@ -79,6 +79,35 @@ pub fn worker_bake(request: &js_sys::Array, seconds: f32, fps: f32) -> Result<Ve
     };
     let (bytes, _) = run_bake(request, &opts).map_err(err)?;
     Ok(bytes)
+}
+
+/// The step worker's copy of one view's blast (`www/step-worker.js`, a dedicated worker per
+/// view on the core build): it answers the view's requests
+/// ([`crate::web::BlastView::worker_messages`]) with the fragments' state after the steps
+/// asked for, so that the page's thread runs no simulation step.
+#[wasm_bindgen]
+pub struct StepWorker(StepServer);
+
+#[wasm_bindgen]
+impl StepWorker {
+    /// A worker with no blast yet.
+    #[wasm_bindgen(constructor)]
+    #[allow(clippy::new_without_default)]
+    pub fn new() -> StepWorker {
+        StepWorker(StepServer::new())
+    }
+
+    /// Carries out one request; a step request returns the reply to post back (its buffers
+    /// transferred), a new copy returns `undefined`.
+    ///
+    /// # Errors
+    /// A malformed request, or a blast that cannot be simulated: the page then takes the
+    /// blast back.
+    pub fn handle(&mut self, message: &js_sys::Array) -> Result<Option<js_sys::Array>, JsValue> {
+        let packed = packed_from_js(&[message])?;
+        let reply = self.0.handle(packed, now_ms).map_err(err)?;
+        Ok(reply.map(packed_to_js))
+    }
 }
 
 /// The files a `.gltf` (given as its bytes) refers to and the loader will ask for, as

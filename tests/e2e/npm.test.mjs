@@ -44,7 +44,7 @@ test('package.json points at the module, the types and the widget', async () => 
   assert.equal(pkg.types, 'blastfield.d.ts');
   assert.equal(pkg.license, 'MIT OR Apache-2.0');
   for (const f of ['blastfield.js', 'blastfield_bg.wasm', 'blastfield.d.ts', 'blast-view.js', 'blast-view.d.ts', 'README.md', 'webgpu/blastfield.js', 'webgpu/blastfield_bg.wasm',
-    'blast-view/base.js', 'blast-view/attributes.js', 'blast-view/wasm.js', 'util.js', 'cutter.js', 'cut-worker.js', 'cut-job.js', 'core/blastfield.js', 'core/blastfield_bg.wasm',
+    'blast-view/base.js', 'blast-view/attributes.js', 'blast-view/wasm.js', 'util.js', 'cutter.js', 'cut-worker.js', 'cut-job.js', 'step-worker.js', 'blast-view/stepper.js', 'core/blastfield.js', 'core/blastfield_bg.wasm',
     'draco.js', 'draco-decoder.js', 'draco/draco_decoder.js', 'draco/draco_decoder.wasm']) {
     assert.ok(pkg.files.includes(f), `files lacks ${f}`);
     await readFile(join(dir, f));

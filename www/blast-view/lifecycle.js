@@ -120,6 +120,7 @@ export const LifecycleMixin = (Base) => class extends Base {
     this.cancelLoad('the widget was removed');
     cutter.forget(this._slot);
     this._halt();
+    this._endStepper();
     if (this._view) {
       this._view.free();
       this._view = null;
@@ -136,6 +137,7 @@ export const LifecycleMixin = (Base) => class extends Base {
     this._generation++;
     this.cancelLoad('the widget was restarted');
     this._halt();
+    this._endStepper();
     if (this._view) {
       // free() would run the old instance's destructors; this only unregisters the wrapper.
       if (typeof this._view.__destroy_into_raw === 'function') this._view.__destroy_into_raw();

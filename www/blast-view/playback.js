@@ -6,6 +6,7 @@
 // is in sight and holds a GPU context.
 import { panicked } from './wasm.js';
 import { mark } from './lifecycle.js';
+import { Stepper } from './stepper.js';
 
 export const PlaybackMixin = (Base) => class extends Base {
   constructor() {
@@ -101,6 +102,7 @@ export const PlaybackMixin = (Base) => class extends Base {
       try {
         if (view.gpu_lost()) { this._lost(); return; }
         view.frame(t - this._clockOffset);
+        this._stepInWorker(view);
         const panic = this._wasm.last_panic();
         if (panic) { panicked(panic); return; }
         for (const k of [...this._readyWaiters]) k();
@@ -111,6 +113,23 @@ export const PlaybackMixin = (Base) => class extends Base {
       if (!this._settled && this._view?.settled()) { this._settled = true; this.dispatchEvent(new CustomEvent('settled')); }
     };
     this._raf = requestAnimationFrame(loop);
+  }
+
+  /** The CPU solver's steps go to a worker of the view's own from its first frame on the CPU
+   *  solver (stepper.js); then this frame's requests are posted. */
+  _stepInWorker(view) {
+    if (!this._stepper && !this._noStepper && view.solver() === 'cpu') {
+      this._stepper = new Stepper(view, (why) => { console.warn(`blastfield: ${why}`); this._stepper = null; this._noStepper = true; });
+      if (!this._stepper.worker) { this._stepper = null; this._noStepper = true; }
+    }
+    this._stepper?.post();
+  }
+
+  /** Ends the view's step worker (the view is being dropped). */
+  _endStepper() {
+    this._stepper?.stop();
+    this._stepper = null;
+    this._noStepper = false;
   }
 
   _halt() {

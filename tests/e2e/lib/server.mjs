@@ -10,8 +10,9 @@ const TYPES = {
   '.gltf': 'model/gltf+json', '.bin': 'application/octet-stream', '.png': 'image/png', '.ts': 'text/plain',
 };
 
-/** Serves `root` on 127.0.0.1 (random port); resolves to { url, close }. */
-export async function serve(root) {
+/** Serves `root` on 127.0.0.1 (random port), with `headers` on every answer (COOP/COEP, a
+ *  Content-Security-Policy); resolves to { url, close }. */
+export async function serve(root, { headers = {} } = {}) {
   const base = resolve(root);
   const server = createServer(async (req, res) => {
     try {
@@ -20,7 +21,7 @@ export async function serve(root) {
       if (!file.startsWith(base)) { res.writeHead(403).end(); return; }
       if ((await stat(file)).isDirectory()) file = join(file, 'index.html');
       const body = await readFile(file);
-      res.writeHead(200, { 'content-type': TYPES[extname(file)] || 'application/octet-stream', 'cache-control': 'no-store' });
+      res.writeHead(200, { 'content-type': TYPES[extname(file)] || 'application/octet-stream', 'cache-control': 'no-store', ...headers });
       res.end(body);
     } catch {
       res.writeHead(404).end('not found');
