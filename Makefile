@@ -127,7 +127,19 @@ demo: web
 
 # ---- tests ------------------------------------------------------------------------------
 
-test: deps lint test-native test-nogpu wasm-check web npm test-wasm test-e2e
+# Each phase in turn, timed; the durations are printed at the end (and kept in
+# target/test-phases.txt), also when a phase fails.
+TEST_PHASES := deps lint test-native test-nogpu wasm-check web npm test-wasm test-e2e
+test:
+	@mkdir -p $(TARGET_DIR); : > $(TARGET_DIR)/test-phases.txt; start=$$(date +%s); rc=0; \
+	for phase in $(TEST_PHASES); do \
+	  t0=$$(date +%s); $(MAKE) --no-print-directory $$phase || rc=$$?; \
+	  printf '%-12s %5d s\n' $$phase $$(( $$(date +%s) - t0 )) >> $(TARGET_DIR)/test-phases.txt; \
+	  [ $$rc -eq 0 ] || break; \
+	done; \
+	printf '%-12s %5d s\n' total $$(( $$(date +%s) - start )) >> $(TARGET_DIR)/test-phases.txt; \
+	echo "make test: time per phase"; cat $(TARGET_DIR)/test-phases.txt; \
+	[ $$rc -eq 0 ] && echo "make test: every phase passed" || echo "make test: failed in $$phase"; exit $$rc
 
 # No function over 100 lines (clippy.toml), in every build: default, browser, no GPU.
 CLIPPY_DENY := -D warnings -D clippy::too_many_lines
