@@ -192,10 +192,15 @@ impl Relay {
     }
 
     /// Takes the blast back onto this thread (the worker failed, or another solver takes
-    /// over): the session's simulation replays from the last whole state to the worker's last
+    /// over), while the worker steps it (else it only forgets the copy): the session's simulation replays from the last whole state to the worker's last
     /// step and on through the steps sent and not answered and those asked for since, so that
     /// it goes on as the worker would have. The next copy starts from scratch.
     pub fn hand_back(&mut self, session: &mut Session) {
+        if session.solver() != Solver::Worker {
+            // Nothing of the blast is here: the steps asked for are another solver's.
+            *self = Self::default();
+            return;
+        }
         let followed = self.epoch != 0 && session.scene.sim.generation() == self.base;
         if followed {
             let target = session.scene.sim.steps() + self.unanswered;
@@ -347,10 +352,5 @@ impl StepServer {
         };
         wire::put_checkpoint(&mut w, state);
         Ok(w.finish())
-    }
-
-    /// The copy's simulation, once a scene arrived.
-    pub fn simulation(&self) -> Option<&crate::sim::Simulation> {
-        self.scene.as_ref().map(|s| &s.sim)
     }
 }

@@ -174,10 +174,15 @@ impl Session {
 
     /// Steps the session's simulation on the CPU up to the remote copy's last reported step
     /// (after the device was lost, or before handing the blast to the CPU): the same
-    /// simulation, replayed from the last checkpoint.
+    /// simulation, replayed from the last checkpoint. For the GPU solver only, whose
+    /// checkpoints are whole: the worker's motion-only states lag in their fields, and its
+    /// replay starts from its last whole state ([`super::Relay::hand_back`]).
     pub fn catch_up(&mut self) {
         let before = self.scene.sim.generation();
-        if let Some(target) = self.remote_steps() {
+        let gpu = (self.lead.solver == Solver::Gpu)
+            .then(|| self.remote_steps())
+            .flatten();
+        if let Some(target) = gpu {
             while self.scene.sim.steps() < target {
                 self.step_here();
             }
