@@ -4,6 +4,8 @@
 //! older copy are dropped; a worker lost mid-blast is replaced by a replay that goes on as it
 //! would have; damaged messages are refused, never a panic.
 
+use std::ops::Range;
+
 use blastfield::session::wire::Packed;
 use blastfield::session::{monotonic_ms, Relay, Session, Solver, StepServer, MAX_IN_FLIGHT};
 
@@ -11,36 +13,54 @@ fn teapot() -> Session {
     Session::new(monotonic_ms).expect("the teapot session")
 }
 
-/// A page session stepping in a worker, and the worker, with replies held back `lag`
-/// frames (as a busy worker would).
+/// The `requestAnimationFrame` time of frame `f` at 60 frames per second (ms).
+fn at(f: u32) -> f64 {
+    f64::from(f) * 1000.0 / 60.0
+}
+
+/// A page session stepping in a worker, the worker, with replies held back `lag` frames (as
+/// a busy worker would), and a reference session that steps the same blast in place.
 struct Pair {
     page: Session,
     relay: Relay,
     server: StepServer,
+    reference: Session,
     /// Replies on their way, with the frame they arrive in.
     on_the_way: Vec<(u32, Packed)>,
     frame: u32,
     lag: u32,
+    /// The last frame time played (ms).
+    now: f64,
 }
 
 impl Pair {
     fn new(lag: u32) -> Self {
-        let mut page = teapot();
+        let reference = teapot();
+        let mut page = reference.clone();
         page.set_solver(Solver::Worker);
         Self {
             page,
             relay: Relay::new(),
             server: StepServer::new(),
+            reference,
             on_the_way: Vec::new(),
             frame: 0,
             lag,
+            now: 0.0,
         }
     }
 
-    /// One animation frame at `now` ms: replies due now are installed, the clock ticks, the
-    /// requests go to the worker.
-    fn frame(&mut self, now: f64) {
+    /// The same action on the page and on the reference.
+    fn both(&mut self, action: impl Fn(&mut Session)) {
+        action(&mut self.page);
+        action(&mut self.reference);
+    }
+
+    /// One animation frame of the page at `now` ms: replies due now are installed, the clock
+    /// ticks, the requests go to the worker.
+    fn page_frame(&mut self, now: f64) {
         self.frame += 1;
+        self.now = now;
         let (due, later): (Vec<_>, Vec<_>) = std::mem::take(&mut self.on_the_way)
             .into_iter()
             .partition(|(at, _)| *at <= self.frame);
@@ -57,17 +77,33 @@ impl Pair {
         }
     }
 
-    /// Frames until every reply is in (the clock stopped at `now`).
-    fn drain(&mut self, now: f64) {
-        for _ in 0..(self.lag + 3) * 2 {
-            self.frame(now);
+    /// Frames `frames` on the page and on the reference.
+    fn play(&mut self, frames: Range<u32>) {
+        for f in frames {
+            self.page_frame(at(f));
+            self.reference.tick(at(f));
         }
     }
-}
 
-fn play(s: &mut Session, frames: std::ops::Range<u32>) {
-    for f in frames {
-        s.tick(f64::from(f) * 1000.0 / 60.0);
+    /// Frames until every reply is in, the clock stopped where it stood.
+    fn drain(&mut self) {
+        for _ in 0..(self.lag + 3) * 2 {
+            self.page_frame(self.now);
+        }
+    }
+
+    /// Pauses both, lets every reply in (the last is whole), and checks that the page shows
+    /// the reference's blast, fields and all, bit for bit.
+    fn settle_and_compare(&mut self, what: &str) {
+        self.both(|s| s.set_paused(true));
+        self.drain();
+        self.assert_same(what);
+    }
+
+    fn assert_same(&self, what: &str) {
+        let (page, reference) = (&self.page.scene().sim, &self.reference.scene().sim);
+        assert_eq!(page.steps(), reference.steps(), "{what}");
+        assert_eq!(page.state_hash(), reference.state_hash(), "{what}");
     }
 }
 
@@ -75,42 +111,24 @@ fn play(s: &mut Session, frames: std::ops::Range<u32>) {
 fn the_page_steps_nothing_and_shows_the_blast_a_session_steps_in_place() {
     for lag in [0, 1, 3] {
         let mut pair = Pair::new(lag);
-        let mut reference = teapot();
-        pair.page.detonate();
-        reference.detonate();
-        for f in 0..40 {
-            pair.frame(f64::from(f) * 1000.0 / 60.0);
-        }
-        play(&mut reference, 0..40);
-        pair.page.set_paused(true);
-        reference.set_paused(true);
-        pair.drain(40.0 * 1000.0 / 60.0);
+        pair.both(Session::detonate);
+        pair.play(0..40);
+        pair.settle_and_compare(&format!("lag {lag}"));
         let stats = pair.page.stats();
         assert_eq!(stats.steps_here, 0, "lag {lag}: the page stepped");
         assert_eq!(stats.solver_thread, "worker");
         assert_eq!(stats.solver, "cpu");
         assert!(pair.page.scene().sim.steps() > 20, "lag {lag}");
-        assert_eq!(
-            pair.page.scene().sim.steps(),
-            reference.scene().sim.steps(),
-            "lag {lag}"
-        );
-        // Paused, the last reply is whole: fields and all, the same bits.
-        assert_eq!(
-            pair.page.scene().sim.state_hash(),
-            reference.scene().sim.state_hash(),
-            "lag {lag}"
-        );
-        assert_eq!(stats.moving, reference.stats().moving);
+        assert_eq!(stats.moving, pair.reference.stats().moving);
         assert!(stats.moving > 0);
-        assert_eq!(stats.time, reference.stats().time);
+        assert_eq!(stats.time, pair.reference.stats().time);
         assert_eq!(stats.state_time, stats.time);
         // A step asked for shows in the time at once; the state follows with the reply.
         pair.page.step_once();
         let asked = pair.page.stats();
         assert!(asked.time > stats.time, "lag {lag}");
         assert_eq!(asked.state_time, stats.time);
-        pair.drain(40.0 * 1000.0 / 60.0);
+        pair.drain();
         assert_eq!(pair.page.stats().state_time, asked.time);
     }
 }
@@ -118,111 +136,65 @@ fn the_page_steps_nothing_and_shows_the_blast_a_session_steps_in_place() {
 #[test]
 fn at_most_a_few_requests_are_out_and_the_steps_of_a_slow_worker_wait_in_the_session() {
     let mut pair = Pair::new(20);
-    pair.page.detonate();
+    pair.both(Session::detonate);
     for f in 0..10 {
-        pair.frame(f64::from(f) * 1000.0 / 60.0);
+        pair.play(f..f + 1);
         assert!(pair.on_the_way.len() <= MAX_IN_FLIGHT as usize);
     }
-    let mut reference = teapot();
-    reference.detonate();
-    play(&mut reference, 0..10);
-    pair.page.set_paused(true);
-    reference.set_paused(true);
-    pair.drain(10.0 * 1000.0 / 60.0);
-    assert_eq!(
-        pair.page.scene().sim.state_hash(),
-        reference.scene().sim.state_hash()
-    );
+    pair.settle_and_compare("a worker 20 frames late");
 }
 
 #[test]
 fn a_reset_or_a_new_blast_point_mid_blast_drops_the_replies_on_their_way() {
     let mut pair = Pair::new(2);
-    let mut reference = teapot();
-    pair.page.detonate();
-    reference.detonate();
-    for f in 0..20 {
-        pair.frame(f64::from(f) * 1000.0 / 60.0);
-    }
-    play(&mut reference, 0..20);
+    pair.both(Session::detonate);
+    pair.play(0..20);
     // The user resets while replies are on their way, moves the blast, and sets it off again.
-    pair.page.reset();
-    reference.reset();
     let p = pair.page.blast_point() + glam::Vec3::new(0.05, 0.0, 0.0);
-    pair.page.set_blast(p).unwrap();
-    reference.set_blast(p).unwrap();
-    pair.page.detonate();
-    reference.detonate();
-    for f in 20..50 {
-        pair.frame(f64::from(f) * 1000.0 / 60.0);
-    }
-    play(&mut reference, 20..50);
-    pair.page.set_paused(true);
-    reference.set_paused(true);
-    pair.drain(50.0 * 1000.0 / 60.0);
-    assert_eq!(
-        pair.page.scene().sim.state_hash(),
-        reference.scene().sim.state_hash()
-    );
+    pair.both(|s| {
+        s.reset();
+        s.set_blast(p).unwrap();
+        s.detonate();
+    });
+    pair.play(20..50);
+    pair.settle_and_compare("after a reset and a new blast point");
     assert_eq!(pair.page.stats().steps_here, 0);
 }
 
 #[test]
 fn a_new_cut_and_new_settings_reach_the_worker() {
     let mut pair = Pair::new(1);
-    let mut reference = teapot();
-    for s in [&mut pair.page, &mut reference] {
+    pair.both(|s| {
         s.set_cut(40, 7, false, true).unwrap();
         s.set_param("u", 150.0).unwrap();
         s.detonate();
-    }
-    for f in 0..30 {
-        pair.frame(f64::from(f) * 1000.0 / 60.0);
-    }
-    play(&mut reference, 0..30);
-    pair.page.set_paused(true);
-    reference.set_paused(true);
-    pair.drain(30.0 * 1000.0 / 60.0);
+    });
+    pair.play(0..30);
+    pair.settle_and_compare("a new cut and u");
     let n = pair.page.scene().sim.fragments().len();
     assert!(n >= 40, "{n} fragments");
-    assert_eq!(n, reference.scene().sim.fragments().len());
-    assert_eq!(
-        pair.page.scene().sim.state_hash(),
-        reference.scene().sim.state_hash()
-    );
+    assert_eq!(n, pair.reference.scene().sim.fragments().len());
 }
 
 #[test]
 fn a_worker_lost_mid_blast_is_replaced_by_a_replay_that_goes_on_as_it_would_have() {
     let mut pair = Pair::new(1);
-    let mut reference = teapot();
-    pair.page.detonate();
-    reference.detonate();
+    pair.both(Session::detonate);
     // Mid-blast, between whole states: the page holds motion only, its fields lag.
-    for f in 0..25 {
-        pair.frame(f64::from(f) * 1000.0 / 60.0);
-    }
-    play(&mut reference, 0..25);
+    pair.play(0..25);
     // The worker goes away with replies on their way; the page takes the blast back.
     pair.on_the_way.clear();
     pair.relay.hand_back(&mut pair.page);
     pair.page.set_solver(Solver::Cpu);
     // The page replays from the last whole state through the steps of the lost replies: the
     // same blast, fields and all; then it plays on in place.
-    assert_eq!(
-        pair.page.scene().sim.state_hash(),
-        reference.scene().sim.state_hash()
-    );
-    pair.page.set_paused(false);
-    for s in [&mut pair.page, &mut reference] {
-        for f in 25..40 {
-            s.tick(f64::from(f) * 1000.0 / 60.0);
-        }
+    pair.assert_same("replayed after the loss");
+    for f in 25..40 {
+        pair.both(|s| {
+            s.tick(at(f));
+        });
     }
-    assert_eq!(
-        pair.page.scene().sim.state_hash(),
-        reference.scene().sim.state_hash()
-    );
+    pair.assert_same("played on in place");
     assert!(pair.page.stats().steps_here > 0);
     assert_eq!(pair.page.stats().solver_thread, "page");
 }
@@ -232,10 +204,10 @@ fn damaged_messages_are_refused_without_a_panic() {
     let mut pair = Pair::new(0);
     pair.page.detonate();
     for f in 0..5 {
-        pair.frame(f64::from(f) * 1000.0 / 60.0);
+        pair.page_frame(at(f));
     }
     // Every request of one frame, and its reply, cut short or with a word flipped.
-    pair.page.tick(6.0 * 1000.0 / 60.0);
+    pair.page.tick(at(6));
     pair.relay.frame(&mut pair.page, 100.0);
     let requests = pair.relay.take_outbox();
     assert!(!requests.is_empty());
@@ -293,4 +265,27 @@ fn damaged_messages_are_refused_without_a_panic() {
     let mut unknown = requests[0].clone();
     unknown.meta[0..4].copy_from_slice(&9u32.to_le_bytes());
     assert!(server.handle(unknown, monotonic_ms).is_err());
+}
+
+#[test]
+fn handing_back_a_blast_the_worker_does_not_step_leaves_the_other_solver_s_steps() {
+    // A view that once had a worker and now runs the GPU solver: dropping the worker must not
+    // run the GPU's steps on this thread (nor forget what the GPU reported).
+    let mut pair = Pair::new(1);
+    pair.page.detonate();
+    for f in 0..5 {
+        pair.page_frame(at(f));
+    }
+    // The switch as the view makes it: the worker hands the blast back, the GPU takes it.
+    pair.relay.hand_back(&mut pair.page);
+    pair.page.set_solver(Solver::Gpu);
+    let here = pair.page.stats().steps_here;
+    pair.page.set_paused(true);
+    pair.page.step_once();
+    pair.page.step_once();
+    let before = pair.page.scene().sim.state_hash();
+    pair.relay.hand_back(&mut pair.page);
+    assert_eq!(pair.page.scene().sim.state_hash(), before);
+    assert_eq!(pair.page.take_remote_steps(), 2);
+    assert_eq!(pair.page.stats().steps_here, here);
 }
