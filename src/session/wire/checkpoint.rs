@@ -4,6 +4,7 @@
 //! range is refused; the simulation's own [`crate::sim::Simulation::restore`] then checks the
 //! counts against itself and refuses a non-finite position.
 
+use bytemuck::Pod;
 use glam::{Quat, Vec3};
 
 use super::{Reader, WireError, Writer};
@@ -56,76 +57,62 @@ pub fn get_checkpoint(r: &mut Reader) -> Result<Checkpoint, WireError> {
     let steps = r.u64("steps")?;
     let position: Vec<Vec3> = r.array("positions")?;
     let n = position.len();
-    let sized = |what: &'static str, len: usize| {
-        if len == n {
-            Ok(())
-        } else {
-            Err(WireError(what))
-        }
-    };
-    let velocity: Vec<Vec3> = r.array("velocities")?;
-    sized("velocities", velocity.len())?;
-    let rotation: Vec<Quat> = r.array("rotations")?;
-    sized("rotations", rotation.len())?;
-    let omega: Vec<Vec3> = r.array("spins")?;
-    sized("spins", omega.len())?;
-    let state = r
-        .array::<u32>("states")?
-        .into_iter()
-        .map(|s| match s {
-            0 => Ok(FragmentState::Still),
-            1 => Ok(FragmentState::Moving),
-            2 => Ok(FragmentState::Resting),
-            _ => Err(WireError("states")),
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    sized("states", state.len())?;
-    let wake_time: Vec<f32> = r.array("wake times")?;
-    sized("wake times", wake_time.len())?;
-    let push: Vec<Vec3> = r.array("pushes")?;
-    sized("pushes", push.len())?;
-    let peak_y: Vec<f32> = r.array("peaks")?;
-    sized("peaks", peak_y.len())?;
-    let turned: Vec<f32> = r.array("turns")?;
-    sized("turns", turned.len())?;
-    let reach: Vec<f32> = r.array("reaches")?;
-    sized("reaches", reach.len())?;
-    let launch: Vec<Vec3> = r.array("launches")?;
-    sized("launches", launch.len())?;
-    let grounded = r
-        .array::<u32>("ground flags")?
-        .into_iter()
-        .map(|g| match g {
-            0 => Ok(false),
-            1 => Ok(true),
-            _ => Err(WireError("ground flags")),
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    sized("ground flags", grounded.len())?;
-    let fields = r.count("fields")?;
-    let mut speeds = Vec::with_capacity(fields.min(64));
-    let mut field_steps = Vec::with_capacity(fields.min(64));
-    for _ in 0..fields {
-        field_steps.push(r.u64("field steps")?);
-        speeds.push(r.array("speeds")?);
-    }
-    Ok(Checkpoint {
+    // The fields in the order written (a struct literal evaluates its fields in order).
+    let mut c = Checkpoint {
         steps,
+        velocity: sized(r, "velocities", n)?,
+        rotation: sized::<Quat>(r, "rotations", n)?,
+        omega: sized(r, "spins", n)?,
+        state: coded(r, "states", n, |s| match s {
+            0 => Some(FragmentState::Still),
+            1 => Some(FragmentState::Moving),
+            2 => Some(FragmentState::Resting),
+            _ => None,
+        })?,
+        wake_time: sized(r, "wake times", n)?,
+        push: sized(r, "pushes", n)?,
+        peak_y: sized(r, "peaks", n)?,
+        turned: sized(r, "turns", n)?,
+        reach: sized(r, "reaches", n)?,
+        launch: sized(r, "launches", n)?,
+        grounded: coded(r, "ground flags", n, |g| match g {
+            0 => Some(false),
+            1 => Some(true),
+            _ => None,
+        })?,
         position,
-        velocity,
-        rotation,
-        omega,
-        state,
-        wake_time,
-        push,
-        peak_y,
-        turned,
-        reach,
-        launch,
-        grounded,
-        speeds,
-        field_steps,
-    })
+        speeds: Vec::new(),
+        field_steps: Vec::new(),
+    };
+    for _ in 0..r.count("fields")? {
+        c.field_steps.push(r.u64("field steps")?);
+        c.speeds.push(r.array("speeds")?);
+    }
+    Ok(c)
+}
+
+/// An array of `n` plain values.
+fn sized<T: Pod>(r: &mut Reader, what: &'static str, n: usize) -> Result<Vec<T>, WireError> {
+    let v: Vec<T> = r.array(what)?;
+    if v.len() == n {
+        Ok(v)
+    } else {
+        Err(WireError(what))
+    }
+}
+
+/// An array of `n` values written as `u32` codes, each decoded by `decode` (`None`: out of
+/// range).
+fn coded<T>(
+    r: &mut Reader,
+    what: &'static str,
+    n: usize,
+    decode: impl Fn(u32) -> Option<T>,
+) -> Result<Vec<T>, WireError> {
+    sized::<u32>(r, what, n)?
+        .into_iter()
+        .map(|code| decode(code).ok_or(WireError(what)))
+        .collect()
 }
 
 #[cfg(test)]
