@@ -112,9 +112,10 @@ impl Viewer {
         self.apply_solver();
     }
 
-    /// Whether a worker steps the blast.
-    pub fn in_worker(&self) -> bool {
-        self.session.solver() == Solver::Worker
+    /// Whether the blast would step in a worker if the platform started one: the CPU solver
+    /// is in force on this thread and no worker was handed over ([`Viewer::use_worker`]).
+    pub fn wants_worker(&self) -> bool {
+        self.relay.is_none() && self.session.solver() == Solver::Cpu
     }
 
     /// The messages for the step worker since the last call.

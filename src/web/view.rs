@@ -137,9 +137,10 @@ impl BlastView {
         self.0.use_worker(on);
     }
 
-    /// Whether the step worker steps the blast now.
-    pub fn in_worker(&self) -> bool {
-        self.0.in_worker()
+    /// Whether the CPU solver steps the blast on the page's thread with no step worker yet
+    /// (cheap enough to ask every frame: the widget then starts one).
+    pub fn wants_worker(&self) -> bool {
+        self.0.wants_worker()
     }
 
     /// The requests for the step worker since the last call (after [`BlastView::frame`]): an

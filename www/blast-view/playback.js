@@ -118,7 +118,7 @@ export const PlaybackMixin = (Base) => class extends Base {
   /** The CPU solver's steps go to a worker of the view's own from its first frame on the CPU
    *  solver (stepper.js); then this frame's requests are posted. */
   _stepInWorker(view) {
-    if (!this._stepper && !this._noStepper && view.solver() === 'cpu') {
+    if (!this._stepper && !this._noStepper && view.wants_worker()) {
       this._stepper = new Stepper(view, (why) => { console.warn(`blastfield: ${why}`); this._stepper = null; this._noStepper = true; });
       if (!this._stepper.worker) { this._stepper = null; this._noStepper = true; }
     }
