@@ -7,7 +7,7 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { access } from 'node:fs/promises';
 import { serve } from './lib/server.mjs';
-import { launch, widgetPage } from './browser.mjs';
+import { launch, widgetPage, decodePng, changedFraction } from './browser.mjs';
 
 const ISOLATED = { 'cross-origin-opener-policy': 'same-origin', 'cross-origin-embedder-policy': 'require-corp' };
 const NO_WORKERS = { 'content-security-policy': "worker-src 'none'" };
@@ -29,7 +29,6 @@ async function blast(p) {
     const longTasks = [];
     const seen = new PerformanceObserver((list) => { for (const e of list.getEntries()) longTasks.push(Math.round(e.duration)); });
     seen.observe({ type: 'longtask' });
-    const before = w.stats;
     w.detonate();
     await until(() => w.stats.time > 0.3, 30_000);
     await frames(w, 5);
@@ -37,7 +36,7 @@ async function blast(p) {
     const during = w.stats;
     w.pause();
     await frames(w, 10);
-    return { isolated: self.crossOriginIsolated, before, during, after: w.stats, longTasks };
+    return { isolated: self.crossOriginIsolated, during, after: w.stats, longTasks };
   });
 }
 
@@ -66,27 +65,40 @@ for (const name of ['plain', 'isolated']) {
 
 test('webgl2: the worker\'s blast is the one the page steps itself, and a lost worker hands it back', async () => {
   const { p, problems } = await widgetPage(ctx, servers.plain.url);
-  const r = await p.evaluate(async () => {
+  const threads = await p.evaluate(async () => {
     const a = await makeWidget({ id: 'a', pieces: '40' });
     const b = await makeWidget({ id: 'b', pieces: '40' });
     await frames(a, 5);
     // b's worker goes away: the blast comes back to the page before it starts.
     b._stepper.worker.terminate();
     b._stepper._fail('terminated by the test');
-    const threads = [a.stats.solverThread, b.stats.solverThread];
+    return [a.stats.solverThread, b.stats.solverThread];
+  });
+  const shot = async (id) => decodePng(await p.locator(`#${id}`).screenshot());
+  const still = await shot('a');
+  const r = await p.evaluate(async () => {
+    const [a, b] = [document.getElementById('a'), document.getElementById('b')];
     // The same 60 steps on each, then the state once every reply is in.
     for (let i = 0; i < 60; i++) { a.step(); b.step(); }
-    await frames(a, 10);
-    await frames(b, 10);
-    return { threads, a: a.stats, b: b.stats };
+    await until(() => a.stats.stateTime === a.stats.time);
+    await frames(a, 3);
+    await frames(b, 3);
+    return { a: a.stats, b: b.stats };
   });
-  assert.deepEqual(r.threads, ['worker', 'page']);
+  assert.deepEqual(threads, ['worker', 'page']);
   assert.equal(r.a.time, r.b.time);
   assert.equal(r.a.stepsHere, 0);
   assert.equal(r.b.stepsHere, 60);
+  assert.ok(r.a.moving + r.a.resting > 10, `only ${r.a.moving} pieces moved`);
   assert.equal(r.a.moving, r.b.moving);
   assert.equal(r.a.resting, r.b.resting);
   assert.equal(r.a.airborne, r.b.airborne);
+  // And the same picture, a blast's: the worker's state is what the page draws.
+  const [a, b] = [await shot('a'), await shot('b')];
+  const moved = changedFraction(still, a);
+  assert.ok(moved > 0.02, `the blast changed ${(moved * 100).toFixed(2)}% of the view`);
+  const differ = changedFraction(a, b);
+  assert.ok(differ < 0.005, `${(differ * 100).toFixed(2)}% of the worker's picture differs from the page's`);
   assert.deepEqual(problems.filter((m) => !/terminated by the test/.test(m)), []);
 });
 
