@@ -1,7 +1,9 @@
 //! Fragment kinematics, wake-up, tumbling and whole-simulation behaviour (docs/method.md §4).
 
 use blastfield::sim::fragment::{tumble, MotionLaw};
-use blastfield::sim::{BlastParams, BlastSpec, FragmentShape, FragmentState, PushLaw, Simulation};
+use blastfield::sim::{
+    BlastParams, BlastSpec, Bodies, FragmentShape, FragmentState, PushLaw, Simulation,
+};
 use glam::{Quat, Vec3};
 
 /// A small square plate (two triangles) centred at `c`, facing `normal`, half size `s`.
@@ -309,6 +311,70 @@ fn same_inputs_give_bit_identical_state_after_500_steps() {
             ..Default::default()
         })
     );
+}
+
+/// What a step worker is sent: a simulation made from another's bodies steps as it does.
+#[test]
+fn a_simulation_made_from_another_s_bodies_steps_bit_for_bit_as_it_does() {
+    let shapes = FragmentShape::plate_cloud(120);
+    let blasts = [BlastSpec::at(Vec3::new(0.02, 0.0, 0.01))];
+    let mut a = Simulation::new(BlastParams::default(), &shapes, &blasts).unwrap();
+    let mut b =
+        Simulation::from_bodies(BlastParams::default(), a.bodies(), &blasts, a.scale()).unwrap();
+    assert_eq!(b.bodies(), Bodies::of_shapes(&shapes));
+    for _ in 0..300 {
+        a.step();
+        b.step();
+    }
+    assert_eq!(a.state_hash(), b.state_hash());
+    assert!(a.fragments().count(FragmentState::Still) < shapes.len());
+}
+
+/// Bodies that do not fit together, or hold a non-finite or negative value, are refused with
+/// a message (they come from another thread's message), never a panic.
+#[test]
+fn malformed_bodies_are_refused_in_words() {
+    let good = Bodies::of_shapes(&FragmentShape::plate_cloud(5));
+    let build = |b: Bodies| {
+        Simulation::from_bodies(
+            BlastParams::default(),
+            b,
+            &[BlastSpec::at(Vec3::ZERO)],
+            Default::default(),
+        )
+        .map(|_| ())
+        .map_err(|e| e.to_string())
+    };
+    assert_eq!(build(good.clone()), Ok(()));
+    let mut cases: Vec<(Bodies, &str)> = Vec::new();
+    let mut b = good.clone();
+    b.area.pop();
+    cases.push((b, "malformed"));
+    let mut b = good.clone();
+    b.point_start[2] = 1_000;
+    cases.push((b, "malformed"));
+    let mut b = good.clone();
+    *b.point_start.last_mut().unwrap() += 1;
+    cases.push((b, "malformed"));
+    let mut b = good.clone();
+    b.point_start[0] = 1;
+    cases.push((b, "malformed"));
+    let mut b = good.clone();
+    b.area[3] = -1.0;
+    cases.push((b, "fragment 3"));
+    let mut b = good.clone();
+    b.centre[1].x = f32::NAN;
+    cases.push((b, "fragment 1"));
+    let mut b = good.clone();
+    b.normal[4].z = f32::INFINITY;
+    cases.push((b, "fragment 4"));
+    let mut b = good;
+    b.points[9].y = f32::NAN;
+    cases.push((b, "fragment 2"));
+    for (b, words) in cases {
+        let e = build(b).unwrap_err();
+        assert!(e.contains(words), "{e}");
+    }
 }
 
 #[test]

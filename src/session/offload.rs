@@ -382,11 +382,7 @@ impl BakeRequest {
     /// # Errors
     /// A malformed input.
     pub fn unpack(packed: Packed) -> Result<Self, WireError> {
-        Self::read(Reader::new(packed))
-    }
-
-    /// [`BakeRequest::unpack`] from where `r` stands, to the end.
-    pub(super) fn read(mut r: Reader) -> Result<Self, WireError> {
+        let mut r = Reader::new(packed);
         let name = r.str("model name")?;
         let settings = wire::get_settings(&mut r)?;
         let blast = Vec3::new(r.f32("blast")?, r.f32("blast")?, r.f32("blast")?);

@@ -3,8 +3,9 @@
 //! posts them between the page and a dedicated worker, arrays transferred; the tests hand
 //! them over in place).
 //!
-//! The worker holds a copy of the session's simulation, made from the scene the session
-//! shows (its fragments, settings and blasts, and its state when it is not at rest) each
+//! The worker holds a copy of the session's simulation, made from what the session shows
+//! (its fragments' [`Bodies`] when the cut changed, its settings and blasts, and its state
+//! when it is not at rest) each
 //! time the session's simulation changes by a user's action (a reset, a new blast point,
 //! settings or cut). Each frame the page sends the steps its clock asked for; the worker
 //! takes them and sends back the fragments' motion state, which the session installs: it
@@ -20,9 +21,9 @@
 use glam::Vec3;
 
 use super::wire::{self, Packed, Reader, WireError, Writer};
-use super::{BakeRequest, Session, SessionError, Solver};
-use crate::scene::{Scene, Settings};
-use crate::sim::{BlastSpec, Checkpoint, FragmentState};
+use super::{Session, SessionError, Solver};
+use crate::scene::{SceneError, Settings};
+use crate::sim::{BlastSpec, Bodies, Checkpoint, FragmentState, ModelScale, Simulation};
 
 /// Milliseconds between two whole states (with the fields) while the blast runs.
 pub const WHOLE_MS: f64 = 150.0;
@@ -113,7 +114,9 @@ impl Relay {
         self.whole = (!at_rest).then(|| sim.checkpoint());
         self.fields_current = true;
         let revision = session.revision().cut;
-        let scene = (self.cut != Some(revision)).then(|| session.request_bake());
+        // The fragments only when the cut changed: their props and vertices, a few percent of
+        // the cut (a million-triangle model's is a few megabytes, packed in milliseconds).
+        let bodies = (self.cut != Some(revision)).then(|| sim.bodies());
         self.cut = Some(revision);
         let mut w = Writer::default();
         w.u32(COPY);
@@ -128,13 +131,13 @@ impl Relay {
         if let Some(c) = &self.whole {
             wire::put_checkpoint(&mut w, c.clone());
         }
-        w.bool(scene.is_some());
-        let mut packed = w.finish();
-        if let Some(scene) = scene {
-            let scene = scene.pack();
-            packed.meta.extend(scene.meta);
-            packed.sections.extend(scene.sections);
+        w.bool(bodies.is_some());
+        if let Some(bodies) = bodies {
+            let scale = sim.scale();
+            w.floats(&[scale.diagonal, scale.floor]);
+            wire::put_bodies(&mut w, bodies);
         }
+        let packed = w.finish();
         self.base = sim.generation();
         self.outbox.push(packed);
         self.report(session);
@@ -236,12 +239,19 @@ fn wire_error(e: WireError) -> SessionError {
 /// The worker's side: the copy, and the messages it answers.
 #[derive(Default)]
 pub struct StepServer {
-    scene: Option<Scene>,
+    copy: Option<Copy>,
     epoch: u32,
 }
 
+/// The worker's copy: the fragments as the page sent them, and their simulation.
+struct Copy {
+    bodies: Bodies,
+    scale: ModelScale,
+    sim: Simulation,
+}
+
 impl StepServer {
-    /// A server with no scene yet.
+    /// A server with no copy yet.
     pub fn new() -> Self {
         Self::default()
     }
@@ -297,34 +307,34 @@ impl StepServer {
         } else {
             None
         };
-        let mut scene = if r.bool("scene").map_err(wire_error)? {
-            let request = BakeRequest::read(r).map_err(wire_error)?;
-            let name = request.name;
-            Scene::from_cut_model(request.cut_model, &settings, &blasts)
-                .map_err(|error| SessionError::Scene { name, error })?
+        let (bodies, scale) = if r.bool("fragments").map_err(wire_error)? {
+            let diagonal = r.f32("scale").map_err(wire_error)?;
+            let floor = r.f32("scale").map_err(wire_error)?;
+            let bodies = wire::get_bodies(&mut r).map_err(wire_error)?;
+            (bodies, ModelScale { diagonal, floor })
         } else {
-            if !r.is_done() {
-                return Err(wire_error(WireError("trailing data")));
-            }
-            let mut scene = self
-                .scene
+            let old = self
+                .copy
                 .take()
-                .ok_or_else(|| wire_error(WireError("a copy before any scene")))?;
-            scene
-                .resimulate(&settings, &blasts)
-                .map_err(|error| SessionError::Scene {
-                    name: "the step worker's scene".into(),
-                    error,
-                })?;
-            scene
+                .ok_or_else(|| wire_error(WireError("a copy before any fragments")))?;
+            (old.bodies, old.scale)
         };
+        if !r.is_done() {
+            return Err(wire_error(WireError("trailing data")));
+        }
+        let params = scale.effective(&settings.params, settings.mode);
+        let mut sim =
+            Simulation::from_bodies(params, bodies.clone(), &blasts, scale).map_err(|error| {
+                SessionError::Scene {
+                    name: "the step worker's copy".into(),
+                    error: SceneError::Sim(error),
+                }
+            })?;
         if let Some(c) = state {
-            scene
-                .sim
-                .restore(&c)
+            sim.restore(&c)
                 .map_err(|message| SessionError::Checkpoint { message })?;
         }
-        self.scene = Some(scene);
+        self.copy = Some(Copy { bodies, scale, sim });
         Ok(())
     }
 
@@ -332,9 +342,9 @@ impl StepServer {
         let steps = r.u32("steps").map_err(wire_error)?;
         let whole = r.bool("whole").map_err(wire_error)?;
         let sim = &mut self
-            .scene
+            .copy
             .as_mut()
-            .ok_or_else(|| wire_error(WireError("steps before any scene")))?
+            .ok_or_else(|| wire_error(WireError("steps before any copy")))?
             .sim;
         let t0 = clock();
         for _ in 0..steps {

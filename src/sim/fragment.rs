@@ -25,7 +25,7 @@ use std::borrow::Borrow;
 
 use super::lowest::Clusters;
 use super::params::BlastParams;
-use super::shape::FragmentShape;
+use super::shape::{Bodies, FragmentShape};
 use crate::math::Length;
 use glam::{Quat, Vec3};
 
@@ -163,6 +163,8 @@ pub struct Fragments {
     pub rest_centre: Vec<Vec3>,
     /// Rest-pose principal normal (unit).
     pub normal: Vec<Vec3>,
+    /// Outer surface area (m²).
+    pub area: Vec<f32>,
     /// Mass (kg).
     pub mass: Vec<f32>,
     /// Outer surface area per unit mass (m²/kg): the forces act per unit area, so this turns
@@ -262,28 +264,44 @@ const MIN_MASS: f32 = 1e-12;
 
 impl Fragments {
     /// The fragments of `shapes` (rest pose) at rest, their masses from `params`' shell
-    /// thickness and density.
+    /// thickness and density (as [`Fragments::of_bodies`]).
     pub fn of_shapes<S: Borrow<FragmentShape>>(params: &BlastParams, shapes: &[S]) -> Self {
-        let mut f = Self::default();
-        f.point_start.push(0);
-        for s in shapes {
-            let s = s.borrow();
-            let props = s.props();
-            f.rest_centre.push(props.centre);
-            f.normal.push(props.normal);
-            let mass = (props.area * params.thickness * params.density).max(MIN_MASS);
+        Self::of_bodies(params, Bodies::of_shapes(shapes))
+    }
+
+    /// The fragments of `bodies` at rest, their masses from `params`' shell thickness and
+    /// density. `bodies` must be well formed ([`Bodies::first_bad`]).
+    pub fn of_bodies(params: &BlastParams, bodies: Bodies) -> Self {
+        let Bodies {
+            centre,
+            normal,
+            area,
+            points,
+            point_start,
+        } = bodies;
+        let n = area.len();
+        let mut f = Self {
+            mass: Vec::with_capacity(n),
+            load: Vec::with_capacity(n),
+            bound_radius: Vec::with_capacity(n),
+            ..Self::default()
+        };
+        for i in 0..n {
+            let mass = (area[i] * params.thickness * params.density).max(MIN_MASS);
             f.mass.push(mass);
-            f.load.push(props.area / mass);
+            f.load.push(area[i] / mass);
+            let run = &points[point_start[i] as usize..point_start[i + 1] as usize];
             f.bound_radius.push(
-                s.vertices
-                    .iter()
-                    .fold(0.0f32, |m, p| m.max((*p - props.centre).length_squared()))
+                run.iter()
+                    .fold(0.0f32, |m, p| m.max((*p - centre[i]).length_squared()))
                     .sqrt(),
             );
-            f.points.extend_from_slice(&s.vertices);
-            f.point_start.push(f.points.len() as u32);
         }
-        let n = shapes.len();
+        f.rest_centre = centre;
+        f.normal = normal;
+        f.area = area;
+        f.points = points;
+        f.point_start = point_start;
         f.position = f.rest_centre.clone();
         f.velocity = vec![Vec3::ZERO; n];
         f.rotation = vec![Quat::IDENTITY; n];
@@ -298,5 +316,16 @@ impl Fragments {
         f.grounded = vec![false; n];
         f.clusters = Clusters::new(n);
         f
+    }
+
+    /// What the fragments were made of ([`Fragments::of_bodies`] of it makes them again).
+    pub fn bodies(&self) -> Bodies {
+        Bodies {
+            centre: self.rest_centre.clone(),
+            normal: self.normal.clone(),
+            area: self.area.clone(),
+            points: self.points.clone(),
+            point_start: self.point_start.clone(),
+        }
     }
 }

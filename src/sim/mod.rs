@@ -11,6 +11,7 @@
 
 pub mod checkpoint;
 pub mod clock;
+pub mod error;
 pub mod field;
 pub mod fragment;
 pub mod front;
@@ -30,6 +31,7 @@ pub mod tridiag;
 
 pub use checkpoint::Checkpoint;
 pub use clock::{step_end, step_time, steps_to_reach};
+pub use error::SimError;
 pub use field::Field;
 pub use fragment::{FragmentState, Fragments, Tumble};
 pub use front::Front;
@@ -40,8 +42,8 @@ pub use params::{
     param, param_name, BlastParams, FrontLaw, Kind, ParamError, ParamInfo, PushLaw, Unit, PARAMS,
 };
 pub use scale::{ModelScale, ScaleMode, Units, REFERENCE_SIZE};
-pub use shape::{FragmentShape, ShapeProps};
-pub use simulation::{BlastSpec, SimError, Simulation, Wake, LAUNCH_AFTER};
+pub use shape::{Bodies, FragmentShape, ShapeProps};
+pub use simulation::{BlastSpec, Simulation, Wake, LAUNCH_AFTER};
 pub use tridiag::ThomasFactors;
 
 /// Uniform values in [0, 1) from a xorshift generator (24 bits each), for the unit tests'

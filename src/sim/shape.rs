@@ -6,6 +6,8 @@
 //! mass                   m = density × thickness × Σ Aᵢ   (thin shell)
 //! ```
 
+use std::borrow::Borrow;
+
 use crate::math::Length;
 use glam::Vec3;
 
@@ -64,6 +66,77 @@ impl FragmentShape {
             normal: normal.try_unit().unwrap_or(Vec3::Y),
             area: area as f32,
         }
+    }
+}
+
+/// What the simulation keeps of every fragment's shape: its [`ShapeProps`] and its vertices
+/// (the triangles serve only for the props). A few percent of the shapes' size for a big
+/// model: a simulation stepped on another thread is made from this.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Bodies {
+    /// Per fragment: area-weighted centre (m).
+    pub centre: Vec<Vec3>,
+    /// Per fragment: principal normal (unit).
+    pub normal: Vec<Vec3>,
+    /// Per fragment: outer surface area (m²).
+    pub area: Vec<f32>,
+    /// Rest-pose vertices of all fragments, concatenated.
+    pub points: Vec<Vec3>,
+    /// Per fragment: start of its run in `points` (`len + 1` entries, the first 0).
+    pub point_start: Vec<u32>,
+}
+
+impl Bodies {
+    /// The bodies of `shapes`, in order.
+    pub fn of_shapes<S: Borrow<FragmentShape>>(shapes: &[S]) -> Self {
+        let mut b = Self {
+            point_start: vec![0],
+            ..Self::default()
+        };
+        for s in shapes {
+            let s = s.borrow();
+            let props = s.props();
+            b.centre.push(props.centre);
+            b.normal.push(props.normal);
+            b.area.push(props.area);
+            b.points.extend_from_slice(&s.vertices);
+            b.point_start.push(b.points.len() as u32);
+        }
+        b
+    }
+
+    /// Number of fragments.
+    pub fn len(&self) -> usize {
+        self.area.len()
+    }
+
+    /// True when there are no fragments.
+    pub fn is_empty(&self) -> bool {
+        self.area.is_empty()
+    }
+
+    /// The first fragment that is not well formed: a centre, normal, area or vertex that is
+    /// not finite, a negative area; `Err` with a message when the arrays do not fit together
+    /// (lengths, a run of points out of order or past the end).
+    pub fn first_bad(&self) -> Result<Option<usize>, &'static str> {
+        let n = self.area.len();
+        if self.centre.len() != n || self.normal.len() != n || self.point_start.len() != n + 1 {
+            return Err("the fragments' arrays differ in length");
+        }
+        if self.point_start[0] != 0 || self.point_start[n] as usize != self.points.len() {
+            return Err("the fragments' points do not start at 0 and end at the last point");
+        }
+        if self.point_start.windows(2).any(|w| w[0] > w[1]) {
+            return Err("a fragment's points end before they start");
+        }
+        Ok((0..n).find(|&i| {
+            let run = &self.points[self.point_start[i] as usize..self.point_start[i + 1] as usize];
+            !(self.centre[i].is_finite()
+                && self.normal[i].is_finite()
+                && self.area[i].is_finite()
+                && self.area[i] >= 0.0
+                && run.iter().all(|p| p.is_finite()))
+        }))
     }
 }
 

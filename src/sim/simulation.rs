@@ -2,20 +2,20 @@
 
 use crate::math::{greater, unit_quat, Length};
 use std::borrow::Borrow;
-use std::fmt;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use glam::{Quat, Vec3, Vec4};
 
 use super::clock::{step_end, steps_to_reach};
+use super::error::SimError;
 use super::field::Field;
 use super::fragment::{tumble, FragmentState, Fragments, MotionLaw};
 use super::front::Front;
 use super::grid::Grid;
 use super::motion::{clamp_length, translate, Body, Contact};
-use super::params::{BlastParams, ParamError};
+use super::params::BlastParams;
 use super::scale::ModelScale;
-use super::shape::FragmentShape;
+use super::shape::{Bodies, FragmentShape};
 
 /// Where and when a blast goes off.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -30,49 +30,6 @@ impl BlastSpec {
     /// A blast at `point` going off at t = 0.
     pub fn at(point: Vec3) -> Self {
         Self { point, delay: 0.0 }
-    }
-}
-
-/// Why a simulation could not be built.
-#[derive(Clone, Debug, PartialEq)]
-pub enum SimError {
-    /// A parameter is out of range.
-    Param(ParamError),
-    /// No blast was given.
-    NoBlast,
-    /// A blast point or delay is NaN/infinite, or the delay is negative.
-    BadBlast {
-        /// Index of the blast.
-        index: usize,
-    },
-    /// A fragment has a non-finite vertex.
-    BadFragment {
-        /// Index of the fragment.
-        index: usize,
-    },
-}
-
-impl fmt::Display for SimError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            SimError::Param(e) => e.fmt(f),
-            SimError::NoBlast => write!(f, "a simulation needs at least one blast point"),
-            SimError::BadBlast { index } => write!(
-                f,
-                "blast {index}: the point must be finite and the delay finite and ≥ 0"
-            ),
-            SimError::BadFragment { index } => {
-                write!(f, "fragment {index} has a NaN or infinite vertex")
-            }
-        }
-    }
-}
-
-impl std::error::Error for SimError {}
-
-impl From<ParamError> for SimError {
-    fn from(e: ParamError) -> Self {
-        SimError::Param(e)
     }
 }
 
@@ -148,6 +105,21 @@ impl Simulation {
         blasts: &[BlastSpec],
         scale: ModelScale,
     ) -> Result<Self, SimError> {
+        Self::from_bodies(params, Bodies::of_shapes(shapes), blasts, scale)
+    }
+
+    /// As [`Simulation::with_scale`], of what the simulation keeps of the shapes
+    /// ([`Simulation::bodies`] of another simulation: the same fragments, bit for bit).
+    ///
+    /// # Errors
+    /// As [`Simulation::with_scale`]; arrays of `bodies` that do not fit together, or a
+    /// fragment whose centre, normal or area is not finite.
+    pub fn from_bodies(
+        params: BlastParams,
+        bodies: Bodies,
+        blasts: &[BlastSpec],
+        scale: ModelScale,
+    ) -> Result<Self, SimError> {
         params.validate_at(scale.ratio())?;
         if blasts.is_empty() {
             return Err(SimError::NoBlast);
@@ -157,13 +129,13 @@ impl Simulation {
                 return Err(SimError::BadBlast { index });
             }
         }
-        for (index, s) in shapes.iter().enumerate() {
-            if s.borrow().vertices.iter().any(|p| !p.is_finite()) {
-                return Err(SimError::BadFragment { index });
-            }
+        match bodies.first_bad() {
+            Ok(None) => {}
+            Ok(Some(index)) => return Err(SimError::BadFragment { index }),
+            Err(message) => return Err(SimError::BadBodies { message }),
         }
 
-        let fragments = Fragments::of_shapes(&params, shapes);
+        let fragments = Fragments::of_bodies(&params, bodies);
         let extents: Vec<f32> = blasts
             .iter()
             .map(|spec| {
@@ -467,6 +439,12 @@ impl Simulation {
     /// The fragments.
     pub fn fragments(&self) -> &Fragments {
         &self.fragments
+    }
+
+    /// What the fragments were made of: [`Simulation::from_bodies`] of it, with these
+    /// parameters, blasts and scale, is this simulation at rest.
+    pub fn bodies(&self) -> Bodies {
+        self.fragments.bodies()
     }
 
     /// Number of blasts.

@@ -1,5 +1,6 @@
-//! A simulation's state on the wire ([`Checkpoint`]): what a copy stepped on another thread
-//! hands back, whole (with every blast's field) or its motion alone. Every array's length is
+//! A simulation on the wire: what its fragments are made of ([`Bodies`], what a copy stepped
+//! on another thread is built from) and its state ([`Checkpoint`]): what the copy hands back,
+//! whole (with every blast's field) or its motion alone. Every array's length is
 //! checked against the fragment count the checkpoint claims, and a state or flag out of
 //! range is refused; the simulation's own [`crate::sim::Simulation::restore`] then checks the
 //! counts against itself and refuses a non-finite position.
@@ -8,7 +9,7 @@ use bytemuck::Pod;
 use glam::{Quat, Vec3};
 
 use super::{Reader, WireError, Writer};
-use crate::sim::{Checkpoint, FragmentState};
+use crate::sim::{Bodies, Checkpoint, FragmentState};
 
 /// Writes `c`, moving its arrays.
 pub fn put_checkpoint(w: &mut Writer, c: Checkpoint) {
@@ -91,6 +92,32 @@ pub fn get_checkpoint(r: &mut Reader) -> Result<Checkpoint, WireError> {
     Ok(c)
 }
 
+/// Writes `b`, moving its arrays.
+pub fn put_bodies(w: &mut Writer, b: Bodies) {
+    w.array(b.area);
+    w.array(b.centre);
+    w.array(b.normal);
+    w.array(b.point_start);
+    w.array(b.points);
+}
+
+/// Reads what [`put_bodies`] wrote; whether the arrays fit together is
+/// [`crate::sim::Simulation::from_bodies`]'s to check.
+///
+/// # Errors
+/// A truncated input, or per-fragment arrays of different lengths.
+pub fn get_bodies(r: &mut Reader) -> Result<Bodies, WireError> {
+    let area: Vec<f32> = r.array("areas")?;
+    let n = area.len();
+    Ok(Bodies {
+        area,
+        centre: sized(r, "centres", n)?,
+        normal: sized(r, "normals", n)?,
+        point_start: sized(r, "point runs", n + 1)?,
+        points: r.array("points")?,
+    })
+}
+
 /// An array of `n` plain values.
 fn sized<T: Pod>(r: &mut Reader, what: &'static str, n: usize) -> Result<Vec<T>, WireError> {
     let v: Vec<T> = r.array(what)?;
@@ -142,6 +169,25 @@ mod tests {
         let sim = stepped();
         for c in [sim.checkpoint(), sim.motion_checkpoint()] {
             assert_eq!(round_trip(&c).unwrap(), c);
+        }
+    }
+
+    #[test]
+    fn bodies_come_back_equal_and_damaged_ones_are_refused() {
+        let b = stepped().bodies();
+        assert!(b.len() > 10);
+        let mut w = Writer::default();
+        put_bodies(&mut w, b.clone());
+        let packed = w.finish();
+        let mut r = Reader::new(packed.clone());
+        assert_eq!(get_bodies(&mut r).unwrap(), b);
+        assert!(r.is_done());
+        let mut short = packed.clone();
+        short.sections[1].pop();
+        let mut missing = packed;
+        missing.sections.truncate(3);
+        for p in [short, missing] {
+            assert!(get_bodies(&mut Reader::new(p)).is_err());
         }
     }
 

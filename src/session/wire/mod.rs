@@ -21,7 +21,7 @@ use crate::model::{Material, Mesh, Texture};
 use crate::scene::Settings;
 use crate::sim::{BlastParams, ScaleMode, Units};
 
-pub use checkpoint::{get_checkpoint, put_checkpoint};
+pub use checkpoint::{get_bodies, get_checkpoint, put_bodies, put_checkpoint};
 pub use fractured::{get_fractured, get_fractured_parts, put_fractured, FracturedParts};
 
 /// A malformed packed model (the message says which part).
