@@ -62,6 +62,11 @@ async fn wait(device: &wgpu::Device, done: &OneShot) -> Result<(), String> {
     }
     #[cfg(target_arch = "wasm32")]
     {
+        // WebGPU: the browser's own callback wakes the future, so nothing is polled (a 1 ms
+        // poll loop was 200 timer tasks a second on the page's thread while the GPU solver ran).
+        if device.adapter_info().backend == wgpu::Backend::BrowserWebGpu {
+            return done.clone().await;
+        }
         for _ in 0..20_000 {
             let _ = device.poll(wgpu::PollType::Poll);
             if let Some(r) = done.take() {
