@@ -3,6 +3,7 @@
 // only turns the panel's inputs and the URL into the element's attributes and method calls,
 // and shows what the element reports (its events, `stats`, `speedProfile()`).
 import { message } from './util.js';
+import { showStats, drawProfile } from './stats.js';
 import { defaultOf } from './blast-view/attributes.js';
 
 const $ = (id) => document.getElementById(id);
@@ -187,49 +188,6 @@ function syncUrl() {
   history.replaceState(null, '', u);
 }
 
-// ---- Stats and the v(r) plot ----------------------------------------------------------
-
-const pct = (x) => `${Math.round(100 * x)} %`;
-
-function updateStats() {
-  const s = el.stats;
-  if (!s) return;
-  window.blastfield.stats = s;
-  const rows = [
-    ['fps', s.fps.toFixed(0)], ['sim / step', s.solver === 'gpu' ? 'in compute shaders' : `${s.stepMs.toFixed(2)} ms`], ['frame (CPU)', `${s.frameMs.toFixed(2)} ms`],
-    ['fragments', `${s.moving} moving · ${s.resting} resting · ${s.fragments} total`],
-    ['look', `${pct(s.airborne)} airborne · ${pct(s.resting / Math.max(s.fragments, 1))} resting · ${pct(s.stable)} of those stable`],
-    ['triangles', s.triangles.toLocaleString()],
-    ['grid', `${s.grid}³`], ['time', `${s.time.toFixed(3)} s (model ${s.diagonal.toPrecision(3)} m, time scale ${s.modelTimeScale.toPrecision(3)})`], ['last cut', `${s.cutMs.toFixed(0)} ms`], ['backend', `${s.backend}`], ['solver', s.solver === 'gpu' ? 'GPU (compute shaders)' : 'CPU'],
-  ];
-  $('stats').innerHTML = rows.map(([k, v]) => `<dt>${k}</dt><dd>${v}</dd>`).join('');
-  $('follow').checked = s.following;
-}
-
-function drawProfile() {
-  const profile = el.speedProfile(96);
-  if (!profile) return;
-  const c = $('profile');
-  // A software canvas (willReadFrequently): an accelerated one waits, every 100 ms, for the
-  // GPU process to finish what it has queued ("GPU backpressure"), which held the page's thread
-  // for up to a second while a large model was uploaded or drawn.
-  const g = c.getContext('2d', { willReadFrequently: true });
-  const v = profile.speeds;
-  const max = Math.max(1e-3, ...v);
-  g.clearRect(0, 0, c.width, c.height);
-  g.strokeStyle = '#555'; g.beginPath(); g.moveTo(0, c.height - 12.5); g.lineTo(c.width, c.height - 12.5); g.stroke();
-  g.strokeStyle = '#ff9d42'; g.lineWidth = 1.5; g.beginPath();
-  v.forEach((s, i) => {
-    const x = (i / (v.length - 1)) * c.width;
-    const y = c.height - 12 - (s / max) * (c.height - 24);
-    if (i === 0) g.moveTo(x, y); else g.lineTo(x, y);
-  });
-  g.stroke();
-  g.fillStyle = '#9aa0a8'; g.font = '10px system-ui';
-  g.fillText(`v(r) max ${max.toFixed(1)} m/s`, 4, 11);
-  g.fillText(`r → ${profile.extent.toFixed(2)} m`, c.width - 64, c.height - 2);
-}
-
 // ---- The element's events ---------------------------------------------------------------
 
 function wireElement() {
@@ -386,8 +344,9 @@ async function main() {
   showPlayback();
   showModelInfo(el.modelInfo);
   syncBlastInputs();
+  const updateStats = () => showStats(el, $('stats'), $('follow'));
   setInterval(updateStats, 250);
-  setInterval(drawProfile, 100);
+  setInterval(() => drawProfile(el, $('profile')), 100);
   updateStats();
   el.addEventListener('frame', () => {
     window.blastfield.firstFrameMs = performance.now();
