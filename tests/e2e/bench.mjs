@@ -7,6 +7,7 @@
 import { readFile, writeFile, mkdir } from 'node:fs/promises';
 import zlib, { gzipSync, brotliCompressSync } from 'node:zlib';
 import { serve, launch, widgetPage, defineFromModule } from './browser.mjs';
+import { traceMainThread, mainThreadTasks } from './lib/trace.mjs';
 
 const wasm = await readFile('www/pkg/blastfield_bg.wasm');
 const sizes = (bytes) => ({
@@ -86,29 +87,15 @@ try {
     return res;
   });
   Object.assign(out, r);
-  // Frame cost while exploding vs the same unbroken teapot, same page, same run (CPU time of
-  // the per-frame call, averaged over 2 s each). The camera turns a little every frame in
-  // both, so that every frame is drawn (a still teapot is not redrawn at all).
-  await page.evaluate(() => {
-    window.spinning = true;
-    const spin = () => { if (!window.spinning) return; window.blastfield.view.orbit(0.5, 0); requestAnimationFrame(spin); };
-    requestAnimationFrame(spin);
-  });
-  const sample = async () => {
-    await page.waitForTimeout(400);
-    const xs = [];
-    for (let i = 0; i < 16; i++) { await page.waitForTimeout(100); xs.push(await page.evaluate(() => window.blastfield.view.stats().frameMs)); }
-    return xs.reduce((a, b) => a + b, 0) / xs.length;
-  };
-  const still = await sample();
-  await page.evaluate(() => window.blastfield.view.detonate());
-  const exploding = await sample();
-  out.static_frame_ms = still;
-  out.exploding_frame_ms = exploding;
-  out.exploding_over_static_frame_ratio = exploding / still;
+  // The main thread's work per frame, the model still vs exploding (Chromium's trace), on
+  // WebGL2 (the blast stepped in the step worker) and WebGPU (in compute shaders), the teapot
+  // at the defaults and in 10,000 pieces.
+  Object.assign(out, await frameCost(ctx, '?backend=webgl', '', 4));
+  Object.assign(out, await frameCost(ctx, '', '_webgpu', 4));
+  Object.assign(out, await frameCost(ctx, '?backend=webgl&pieces=10000', '_10000', 8));
   // The page stops drawing (paused, camera still) so that it does not share the GPU process
   // with what follows.
-  await page.evaluate(() => { window.spinning = false; window.blastfield.view.set_paused(true); });
+  await page.evaluate(() => window.blastfield.view.set_paused(true));
   Object.assign(out, await restoration(ctx));
   Object.assign(out, await workerRecuts(page));
   // The teapot replaced by a 1 M-triangle model in the worker (the old scene a teapot: a
@@ -158,6 +145,82 @@ async function firstFrameParts(page, suffix) {
     [`first_frame_model_ms${suffix}`]: Math.round(at.model - at.context),
     [`first_frame_draw_ms${suffix}`]: Math.round(at['first-frame'] - at.model),
   };
+}
+
+/**
+ * What the page's main thread spends per frame on the demo page at `query` (ms), from
+ * Chromium's trace of the renderer's main thread (every task, whatever ran it: the widget's
+ * frame, the step worker's replies, the GC), not the widget's own timer: for `seconds` of the
+ * unbroken model and while the blast runs (from the detonation until it settles, `seconds` at
+ * most), the camera turning every frame in both, so that every frame is drawn; per frame and
+ * as a share of the time. Also the longest task while the blast ran, and the delay of the
+ * state the page holds: for each frame, how many frames later it reached the time that frame
+ * asked for (the step worker's transforms are drawn from it; the GPU solver draws its own
+ * buffers, and this is the lag of its read-back, which stats and picking use). (SwiftShader draws this VM's
+ * frames: a few a second, a frame every few seconds in 10,000 pieces; BENCHMARKS.md.)
+ */
+async function frameCost(ctx, query, suffix, seconds) {
+  const page = await ctx.newPage();
+  try {
+    await page.goto(`${srv.url}${query}`);
+    await page.waitForFunction(() => window.blastfield.ready, null, { timeout: 120_000 });
+    await page.evaluate(() => {
+      const view = window.blastfield.view;
+      const el = document.querySelector('blast-view');
+      const b = (window.bench = { frames: 0, seen: [], blast: false, spinning: true });
+      const spin = () => {
+        if (!b.spinning) return;
+        view.orbit(0.5, 0);
+        b.frames++;
+        const s = el.stats;
+        if (b.blast) b.seen.push([s.time, s.stateTime]);
+        requestAnimationFrame(spin);
+      };
+      requestAnimationFrame(spin);
+    });
+    const marked = (name, also) => page.evaluate(([name, also]) => {
+      if (also === 'detonate') { window.bench.blast = true; window.blastfield.view.detonate(); }
+      performance.mark(name);
+      return window.bench.frames;
+    }, [name, also]);
+    const frames = {};
+    const events = await traceMainThread(ctx, page, async () => {
+      await page.waitForTimeout(500);
+      frames.still = -(await marked('still-from'));
+      await page.waitForTimeout(seconds * 1000);
+      frames.still += await marked('still-to');
+      frames.blast = -(await marked('blast-from', 'detonate'));
+      await page.waitForFunction(([t0, ms]) => document.querySelector('blast-view').stats.settled || performance.now() - t0 > ms,
+        [await page.evaluate(() => performance.now()), seconds * 1000], { polling: 100, timeout: 60_000 });
+      frames.blast += await marked('blast-to');
+    });
+    const seen = await page.evaluate(() => { window.bench.spinning = false; return window.bench.seen; });
+    const still = mainThreadTasks(events, 'still-from', 'still-to');
+    const blast = mainThreadTasks(events, 'blast-from', 'blast-to');
+    if (frames.still < 2 || frames.blast < 2) throw new Error(`frameCost${suffix}: ${frames.still} and ${frames.blast} frames`);
+    const delays = [];
+    for (let i = 0; i < seen.length; i++) {
+      const j = seen.findIndex(([, drawn], k) => k >= i && drawn >= seen[i][0] - 1e-9);
+      if (j >= 0) delays.push(j - i);
+    }
+    const perFrame = (w, n) => w.busyMs / n;
+    const delay = delays.length ? {
+      [`transform_delay_frames_max${suffix}`]: Math.max(...delays),
+      [`transform_delay_frames_mean${suffix}`]: delays.reduce((x, y) => x + y, 0) / delays.length,
+    } : {};
+    return {
+      ...delay,
+      [`static_frame_busy_ms${suffix}`]: perFrame(still, frames.still),
+      [`exploding_frame_busy_ms${suffix}`]: perFrame(blast, frames.blast),
+      [`exploding_over_static_frame_ratio${suffix}`]: perFrame(blast, frames.blast) / perFrame(still, frames.still),
+      [`longest_main_thread_task_ms_during_blast${suffix}`]: blast.longestMs,
+      [`main_thread_busy_share_static${suffix}`]: still.busyMs / still.windowMs,
+      [`main_thread_busy_share_during_blast${suffix}`]: blast.busyMs / blast.windowMs,
+      [`blast_frames_per_s${suffix}`]: frames.blast / (blast.windowMs / 1000),
+    };
+  } finally {
+    await page.close();
+  }
 }
 
 /**
