@@ -8,6 +8,7 @@
 #   make docs    regenerates docs/parameters.md (from the table) and docs/fig3.png (the strip)
 
 SHELL := /bin/bash
+.DELETE_ON_ERROR:
 CARGO ?= cargo
 WASM_TARGET := wasm32-unknown-unknown
 TARGET_DIR := $(or $(CARGO_TARGET_DIR),target)
@@ -45,11 +46,12 @@ system-deps:
 	fi
 
 # wasm-bindgen CLI pinned to Cargo.lock (no --locked: its lock file wants a crate the
-# registry lacks), wasm-pack for `wasm-pack test`.
+# registry lacks); it brings wasm-bindgen-test-runner, cargo's runner for the wasm tests
+# (.cargo/config.toml).
 tools: rust-deps
-	@if [ "$$(wasm-bindgen --version 2>/dev/null | cut -d' ' -f2)" != "$(WASM_BINDGEN_VERSION)" ]; then \
+	@if [ "$$(wasm-bindgen --version 2>/dev/null | cut -d' ' -f2)" != "$(WASM_BINDGEN_VERSION)" ] \
+	  || [ "$$(wasm-bindgen-test-runner --version 2>/dev/null | cut -d' ' -f2)" != "$(WASM_BINDGEN_VERSION)" ]; then \
 	  $(CARGO) install wasm-bindgen-cli --version $(WASM_BINDGEN_VERSION) --force; fi
-	@command -v wasm-pack >/dev/null || $(CARGO) install wasm-pack --locked
 
 node-deps:
 	@[ -x node_modules/.bin/wasm-opt ] && [ -d node_modules/playwright-core ] && [ -d node_modules/gltf-validator ] && [ -x node_modules/.bin/tsc ] && [ -d node_modules/three ] && [ -d node_modules/draco3d ] && [ -d node_modules/gltfpack ] || npm install --no-audit --no-fund
@@ -97,19 +99,22 @@ www/draco/draco_decoder.wasm: node_modules/draco3d/draco_decoder.wasm
 	@mkdir -p $(@D)
 	cp $< $@
 
-web: rust-deps tools node-deps $(WEBGPU_PKG) $(CORE_PKG) $(DRACO_FILES)
+# The WebGL2 build (www/pkg), the page's fallback and the npm package's main module.
+WEBGL_PKG := www/pkg/blastfield_bg.wasm
+
+$(WEBGL_PKG): $(WEB_SOURCES) | rust-deps tools node-deps
 	$(CARGO) build --profile $(WASM_PROFILE) --lib --target $(WASM_TARGET) --no-default-features --features webgl2
 	rm -rf www/pkg
 	wasm-bindgen --target web --out-dir www/pkg $(WASM_FILE)
 	node_modules/.bin/wasm-opt -Oz www/pkg/blastfield_bg.wasm -o www/pkg/blastfield_bg.wasm
-	@ls -l www/pkg/blastfield_bg.wasm www/pkg-webgpu/blastfield_bg.wasm www/pkg-core/blastfield_bg.wasm | awk '{printf "%s: %d bytes\n", $$9, $$5}'
 
-# The npm package: wasm-pack's output (bindings, .d.ts, wasm) + the widget module + the
-# WebGPU-only build + the Draco module and decoder, packed.
-npm: rust-deps tools node-deps $(WEBGPU_PKG) $(CORE_PKG) $(DRACO_FILES)
+# Each build is remade only when a source changed (a failed recipe deletes its half-made file).
+web: rust-deps tools node-deps $(WEBGL_PKG) $(WEBGPU_PKG) $(CORE_PKG) $(DRACO_FILES)
+	@ls -l $(WEBGL_PKG) $(WEBGPU_PKG) $(CORE_PKG) | awk '{printf "%s: %d bytes\n", $$9, $$5}'
+
+# The npm package, from `make web`'s builds (scripts/npm_package.mjs says what goes in), packed.
+npm: web
 	rm -rf $(NPM_DIR)
-	wasm-pack build --target web --profile $(WASM_PROFILE) --no-opt --out-dir $(abspath $(NPM_DIR)) . -- --no-default-features --features webgl2
-	node_modules/.bin/wasm-opt -Oz $(NPM_DIR)/blastfield_bg.wasm -o $(NPM_DIR)/blastfield_bg.wasm
 	node scripts/npm_package.mjs $(NPM_DIR)
 	cd $(NPM_DIR) && npm pack --pack-destination ..
 
@@ -167,9 +172,10 @@ test-nogpu:
 wasm-check: rust-deps
 	$(CARGO) build --release --lib --target $(WASM_TARGET)
 
-# The core's tests and the renderer in headless Chromium (webdriver.json has the flags).
+# The core's tests and the renderer in headless Chromium: wasm-bindgen-test-runner is cargo's
+# runner for wasm32 (.cargo/config.toml); webdriver.json has Chromium's flags.
 test-wasm: deps
-	WASM_BINDGEN_TEST_TIMEOUT=300 wasm-pack test --release --headless --chrome --chromedriver "$$(command -v chromedriver)" . --test wasm
+	CHROMEDRIVER="$$(command -v chromedriver)" WASM_BINDGEN_TEST_TIMEOUT=300 $(CARGO) test --release --target $(WASM_TARGET) --test wasm
 
 test-e2e: node-deps system-deps
 	BLASTFIELD_NPM_DIR=$(abspath $(TARGET_DIR)/npm) node --test tests/e2e/

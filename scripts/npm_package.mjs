@@ -1,5 +1,6 @@
-// Completes the npm package that `wasm-pack build --target web` wrote into DIR: adds the
-// <blast-view> widget (blast-view.js and every module it reaches: blast-view/, the shared
+// Writes the npm package into DIR (empty or missing) from `make web`'s builds: the WebGL2 build
+// at the package's root (www/pkg: the bindings, their .d.ts and the wasm), the crate's
+// README.md, name, version and licence (Cargo.toml), the <blast-view> widget (blast-view.js and every module it reaches: blast-view/, the shared
 // util.js, the loading worker cutter.js, cut-worker.js and cut-job.js, the Draco modules
 // draco.js and draco-decoder.js) and its TypeScript declarations, the WebGPU-only build the
 // widget prefers (webgpu/, from www/pkg-webgpu), the core build the loading worker runs (core/,
@@ -18,8 +19,8 @@ import { join, posix } from 'node:path';
 const WWW = 'www';
 const BUILD_FILES = ['blastfield.js', 'blastfield_bg.wasm', 'blastfield.d.ts', 'blastfield_bg.wasm.d.ts'];
 const DECODER_FILES = ['draco/draco_decoder.js', 'draco/draco_decoder.wasm'];
-// www/ folder → the package's folder for the same build ('' : the package's root, where
-// wasm-pack wrote the WebGL2 build that www/pkg holds).
+// www/ folder → the package's folder for the same build ('' : the package's root, for the
+// WebGL2 build that www/pkg holds).
 const BUILDS = { pkg: '', 'pkg-webgpu': 'webgpu', 'pkg-core': 'core' };
 
 const dir = process.argv[2];
@@ -27,6 +28,17 @@ if (!dir) throw new Error('usage: node scripts/npm_package.mjs DIR');
 
 const SPECIFIER = /(\bfrom\s*|\bimport\(\s*|\bnew URL\(\s*)(['"])(\.{1,2}\/[^'"]*)\2/g;
 const exists = (path) => stat(join(WWW, path)).then(() => true, () => false);
+
+/** The crate's name, version and licence from Cargo.toml's [package] table (plain `key = "value"` lines). */
+function crate(toml) {
+  const table = toml.split(/^\[/m).find((t) => t.startsWith('package]'));
+  const field = (key) => {
+    const m = table?.match(new RegExp(`^${key}\\s*=\\s*"([^"]*)"`, 'm'));
+    if (!m) throw new Error(`Cargo.toml: no ${key} in [package]`);
+    return m[1];
+  };
+  return { name: field('name'), version: field('version'), license: field('license') };
+}
 
 /** A path under www/ as the package holds it. */
 function packaged(path) {
@@ -76,10 +88,10 @@ for (const [path, source] of modules) {
   await mkdir(join(dir, posix.dirname(path)), { recursive: true });
   await writeFile(join(dir, path), rewrite(path, source));
 }
-// The builds beside the bindings wasm-pack wrote: WebGPU-only (the widget's choice where WebGPU
-// works) and the core build (the loading worker's, also run on the page's thread where no
-// worker can run).
-for (const top of ['pkg-webgpu', 'pkg-core']) {
+// The builds: WebGL2 at the root (the bindings the package's main module is), WebGPU-only
+// (the widget's choice where WebGPU works) and the core build (the loading worker's, also run
+// on the page's thread where no worker can run).
+for (const top of ['pkg', 'pkg-webgpu', 'pkg-core']) {
   await mkdir(join(dir, BUILDS[top]), { recursive: true });
   for (const f of BUILD_FILES) await copyFile(join(WWW, top, f), join(dir, BUILDS[top], f));
 }
@@ -90,14 +102,15 @@ const types = await readFile(join(WWW, 'blast-view.d.ts'), 'utf8');
 if (!types.includes("'./pkg/blastfield.js'")) throw new Error('www/blast-view.d.ts no longer imports ./pkg/blastfield.js');
 await writeFile(join(dir, 'blast-view.d.ts'), rewrite('blast-view.d.ts', types));
 
+await copyFile('README.md', join(dir, 'README.md'));
 const pkgPath = join(dir, 'package.json');
-const pkg = JSON.parse(await readFile(pkgPath, 'utf8'));
+const pkg = crate(await readFile('Cargo.toml', 'utf8'));
 pkg.description = 'Explosion fragmentation driven by a diffusion flow field: WebAssembly core, wgpu renderer (WebGPU/WebGL2) and a <blast-view> web component';
-pkg.license = 'MIT OR Apache-2.0';
 pkg.type = 'module';
 pkg.module = 'blastfield.js';
 pkg.types = 'blastfield.d.ts';
-pkg.files = [...new Set([...(pkg.files || []), ...BUILD_FILES, ...modules.keys(), 'blast-view.d.ts', 'README.md',
+pkg.main = 'blastfield.js';
+pkg.files = [...new Set([...BUILD_FILES, ...modules.keys(), 'blast-view.d.ts', 'README.md',
   ...BUILD_FILES.map((f) => `core/${f}`), ...BUILD_FILES.map((f) => `webgpu/${f}`), ...DECODER_FILES])];
 pkg.exports = {
   '.': { types: './blastfield.d.ts', default: './blastfield.js' },
@@ -106,7 +119,7 @@ pkg.exports = {
   './webgpu/blastfield.js': { types: './webgpu/blastfield.d.ts', default: './webgpu/blastfield.js' },
   './webgpu/blastfield_bg.wasm': './webgpu/blastfield_bg.wasm',
 };
-pkg.sideEffects = ['./blast-view.js', './snippets/*'];
+pkg.sideEffects = ['./blast-view.js'];
 pkg.keywords = ['explosion', 'fracture', 'webgpu', 'webgl2', 'wasm', 'gltf', 'web-component'];
 await writeFile(pkgPath, JSON.stringify(pkg, null, 2) + '\n');
 console.log(`${pkg.name}@${pkg.version}: ${pkg.files.join(', ')}`);

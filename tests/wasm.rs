@@ -1,4 +1,5 @@
-//! Browser tests (`wasm-pack test --headless --chrome`, run by `make test`): the core runs in
+//! Browser tests (`make test-wasm`: `cargo test --target wasm32-unknown-unknown`, wasm-bindgen's
+//! test runner driving headless Chromium): the core runs in
 //! wasm with the same bits as natively, the renderer draws the teapot on WebGL2 and on
 //! WebGPU, read back from an offscreen texture, and the Douglas step and the whole simulation
 //! step in compute shaders follow the CPU's on WebGPU.
