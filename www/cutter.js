@@ -81,8 +81,8 @@ class Cutter {
    *  {decoder}, to decode its Draco meshes first with the decoder in folder `decoder`, or null
    *  for ./draco/),
    *  `model()` the packed model, asked for only when the worker holds none for the slot;
-   *  `onProgress(fraction)`; or `kind` 'bake' with the view's packed scene as `request` and
-   *  `bake` {seconds, fps}; or 'uris' with a .gltf as `file`. Returns {id, done: Promise of
+   *  `onProgress(fraction)`; or `kind` 'bake' with a function that packs the view's scene as
+   *  `request` (called for each send: its arrays are moved) and `bake` {seconds, fps}; or 'uris' with a .gltf as `file`. Returns {id, done: Promise of
    *  the packed result, the .glb's bytes or the list of names}. */
   run({ slot = 0, kind, request = null, file = null, draco = null, model = null, bake = null, onProgress = () => {} }) {
     const id = this.nextId++;
@@ -149,8 +149,21 @@ class Cutter {
     const w = this.worker ?? this._spawn();
     if (!w) return;
     const model = job.sentModel ? job.model() : null;
-    const msg = { id: job.id, slot: job.slot, kind: job.kind, request: job.request, model, file: job.file, draco: job.draco, bake: job.bake };
-    w.postMessage(msg, model ? model.map((a) => a.buffer) : []);
+    // A request given as a function (a bake's: the whole cut) is made for each send and its
+    // arrays moved, not copied: cloning a cut for postMessage was a 50 ms task on the page.
+    let request = job.request;
+    if (typeof request === 'function') {
+      try {
+        request = request();
+      } catch (e) {
+        this.jobs.delete(job.id);
+        job.reject(e);
+        return;
+      }
+    }
+    const moved = [...(model ?? []), ...(typeof job.request === 'function' ? request : [])];
+    const msg = { id: job.id, slot: job.slot, kind: job.kind, request, model, file: job.file, draco: job.draco, bake: job.bake };
+    w.postMessage(msg, [...new Set(moved.map((a) => a.buffer))]);
   }
 
   /** Ends the worker and sends what is left to a fresh one. */

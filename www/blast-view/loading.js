@@ -63,10 +63,12 @@ export const LoadingMixin = (Base) => class extends Base {
   /** Bakes `seconds` of the blast at `fps` into a .glb Blob, from the start, in the loading
    *  worker (the core build on this thread where no worker runs): the view keeps running. */
   async bake(seconds = 3, fps = 30) {
-    if (!this._view) throw new Error('the widget is not started');
-    const request = this._guard(() => this._view.bake_request());
+    const view = this._view;
+    if (!view) throw new Error('the widget is not started');
     let bytes;
     try {
+      // Packed for each send (again if the worker is restarted), the arrays moved to the worker.
+      const request = () => view.bake_request();
       bytes = await cutter.run({ kind: 'bake', request, bake: { seconds: Number(seconds), fps: Number(fps) } }).done;
     } catch (e) {
       const failure = new Error(e.inPlace ? `the blast cannot be baked: ${message(e)}` : message(e));
