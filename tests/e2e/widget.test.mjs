@@ -216,7 +216,15 @@ test('a view draws only when its picture changes: untouched, paused or settled i
     return w.stats.framesDrawn - before;
   }, n);
   const idle = await count(10);
-  await p.evaluate(() => document.querySelector('blast-view').detonate());
+  // The blast's first picture comes a frame or two after the detonation (the step worker's
+  // first reply); from then on, frames are drawn as its replies come.
+  const firstDrawnAfter = await p.evaluate(async () => {
+    const w = document.querySelector('blast-view');
+    const before = w.stats.framesDrawn;
+    w.detonate();
+    for (let k = 1; k <= 30; k++) { await frames(w, 1); if (w.stats.framesDrawn > before) return k; }
+    return Infinity;
+  });
   const exploding = await count(10);
   await p.evaluate(() => document.querySelector('blast-view').pause());
   await count(2);
@@ -249,6 +257,7 @@ test('a view draws only when its picture changes: untouched, paused or settled i
   const settled = await count(10);
   assert.equal(idle, 0, 'an untouched view drew');
   assert.equal(settled, 0, 'a settled blast drew');
+  assert.ok(firstDrawnAfter <= 6, `the blast was first drawn ${firstDrawnAfter} frames after the detonation`);
   assert.ok(exploding >= 5, `a blast in flight drew ${exploding} of 10 frames`);
   assert.equal(paused, 0, 'a paused view drew');
   for (const [what, n] of [['orbit', orbit], ['show', front], ['resize', resized]]) assert.ok(n >= 1 && n <= 2, `${what}: ${n} frames drawn`);

@@ -13,6 +13,7 @@ import { cutter } from '../cutter.js';
 import { defaultOf } from './attributes.js';
 import { elements, ensureWasm, hasWebGPU, liveBindings, liveViews, webgpuWorks } from './wasm.js';
 import { nextTask } from '../util.js';
+import { warmStepWorker } from './stepper.js';
 
 /** Marks a step of a view's start in the page's performance timeline. */
 export const mark = (name, backend) => {
@@ -68,6 +69,8 @@ export const LifecycleMixin = (Base) => class extends Base {
       const asked = this.backend || defaultOf('backend');
       if (asked === 'auto' && hasWebGPU) ensureWasm('webgpu').catch(() => {});
       const backend = asked === 'auto' ? (await webgpuWorks() ? 'webgpu' : 'webgl') : asked;
+      // The CPU solver's step worker loads while the view starts.
+      if (backend !== 'webgpu' || this.solver === 'cpu') warmStepWorker();
       const first = await ensureWasm(backend === 'webgpu' ? 'webgpu' : 'webgl');
       mark('wasm', backend);
       await this._untilSeen();

@@ -15,6 +15,24 @@ const WORKER_URL = new URL('../step-worker.js', import.meta.url).href;
 /** Whether a module worker may be tried here at all. */
 const canTry = () => typeof Worker !== 'undefined' && typeof location !== 'undefined' && location.protocol !== 'file:';
 
+const spawn = () => new Worker(WORKER_URL, { type: 'module', name: 'blastfield step worker' });
+
+// A worker started ahead of the view that will take it (warmStepWorker), and the error it
+// reported meanwhile, if any.
+let spare = null;
+
+/** Starts a step worker before its view exists, so that fetching and compiling its build
+ *  overlap the view's start (the GPU context, the first cut): otherwise a blast set off just
+ *  after `ready` waited frames for it. The next Stepper takes it; one at most waits. */
+export function warmStepWorker() {
+  if (spare || !canTry()) return;
+  try {
+    const s = { worker: spawn(), error: null };
+    s.worker.onerror = (e) => { e.preventDefault(); s.error = e.message || 'it could not be started'; };
+    spare = s;
+  } catch { /* the Stepper will say why */ }
+}
+
 export class Stepper {
   /** A worker for `view` (a BlastView that steps on the page until the worker is up);
    *  `onfail(why)` hears why the blast went back to the page. */
@@ -23,9 +41,16 @@ export class Stepper {
     this.onfail = onfail;
     this.worker = null;
     if (!canTry()) return;
+    const warm = spare;
+    spare = null;
+    if (warm?.error) {
+      warm.worker.terminate();
+      this._fail(`the step worker could not be started: ${warm.error}; the blast is stepped on the page's thread`);
+      return;
+    }
     let w;
     try {
-      w = new Worker(WORKER_URL, { type: 'module', name: 'blastfield step worker' });
+      w = warm?.worker ?? spawn();
     } catch (e) {
       this._fail(`no step worker can run here (${message(e)}); the blast is stepped on the page's thread`);
       return;
