@@ -69,7 +69,7 @@ WEBGPU_PKG := www/pkg-webgpu/blastfield_bg.wasm
 WEB_SOURCES := Cargo.toml Cargo.lock build.rs $(shell find src shaders -type f 2>/dev/null)
 
 $(WEBGPU_PKG): $(WEB_SOURCES) | rust-deps tools node-deps
-	$(CARGO) build --profile $(WASM_PROFILE) --lib --target $(WASM_TARGET) --no-default-features --features web
+	$(CARGO) rustc --profile $(WASM_PROFILE) --lib --crate-type cdylib --target $(WASM_TARGET) --no-default-features --features web
 	rm -rf www/pkg-webgpu
 	wasm-bindgen --target web --out-dir www/pkg-webgpu $(WASM_FILE)
 	node_modules/.bin/wasm-opt -Oz www/pkg-webgpu/blastfield_bg.wasm -o www/pkg-webgpu/blastfield_bg.wasm
@@ -78,7 +78,7 @@ $(WEBGPU_PKG): $(WEB_SOURCES) | rust-deps tools node-deps
 CORE_PKG := www/pkg-core/blastfield_bg.wasm
 
 $(CORE_PKG): $(WEB_SOURCES) | rust-deps tools node-deps
-	$(CARGO) build --profile $(WASM_PROFILE) --lib --target $(WASM_TARGET) --no-default-features --features worker
+	$(CARGO) rustc --profile $(WASM_PROFILE) --lib --crate-type cdylib --target $(WASM_TARGET) --no-default-features --features worker
 	rm -rf www/pkg-core
 	wasm-bindgen --target web --out-dir www/pkg-core $(WASM_FILE)
 	node_modules/.bin/wasm-opt -Oz www/pkg-core/blastfield_bg.wasm -o www/pkg-core/blastfield_bg.wasm
@@ -103,7 +103,7 @@ www/draco/draco_decoder.wasm: node_modules/draco3d/draco_decoder.wasm
 WEBGL_PKG := www/pkg/blastfield_bg.wasm
 
 $(WEBGL_PKG): $(WEB_SOURCES) | rust-deps tools node-deps
-	$(CARGO) build --profile $(WASM_PROFILE) --lib --target $(WASM_TARGET) --no-default-features --features webgl2
+	$(CARGO) rustc --profile $(WASM_PROFILE) --lib --crate-type cdylib --target $(WASM_TARGET) --no-default-features --features webgl2
 	rm -rf www/pkg
 	wasm-bindgen --target web --out-dir www/pkg $(WASM_FILE)
 	node_modules/.bin/wasm-opt -Oz www/pkg/blastfield_bg.wasm -o www/pkg/blastfield_bg.wasm
@@ -121,7 +121,7 @@ npm: web
 # The same build with the benchmark entry points (`--features bench-exports`), for `make bench`
 # only: the shipped www/pkg leaves them out.
 web-bench: rust-deps tools node-deps
-	$(CARGO) build --profile $(WASM_PROFILE) --lib --target $(WASM_TARGET) --features bench-exports
+	$(CARGO) rustc --profile $(WASM_PROFILE) --lib --crate-type cdylib --target $(WASM_TARGET) --features bench-exports
 	rm -rf www/pkg-bench
 	wasm-bindgen --target web --out-dir www/pkg-bench $(WASM_FILE)
 	node_modules/.bin/wasm-opt -Oz www/pkg-bench/blastfield_bg.wasm -o www/pkg-bench/blastfield_bg.wasm
@@ -134,7 +134,8 @@ demo: web
 
 # Each phase in turn, timed; the durations are printed at the end (and kept in
 # target/test-phases.txt), also when a phase fails.
-TEST_PHASES := deps lint test-native test-nogpu wasm-check web npm test-wasm test-e2e
+# (No wasm-check: test-wasm builds the same library for wasm32; lint's clippy checks it.)
+TEST_PHASES := deps lint test-native test-nogpu web npm test-wasm test-e2e
 test:
 	@mkdir -p $(TARGET_DIR); : > $(TARGET_DIR)/test-phases.txt; start=$$(date +%s); rc=0; \
 	for phase in $(TEST_PHASES); do \
