@@ -6,8 +6,12 @@
 
 use std::ops::Range;
 
+use blastfield::view::Toggle;
+
 use blastfield::session::wire::Packed;
-use blastfield::session::{monotonic_ms, Relay, Session, Solver, StepServer, MAX_IN_FLIGHT};
+use blastfield::session::{
+    monotonic_ms, Relay, Session, Solver, StepServer, MAX_IN_FLIGHT, WHOLE_FRAMES,
+};
 
 fn teapot() -> Session {
     Session::new(monotonic_ms).expect("the teapot session")
@@ -31,6 +35,8 @@ struct Pair {
     lag: u32,
     /// The last frame time played (ms).
     now: f64,
+    /// Replies that carried the fields (a whole state).
+    whole_replies: u32,
 }
 
 impl Pair {
@@ -47,6 +53,7 @@ impl Pair {
             frame: 0,
             lag,
             now: 0.0,
+            whole_replies: 0,
         }
     }
 
@@ -72,6 +79,10 @@ impl Pair {
         self.relay.frame(&mut self.page, now);
         for m in self.relay.take_outbox() {
             if let Some(reply) = self.server.handle(m, monotonic_ms).unwrap() {
+                // A whole state carries the field's nodes besides the fragments' motion.
+                let words: usize = reply.sections.iter().map(Vec::len).sum();
+                let nodes = self.page.scene().sim.field(0).grid().len();
+                self.whole_replies += u32::from(words >= nodes);
                 self.on_the_way.push((self.frame + self.lag, reply));
             }
         }
@@ -174,6 +185,36 @@ fn a_new_cut_and_new_settings_reach_the_worker() {
     let n = pair.page.scene().sim.fragments().len();
     assert!(n >= 40, "{n} fragments");
     assert_eq!(n, pair.reference.scene().sim.fragments().len());
+}
+
+#[test]
+fn a_slow_frame_rate_gets_the_fields_every_few_frames_unless_the_slice_is_shown() {
+    // Frames 400 ms apart (a software renderer drawing a large model): the fields come back
+    // every WHOLE_FRAMES frames, not with every reply, and the page still ends on the
+    // reference's blast, fields and all.
+    let slow = |f: u32| f64::from(f) * 400.0;
+    for slice in [false, true] {
+        let mut pair = Pair::new(1);
+        pair.both(|s| s.set_toggle(Toggle::Slice, slice));
+        pair.both(Session::detonate);
+        for f in 0..40 {
+            pair.page_frame(slow(f));
+            pair.reference.tick(slow(f));
+        }
+        let during = pair.whole_replies;
+        if slice {
+            assert!(
+                during >= 30,
+                "{during} whole states in 40 frames with the slice shown"
+            );
+        } else {
+            assert!(
+                (3..=40 / WHOLE_FRAMES + 2).contains(&during),
+                "{during} whole states in 40 frames (one every {WHOLE_FRAMES} frames expected)"
+            );
+        }
+        pair.settle_and_compare(&format!("slice {slice}"));
+    }
 }
 
 #[test]

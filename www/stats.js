@@ -26,10 +26,15 @@ function showRows(list, rows) {
   rows.forEach(([, v], i) => { const dd = list.children[2 * i + 1]; if (dd.textContent !== v) dd.textContent = v; });
 }
 
-/** `el`'s speed profile v(r) drawn in the 2-D canvas `c`. */
+/** Whether `drawn` (what a canvas shows) is profile `p` on a canvas of the same size. */
+const sameProfile = (drawn, p, c) => drawn && drawn.extent === p.extent && drawn.size === `${c.width}x${c.height}`
+  && drawn.speeds.length === p.speeds.length && drawn.speeds.every((s, i) => s === p.speeds[i]);
+
+/** Draws the speed profile v(r) on canvas `c`, unless it shows this profile already. */
 export function drawProfile(el, c) {
   const profile = el.speedProfile(96);
-  if (!profile) return;
+  if (!profile || sameProfile(c.drawn, profile, c)) return;
+  c.drawn = { speeds: Float32Array.from(profile.speeds), extent: profile.extent, size: `${c.width}x${c.height}` };
   // A software canvas (willReadFrequently): an accelerated one waits, every 100 ms, for the
   // GPU process to finish what it has queued ("GPU backpressure"), which held the page's thread
   // for up to a second while a large model was uploaded or drawn.

@@ -56,7 +56,7 @@ pub use offload::{
     pack_model, run_bake, run_cut, BakeRequest, BuiltCut, CutReading, CutRequest, CutResult, Source,
 };
 pub use pick::{pick, Hit};
-pub use relay::{Relay, StepServer, MAX_IN_FLIGHT, WHOLE_MS};
+pub use relay::{Relay, StepServer, MAX_IN_FLIGHT, WHOLE_FRAMES, WHOLE_MS};
 pub use solver::Solver;
 pub use stage::CutStage;
 pub use stats::{ModelInfo, Stats};

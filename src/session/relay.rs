@@ -10,9 +10,10 @@
 //! settings or cut). Each frame the page sends the steps its clock asked for; the worker
 //! takes them and sends back the fragments' motion state, which the session installs: it
 //! draws, counts, picks and follows from that, one frame behind at most, and steps nothing
-//! itself. Every [`WHOLE_MS`], and once the clock stops, the state comes back whole (the
-//! fields too), so the field slice and a replay after a lost worker start from the
-//! worker's own state.
+//! itself. Now and then (every [`WHOLE_MS`] and [`WHOLE_FRAMES`] frames; every [`WHOLE_MS`]
+//! while the field slice is shown), and once the clock stops, the state comes back whole (the
+//! fields too), so the field slice and a replay after a lost worker start from the worker's
+//! own state.
 //!
 //! A reply made for an older copy (the user acted while it was on its way) is dropped by its
 //! epoch; at most [`MAX_IN_FLIGHT`] requests are out at once, so a worker slower than the
@@ -27,6 +28,12 @@ use crate::sim::{BlastSpec, Bodies, Checkpoint, FragmentState, ModelScale, Simul
 
 /// Milliseconds between two whole states (with the fields) while the blast runs.
 pub const WHOLE_MS: f64 = 150.0;
+
+/// Frames between two whole states while the blast runs and the field slice is hidden: a
+/// whole state carries every blast's field (1.1 MB for a 65³ grid) and installs it on the
+/// page, so a browser drawing a frame every 150 ms or slower would pay that every frame. Ten
+/// frames bound the steps a replay after a lost worker takes to ten frames' worth.
+pub const WHOLE_FRAMES: u32 = 10;
 
 /// Requests the page has out at once, at most.
 pub const MAX_IN_FLIGHT: u32 = 2;
@@ -50,6 +57,8 @@ pub struct Relay {
     /// Steps sent to the copy and not answered yet.
     unanswered: u64,
     last_whole: f64,
+    /// Frames since the last whole state was asked for.
+    frames_since_whole: u32,
     /// The fields of the session's simulation are the worker's (a whole state came last).
     fields_current: bool,
     /// A whole state was asked for and has not come yet.
@@ -77,18 +86,21 @@ impl Relay {
         if self.epoch == 0 || session.scene.sim.generation() != self.base {
             self.make_copy(session, now);
         }
+        self.frames_since_whole = self.frames_since_whole.saturating_add(1);
         if self.in_flight >= MAX_IN_FLIGHT {
             return; // the steps wait in the session and go with the next request
         }
         let steps = session.take_remote_steps();
-        let whole = !self.whole_asked
-            && ((steps > 0 && now - self.last_whole >= WHOLE_MS)
-                || (steps == 0 && !self.fields_current));
+        let due = now - self.last_whole >= WHOLE_MS
+            && (session.view.show_slice || self.frames_since_whole >= WHOLE_FRAMES);
+        let whole =
+            !self.whole_asked && ((steps > 0 && due) || (steps == 0 && !self.fields_current));
         if steps == 0 && !whole {
             return;
         }
         if whole {
             self.last_whole = now;
+            self.frames_since_whole = 0;
             self.whole_asked = true;
         }
         let mut w = Writer::default();
@@ -107,6 +119,7 @@ impl Relay {
         self.in_flight = 0;
         self.unanswered = 0;
         self.last_whole = now;
+        self.frames_since_whole = 0;
         self.whole_asked = false;
         let sim = &session.scene.sim;
         let at_rest = sim.steps() == 0
