@@ -488,9 +488,12 @@ fn short_bake() -> BakeOptions {
     }
 }
 
-/// What the worker does with a bake: unpack the request and bake it.
+/// What the worker does with a bake: unpack the request (packed from a borrow, as the page
+/// packs it: the same words as the request packed) and bake it.
 fn bake_elsewhere(s: &Session, opts: &BakeOptions) -> Vec<u8> {
-    let request = BakeRequest::unpack(s.request_bake().pack()).expect("a well-formed request");
+    let packed = s.pack_bake();
+    assert!(packed == s.request_bake().pack(), "packed from a borrow");
+    let request = BakeRequest::unpack(packed).expect("a well-formed request");
     let (bytes, _) = run_bake(request, opts).expect("the bake");
     bytes
 }

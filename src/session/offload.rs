@@ -188,12 +188,8 @@ impl CutResult {
     pub fn pack(self) -> Packed {
         let mut w = Writer::default();
         w.f64(self.cut_ms);
-        w.floats(&self.cut_model.bounds.min.to_array());
-        w.floats(&self.cut_model.bounds.max.to_array());
-        let c = &self.cut_model.start_view;
-        w.floats(&c.target.to_array());
-        w.floats(&[c.yaw, c.pitch, c.distance, c.fov_y]);
-        w.floats(&self.cut_model.blast_point.to_array());
+        let c = &self.cut_model;
+        put_cut_view(&mut w, &c.bounds, &c.start_view, c.blast_point);
         wire::put_fractured(&mut w, self.cut_model.fractured);
         w.bool(self.model.is_some());
         if let Some(m) = self.model {
@@ -362,9 +358,7 @@ impl BakeRequest {
     /// Packs the request, moving its arrays.
     pub fn pack(self) -> Packed {
         let mut w = Writer::default();
-        w.str(&self.name);
-        wire::put_settings(&mut w, &self.settings);
-        w.floats(&self.blast.to_array());
+        put_bake_head(&mut w, &self.name, &self.settings, self.blast);
         let cut = CutResult {
             model: None,
             cut_model: self.cut_model,
@@ -404,6 +398,23 @@ impl BakeRequest {
     }
 }
 
+/// What [`BakeRequest::pack`] writes before the cut.
+fn put_bake_head(w: &mut Writer, name: &str, settings: &Settings, blast: Vec3) {
+    w.str(name);
+    wire::put_settings(w, settings);
+    w.floats(&blast.to_array());
+}
+
+/// What [`CutResult::pack`] writes between the time and the fragments: the bounds, the start
+/// view and the blast point.
+fn put_cut_view(w: &mut Writer, bounds: &Aabb, c: &OrbitCamera, blast_point: Vec3) {
+    w.floats(&bounds.min.to_array());
+    w.floats(&bounds.max.to_array());
+    w.floats(&c.target.to_array());
+    w.floats(&[c.yaw, c.pitch, c.distance, c.fov_y]);
+    w.floats(&blast_point.to_array());
+}
+
 /// Bakes what `request` holds as [`Session::bake`] bakes the session it came from: the same
 /// bytes.
 ///
@@ -439,6 +450,19 @@ impl Session {
                 blast_point: self.scene.default_blast,
             },
         }
+    }
+
+    /// [`Session::request_bake`] packed, from a borrow: the same words, with the cut copied
+    /// once (into the sections) instead of cloned and then packed — the page's part of a bake.
+    pub fn pack_bake(&self) -> Packed {
+        let mut w = Writer::default();
+        put_bake_head(&mut w, &self.model.name, &self.settings, self.blast_point());
+        w.f64(0.0);
+        let s = &self.scene;
+        put_cut_view(&mut w, &s.bounds, &s.start_view, s.default_blast);
+        wire::put_fractured_ref(&mut w, &s.fractured);
+        w.bool(false);
+        w.finish()
     }
 
     /// The request for loading a new model with the cut and settings in force.

@@ -95,12 +95,50 @@ fn err(msg: impl std::fmt::Display) -> JsValue {
 /// element is the `meta` bytes (`Uint8Array`) and whose others are the sections
 /// (`Uint32Array`s), each with its own buffer, so that `postMessage` can transfer them.
 fn packed_to_js(packed: Packed) -> js_sys::Array {
-    let out = js_sys::Array::new_with_length(1 + packed.sections.len() as u32);
-    out.set(0, js_sys::Uint8Array::from(&packed.meta[..]).into());
-    for (i, s) in packed.sections.into_iter().enumerate() {
-        out.set(1 + i as u32, js_sys::Uint32Array::from(&s[..]).into());
+    let mut parts = PackedParts::new(packed);
+    let out = js_sys::Array::new_with_length(parts.remaining());
+    for i in 0..out.length() {
+        out.set(i, parts.next());
     }
     out
+}
+
+/// A [`Packed`] copied into JavaScript a part at a time, in the order and form of
+/// [`packed_to_js`]'s array: the caller can yield to the page between parts, so a cut of tens
+/// of megabytes is not one long task. Each part's memory here is freed as it is handed over.
+#[wasm_bindgen]
+pub struct PackedParts {
+    meta: Option<Vec<u8>>,
+    sections: std::vec::IntoIter<Vec<u32>>,
+}
+
+impl PackedParts {
+    fn new(packed: Packed) -> Self {
+        Self {
+            meta: Some(packed.meta),
+            sections: packed.sections.into_iter(),
+        }
+    }
+}
+
+#[wasm_bindgen]
+impl PackedParts {
+    /// The parts still to come.
+    pub fn remaining(&self) -> u32 {
+        (usize::from(self.meta.is_some()) + self.sections.len()) as u32
+    }
+
+    /// The next part: the `meta` bytes (`Uint8Array`) first, then each section
+    /// (`Uint32Array`); `undefined` after the last.
+    #[allow(clippy::should_implement_trait)] // JavaScript's name; wasm-bindgen exports no traits
+    pub fn next(&mut self) -> JsValue {
+        if let Some(meta) = self.meta.take() {
+            return js_sys::Uint8Array::from(&meta[..]).into();
+        }
+        self.sections.next().map_or(JsValue::UNDEFINED, |s| {
+            js_sys::Uint32Array::from(&s[..]).into()
+        })
+    }
 }
 
 /// Reads what [`packed_to_js`] made (after a trip through `postMessage`), and appends `more`

@@ -6,7 +6,7 @@ use glam::Vec3;
 use wasm_bindgen::prelude::*;
 use web_sys::HtmlCanvasElement;
 
-use super::{err, now_ms, packed_from_js, packed_to_js, to_js};
+use super::{err, now_ms, packed_from_js, packed_to_js, to_js, PackedParts};
 use crate::screen::{Screen, Viewer};
 use crate::session::{self, CutRequest, Session};
 use crate::sim::Units;
@@ -536,7 +536,14 @@ impl BlastView {
     /// The scene as it is now, packed for the loading worker's [`crate::web::worker_bake`]
     /// (the view's own build holds no baker, and the view keeps running meanwhile).
     pub fn bake_request(&self) -> js_sys::Array {
-        packed_to_js(self.0.session().request_bake().pack())
+        packed_to_js(self.0.session().pack_bake())
+    }
+
+    /// [`BlastView::bake_request`] a part at a time: the scene is packed now (one copy of the
+    /// cut), and each [`PackedParts::next`] copies one part into JavaScript, so the page can
+    /// yield between them.
+    pub fn bake_parts(&self) -> PackedParts {
+        PackedParts::new(self.0.session().pack_bake())
     }
 
     /// `{name, diagonal, timeScale, triangles, parts, fragments, requested, islands,

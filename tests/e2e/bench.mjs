@@ -103,7 +103,7 @@ try {
   // seconds per frame), the teapot back, then the same model in place.
   Object.assign(out, await workerLoad(page));
   await page.evaluate(async () => { await document.querySelector('blast-view').load(null); window.blastfield.view.set_paused(true); });
-  Object.assign(out, await workerBake(page));
+  Object.assign(out, await workerBake(ctx, page));
   Object.assign(out, await memory(page));
 } finally {
   await ctx.close();
@@ -302,28 +302,27 @@ async function workerRecuts(page) {
 
 /** The Download button's bake (3 s at 30 fps of the page's teapot, cut as the page cuts it)
  *  in the loading worker, while the page's blast runs: how long until the .glb is in hand, and
- *  the page's longest task meanwhile (ms). */
-async function workerBake(page) {
-  return page.evaluate(async () => {
-    const el = document.querySelector('blast-view');
-    el.view.set_paused(false);
-    el.detonate();
-    const tasks = [];
-    const obs = new PerformanceObserver((list) => { for (const e of list.getEntries()) tasks.push([e.startTime, e.duration]); });
-    obs.observe({ type: 'longtask' });
-    await new Promise((res) => setTimeout(res, 0));
-    const t0 = performance.now();
-    const blob = await el.bake(3, 30);
-    const ms = performance.now() - t0;
-    await new Promise((res) => setTimeout(res, 200));
-    obs.disconnect();
-    el.view.set_paused(true);
-    return {
-      worker_bake_teapot_3s_ms: Math.round(ms),
-      worker_bake_teapot_3s_longest_task_ms: Math.round(Math.max(0, ...tasks.filter(([t]) => t >= t0 - 1 && t < t0 + ms).map(([, d]) => d))),
-      worker_bake_teapot_3s_bytes: blob.size,
-    };
+ *  the page's longest task meanwhile (ms), from Chromium's trace (a `longtask` observer sees
+ *  only tasks over 50 ms, the target itself). */
+async function workerBake(ctx, page) {
+  let result;
+  const events = await traceMainThread(ctx, page, async () => {
+    result = await page.evaluate(async () => {
+      const el = document.querySelector('blast-view');
+      el.view.set_paused(false);
+      el.detonate();
+      await new Promise((res) => setTimeout(res, 0));
+      performance.mark('bake-from');
+      const t0 = performance.now();
+      const blob = await el.bake(3, 30);
+      const ms = performance.now() - t0;
+      performance.mark('bake-to');
+      el.view.set_paused(true);
+      return { worker_bake_teapot_3s_ms: Math.round(ms), worker_bake_teapot_3s_bytes: blob.size };
+    });
   });
+  const tasks = mainThreadTasks(events, 'bake-from', 'bake-to');
+  return { ...result, worker_bake_teapot_3s_longest_task_ms: Math.round(tasks.longestMs) };
 }
 
 /**

@@ -8,9 +8,23 @@
 import { cutter } from '../cutter.js';
 import { defaultOf } from './attributes.js';
 import { readSource } from './source.js';
-import { message } from '../util.js';
+import { message, yieldToPage } from '../util.js';
 
 const CUT_ATTRIBUTES = new Set(['pieces', 'seed', 'parts']);
+
+/** The view's scene packed for a bake, as `bake_request` gives it, copied out of the view a
+ *  part at a time with a turn of the page's event loop between parts. */
+async function bakeParts(view) {
+  const parts = view.bake_parts();
+  const out = [];
+  try {
+    for (let p = parts.next(); p !== undefined; p = parts.next()) {
+      out.push(p);
+      await yieldToPage();
+    }
+  } finally { parts.free(); }
+  return out;
+}
 
 const reducedMotion = () => typeof matchMedia === 'function' && matchMedia('(prefers-reduced-motion: reduce)').matches;
 
@@ -67,8 +81,11 @@ export const LoadingMixin = (Base) => class extends Base {
     if (!view) throw new Error('the widget is not started');
     let bytes;
     try {
-      // Packed for each send (again if the worker is restarted), the arrays moved to the worker.
-      const request = () => view.bake_request();
+      // Packed now and copied out a part at a time, a task each (the whole cut at once was a
+      // task of 60–110 ms on the page); the arrays are moved to the worker, so a worker
+      // restarted after a Cancel gets the request packed again, at once.
+      let packed = await bakeParts(view);
+      const request = () => { const r = packed ?? view.bake_request(); packed = null; return r; };
       bytes = await cutter.run({ kind: 'bake', request, bake: { seconds: Number(seconds), fps: Number(fps) } }).done;
     } catch (e) {
       const failure = new Error(e.inPlace ? `the blast cannot be baked: ${message(e)}` : message(e));

@@ -61,12 +61,50 @@ fn get_report(r: &mut Reader) -> Result<FractureReport, WireError> {
 /// Writes a cut model, moving its arrays. The fragments' outer surfaces go as two flat
 /// arrays with per-fragment counts.
 pub fn put_fractured(w: &mut Writer, f: Fractured) {
+    put_fractured_head(w, &f);
+    let r = f.render;
+    w.array(r.positions);
+    w.array(r.normals);
+    w.array(r.uvs);
+    w.array(r.colors);
+    w.array(r.fragment);
+    w.array(kinds(&r.kind));
+    w.array(r.crack);
+    w.array(r.material);
+    w.array(r.indices);
+    w.array(r.triangle_source);
+}
+
+/// [`put_fractured`] from a borrow (the same words): the render mesh is copied once, into
+/// the sections, instead of cloned and then moved.
+pub fn put_fractured_ref(w: &mut Writer, f: &Fractured) {
+    put_fractured_head(w, f);
+    let r = &f.render;
+    w.array_ref(&r.positions);
+    w.array_ref(&r.normals);
+    w.array_ref(&r.uvs);
+    w.array_ref(&r.colors);
+    w.array_ref(&r.fragment);
+    w.array(kinds(&r.kind));
+    w.array_ref(&r.crack);
+    w.array_ref(&r.material);
+    w.array_ref(&r.indices);
+    w.array_ref(&r.triangle_source);
+}
+
+fn kinds(k: &[SurfaceKind]) -> Vec<u8> {
+    k.iter().map(|&k| k as u8).collect()
+}
+
+/// Everything of a cut but its render mesh: materials, report, fragments, their shapes and
+/// the seeds.
+fn put_fractured_head(w: &mut Writer, f: &Fractured) {
     put_materials(w, &f.materials);
     w.u32(f.interior_material);
     put_report(w, &f.report);
     w.len(f.fragments.len());
     let (mut verts, mut tris) = (Vec::new(), Vec::new());
-    for g in f.fragments {
+    for g in &f.fragments {
         w.floats(&[g.area, g.thickness]);
         w.u32(g.cell);
         w.u32(g.island);
@@ -80,18 +118,7 @@ pub fn put_fractured(w: &mut Writer, f: Fractured) {
     }
     w.array(verts);
     w.array(tris);
-    w.array(f.seeds);
-    let r = f.render;
-    w.array(r.positions);
-    w.array(r.normals);
-    w.array(r.uvs);
-    w.array(r.colors);
-    w.array(r.fragment);
-    w.array(r.kind.into_iter().map(|k| k as u8).collect::<Vec<u8>>());
-    w.array(r.crack);
-    w.array(r.material);
-    w.array(r.indices);
-    w.array(r.triangle_source);
+    w.array_ref(&f.seeds);
 }
 
 /// One fragment's fields before its ranges are checked against the render mesh.

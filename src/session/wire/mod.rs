@@ -22,7 +22,9 @@ use crate::scene::Settings;
 use crate::sim::{BlastParams, ScaleMode, Units};
 
 pub use checkpoint::{get_bodies, get_checkpoint, put_bodies, put_checkpoint};
-pub use fractured::{get_fractured, get_fractured_parts, put_fractured, FracturedParts};
+pub use fractured::{
+    get_fractured, get_fractured_parts, put_fractured, put_fractured_ref, FracturedParts,
+};
 
 /// A malformed packed model (the message says which part).
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -107,14 +109,27 @@ impl Writer {
     /// alignments agree.
     pub fn array<T: Pod>(&mut self, v: Vec<T>) {
         self.len(v.len());
-        let words = bytemuck::allocation::try_cast_vec::<T, u32>(v).unwrap_or_else(|(_, v)| {
-            let mut words = vec![0u32; (std::mem::size_of_val(v.as_slice())).div_ceil(4)];
-            bytemuck::cast_slice_mut::<u32, u8>(&mut words)[..std::mem::size_of_val(v.as_slice())]
-                .copy_from_slice(bytemuck::cast_slice(&v));
-            words
-        });
+        let words =
+            bytemuck::allocation::try_cast_vec::<T, u32>(v).unwrap_or_else(|(_, v)| words_of(&v));
         self.0.sections.push(words);
     }
+
+    /// [`Writer::array`] from a borrow: the one copy is the section's.
+    pub fn array_ref<T: Pod>(&mut self, v: &[T]) {
+        self.len(v.len());
+        self.0.sections.push(words_of(v));
+    }
+}
+
+/// `v`'s bytes as 32-bit words (the last one padded with zeros).
+fn words_of<T: Pod>(v: &[T]) -> Vec<u32> {
+    if let Ok(words) = bytemuck::try_cast_slice::<T, u32>(v) {
+        return words.to_vec();
+    }
+    let bytes: &[u8] = bytemuck::cast_slice(v);
+    let mut words = vec![0u32; bytes.len().div_ceil(4)];
+    bytemuck::cast_slice_mut::<u32, u8>(&mut words)[..bytes.len()].copy_from_slice(bytes);
+    words
 }
 
 /// Reads a [`Packed`] in the order it was written.
