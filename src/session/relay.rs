@@ -4,7 +4,7 @@
 //! them over in place).
 //!
 //! The worker holds a copy of the session's simulation, made from what the session shows
-//! (its fragments' [`Bodies`] when the cut changed, its settings and blasts, and its state
+//! (its fragments' [`Bodies`](crate::sim::Bodies) when the cut changed, its settings and blasts, and its state
 //! when it is not at rest) each
 //! time the session's simulation changes by a user's action (a reset, a new blast point,
 //! settings or cut). Each frame the page sends the steps its clock asked for; the worker
@@ -24,7 +24,7 @@ use glam::Vec3;
 use super::wire::{self, Packed, Reader, WireError, Writer};
 use super::{Session, SessionError, Solver};
 use crate::scene::{SceneError, Settings};
-use crate::sim::{BlastSpec, Bodies, Checkpoint, FragmentState, ModelScale, Simulation};
+use crate::sim::{BlastSpec, Checkpoint, FragmentState, ModelScale, Simulation};
 
 /// Milliseconds between two whole states (with the fields) while the blast runs.
 pub const WHOLE_MS: f64 = 150.0;
@@ -249,18 +249,12 @@ fn wire_error(e: WireError) -> SessionError {
     }
 }
 
-/// The worker's side: the copy, and the messages it answers.
+/// The worker's side: the copy (a simulation, whose fragments and scale a copy without new
+/// fragments starts from again), and the messages it answers.
 #[derive(Default)]
 pub struct StepServer {
-    copy: Option<Copy>,
+    copy: Option<Simulation>,
     epoch: u32,
-}
-
-/// The worker's copy: the fragments as the page sent them, and their simulation.
-struct Copy {
-    bodies: Bodies,
-    scale: ModelScale,
-    sim: Simulation,
 }
 
 impl StepServer {
@@ -330,35 +324,33 @@ impl StepServer {
                 .copy
                 .take()
                 .ok_or_else(|| wire_error(WireError("a copy before any fragments")))?;
-            (old.bodies, old.scale)
+            (old.bodies(), old.scale())
         };
         if !r.is_done() {
             return Err(wire_error(WireError("trailing data")));
         }
         let params = scale.effective(&settings.params, settings.mode);
-        let mut sim =
-            Simulation::from_bodies(params, bodies.clone(), &blasts, scale).map_err(|error| {
-                SessionError::Scene {
-                    name: "the step worker's copy".into(),
-                    error: SceneError::Sim(error),
-                }
-            })?;
+        let mut sim = Simulation::from_bodies(params, bodies, &blasts, scale).map_err(|error| {
+            SessionError::Scene {
+                name: "the step worker's copy".into(),
+                error: SceneError::Sim(error),
+            }
+        })?;
         if let Some(c) = state {
             sim.restore(&c)
                 .map_err(|message| SessionError::Checkpoint { message })?;
         }
-        self.copy = Some(Copy { bodies, scale, sim });
+        self.copy = Some(sim);
         Ok(())
     }
 
     fn step(&mut self, mut r: Reader, clock: super::Clock) -> Result<Packed, SessionError> {
         let steps = r.u32("steps").map_err(wire_error)?;
         let whole = r.bool("whole").map_err(wire_error)?;
-        let sim = &mut self
+        let sim = self
             .copy
             .as_mut()
-            .ok_or_else(|| wire_error(WireError("steps before any copy")))?
-            .sim;
+            .ok_or_else(|| wire_error(WireError("steps before any copy")))?;
         let t0 = clock();
         for _ in 0..steps {
             sim.step();
