@@ -21,6 +21,14 @@ struct Globals {
     slice: vec4<f32>,
     // rgb: the clear colour as displayed (the ground fades into it).
     background: vec4<f32>,
+    // xyz: where the flash's light is (the blast point); w: its strength (0: no flash).
+    flash: vec4<f32>,
+    // x: the flash's reach (m); y: the time (s: the fireballs' turbulence); z: fireballs drawn.
+    effects: vec4<f32>,
+    // Each fireball (src/sim/effects.rs): xyz its centre, w its radius.
+    fireballs: array<vec4<f32>, 8>,
+    // Each fireball: x its heat (1 white-hot, 0 cold), y its opacity.
+    fire_looks: array<vec4<f32>, 8>,
 };
 
 @group(0) @binding(0) var<uniform> globals: Globals;
@@ -120,7 +128,25 @@ fn shade(base: vec3<f32>, n_in: vec3<f32>, world: vec3<f32>, front: bool) -> vec
     let h = normalize(l + view);
     let spec = pow(max(dot(n, h), 0.0), 48.0) * 0.25;
     let ambient = globals.light.w;
-    return base * (ambient + (1.0 - ambient) * (0.8 * diffuse + fill)) + vec3<f32>(spec);
+    let lit = base * (ambient + (1.0 - ambient) * (0.8 * diffuse + fill)) + vec3<f32>(spec);
+    return lit + base * FLASH_COLOUR * flash_light(n, world);
+}
+
+// The flash: warm white, bright enough to wash the model out for a moment.
+const FLASH_COLOUR: vec3<f32> = vec3<f32>(2.6, 2.15, 1.5);
+
+// How much of the flash reaches a surface at `world` facing `n`: mostly all round (the light
+// comes through the cracks and off the air as well as straight), falling off with distance.
+fn flash_light(n: vec3<f32>, world: vec3<f32>) -> f32 {
+    let strength = globals.flash.w;
+    if (strength <= 0.0) {
+        return 0.0;
+    }
+    let to = globals.flash.xyz - world;
+    let d = length(to);
+    let facing = max(dot(n, to / max(d, 1e-6)), 0.0);
+    let r = d / max(globals.effects.x, 1e-6);
+    return strength * (0.45 + 0.55 * facing) / (1.0 + r * r);
 }
 
 @fragment
@@ -212,6 +238,71 @@ fn fs_front(in: GroundOut) -> @location(0) vec4<f32> {
     let rim = 1.0 - abs(dot(n, view));
     let a = 0.08 + 0.35 * rim * rim;
     return vec4<f32>(encode(vec3<f32>(1.0, 0.62, 0.25)) * a, a);
+}
+
+// ---- Fireballs: a hot, lumpy ball inside each blast source (src/sim/effects.rs). ----
+
+struct FireOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) @interpolate(flat) ball: u32,
+};
+
+@vertex
+fn vs_fireball(@builtin(vertex_index) i: u32, @builtin(instance_index) ball: u32) -> FireOut {
+    let quad = i / 6u;
+    let corner = i % 6u;
+    var du = array<u32, 6>(0u, 1u, 1u, 0u, 1u, 0u);
+    var dv = array<u32, 6>(0u, 0u, 1u, 0u, 1u, 1u);
+    let u = f32(quad % LON + du[corner]) / f32(LON) * 6.2831853;
+    let v = f32(quad / LON + dv[corner]) / f32(LAT) * 3.1415927;
+    let dir = vec3<f32>(sin(v) * cos(u), cos(v), sin(v) * sin(u));
+    let b = globals.fireballs[ball];
+    // Boiling lobes that move with time: never a clean sphere.
+    let t = globals.effects.y * 14.0 + f32(ball) * 2.3;
+    let lobes = 0.13 * sin(dir.x * 5.0 + t) * sin(dir.y * 4.0 - 0.8 * t)
+        + 0.09 * sin(dir.z * 7.0 + 1.3 * t + dir.x * 3.0);
+    let world = b.xyz + dir * b.w * (1.0 + lobes);
+    var out: FireOut;
+    out.clip = globals.view_proj * vec4<f32>(world, 1.0);
+    out.world = world;
+    out.normal = dir;
+    out.ball = ball;
+    return out;
+}
+
+// White-hot, yellow, orange, a dull red, then soot, as `h` falls from 1 to 0.
+fn fire_colour(h: f32) -> vec3<f32> {
+    let soot = vec3<f32>(0.16, 0.07, 0.04);
+    let red = vec3<f32>(0.85, 0.22, 0.05);
+    let orange = vec3<f32>(1.0, 0.55, 0.12);
+    let white = vec3<f32>(1.0, 0.93, 0.75);
+    let x = clamp(h, 0.0, 1.0) * 3.0;
+    if (x < 1.0) {
+        return mix(soot, red, x);
+    }
+    if (x < 2.0) {
+        return mix(red, orange, x - 1.0);
+    }
+    return mix(orange, white, x - 2.0);
+}
+
+@fragment
+fn fs_fireball(in: FireOut) -> @location(0) vec4<f32> {
+    let look = globals.fire_looks[in.ball];
+    let n = normalize(in.normal);
+    let view = normalize(globals.eye.xyz - in.world);
+    // Seen through more of the ball at its middle: hotter and more opaque there.
+    let through = abs(dot(n, view));
+    // Hot and cooler cells that churn with time.
+    let t = globals.effects.y * 10.0 + f32(in.ball) * 1.7;
+    let cells = sin(11.0 * n.x + t) * sin(9.0 * n.y - 1.3 * t) * sin(13.0 * n.z + 0.7 * t);
+    let h = look.x * (0.6 + 0.4 * through) * (0.82 + 0.18 * cells);
+    let glow = 1.0 + 1.6 * h * h;
+    // Soft at the edge: a cloud, not a glass ball.
+    let a = look.y * smoothstep(0.0, 0.7, through);
+    return vec4<f32>(encode(fire_colour(h) * glow) * a, a);
 }
 
 // ---- Field slice: the speed on the horizontal plane through the blast point. ----

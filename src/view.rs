@@ -29,6 +29,8 @@ pub struct View {
     pub show_ground: bool,
     /// Draw each moving fragment's velocity as a line (0.04 s of flight long).
     pub show_arrows: bool,
+    /// Draw the flash at each detonation and the fireball in each blast source.
+    pub show_flash: bool,
 }
 
 impl Default for View {
@@ -41,6 +43,7 @@ impl Default for View {
             show_slice: false,
             show_ground: true,
             show_arrows: false,
+            show_flash: true,
         }
     }
 }
@@ -58,19 +61,22 @@ pub enum Toggle {
     Cracks,
     /// The ground plane.
     Ground,
+    /// The flash and the fireball.
+    Flash,
 }
 
 impl Toggle {
     /// Every option, by its name.
-    pub const ALL: [Toggle; 5] = [
+    pub const ALL: [Toggle; 6] = [
         Toggle::Front,
         Toggle::Slice,
         Toggle::Arrows,
         Toggle::Cracks,
         Toggle::Ground,
+        Toggle::Flash,
     ];
 
-    /// The option's name: `front`, `slice`, `arrows`, `cracks` or `ground`.
+    /// The option's name: `front`, `slice`, `arrows`, `cracks`, `ground` or `flash`.
     pub fn name(self) -> &'static str {
         match self {
             Toggle::Front => "front",
@@ -78,6 +84,7 @@ impl Toggle {
             Toggle::Arrows => "arrows",
             Toggle::Cracks => "cracks",
             Toggle::Ground => "ground",
+            Toggle::Flash => "flash",
         }
     }
 
@@ -116,6 +123,7 @@ impl View {
             Toggle::Slice => self.show_slice = on,
             Toggle::Arrows => self.show_arrows = on,
             Toggle::Ground => self.show_ground = on,
+            Toggle::Flash => self.show_flash = on,
             Toggle::Cracks => {
                 self.crack_width = if on {
                     Self::crack_width_for(scene)
@@ -133,6 +141,7 @@ impl View {
             Toggle::Slice => self.show_slice,
             Toggle::Arrows => self.show_arrows,
             Toggle::Ground => self.show_ground,
+            Toggle::Flash => self.show_flash,
             Toggle::Cracks => self.crack_width > 0.0,
         }
     }

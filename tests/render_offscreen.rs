@@ -83,6 +83,8 @@ impl Rig {
         let view = View {
             camera: OrbitCamera::framing(scene.bounds.center(), scene.bounds.radius()),
             show_ground: false,
+            // The fragments alone unless a test asks for the flash and fireball.
+            show_flash: false,
             ..View::default()
         };
         Some(Self {
@@ -221,6 +223,13 @@ fn every_overlay_draws_something_of_its_own() {
                 ..view
             },
         ),
+        (
+            "fireball",
+            View {
+                show_flash: true,
+                ..view
+            },
+        ),
     ] {
         let img = rig.draw(true, &v);
         let added = (0..n).filter(|&i| differs(&base, &img, i)).count();
@@ -257,6 +266,59 @@ fn every_overlay_draws_something_of_its_own() {
     );
     std::fs::create_dir_all("target/artifacts").unwrap();
     write_ppm("target/artifacts/render_overlays.ppm", &with);
+}
+
+/// Mean luminance (0–255) of the pixels of `img` within `radius` pixels of the middle.
+fn luminance_near_middle(img: &[u8], radius: f32) -> f32 {
+    let (mut sum, mut n) = (0.0f32, 0u32);
+    for y in 0..H {
+        for x in 0..W {
+            let (dx, dy) = (x as f32 - W as f32 / 2.0, y as f32 - H as f32 / 2.0);
+            if dx * dx + dy * dy <= radius * radius {
+                let i = ((y * W + x) * 4) as usize;
+                sum += 0.2126 * f32::from(img[i])
+                    + 0.7152 * f32::from(img[i + 1])
+                    + 0.0722 * f32::from(img[i + 2]);
+                n += 1;
+            }
+        }
+    }
+    sum / n as f32
+}
+
+#[test]
+fn the_flash_lights_the_model_for_a_moment_and_then_nothing_of_it_is_drawn() {
+    let Some(mut rig) = Rig::new() else {
+        return;
+    };
+    let off = View {
+        show_ground: true,
+        ..rig.view
+    };
+    let on = View {
+        show_flash: true,
+        ..off
+    };
+    // 0.02 s after the detonation: the flash at e^(−0.02/0.028) of its peak.
+    rig.run(2);
+    let (dark, lit) = (rig.draw(true, &off), rig.draw(true, &on));
+    let (a, b) = (
+        luminance_near_middle(&dark, 40.0),
+        luminance_near_middle(&lit, 40.0),
+    );
+    println!("luminance round the blast point at 0.02 s: {a:.1} without the flash, {b:.1} with");
+    assert!(
+        b > 1.2 * a,
+        "the flash raised the luminance from {a:.1} to {b:.1} only"
+    );
+    // Two seconds on the flash and the fireball are gone: with them on, the same pixels.
+    rig.run(200);
+    assert!(
+        rig.draw(true, &off) == rig.draw(true, &on),
+        "something of the flash is drawn at 2 s"
+    );
+    std::fs::create_dir_all("target/artifacts").unwrap();
+    write_ppm("target/artifacts/render_flash.ppm", &lit);
 }
 
 /// A change to the scene, the view or the canvas size.

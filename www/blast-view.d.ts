@@ -166,7 +166,8 @@ export declare class BlastViewElement extends HTMLElement {
   timeScale: string;
   /** `speed`: playback multiplier on top of time-scale (default 1). */
   speed: number;
-  /** `show`: the overlays drawn, space-separated (default "cracks ground"). */
+  /** `show`: the overlays drawn, space-separated (default "cracks ground flash"; `flash`, the
+   *  flash and fireball, stays off where the user prefers reduced motion). */
   show: string;
   /** `backend` (default "auto"); a change restarts the view. */
   backend: BlastViewBackend;

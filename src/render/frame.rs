@@ -1,5 +1,6 @@
 //! One frame: the depth (and multisample) targets sized to the output, then one pass that
-//! draws the ground, the fragments and the overlays (velocity lines, field slice, wave front).
+//! draws the ground, the fragments and the overlays (fireballs, velocity lines, field slice,
+//! wave front).
 
 use super::pipelines::Pipelines;
 use super::{View, DEPTH_FORMAT};
@@ -69,6 +70,8 @@ pub(super) struct Pass<'a> {
     pub geometry: Option<Geometry<'a>>,
     pub slice_nodes: u32,
     pub front_radius: f32,
+    /// Fireballs to draw.
+    pub fireballs: u32,
 }
 
 impl Pass<'_> {
@@ -129,8 +132,13 @@ impl Pass<'_> {
         self.overlays(&mut pass, view);
     }
 
-    /// The velocity lines, then the translucent field slice and wave front.
+    /// The fireballs, the velocity lines, then the translucent field slice and wave front.
     fn overlays(&self, pass: &mut wgpu::RenderPass<'_>, view: &View) {
+        if view.show_flash && self.fireballs > 0 {
+            pass.set_pipeline(self.pipelines.fireball());
+            // The same UV sphere as the wave front's, once per fireball.
+            pass.draw(0..16 * 32 * 6, 0..self.fireballs);
+        }
         let arrows = self.geometry.as_ref().map_or(0, |g| g.arrows);
         if view.show_arrows && arrows > 0 {
             pass.set_pipeline(self.pipelines.arrows());

@@ -471,6 +471,7 @@ impl Renderer {
             }),
             slice_nodes: self.slice.n,
             front_radius: uploads::front_of(sim, self.gpu_steps).1,
+            fireballs: globals.effects[2] as u32,
         };
         let mut encoder = self
             .device

@@ -17,6 +17,7 @@ pub(super) struct Pipelines {
     pub mesh: wgpu::RenderPipeline,
     pub ground: wgpu::RenderPipeline,
     front: OnceLock<wgpu::RenderPipeline>,
+    fireball: OnceLock<wgpu::RenderPipeline>,
     slice: OnceLock<wgpu::RenderPipeline>,
     arrows: OnceLock<wgpu::RenderPipeline>,
     common: Common,
@@ -70,6 +71,7 @@ impl Pipelines {
             }),
             ground: common.build(&stage("blastfield ground", "vs_ground", "fs_ground", false)),
             front: OnceLock::new(),
+            fireball: OnceLock::new(),
             slice: OnceLock::new(),
             arrows: OnceLock::new(),
             common,
@@ -84,6 +86,18 @@ impl Pipelines {
                 "blastfield wave front",
                 "vs_front",
                 "fs_front",
+                true,
+            ))
+        })
+    }
+
+    /// The blasts' fireballs (built on first use).
+    pub fn fireball(&self) -> &wgpu::RenderPipeline {
+        self.fireball.get_or_init(|| {
+            self.common.build(&stage(
+                "blastfield fireball",
+                "vs_fireball",
+                "fs_fireball",
                 true,
             ))
         })

@@ -7,6 +7,7 @@ use glam::Vec3;
 
 use super::{View, MAX_SLICE};
 use crate::gpu::transforms::{FragmentRaw, TRANSFORMS_PER_ROW, TRANSFORM_TEX_WIDTH};
+use crate::sim::effects::{self, MAX_FIREBALLS};
 use crate::sim::Simulation;
 
 /// The uniform block (`Globals` in `shaders/mesh.wgsl`).
@@ -22,6 +23,10 @@ pub(super) struct GlobalsRaw {
     pub ground: [f32; 4],
     pub slice: [f32; 4],
     pub background: [f32; 4],
+    pub flash: [f32; 4],
+    pub effects: [f32; 4],
+    pub fireballs: [[f32; 4]; MAX_FIREBALLS],
+    pub fire_looks: [[f32; 4]; MAX_FIREBALLS],
 }
 
 /// What the renderer knows of the field slice it uploaded.
@@ -230,9 +235,43 @@ impl GlobalsRaw {
                 if frame.srgb_target { 0.0 } else { 1.0 },
             ],
             background: view.background.extend(1.0).to_array(),
+            ..Self::effects(sim, view, frame.steps, extent)
         }
     }
+
+    /// The flash and the fireballs `sim` shows after `steps` steps (its own when `None`), when
+    /// `view` shows them; the rest of the block zeroed.
+    fn effects(sim: &Simulation, view: &View, steps: Option<u64>, extent: f32) -> Self {
+        let mut g = Self::zeroed();
+        if !view.show_flash || sim.blast_count() == 0 {
+            return g;
+        }
+        let steps = steps.unwrap_or(sim.steps());
+        if steps == 0 {
+            return g;
+        }
+        let time = crate::sim::step_time(steps, sim.params().tau);
+        let flash = effects::flash(sim, time, FLASH_GAP);
+        g.flash = flash.point.extend(flash.intensity).to_array();
+        let mut count = 0;
+        for i in 0..sim.blast_count() {
+            let Some(b) = effects::fireball(sim, i, time).filter(|_| count < MAX_FIREBALLS) else {
+                continue;
+            };
+            g.fireballs[count] = b.centre.extend(b.radius).to_array();
+            g.fire_looks[count] = [b.heat, b.opacity, 0.0, 0.0];
+            count += 1;
+        }
+        // The time only while something moves with it, so a settled frame stays the same.
+        let live = count > 0 || flash.intensity > 0.0;
+        g.effects = [extent, if live { time } else { 0.0 }, count as f32, 0.0];
+        g
+    }
 }
+
+/// The least time between two flashes (s of simulated time; real time at speed 1): at most
+/// three a second (WCAG 2.3.1).
+pub(super) const FLASH_GAP: f32 = 1.0 / 3.0;
 
 #[cfg(test)]
 mod tests {

@@ -99,7 +99,8 @@ impl Session {
         }
     }
 
-    /// Switches display option `name` (`front`, `slice`, `arrows`, `cracks`, `ground`).
+    /// Switches display option `name` (`front`, `slice`, `arrows`, `cracks`, `ground`,
+    /// `flash`).
     ///
     /// # Errors
     /// Another name.
@@ -108,7 +109,7 @@ impl Session {
             SessionError::unknown(
                 "display option",
                 name,
-                "front, slice, arrows, cracks or ground",
+                "front, slice, arrows, cracks, ground or flash",
             )
         })?;
         self.set_toggle(toggle, on);

@@ -5,12 +5,14 @@
 //!                                       └──▶ Fragments (from FragmentShape: centre, normal, mass)
 //!   Simulation::step:  front → wake + tumble → Douglas x/y/z → gradient → move fragments
 //!                      (motion.rs: the law per fragment; checkpoint.rs: the state kept)
+//!   effects.rs: the flash and fireball seen at a time, from the same parameters
 //! ```
 //!
 //! Depends on glam only: no GPU, no web. The same code runs natively and in wasm.
 
 pub mod checkpoint;
 pub mod clock;
+pub mod effects;
 pub mod error;
 pub mod field;
 pub mod fragment;

@@ -464,7 +464,8 @@ impl BlastView {
         to_js(&self.0.session().camera_info())
     }
 
-    /// Switches a display option: `"front"`, `"slice"`, `"arrows"`, `"cracks"` or `"ground"`.
+    /// Switches a display option: `"front"`, `"slice"`, `"arrows"`, `"cracks"`, `"ground"` or
+    /// `"flash"`.
     pub fn set_toggle(&mut self, name: &str, on: bool) -> Result<(), JsValue> {
         self.0.session_mut().set_toggle_named(name, on).map_err(err)
     }

@@ -115,7 +115,9 @@ export const SettingsMixin = (Base) => class extends Base {
     const on = this.show.split(/[\s,]+/).filter(Boolean);
     const unknown = on.filter((t) => !OVERLAYS.includes(t));
     if (unknown.length) throw new Error(`show: unknown overlay "${unknown[0]}" (use ${OVERLAYS.join(', ')})`);
-    for (const t of OVERLAYS) this._view.set_toggle(t, on.includes(t));
+    // No flash for a user who asked for reduced motion (prefers-reduced-motion), whatever the page lists.
+    const calm = typeof matchMedia === 'function' && matchMedia('(prefers-reduced-motion: reduce)').matches;
+    for (const t of OVERLAYS) this._view.set_toggle(t, on.includes(t) && !(t === 'flash' && calm));
   }
 
   /** Sets each value; when one is rejected, puts back those already set and throws. A value
