@@ -305,6 +305,51 @@ fn fs_fireball(in: FireOut) -> @location(0) vec4<f32> {
     return vec4<f32>(encode(fire_colour(h) * glow) * a, a);
 }
 
+// ---- Smoke and dust: soft billboards facing the camera (src/render/particles.rs). ----
+
+struct ParticleOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) corner: vec2<f32>,
+    @location(1) color: vec4<f32>,
+};
+
+@vertex
+fn vs_particle(
+    @builtin(vertex_index) i: u32,
+    @location(0) centre: vec4<f32>,
+    @location(1) color: vec4<f32>,
+) -> ParticleOut {
+    var corners = array<vec2<f32>, 6>(
+        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, -1.0), vec2<f32>(1.0, 1.0),
+        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, 1.0), vec2<f32>(-1.0, 1.0),
+    );
+    let c = corners[i];
+    let to_eye = normalize(globals.eye.xyz - centre.xyz);
+    var side = cross(vec3<f32>(0.0, 1.0, 0.0), to_eye);
+    if (dot(side, side) < 1e-8) {
+        side = vec3<f32>(1.0, 0.0, 0.0);
+    }
+    let right = normalize(side);
+    let up = cross(to_eye, right);
+    let world = centre.xyz + (right * c.x + up * c.y) * centre.w;
+    var out: ParticleOut;
+    out.clip = globals.view_proj * vec4<f32>(world, 1.0);
+    out.corner = c;
+    out.color = color;
+    return out;
+}
+
+@fragment
+fn fs_particle(in: ParticleOut) -> @location(0) vec4<f32> {
+    // A soft round puff: opaque-ish at the middle, nothing at the rim.
+    let r2 = dot(in.corner, in.corner);
+    let soft = max(1.0 - r2, 0.0);
+    let a = in.color.a * soft * soft;
+    // Lit by the sky light and the flash like everything else.
+    let lit = in.color.rgb * (0.75 + 0.25 * globals.light.w) + in.color.rgb * FLASH_COLOUR * 0.3 * globals.flash.w;
+    return vec4<f32>(encode(lit) * a, a);
+}
+
 // ---- Field slice: the speed on the horizontal plane through the blast point. ----
 
 fn colormap(t: f32) -> vec3<f32> {

@@ -31,6 +31,9 @@ pub struct View {
     pub show_arrows: bool,
     /// Draw the flash at each detonation and the fireball in each blast source.
     pub show_flash: bool,
+    /// Draw the smoke and dust a caller uploaded (`Renderer::update_smoke`; natively only:
+    /// the browser's views step no particles yet).
+    pub show_smoke: bool,
 }
 
 impl Default for View {
@@ -44,6 +47,7 @@ impl Default for View {
             show_ground: true,
             show_arrows: false,
             show_flash: true,
+            show_smoke: true,
         }
     }
 }

@@ -10,6 +10,7 @@ use blastfield::gpu::device::{self, Wanted};
 use blastfield::model::teapot::teapot_default;
 use blastfield::render::{Offscreen, OrbitCamera, Renderer, View, OFFSCREEN_FORMAT};
 use blastfield::scene::{Scene, Settings};
+use blastfield::sim::smoke::{Smoke, DEFAULT_BUDGET};
 
 const W: u32 = 192;
 const H: u32 = 144;
@@ -299,7 +300,7 @@ fn the_flash_lights_the_model_for_a_moment_and_then_nothing_of_it_is_drawn() {
         show_flash: true,
         ..off
     };
-    // 0.02 s after the detonation: the flash at e^(−0.02/0.028) of its peak.
+    // 0.02 s after the detonation: the flash at e^(−0.02/0.056) of its peak.
     rig.run(2);
     let (dark, lit) = (rig.draw(true, &off), rig.draw(true, &on));
     let (a, b) = (
@@ -319,6 +320,47 @@ fn the_flash_lights_the_model_for_a_moment_and_then_nothing_of_it_is_drawn() {
     );
     std::fs::create_dir_all("target/artifacts").unwrap();
     write_ppm("target/artifacts/render_flash.ppm", &lit);
+}
+
+#[test]
+fn smoke_and_dust_draw_as_billboards_once_uploaded() {
+    let Some(mut rig) = Rig::new() else {
+        return;
+    };
+    let (off, on) = (
+        View {
+            show_smoke: false,
+            ..rig.view
+        },
+        View {
+            show_smoke: true,
+            ..rig.view
+        },
+    );
+    // Nothing uploaded: nothing drawn.
+    rig.run(60);
+    assert!(
+        rig.draw(true, &off) == rig.draw(true, &on),
+        "smoke drawn before any was uploaded"
+    );
+    // 0.6 s of smoke stepped beside the blast.
+    rig.scene.sim.reset();
+    let mut smoke = Smoke::new(&rig.scene.sim, DEFAULT_BUDGET);
+    for _ in 0..60 {
+        rig.scene.sim.step();
+        smoke.step(&rig.scene.sim);
+    }
+    rig.renderer.update_smoke(&smoke);
+    let (without, with) = (rig.draw(true, &off), rig.draw(true, &on));
+    let n = (W * H) as usize;
+    let added = (0..n).filter(|&i| differs(&without, &with, i)).count();
+    println!("{} particles: {added} px", smoke.particles.len());
+    assert!(
+        added as f32 > 0.02 * n as f32,
+        "the smoke changed {added} px only"
+    );
+    std::fs::create_dir_all("target/artifacts").unwrap();
+    write_ppm("target/artifacts/render_smoke.ppm", &with);
 }
 
 /// A change to the scene, the view or the canvas size.

@@ -115,7 +115,7 @@ fn the_flash_decays_from_one_and_shows_at_most_three_times_a_second() {
     let sim = sim_with(params.clone(), &[BlastSpec::at(Vec3::ZERO)]);
     let decay = flash_time(&sim.front(0));
     // The front's travel from R to 2R at the defaults: 0.2 m at 2.4 m/s.
-    assert!((decay - 0.2 / 2.4 / 3.0).abs() < 1e-4, "{decay}");
+    assert!((decay - 0.2 / 2.4 * 2.0 / 3.0).abs() < 1e-4, "{decay}");
     assert_eq!(flash(&sim, -0.01, 1.0 / 3.0).intensity, 0.0);
     assert_eq!(flash(&sim, 0.0, 1.0 / 3.0).intensity, 1.0);
     let e = flash(&sim, decay, 1.0 / 3.0).intensity;

@@ -72,6 +72,8 @@ pub(super) struct Pass<'a> {
     pub front_radius: f32,
     /// Fireballs to draw.
     pub fireballs: u32,
+    /// The smoke and dust billboards and how many.
+    pub particles: Option<(&'a wgpu::Buffer, u32)>,
 }
 
 impl Pass<'_> {
@@ -138,6 +140,11 @@ impl Pass<'_> {
             pass.set_pipeline(self.pipelines.fireball());
             // The same UV sphere as the wave front's, once per fireball.
             pass.draw(0..16 * 32 * 6, 0..self.fireballs);
+        }
+        if let Some((buffer, n)) = self.particles.filter(|&(_, n)| view.show_smoke && n > 0) {
+            pass.set_pipeline(self.pipelines.particles());
+            pass.set_vertex_buffer(0, buffer.slice(..));
+            pass.draw(0..6, 0..n);
         }
         let arrows = self.geometry.as_ref().map_or(0, |g| g.arrows);
         if view.show_arrows && arrows > 0 {

@@ -13,6 +13,7 @@
 mod bindings;
 mod frame;
 pub mod offscreen;
+pub mod particles;
 mod pipelines;
 pub mod uploads;
 mod vertices;
@@ -89,6 +90,8 @@ pub struct Renderer {
     /// The rest pose's bounds, for [`Renderer::prepare`]: once the front is past all of it,
     /// how much farther it is changes nothing drawn unless the shell is shown.
     rest_bounds: Option<Aabb>,
+    /// The smoke and dust drawn ([`Renderer::update_smoke`]).
+    particles: particles::ParticleBuffer,
 }
 
 /// Fragments moved by the GPU solver, for [`Renderer::prepare_gpu_moved`].
@@ -141,6 +144,7 @@ impl Renderer {
             gpu_steps: None,
             drawn_slice: Vec::new(),
             rest_bounds: None,
+            particles: particles::ParticleBuffer::new(),
         }
     }
 
@@ -472,6 +476,11 @@ impl Renderer {
             slice_nodes: self.slice.n,
             front_radius: uploads::front_of(sim, self.gpu_steps).1,
             fireballs: globals.effects[2] as u32,
+            particles: self
+                .particles
+                .buffer
+                .as_ref()
+                .map(|b| (b, self.particles.count)),
         };
         let mut encoder = self
             .device
@@ -489,6 +498,14 @@ impl Renderer {
             self.drawn_slice.clear();
             self.drawn_slice.extend_from_slice(self.slice.data());
         }
+    }
+
+    /// Uploads the smoke and dust to draw with the next frames (native callers that step a
+    /// [`Smoke`](crate::sim::smoke::Smoke) beside the simulation: `blastfield figure`).
+    pub fn update_smoke(&mut self, smoke: &crate::sim::smoke::Smoke) {
+        self.drawn = None;
+        let rows = particles::rows(smoke);
+        self.particles.write(&self.device, &self.queue, &rows);
     }
 
     /// Forgets the last frame drawn: the next [`Renderer::prepare`] finds its frame new (after

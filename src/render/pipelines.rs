@@ -1,7 +1,8 @@
 //! The render pipelines: one shader module (`shaders/mesh.wgsl`), one bind-group layout, and
-//! a pipeline per thing drawn (fragments, ground, wave front, field slice, velocity lines).
+//! a pipeline per thing drawn (fragments, ground, fireballs, smoke and dust, wave front, field
+//! slice, velocity lines).
 //!
-//! The overlays' pipelines (wave front, field slice, velocity lines) are built the first time
+//! The overlays' pipelines (all but the fragments' and the ground's) are built the first time
 //! one is drawn: a view shows none of them by default, and on WebGL2 each pipeline is a GLSL
 //! program translated, compiled and linked while the GPU context is made (all five took
 //! 110–190 ms of a 190–290 ms context in headless Chromium, 2026-12-20).
@@ -18,6 +19,7 @@ pub(super) struct Pipelines {
     pub ground: wgpu::RenderPipeline,
     front: OnceLock<wgpu::RenderPipeline>,
     fireball: OnceLock<wgpu::RenderPipeline>,
+    particles: OnceLock<wgpu::RenderPipeline>,
     slice: OnceLock<wgpu::RenderPipeline>,
     arrows: OnceLock<wgpu::RenderPipeline>,
     common: Common,
@@ -72,6 +74,7 @@ impl Pipelines {
             ground: common.build(&stage("blastfield ground", "vs_ground", "fs_ground", false)),
             front: OnceLock::new(),
             fireball: OnceLock::new(),
+            particles: OnceLock::new(),
             slice: OnceLock::new(),
             arrows: OnceLock::new(),
             common,
@@ -100,6 +103,22 @@ impl Pipelines {
                 "fs_fireball",
                 true,
             ))
+        })
+    }
+
+    /// The smoke and dust billboards, one instance per particle (built on first use).
+    pub fn particles(&self) -> &wgpu::RenderPipeline {
+        self.particles.get_or_init(|| {
+            let attributes = super::particles::ParticleRaw::ATTRIBUTES;
+            let layout = wgpu::VertexBufferLayout {
+                array_stride: std::mem::size_of::<super::particles::ParticleRaw>() as u64,
+                step_mode: wgpu::VertexStepMode::Instance,
+                attributes: &attributes,
+            };
+            self.common.build(&Stage {
+                buffers: &[Some(layout)],
+                ..stage("blastfield particles", "vs_particle", "fs_particle", true)
+            })
         })
     }
 

@@ -264,7 +264,13 @@ impl GlobalsRaw {
         }
         // The time only while something moves with it, so a settled frame stays the same.
         let live = count > 0 || flash.intensity > 0.0;
-        g.effects = [extent, if live { time } else { 0.0 }, count as f32, 0.0];
+        // The flash reaches twice the grid's half width (the model and the ground round it).
+        g.effects = [
+            2.0 * extent,
+            if live { time } else { 0.0 },
+            count as f32,
+            0.0,
+        ];
         g
     }
 }

@@ -11,7 +11,7 @@
 //!   field is. It cools from white through orange to a dull red and fades as that heat falls.
 //! - The **flash** is a light at the blast point that starts at full strength at the
 //!   detonation and decays with the time constant [`FLASH_FRONT_FRACTION`] of the front's
-//!   travel from R to 2R (28 ms at the defaults). Charges that go off within `min_gap` of a
+//!   travel from R to 2R (56 ms at the defaults). Charges that go off within `min_gap` of a
 //!   flash shown add no flash of their own (at most three a second: WCAG 2.3.1's limit).
 
 use glam::Vec3;
@@ -22,7 +22,7 @@ use super::{Front, Simulation};
 pub const MAX_FIREBALLS: usize = 8;
 
 /// The flash's decay time as a fraction of the time the front takes from R to 2R.
-pub const FLASH_FRONT_FRACTION: f32 = 1.0 / 3.0;
+pub const FLASH_FRONT_FRACTION: f32 = 2.0 / 3.0;
 
 /// The fireball's radius when the blast goes off, as a fraction of the source radius R.
 pub const FIREBALL_START: f32 = 1.0 / 3.0;

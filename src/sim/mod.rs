@@ -6,6 +6,7 @@
 //!   Simulation::step:  front → wake + tumble → Douglas x/y/z → gradient → move fragments
 //!                      (motion.rs: the law per fragment; checkpoint.rs: the state kept)
 //!   effects.rs: the flash and fireball seen at a time, from the same parameters
+//!   particles.rs: smoke and dust carried by the air at v(r) r̂ (the law; not yet emitted)
 //! ```
 //!
 //! Depends on glam only: no GPU, no web. The same code runs natively and in wasm.
@@ -23,10 +24,12 @@ pub mod look;
 pub mod lowest;
 pub mod motion;
 pub mod params;
+pub mod particles;
 mod plane;
 pub mod scale;
 pub mod shape;
 pub mod simulation;
+pub mod smoke;
 pub mod support;
 mod sweep;
 pub mod tridiag;
