@@ -2,10 +2,10 @@
 //! a pipeline per thing drawn (fragments, ground, fireballs, smoke and dust, wave front, field
 //! slice, velocity lines).
 //!
-//! The overlays' pipelines (all but the fragments' and the ground's) are built the first time
-//! one is drawn: a view shows none of them by default, and on WebGL2 each pipeline is a GLSL
-//! program translated, compiled and linked while the GPU context is made (all five took
-//! 110–190 ms of a 190–290 ms context in headless Chromium, 2026-12-20).
+//! The overlays' pipelines (all but the fragments', the ground's and the fireballs') are built
+//! the first time one is drawn: a view shows none of them by default, and on WebGL2 each
+//! pipeline is a GLSL program translated, compiled and linked while the GPU context is made
+//! (all five took 110–190 ms of a 190–290 ms context in headless Chromium, 2026-12-20).
 
 use std::sync::OnceLock;
 
@@ -18,7 +18,7 @@ pub(super) struct Pipelines {
     pub mesh: wgpu::RenderPipeline,
     pub ground: wgpu::RenderPipeline,
     front: OnceLock<wgpu::RenderPipeline>,
-    fireball: OnceLock<wgpu::RenderPipeline>,
+    fireball: wgpu::RenderPipeline,
     particles: OnceLock<wgpu::RenderPipeline>,
     slice: OnceLock<wgpu::RenderPipeline>,
     arrows: OnceLock<wgpu::RenderPipeline>,
@@ -73,7 +73,12 @@ impl Pipelines {
             }),
             ground: common.build(&stage("blastfield ground", "vs_ground", "fs_ground", false)),
             front: OnceLock::new(),
-            fireball: OnceLock::new(),
+            fireball: common.build(&stage(
+                "blastfield fireball",
+                "vs_fireball",
+                "fs_fireball",
+                true,
+            )),
             particles: OnceLock::new(),
             slice: OnceLock::new(),
             arrows: OnceLock::new(),
@@ -94,16 +99,12 @@ impl Pipelines {
         })
     }
 
-    /// The blasts' fireballs (built on first use).
+    /// The blasts' fireballs: built with the view, as every blast draws them (built at the
+    /// detonation, its GLSL program's compile waited for the GPU process to finish the frames
+    /// queued: 50 ms in the e2e page, 2.2 s on the demo's 335 000-triangle teapot in
+    /// SwiftShader).
     pub fn fireball(&self) -> &wgpu::RenderPipeline {
-        self.fireball.get_or_init(|| {
-            self.common.build(&stage(
-                "blastfield fireball",
-                "vs_fireball",
-                "fs_fireball",
-                true,
-            ))
-        })
+        &self.fireball
     }
 
     /// The smoke and dust billboards, one instance per particle (built on first use).
