@@ -249,3 +249,16 @@ fn random_and_hostile_parameters_give_finite_effects() {
     }
     assert!(built > 40, "only {built} random sets built a simulation");
 }
+
+#[test]
+fn a_source_that_never_cools_still_has_its_fireball_go() {
+    // a = 0 and c = 0: the field at the blast point stays u for ever.
+    let params = BlastParams {
+        a: 0.0,
+        c: 0.0,
+        ..BlastParams::default()
+    };
+    let sim = sim_with(params, &[BlastSpec::at(Vec3::ZERO)]);
+    assert!(fireball(&sim, 0, 0.5).is_some_and(|b| b.heat == 1.0));
+    assert_eq!(fireball(&sim, 0, 10.0), None, "still burning 10 s on");
+}

@@ -12,6 +12,7 @@ use glam::Vec3;
 
 fn law() -> ParticleLaw {
     ParticleLaw {
+        time_unit: 0.2,
         smoke_drag_time: 0.05,
         dust_drag_time: 0.02,
         buoyancy: 0.0,
@@ -259,11 +260,7 @@ fn the_teapots_blast_makes_smoke_and_dust_the_same_each_time_within_its_budget()
     later.reset();
     later.step();
     c.step(&later);
-    assert!(
-        c.particles.len() < 50,
-        "{} particles after a reset",
-        c.particles.len()
-    );
+    assert_eq!(c.particles.len(), 0, "particles after a reset");
 }
 
 #[test]

@@ -3,9 +3,11 @@
 //! slice, velocity lines).
 //!
 //! The overlays' pipelines (all but the fragments', the ground's and the fireballs') are built
-//! the first time one is drawn: a view shows none of them by default, and on WebGL2 each
-//! pipeline is a GLSL program translated, compiled and linked while the GPU context is made
-//! (all five took 110–190 ms of a 190–290 ms context in headless Chromium, 2026-12-20).
+//! the first time one is drawn: a view shows none of the wave front, field slice and velocity
+//! lines by default and the browser uploads no smoke yet, and on WebGL2 each pipeline is a GLSL
+//! program translated, compiled and linked while the GPU context is made (the five of
+//! 2026-12-20 took 110–190 ms of a 190–290 ms context in headless Chromium). The fireballs'
+//! is built with the view: every blast draws it (see `Pipelines::fireball`).
 
 use std::sync::OnceLock;
 

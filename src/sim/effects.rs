@@ -34,6 +34,10 @@ pub const FIREBALL_GONE: f32 = 0.08;
 /// little.
 pub const FIREBALL_OPACITY: f32 = 0.9;
 
+/// The longest a fireball lasts, as the front's travel in source radii (the defaults' cools
+/// away by about 6).
+pub const FIREBALL_LAST: f32 = 20.0;
+
 /// Flash strength below which there is no flash.
 const FLASH_GONE: f32 = 1e-3;
 
@@ -42,7 +46,7 @@ const FLASH_GONE: f32 = 1e-3;
 pub struct Fireball {
     /// Its centre, the blast point (m).
     pub centre: Vec3,
-    /// Its radius (m), at most the source radius.
+    /// Its radius (m), at most the source radius (the drawn ball's lobes reach 1.22 times it).
     pub radius: f32,
     /// v(0, t) / u: 1 white-hot at the detonation, toward 0 as the field at the centre decays.
     pub heat: f32,
@@ -88,11 +92,16 @@ pub fn fireball(sim: &Simulation, i: usize, time: f32) -> Option<Fireball> {
     if t < 0.0 || p.u <= 0.0 {
         return None;
     }
+    let front = sim.front(i);
+    // With no diffusion and no pressure term the source never cools: the fireball still goes
+    // once the front has travelled FIREBALL_LAST source radii.
+    if t > front.time_to_reach((1.0 + FIREBALL_LAST) * p.radius) {
+        return None;
+    }
     let heat = (centre_speed(p.u, p.radius, p.a, p.c, p.clamp, t) / p.u).clamp(0.0, 1.0);
     if heat < FIREBALL_GONE {
         return None;
     }
-    let front = sim.front(i);
     let travelled = ((front.radius(t) - p.radius) / p.radius).clamp(0.0, 1.0);
     let radius = p.radius * (FIREBALL_START + (1.0 - FIREBALL_START) * travelled);
     let opacity = FIREBALL_OPACITY * smoothstep(FIREBALL_GONE, 0.4, heat);

@@ -32,6 +32,8 @@ pub enum ParticleKind {
 /// The coefficients of the law, in the model's units (from the blast's scaled parameters).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ParticleLaw {
+    /// The model's time unit (s): √(L_ref / 9.81 m/s²) × √λ, 0.2 s for the teapot.
+    pub time_unit: f32,
     /// Drag time of smoke (s): how fast it takes up the air's velocity.
     pub smoke_drag_time: f32,
     /// Drag time of dust (s): its settling speed in still air is |g| times this.
@@ -58,19 +60,19 @@ pub struct ParticleLaw {
 pub const AIR_SHARE: f32 = 0.05;
 
 impl ParticleLaw {
-    /// The law for `sim`'s blast: times from the model's time scale `t_s = √(L/g)` (the
-    /// diagonal over the reference size: the scale rule), lengths from its diagonal.
+    /// The law for `sim`'s blast: times in the model's time unit [`ParticleLaw::time_unit`]
+    /// (√(L_ref/9.81 m/s²) × √λ, the scale rule's; not the simulation's own gravity, which
+    /// may be 0), lengths from its diagonal.
     pub fn for_simulation(sim: &Simulation) -> Self {
         let p = sim.params();
-        let scale = sim.scale();
-        let g = p.gravity.length().max(1e-6);
-        // √(L/g) of the model: the time unit everything else scales by.
-        let t_s = libm::sqrtf(scale.diagonal.max(1e-6) / g);
+        let t_s = time_unit(sim);
         Self {
+            time_unit: t_s,
             smoke_drag_time: 0.1 * t_s,
             dust_drag_time: 0.05 * t_s,
-            // Rises about a diagonal in its lifetime while hot.
-            buoyancy: 1.5 * g,
+            // Rises about a third of a diagonal in its lifetime while hot.
+            // (an acceleration: the same at every scale)
+            buoyancy: 1.5 * 9.81,
             gravity: p.gravity,
             ground: p.ground_height(),
             life: 15.0 * t_s,
@@ -78,6 +80,11 @@ impl ParticleLaw {
             air_share: AIR_SHARE,
         }
     }
+}
+
+/// The model's time unit (s) of `sim`: √(L_ref / 9.81 m/s²) × √λ.
+pub fn time_unit(sim: &Simulation) -> f32 {
+    libm::sqrtf(super::REFERENCE_SIZE / 9.81) * sim.scale().time_scale()
 }
 
 /// The particles of one blast scene, in arrays.

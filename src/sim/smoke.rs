@@ -148,8 +148,7 @@ impl Smoke {
     }
 
     fn emit_from_fireballs(&mut self, sim: &Simulation, dt: f32) {
-        let time_scale =
-            libm::sqrtf(sim.scale().diagonal / sim.params().gravity.length().max(1e-6));
+        let time_scale = self.law.time_unit;
         let size = sim.scale().diagonal * SMOKE_SIZE;
         for i in 0..sim.blast_count() {
             let Some(ball) = fireball(sim, i, sim.time()).filter(|b| b.heat < FADING_HEAT) else {
