@@ -55,6 +55,21 @@ fn fragments(c: &mut Criterion) {
     g.finish();
 }
 
+fn particles(c: &mut Criterion) {
+    let mut g = c.benchmark_group("particles_step_ms");
+    let count = 20_000;
+    let (sim, law, cloud) = workload::particle_cloud(count).expect("the teapot scene");
+    g.throughput(Throughput::Elements(count as u64));
+    g.bench_with_input(BenchmarkId::from_parameter(count), &count, |b, _| {
+        b.iter_batched_ref(
+            || cloud.clone(),
+            |p| workload::step_particles(&sim, &law, p),
+            BatchSize::LargeInput,
+        )
+    });
+    g.finish();
+}
+
 /// The run whose mean step time is measured: `tests/e2e/bench.mjs` calls
 /// `bench_paper_scene(200)`, 200 consecutive steps after the warm-up.
 const PAPER_RUN_STEPS: u64 = 200;
@@ -98,5 +113,5 @@ fn config() -> Criterion {
         .sample_size(30)
 }
 
-criterion_group! { name = benches; config = config(); targets = douglas, fragments, paper_scene }
+criterion_group! { name = benches; config = config(); targets = douglas, fragments, particles, paper_scene }
 criterion_main!(benches);

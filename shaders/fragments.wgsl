@@ -569,3 +569,133 @@ fn move_fragments(@builtin(global_invocation_id) g: vec3<u32>) {
   frags[i] = f;
   publish(i, f, body.rest_centre);
 }
+
+// ---- Smoke and dust (src/compute/particles.rs), after `move_fragments` in each step: the
+// law of src/sim/particles.rs, one invocation per slot of the particle ring. A slot holds a
+// particle, waits `wait` more steps before its first (it was born later in this batch of
+// steps), or is EMPTY. Each writes its billboard (src/render/particles.rs, `ParticleRaw`):
+// an empty or waiting slot a zero one, which draws nothing.
+
+const SMOKE: u32 = 0u;
+const DUST: u32 = 1u;
+const EMPTY: u32 = 2u;
+
+struct ParticleLaw {
+  gravity: vec3<f32>,
+  air_share: f32,
+  smoke_tau: f32,
+  dust_tau: f32,
+  smoke_keep: f32,    // e^(−τ_step/τ_smoke), as the CPU computes it
+  dust_keep: f32,
+  buoyancy: f32,
+  cooling: f32,       // −3 / life: the heat is e^(cooling · age)
+  life: f32,
+  dt: f32,
+  ground: u32,
+  ground_y: f32,
+  growth: f32,
+  capacity: u32,
+  fade_in: f32,
+  ember_share: f32,
+  max_opacity: f32,
+  _pad: f32,
+  smoke_rgb: vec4<f32>,
+  dust_rgb: vec4<f32>,
+  ember_rgb: vec4<f32>,
+  points: array<vec4<f32>, MAX_BLASTS>, // blast b's point
+}
+
+struct Particle {
+  position: vec3<f32>,
+  age: f32,
+  velocity: vec3<f32>,
+  size: f32,
+  kind: u32,
+  wait: u32,
+  _pad0: u32,
+  _pad1: u32,
+}
+
+struct ParticleRow {
+  centre: vec4<f32>,  // w: half width
+  color: vec4<f32>,   // a: opacity
+}
+
+@group(1) @binding(0) var<uniform> plaw: ParticleLaw;
+@group(1) @binding(1) var<storage, read_write> particles: array<Particle>;
+@group(1) @binding(2) var<storage, read_write> particle_rows: array<ParticleRow>;
+
+// The air's velocity at p: each blast gone off moves it radially from its point at its
+// field's speed (src/sim/particles.rs, `air_velocity`).
+fn air_velocity(p: vec3<f32>) -> vec3<f32> {
+  var w = vec3(0.0);
+  for (var b = 0u; b < law.blasts; b++) {
+    if (!gone_off(b)) {
+      continue;
+    }
+    let speed = max(sample(b, p).x, 0.0);
+    let r = p - plaw.points[b].xyz;
+    let len = length(r);
+    if (len > 1e-9 && speed > 0.0) {
+      w += r * (speed / len);
+    }
+  }
+  return w;
+}
+
+@compute @workgroup_size(64, 1, 1)
+fn step_particles(@builtin(global_invocation_id) g: vec3<u32>) {
+  let i = g.x;
+  if (i >= plaw.capacity) {
+    return;
+  }
+  var q = particles[i];
+  let none = ParticleRow(vec4(0.0), vec4(0.0));
+  if (q.kind >= EMPTY) {
+    particle_rows[i] = none;
+    return;
+  }
+  if (q.wait > 0u) {
+    q.wait -= 1u;
+    particles[i] = q;
+    particle_rows[i] = none;
+    return;
+  }
+  var tau = plaw.dust_tau;
+  var keep = plaw.dust_keep;
+  var pull = plaw.gravity;
+  if (q.kind == SMOKE) {
+    tau = plaw.smoke_tau;
+    keep = plaw.smoke_keep;
+    pull = vec3(0.0, plaw.buoyancy * exp(plaw.cooling * q.age), 0.0);
+  }
+  // Relaxes exactly toward the air's velocity plus what the pull gives against the drag.
+  let target_v = air_velocity(q.position) * plaw.air_share + pull * tau;
+  var v = target_v + (q.velocity - target_v) * keep;
+  var p = q.position + target_v * plaw.dt + (q.velocity - target_v) * (tau * (1.0 - keep));
+  if (plaw.ground == 1u && p.y < plaw.ground_y) {
+    p.y = plaw.ground_y;
+    v = vec3(0.0);
+  }
+  q.position = p;
+  q.velocity = v;
+  q.age += plaw.dt;
+  if (!(q.age < plaw.life) || !finite3(p) || !finite3(v)) {
+    q.kind = EMPTY;
+    particles[i] = q;
+    particle_rows[i] = none;
+    return;
+  }
+  particles[i] = q;
+  // Its look (Particles::look, Smoke::rows): it grows as it spreads, fades in and out, and
+  // smoke glows like the fireball while young.
+  let x = clamp(q.age / max(plaw.life, 1e-6), 0.0, 1.0);
+  let size = q.size * (1.0 + plaw.growth * x);
+  let opacity = min(x / plaw.fade_in, 1.0) * (1.0 - x) * (1.0 - x);
+  var rgb = plaw.dust_rgb.xyz;
+  if (q.kind == SMOKE) {
+    let young = clamp(1.0 - q.age / (plaw.ember_share * max(plaw.life, 1e-6)), 0.0, 1.0);
+    rgb = plaw.smoke_rgb.xyz + (plaw.ember_rgb.xyz - plaw.smoke_rgb.xyz) * young;
+  }
+  particle_rows[i] = ParticleRow(vec4(p, size), vec4(rgb, opacity * plaw.max_opacity));
+}

@@ -16,6 +16,9 @@
 //!
 //! [`weighted_quantile`] finds a weighted quantile by selection, in linear time, where a sort
 //! would take n log n on the page's thread (the default blast point of a million triangles).
+//!
+//! [`Uniform`] is the one seeded generator of the crate and its tests (smoke and dust, random
+//! grids and inputs): the same values on every run and target.
 
 use glam::{DVec3, Quat, Vec3};
 
@@ -124,6 +127,56 @@ pub fn weighted_quantile(pairs: &mut [(f32, f32)], mut target: f32) -> f32 {
     last
 }
 
+/// Uniform values from a xorshift64 generator: the same sequence from the same seed on every
+/// run and target (shifts and integer-to-float conversions only).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Uniform(u64);
+
+impl Uniform {
+    /// A generator from `seed` (0, which xorshift never leaves, is replaced by a fixed odd
+    /// constant).
+    pub const fn new(seed: u64) -> Self {
+        Self(if seed == 0 {
+            0x9e37_79b9_7f4a_7c15
+        } else {
+            seed
+        })
+    }
+
+    /// The next 64 raw bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+
+    /// A value in [0, 1), 24 bits of it.
+    pub fn next_f32(&mut self) -> f32 {
+        (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32
+    }
+
+    /// A direction uniform on the unit sphere.
+    pub fn direction(&mut self) -> Vec3 {
+        let z = 2.0 * self.next_f32() - 1.0;
+        let a = std::f32::consts::TAU * self.next_f32();
+        let r = (1.0 - z * z).max(0.0).sqrt();
+        Vec3::new(r * libm::cosf(a), z, r * libm::sinf(a))
+    }
+
+    /// `x` rounded down or up at random, up with the chance of its fraction: the mean is `x`
+    /// (a rate of 0.3 particles a step gives one about every third step). Negative and NaN
+    /// give 0.
+    pub fn round(&mut self, x: f32) -> u32 {
+        if x.is_nan() || x <= 0.0 {
+            return 0;
+        }
+        let whole = x.floor();
+        let up = self.next_f32() < x - whole;
+        whole.min(u32::MAX as f32) as u32 + u32::from(up)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -143,14 +196,41 @@ mod tests {
     }
 
     #[test]
+    fn uniform_values_directions_and_rounding_are_what_they_say() {
+        let (mut a, mut b) = (Uniform::new(0), Uniform::new(0));
+        assert!((0..1000).all(|_| a.next_f32().to_bits() == b.next_f32().to_bits()));
+        let mut u = Uniform::new(0);
+        let (mut sum, mut rounded, mut centre) = (0.0f64, 0u64, Vec3::ZERO);
+        let n = 100_000;
+        for _ in 0..n {
+            let x = u.next_f32();
+            assert!((0.0..1.0).contains(&x));
+            sum += f64::from(x);
+            let d = u.direction();
+            assert!((d.norm() - 1.0).abs() < 1e-5, "{d}");
+            centre += d;
+            rounded += u64::from(u.round(2.3));
+        }
+        assert!((sum / f64::from(n) - 0.5).abs() < 0.01);
+        assert!(
+            centre.norm() / (n as f32) < 0.01,
+            "directions lean {centre}"
+        );
+        let mean = rounded as f64 / f64::from(n);
+        assert!(
+            (mean - 2.3).abs() < 0.01,
+            "2.3 rounded to {mean} on average"
+        );
+        for bad in [-1.0, 0.0, f32::NAN, f32::NEG_INFINITY] {
+            assert_eq!(u.round(bad), 0);
+        }
+        assert_eq!(u.round(5.0), 5);
+    }
+
+    #[test]
     fn the_weighted_selection_is_the_sorted_running_sum() {
-        let mut state = 0x2545_f491_4f6c_dd1d_u64;
-        let mut u = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut state = Uniform::new(0x2545_f491_4f6c_dd1d);
+        let mut u = move || state.next_f32();
         for case in 0..400 {
             let n = [1, 2, 3, 7, 50, 1000, 20_000][case % 7];
             // Weights small integers (sums exact whatever the order), heights with ties.

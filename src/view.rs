@@ -31,8 +31,8 @@ pub struct View {
     pub show_arrows: bool,
     /// Draw the flash at each detonation and the fireball in each blast source.
     pub show_flash: bool,
-    /// Draw the smoke and dust a caller uploaded (`Renderer::update_smoke`; natively only:
-    /// the browser's views step no particles yet).
+    /// Draw the smoke and dust (`Session::particles`, stepped with the CPU solver; a renderer
+    /// draws what was uploaded with `Renderer::update_particles`).
     pub show_smoke: bool,
 }
 
@@ -67,20 +67,24 @@ pub enum Toggle {
     Ground,
     /// The flash and the fireball.
     Flash,
+    /// The smoke and dust.
+    Smoke,
 }
 
 impl Toggle {
     /// Every option, by its name.
-    pub const ALL: [Toggle; 6] = [
+    pub const ALL: [Toggle; 7] = [
         Toggle::Front,
         Toggle::Slice,
         Toggle::Arrows,
         Toggle::Cracks,
         Toggle::Ground,
         Toggle::Flash,
+        Toggle::Smoke,
     ];
 
-    /// The option's name: `front`, `slice`, `arrows`, `cracks`, `ground` or `flash`.
+    /// The option's name: `front`, `slice`, `arrows`, `cracks`, `ground`, `flash` or
+    /// `smoke`.
     pub fn name(self) -> &'static str {
         match self {
             Toggle::Front => "front",
@@ -89,6 +93,7 @@ impl Toggle {
             Toggle::Cracks => "cracks",
             Toggle::Ground => "ground",
             Toggle::Flash => "flash",
+            Toggle::Smoke => "smoke",
         }
     }
 
@@ -128,6 +133,7 @@ impl View {
             Toggle::Arrows => self.show_arrows = on,
             Toggle::Ground => self.show_ground = on,
             Toggle::Flash => self.show_flash = on,
+            Toggle::Smoke => self.show_smoke = on,
             Toggle::Cracks => {
                 self.crack_width = if on {
                     Self::crack_width_for(scene)
@@ -146,6 +152,7 @@ impl View {
             Toggle::Arrows => self.show_arrows,
             Toggle::Ground => self.show_ground,
             Toggle::Flash => self.show_flash,
+            Toggle::Smoke => self.show_smoke,
             Toggle::Cracks => self.crack_width > 0.0,
         }
     }

@@ -5,8 +5,10 @@
 use glam::Vec3;
 
 use crate::fracture::{fracture, FractureError, FractureParams};
+use crate::math::Uniform;
 use crate::model::teapot_default;
 use crate::scene::{Scene, SceneError};
+use crate::sim::particles::{air_velocity, ParticleKind, ParticleLaw, Particles};
 use crate::sim::{BlastParams, BlastSpec, Field, FragmentShape, Grid, SimError, Simulation};
 
 /// Steps the paper's scene takes after detonation before it is timed.
@@ -110,4 +112,35 @@ pub async fn gpu_douglas_ms(
         ms,
         format!("{} {}", info.name, info.driver).trim().to_owned(),
     ))
+}
+
+/// The paper's scene ([`paper_scene`]) with `count` smoke and dust particles (alternately)
+/// spread uniformly through its blast's grid, at rest and newly born: the particle step
+/// ([`Particles::step`]) of every one samples the field. Stepping them does not step the
+/// scene.
+///
+/// # Errors
+/// Not expected (the teapot and the defaults are valid).
+pub fn particle_cloud(count: usize) -> Result<(Simulation, ParticleLaw, Particles), SceneError> {
+    let sim = paper_scene()?;
+    let law = ParticleLaw::for_simulation(&sim);
+    let grid = sim.field(0).grid();
+    let (centre, half) = (grid.centre(), grid.half_extent());
+    let mut u = Uniform::new(0x5eed_0f5a_0e11);
+    let mut particles = Particles::new();
+    for i in 0..count {
+        let p = centre + Vec3::new(u.next_f32(), u.next_f32(), u.next_f32()) * (2.0 * half) - half;
+        let kind = if i % 2 == 0 {
+            ParticleKind::Smoke
+        } else {
+            ParticleKind::Dust
+        };
+        particles.emit(kind, p, Vec3::ZERO, 0.02);
+    }
+    Ok((sim, law, particles))
+}
+
+/// One step (τ) of `particles` in `sim`'s air, by `law`.
+pub fn step_particles(sim: &Simulation, law: &ParticleLaw, particles: &mut Particles) {
+    particles.step(law, sim.params().tau, |p| air_velocity(sim, p));
 }

@@ -73,7 +73,13 @@ fn compare(sim: &Simulation, steps: u32) -> Option<Gap> {
         done += n;
         for b in 0..sim.blast_count() {
             let speed = pollster::block_on(gpu.field(b).read_speed(&device, &queue)).unwrap();
-            let peak = cpu.field(b).max_speed();
+            // The largest magnitude: with the clamp off, c drives the speeds negative, and
+            // the largest speed is then 0 (which made any difference look infinite).
+            let peak = cpu
+                .field(b)
+                .speed()
+                .iter()
+                .fold(0.0f32, |m, v| m.max(v.abs()));
             let e = speed
                 .iter()
                 .zip(cpu.field(b).speed())

@@ -79,8 +79,10 @@ impl Pair {
         self.relay.frame(&mut self.page, now);
         for m in self.relay.take_outbox() {
             if let Some(reply) = self.server.handle(m, monotonic_ms).unwrap() {
-                // A whole state carries the field's nodes besides the fragments' motion.
-                let words: usize = reply.sections.iter().map(Vec::len).sum();
+                // A whole state carries the field's nodes besides the fragments' motion (the
+                // last section is the smoke and dust).
+                let state = &reply.sections[..reply.sections.len() - 1];
+                let words: usize = state.iter().map(Vec::len).sum();
                 let nodes = self.page.scene().sim.field(0).grid().len();
                 self.whole_replies += u32::from(words >= nodes);
                 self.on_the_way.push((self.frame + self.lag, reply));
@@ -329,4 +331,39 @@ fn handing_back_a_blast_the_worker_does_not_step_leaves_the_other_solver_s_steps
     assert_eq!(pair.page.scene().sim.state_hash(), before);
     assert_eq!(pair.page.take_remote_steps(), 2);
     assert_eq!(pair.page.stats().steps_here, here);
+}
+
+#[test]
+fn the_smoke_and_dust_come_from_the_worker_as_a_session_steps_them_in_place() {
+    let rows = |s: &mut Session| s.particles().0.to_vec();
+    for lag in [0, 2] {
+        let mut pair = Pair::new(lag);
+        pair.both(Session::detonate);
+        pair.play(0..40);
+        pair.settle_and_compare(&format!("lag {lag}"));
+        let (page, reference) = (rows(&mut pair.page), rows(&mut pair.reference));
+        assert!(reference.len() > 100, "{} particles", reference.len());
+        assert!(
+            page == reference,
+            "lag {lag}: the worker's particles differ"
+        );
+        assert_eq!(pair.page.stats().particles as usize, page.len());
+        assert_eq!(pair.page.stats().steps_here, 0);
+        // Hidden, none are stepped or shown; shown again, both start from where the blast
+        // stands and agree again.
+        pair.both(|s| s.set_toggle(Toggle::Smoke, false));
+        pair.both(|s| s.set_paused(false));
+        pair.play(40..50);
+        pair.settle_and_compare("smoke hidden");
+        assert!(rows(&mut pair.page).is_empty() && rows(&mut pair.reference).is_empty());
+        assert_eq!(pair.page.stats().particles, 0);
+        pair.both(|s| s.set_toggle(Toggle::Smoke, true));
+        pair.both(|s| s.set_paused(false));
+        pair.play(50..80);
+        pair.settle_and_compare("smoke shown again");
+        assert!(rows(&mut pair.page) == rows(&mut pair.reference));
+        // A reset drops them at once, before any reply.
+        pair.both(Session::reset);
+        assert!(rows(&mut pair.page).is_empty() && rows(&mut pair.reference).is_empty());
+    }
 }

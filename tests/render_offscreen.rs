@@ -10,7 +10,7 @@ use blastfield::gpu::device::{self, Wanted};
 use blastfield::model::teapot::teapot_default;
 use blastfield::render::{Offscreen, OrbitCamera, Renderer, View, OFFSCREEN_FORMAT};
 use blastfield::scene::{Scene, Settings};
-use blastfield::sim::smoke::{Smoke, DEFAULT_BUDGET};
+use blastfield::sim::smoke::Smoke;
 
 const W: u32 = 192;
 const H: u32 = 144;
@@ -345,12 +345,16 @@ fn smoke_and_dust_draw_as_billboards_once_uploaded() {
     );
     // 0.6 s of smoke stepped beside the blast.
     rig.scene.sim.reset();
-    let mut smoke = Smoke::new(&rig.scene.sim, DEFAULT_BUDGET);
+    let mut smoke = Smoke::new(&rig.scene.sim);
     for _ in 0..60 {
         rig.scene.sim.step();
         smoke.step(&rig.scene.sim);
     }
-    rig.renderer.update_smoke(&smoke);
+    rig.renderer.update_particles(&{
+        let mut rows = Vec::new();
+        smoke.rows(&mut rows);
+        rows
+    });
     let (without, with) = (rig.draw(true, &off), rig.draw(true, &on));
     let n = (W * H) as usize;
     let added = (0..n).filter(|&i| differs(&without, &with, i)).count();

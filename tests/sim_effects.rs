@@ -202,13 +202,8 @@ fn a_model_400_times_larger_has_a_fireball_400_times_larger_lasting_20_times_lon
 
 #[test]
 fn random_and_hostile_parameters_give_finite_effects() {
-    let mut seed = 0x2545_f491_4f6c_dd1du64;
-    let mut next = move || {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        (seed >> 40) as f32 / (1u64 << 24) as f32
-    };
+    let mut u = blastfield::math::Uniform::new(0x2545_f491_4f6c_dd1d);
+    let mut next = move || u.next_f32();
     let mut built = 0;
     for _ in 0..400 {
         let mut p = BlastParams::default();

@@ -2,8 +2,9 @@
 //! (any step size), settling and buoyancy, the ground, the lifetime, the air the field makes,
 //! and the scale rule; where the teapot's blast makes them (`sim::smoke`), the same each time.
 
+use blastfield::math::Uniform;
 use blastfield::sim::particles::{air_velocity, ParticleKind, ParticleLaw, Particles};
-use blastfield::sim::smoke::{Smoke, DEFAULT_BUDGET};
+use blastfield::sim::smoke::{Smoke, MAX_OPACITY};
 use blastfield::sim::{
     BlastParams, BlastSpec, FragmentShape, FragmentState, ModelScale, ScaleMode, Simulation,
     REFERENCE_SIZE,
@@ -193,7 +194,7 @@ fn teapot_sim() -> Simulation {
 
 /// Runs `sim` and its smoke `steps` steps from the detonation.
 fn run(sim: &mut Simulation, steps: u32) -> Smoke {
-    let mut smoke = Smoke::new(sim, DEFAULT_BUDGET);
+    let mut smoke = Smoke::new(sim);
     for _ in 0..steps {
         sim.step();
         smoke.step(sim);
@@ -229,7 +230,7 @@ fn the_teapots_blast_makes_smoke_and_dust_the_same_each_time_within_its_budget()
         .filter(|&&k| k == ParticleKind::Smoke)
         .count();
     assert!(smokes > 500, "{smokes} smoke particles at 1.2 s");
-    assert!(a.particles.len() <= DEFAULT_BUDGET);
+    assert!(a.particles.len() <= sim.params().particles as usize);
     let mut again = teapot_sim();
     let b = run(&mut again, 120);
     assert_eq!(
@@ -265,13 +266,8 @@ fn the_teapots_blast_makes_smoke_and_dust_the_same_each_time_within_its_budget()
 
 #[test]
 fn smoke_stays_finite_over_random_parameters() {
-    let mut seed = 0x1234_5678_9abc_def1u64;
-    let mut next = move || {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        (seed >> 40) as f32 / (1u64 << 24) as f32
-    };
+    let mut u = Uniform::new(0x1234_5678_9abc_def1);
+    let mut next = move || u.next_f32();
     let shapes: Vec<_> = (0..12)
         .map(|i| {
             plate(
@@ -308,6 +304,82 @@ fn smoke_stays_finite_over_random_parameters() {
             let (size, opacity) = ps.look(&smoke.law, i);
             assert!(size.is_finite() && size > 0.0 && (0.0..=1.0).contains(&opacity));
         }
+        let mut rows = Vec::new();
+        smoke.rows(&mut rows);
+        assert_eq!(rows.len(), ps.len());
+        for r in &rows {
+            assert!(r.iter().all(|x| x.is_finite()), "{r:?}");
+            assert!((0.0..=MAX_OPACITY).contains(&r[7]) && r[3] > 0.0, "{r:?}");
+        }
     }
     assert!(built > 20, "only {built} sets built");
+}
+
+/// The teapot's scene with parameter `name` set to `value` (in the session's relative mode:
+/// the teapot is the reference size, so the value is the simulation's).
+fn teapot_with(name: &str, value: f32) -> Simulation {
+    let mut s = blastfield::session::Session::new(blastfield::session::monotonic_ms).unwrap();
+    s.set_param(name, value).unwrap();
+    let mut sim = s.scene().sim.clone();
+    sim.reset();
+    sim
+}
+
+fn kinds(smoke: &Smoke) -> (usize, usize) {
+    let k = &smoke.particles.kinds;
+    let smokes = k.iter().filter(|&&k| k == ParticleKind::Smoke).count();
+    (smokes, k.len() - smokes)
+}
+
+#[test]
+fn the_parameter_table_sets_the_count_the_amounts_the_lifetime_and_the_palette() {
+    let (smokes, dusts) = kinds(&run(&mut teapot_sim(), 60));
+    assert!(
+        smokes > 300 && dusts > 100,
+        "{smokes} smoke, {dusts} dust at 0.6 s"
+    );
+    // Amounts: none of a kind at 0, about twice as many at 2.
+    assert_eq!(kinds(&run(&mut teapot_with("smoke_amount", 0.0), 60)).0, 0);
+    assert_eq!(kinds(&run(&mut teapot_with("dust_amount", 0.0), 60)).1, 0);
+    let (more, _) = kinds(&run(&mut teapot_with("smoke_amount", 2.0), 60));
+    assert!(
+        (1.7..2.3).contains(&(more as f32 / smokes as f32)),
+        "{more} against {smokes}"
+    );
+    // The budget caps them; 0 makes none.
+    assert_eq!(
+        run(&mut teapot_with("particles", 200.0), 60)
+            .particles
+            .len(),
+        200
+    );
+    assert!(run(&mut teapot_with("particles", 0.0), 60)
+        .particles
+        .is_empty());
+    // The lifetime: at 0.3 s none of the first particles is left, and the law says so.
+    let short = run(&mut teapot_with("particle_life", 0.3), 60);
+    assert!((short.law.life - 0.3).abs() < 1e-6);
+    assert!(short.particles.ages.iter().all(|&a| a < 0.3));
+    // The palette: the same particles, other colours.
+    let rows = |sim: &mut Simulation| {
+        let mut r = Vec::new();
+        run(sim, 60).rows(&mut r);
+        r
+    };
+    let (grey, white) = (
+        rows(&mut teapot_sim()),
+        rows(&mut teapot_with("particle_palette", 2.0)),
+    );
+    assert_eq!(grey.len(), white.len());
+    let light = |r: &[[f32; 8]]| r.iter().map(|r| r[4] + r[5] + r[6]).sum::<f32>() / r.len() as f32;
+    assert!(
+        light(&white) > 1.5 * light(&grey),
+        "{} against {}",
+        light(&white),
+        light(&grey)
+    );
+    assert!(grey
+        .iter()
+        .zip(&white)
+        .all(|(a, b)| a[..4] == b[..4] && a[7] == b[7]));
 }

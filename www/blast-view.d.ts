@@ -60,6 +60,7 @@ export interface BlastViewStats {
   /** Simulated time since the detonation (s). */
   time: number;
   detonated: boolean;
+  /** The debris is at rest and the smoke and dust are gone. */
   settled: boolean;
   /** Share of the fragments in the air: moving, touching nothing, centre more than 0.1 of
    *  the model's diagonal above the ground. */
@@ -68,6 +69,9 @@ export interface BlastViewStats {
   stable: number;
   /** Whether the view follows the blast now (`follow="blast"` and the camera not moved). */
   following: boolean;
+  /** Smoke and dust particles shown: 0 while `show` lacks `smoke`, and with the GPU solver
+   *  (which steps none yet). The `particles` parameter caps them (6000 by default). */
+  particles: number;
 }
 
 /** One entry of `parameterTable`. */
@@ -166,8 +170,9 @@ export declare class BlastViewElement extends HTMLElement {
   timeScale: string;
   /** `speed`: playback multiplier on top of time-scale (default 1). */
   speed: number;
-  /** `show`: the overlays drawn, space-separated (default "cracks ground flash"; `flash`, the
-   *  flash and fireball, stays off where the user prefers reduced motion). */
+  /** `show`: the overlays drawn, space-separated (default "cracks ground flash smoke"; `flash`,
+   *  the flash and fireball, stays off where the user prefers reduced motion; `smoke`, the
+   *  smoke and dust, is stepped with the CPU solver only). */
   show: string;
   /** `backend` (default "auto"); a change restarts the view. */
   backend: BlastViewBackend;

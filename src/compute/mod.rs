@@ -14,6 +14,7 @@
 mod blocks;
 pub mod driver;
 mod field;
+pub mod particles;
 mod simulation;
 
 #[cfg(not(target_arch = "wasm32"))]

@@ -7,6 +7,7 @@ use wgpu::util::DeviceExt;
 
 use super::blocks::{bodies, checkpoint_of, frag_states, law, points, wakes, FragRaw, StepRaw};
 use super::field::GpuField;
+use super::particles::GpuParticles;
 use super::{buffer_entry, compute_pipelines, Shader};
 use crate::gpu::readback::{map_read, read_buffer};
 use crate::gpu::FragmentRaw;
@@ -50,6 +51,8 @@ pub struct GpuSimulation {
     bind_group: wgpu::BindGroup,
     wake: wgpu::ComputePipeline,
     moving: wgpu::ComputePipeline,
+    /// The smoke and dust stepped beside the fragments, once attached.
+    particles: Option<GpuParticles>,
 }
 
 /// The buffers the bind group is rebuilt from when the schedule grows.
@@ -158,6 +161,7 @@ impl GpuSimulation {
             bind_group,
             wake,
             moving,
+            particles: None,
         })
     }
 
@@ -247,8 +251,42 @@ impl GpuSimulation {
                 }
             }
             self.pass(encoder, &self.moving, offset, groups);
+            if let Some(p) = &self.particles {
+                p.encode(encoder, &self.bind_group, offset);
+            }
         }
         queue.write_buffer(&self.schedule, 0, &blocks);
+    }
+
+    /// Steps smoke and dust beside the fragments from the next step on: an empty ring of
+    /// `sim`'s `particles` slots, by its law and colours ([`GpuParticles`]).
+    ///
+    /// # Errors
+    /// A device with fewer than eight storage buffers per shader stage (the WebGPU default).
+    pub fn attach_particles(
+        &mut self,
+        device: &wgpu::Device,
+        sim: &Simulation,
+    ) -> Result<(), String> {
+        let most = device.limits().max_storage_buffers_per_shader_stage;
+        if most < STORAGE_BINDINGS + 2 {
+            return Err(format!(
+                "smoke and dust on the GPU need {} storage buffers per shader stage; this device has {most}",
+                STORAGE_BINDINGS + 2
+            ));
+        }
+        self.particles = Some(GpuParticles::new(device, &self.resources.layout, sim));
+        Ok(())
+    }
+
+    /// The smoke and dust, once attached.
+    pub fn particles(&self) -> Option<&GpuParticles> {
+        self.particles.as_ref()
+    }
+
+    /// The smoke and dust, once attached, to emit into.
+    pub fn particles_mut(&mut self) -> Option<&mut GpuParticles> {
+        self.particles.as_mut()
     }
 
     /// Runs `count` steps (one submission).

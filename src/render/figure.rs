@@ -4,7 +4,7 @@
 use super::{sample_count_for, Offscreen, Renderer, View, OFFSCREEN_FORMAT};
 use crate::gpu::device::{DeviceError, Wanted};
 use crate::scene::Scene;
-use crate::sim::smoke::{Smoke, DEFAULT_BUDGET};
+use crate::sim::smoke::Smoke;
 
 /// An RGBA8 picture, rows top first.
 pub struct Picture {
@@ -106,7 +106,7 @@ pub async fn figure(
     let mut rgba = vec![255u8; (width * panel_height * 4) as usize];
     scene.sim.reset();
     // The smoke and dust step beside the simulation, one step at a time.
-    let mut smoke = Smoke::new(&scene.sim, DEFAULT_BUDGET);
+    let mut smoke = Smoke::new(&scene.sim);
     for (k, &t) in times.iter().enumerate() {
         let steps = crate::sim::steps_to_reach(t, scene.sim.params().tau);
         while scene.sim.steps() < steps {
@@ -115,7 +115,11 @@ pub async fn figure(
         }
         view.camera = start.following(scene.sim.spread());
         renderer.update(&scene.sim, view.show_slice);
-        renderer.update_smoke(&smoke);
+        renderer.update_particles(&{
+            let mut rows = Vec::new();
+            smoke.rows(&mut rows);
+            rows
+        });
         renderer.render(&target.view, panel_width, panel_height, &scene.sim, &view);
         let panel = target.read_rgba(&device, &queue).await?;
         let x0 = k as u32 * (panel_width + GAP);

@@ -500,12 +500,14 @@ impl Renderer {
         }
     }
 
-    /// Uploads the smoke and dust to draw with the next frames (native callers that step a
-    /// [`Smoke`](crate::sim::smoke::Smoke) beside the simulation: `blastfield figure`).
-    pub fn update_smoke(&mut self, smoke: &crate::sim::smoke::Smoke) {
+    /// Uploads the smoke and dust to draw with the next frames ([`Smoke::rows`], stepped
+    /// beside the simulation wherever it steps: natively, or in the step worker).
+    ///
+    /// [`Smoke::rows`]: crate::sim::smoke::Smoke::rows
+    pub fn update_particles(&mut self, rows: &[crate::sim::smoke::ParticleRow]) {
         self.drawn = None;
-        let rows = particles::rows(smoke);
-        self.particles.write(&self.device, &self.queue, &rows);
+        let rows = particles::ParticleRaw::cast(rows);
+        self.particles.write(&self.device, &self.queue, rows);
     }
 
     /// Forgets the last frame drawn: the next [`Renderer::prepare`] finds its frame new (after

@@ -3,12 +3,11 @@
 //! and blended, never written to depth.
 
 use bytemuck::{Pod, Zeroable};
-use glam::Vec3;
 
-use crate::sim::particles::{ParticleKind, Particles};
-use crate::sim::smoke::Smoke;
+use crate::sim::smoke::ParticleRow;
 
-/// One particle as the shader reads it (an instance of the billboard).
+/// One particle as the shader reads it (an instance of the billboard): a
+/// [`ParticleRow`] (`Smoke::rows`), the same 32 bytes.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub struct ParticleRaw {
@@ -19,37 +18,14 @@ pub struct ParticleRaw {
 }
 
 impl ParticleRaw {
+    /// `rows` as the shader's instances, without a copy.
+    pub fn cast(rows: &[ParticleRow]) -> &[ParticleRaw] {
+        bytemuck::cast_slice(rows)
+    }
+
     /// The instance attributes (locations 0 and 1 of `vs_particle`).
     pub const ATTRIBUTES: [wgpu::VertexAttribute; 2] =
         wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4];
-}
-
-/// The most a billboard's opacity reaches: dozens overlap before the debris behind is hidden
-/// (six at the peak leave a tenth of it, and they thin out as they spread).
-pub const MAX_OPACITY: f32 = 0.35;
-
-const SMOKE: Vec3 = Vec3::new(0.2, 0.19, 0.18);
-const DUST: Vec3 = Vec3::new(0.66, 0.58, 0.47);
-const EMBER: Vec3 = Vec3::new(1.0, 0.45, 0.12);
-
-/// `smoke`'s particles as the shader draws them: smoke glowing like the fireball when young,
-/// greying as it cools; dust the colour of dry earth.
-pub fn rows(smoke: &Smoke) -> Vec<ParticleRaw> {
-    let p: &Particles = &smoke.particles;
-    (0..p.len())
-        .map(|i| {
-            let (size, opacity) = p.look(&smoke.law, i);
-            let young = (1.0f32 - p.ages[i] / (0.08 * smoke.law.life.max(1e-6))).clamp(0.0, 1.0);
-            let rgb = match p.kinds[i] {
-                ParticleKind::Smoke => SMOKE.lerp(EMBER, young),
-                ParticleKind::Dust => DUST,
-            };
-            ParticleRaw {
-                centre: p.positions[i].extend(size).to_array(),
-                color: rgb.extend(opacity * MAX_OPACITY).to_array(),
-            }
-        })
-        .collect()
 }
 
 /// The instance buffer and how many it holds.

@@ -96,6 +96,12 @@ pub struct Screen {
     holds_whole: bool,
     /// The GPU solver's copy of the simulation, while the session uses it.
     compute: GpuSolver,
+    /// The revision of the session's smoke and dust the renderer holds.
+    particles_uploaded: Option<u64>,
+    /// Record the flash, fireballs, smoke and dust when the view shows them (true); false
+    /// draws every frame as a build without them would, whatever the view shows (for tests
+    /// that check that nothing of them is drawn while they are hidden).
+    pub record_effects: bool,
 }
 
 impl Screen {
@@ -152,6 +158,8 @@ impl Screen {
             layers_changed: false,
             frames_drawn: 0,
             upload_pending: Arc::new(AtomicBool::new(false)),
+            particles_uploaded: None,
+            record_effects: true,
             at_once: true,
             holds_whole: false,
             compute: GpuSolver::new(platform.spawn.clone()),
@@ -319,8 +327,17 @@ impl Screen {
                 return Ok(());
             }
         }
+        let (rows, revision) = session.particles();
+        if self.particles_uploaded != Some(revision) {
+            self.renderer.update_particles(rows);
+            self.particles_uploaded = Some(revision);
+        }
         let (w, h) = (self.config.width, self.config.height);
-        let (sim, view) = (&session.scene().sim, session.view());
+        let mut view = *session.view();
+        if !self.record_effects {
+            (view.show_flash, view.show_smoke) = (false, false);
+        }
+        let (sim, view) = (&session.scene().sim, &view);
         // Nothing new to show (paused, settled, untouched): the canvas keeps the last frame.
         let new = match (&stepped, self.compute.transforms()) {
             (Some(stepped), Some((transforms, count))) => {

@@ -149,6 +149,11 @@ impl Viewer {
         self.screen.as_ref()
     }
 
+    /// The screen, unless the view has none, to change.
+    pub fn screen_mut(&mut self) -> Option<&mut Screen> {
+        self.screen.as_mut()
+    }
+
     /// Gives the screen up; the session stays, its clock paused.
     pub fn release(&mut self) {
         self.screen = None;

@@ -30,6 +30,7 @@ pub mod actions;
 mod install;
 use install::{build, build_whole};
 mod camera;
+mod cloud;
 mod cutter;
 mod error;
 mod model;
@@ -151,6 +152,8 @@ pub struct Session {
     /// ([`OrbitCamera::following`]), while the setting is on and the user has not moved the
     /// camera since the view was framed.
     follow: Follow,
+    /// The smoke and dust shown.
+    cloud: cloud::Cloud,
 }
 
 /// The follow-the-blast setting and the view it backs off from.
@@ -256,6 +259,7 @@ impl Session {
             whole: false,
             lead: solver::Lead::default(),
             steps_here: 0,
+            cloud: cloud::Cloud::default(),
             follow: Follow {
                 on: true,
                 from: Some(scene_start),
@@ -483,6 +487,7 @@ impl Session {
             airborne: look.airborne,
             stable: look.stable,
             following: self.follow().1,
+            particles: self.particle_count() as u32,
         }
     }
 

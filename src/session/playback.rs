@@ -118,8 +118,10 @@ impl Session {
             return steps;
         }
         let t0 = self.now();
-        let steps = self.scene.sim.advance(dt);
-        self.steps_here += u64::from(steps);
+        let steps = self.scene.sim.steps_due(dt);
+        for _ in 0..steps {
+            self.step_here();
+        }
         let ms = self.now() - t0;
         self.timing.steps_took(steps, ms);
         self.follow_debris();
@@ -130,7 +132,7 @@ impl Session {
     ///
     /// [`Stats::steps_here`]: super::Stats::steps_here
     pub(super) fn step_here(&mut self) {
-        self.scene.sim.step();
+        self.cloud.step(&mut self.scene.sim, self.view.show_smoke);
         self.steps_here += 1;
     }
 
@@ -146,9 +148,9 @@ impl Session {
     }
 
     /// True once a detonated blast has come to rest: every fragment still or resting, or
-    /// fallen [`OUT_OF_VIEW_DIAGONALS`] below the model.
+    /// fallen [`OUT_OF_VIEW_DIAGONALS`] below the model, and the smoke and dust gone.
     pub fn settled(&self) -> bool {
         let floor = self.scene.bounds.min.y - OUT_OF_VIEW_DIAGONALS * self.scene.scale.diagonal;
-        self.run.detonated && self.scene.sim.settled(floor)
+        self.run.detonated && self.scene.sim.settled(floor) && self.particle_count() == 0
     }
 }

@@ -21,9 +21,11 @@
 
 use glam::Vec3;
 
+use super::cloud::Cloud;
 use super::wire::{self, Packed, Reader, WireError, Writer};
 use super::{Session, SessionError, Solver};
 use crate::scene::{SceneError, Settings};
+use crate::sim::smoke::ParticleRow;
 use crate::sim::{BlastSpec, Checkpoint, FragmentState, ModelScale, Simulation};
 
 /// Milliseconds between two whole states (with the fields) while the blast runs.
@@ -108,6 +110,7 @@ impl Relay {
         w.u32(self.epoch);
         w.u32(steps);
         w.bool(whole);
+        w.bool(session.view.show_smoke);
         self.outbox.push(w.finish());
         self.in_flight += 1;
         self.unanswered += u64::from(steps);
@@ -184,6 +187,7 @@ impl Relay {
         self.unanswered = self.unanswered.saturating_sub(u64::from(steps));
         let ms = r.f64("time").map_err(wire_error)?;
         let state = wire::get_checkpoint(&mut r).map_err(wire_error)?;
+        let rows: Vec<ParticleRow> = r.array("particles").map_err(wire_error)?;
         if !r.is_done() {
             return Err(wire_error(WireError("trailing data")));
         }
@@ -193,6 +197,7 @@ impl Relay {
         let whole = !state.speeds.is_empty();
         session.install_checkpoint(&state)?;
         self.base = session.scene.sim.generation();
+        session.cloud.receive(&session.scene.sim, rows);
         self.report(session);
         if steps > 0 {
             session.timing.steps_took(steps, ms.max(0.0));
@@ -255,6 +260,8 @@ fn wire_error(e: WireError) -> SessionError {
 pub struct StepServer {
     copy: Option<Simulation>,
     epoch: u32,
+    /// The smoke and dust stepped beside the copy.
+    cloud: Cloud,
 }
 
 impl StepServer {
@@ -341,19 +348,24 @@ impl StepServer {
                 .map_err(|message| SessionError::Checkpoint { message })?;
         }
         self.copy = Some(sim);
+        self.cloud = Cloud::default();
         Ok(())
     }
 
     fn step(&mut self, mut r: Reader, clock: super::Clock) -> Result<Packed, SessionError> {
         let steps = r.u32("steps").map_err(wire_error)?;
         let whole = r.bool("whole").map_err(wire_error)?;
+        let smoke = r.bool("smoke").map_err(wire_error)?;
         let sim = self
             .copy
             .as_mut()
             .ok_or_else(|| wire_error(WireError("steps before any copy")))?;
         let t0 = clock();
         for _ in 0..steps {
-            sim.step();
+            self.cloud.step(sim, smoke);
+        }
+        if !smoke {
+            self.cloud.clear();
         }
         let ms = clock() - t0;
         let mut w = Writer::default();
@@ -366,6 +378,7 @@ impl StepServer {
             sim.motion_checkpoint()
         };
         wire::put_checkpoint(&mut w, state);
+        w.array_ref(self.cloud.rows(sim).0);
         Ok(w.finish())
     }
 }

@@ -60,6 +60,9 @@ pub struct Stats {
     pub stable: f32,
     /// Whether the view is following the blast now (`follow` on and the camera not moved).
     pub following: bool,
+    /// Smoke and dust particles shown (none while `smoke` is hidden, and none with the GPU
+    /// solver, which steps no particles yet).
+    pub particles: u32,
 }
 
 /// The loaded model and its cut.

@@ -36,6 +36,7 @@
 //! which is also what the tiles are tested against. No allocation happens per step.
 
 use std::borrow::Cow;
+use std::ops::{Add, Mul, Sub};
 
 use glam::{Vec3, Vec4};
 
@@ -473,6 +474,12 @@ impl Field {
             })
         }
     }
+
+    /// The speed alone at world point `p`: `sample(p).x`, bit for bit, at an eighth of the
+    /// work where the gradient is deferred (smoke and dust read only the speed).
+    pub fn speed_at(&self, p: Vec3) -> f32 {
+        trilinear(&self.grid, p, |idx, _| self.v[idx])
+    }
 }
 
 /// `(v, ∂v/∂x, ∂v/∂y, ∂v/∂z)` at node `idx` = (i, j, k) of speeds `v` on `grid`: central
@@ -504,14 +511,17 @@ pub fn sample_trilinear(grid: &Grid, values: &[Vec4], p: Vec3) -> Vec4 {
 /// Trilinear interpolation at `p` of the per-node values `at(index, [i, j, k])`; zero outside
 /// the grid.
 #[inline(always)]
-fn trilinear(grid: &Grid, p: Vec3, at: impl Fn(usize, [usize; 3]) -> Vec4) -> Vec4 {
+fn trilinear<T>(grid: &Grid, p: Vec3, at: impl Fn(usize, [usize; 3]) -> T) -> T
+where
+    T: Copy + Default + Add<Output = T> + Sub<Output = T> + Mul<f32, Output = T>,
+{
     let n = grid.n;
     // × 1/h rather than ÷ h: the reciprocal does not wait for the point.
     let g = (p - grid.origin) * (1.0 / grid.h);
     let top = (n - 1) as f32;
     // Written so that NaN fails every comparison and lands outside.
     if !(g.x >= 0.0 && g.y >= 0.0 && g.z >= 0.0 && g.x <= top && g.y <= top && g.z <= top) {
-        return Vec4::ZERO;
+        return T::default();
     }
     let i = (g.x as usize).min(n - 2);
     let j = (g.y as usize).min(n - 2);
@@ -519,7 +529,7 @@ fn trilinear(grid: &Grid, p: Vec3, at: impl Fn(usize, [usize; 3]) -> Vec4) -> Ve
     let f = g - Vec3::new(i as f32, j as f32, k as f32);
     let base = i + n * (j + n * k);
     let nn = n * n;
-    let lerp = |a: Vec4, b: Vec4, t: f32| a + (b - a) * t;
+    let lerp = |a: T, b: T, t: f32| a + (b - a) * t;
     let corner = |di: usize, dj: usize, dk: usize| {
         at(base + di + n * dj + nn * dk, [i + di, j + dj, k + dk])
     };

@@ -6,7 +6,8 @@
 //!   Simulation::step:  front → wake + tumble → Douglas x/y/z → gradient → move fragments
 //!                      (motion.rs: the law per fragment; checkpoint.rs: the state kept)
 //!   effects.rs: the flash and fireball seen at a time, from the same parameters
-//!   particles.rs: smoke and dust carried by the air at v(r) r̂ (the law; not yet emitted)
+//!   particles.rs: smoke and dust carried by the air at v(r) r̂ (the law)
+//!   smoke.rs: where they come from, stepped after each step (Smoke::step), and their rows
 //! ```
 //!
 //! Depends on glam only: no GPU, no web. The same code runs natively and in wasm.
@@ -54,11 +55,7 @@ pub use tridiag::ThomasFactors;
 /// Uniform values in [0, 1) from a xorshift generator (24 bits each), for the unit tests'
 /// random grids.
 #[cfg(test)]
-pub(crate) fn uniform(mut seed: u64) -> impl FnMut() -> f32 {
-    move || {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        (seed >> 40) as f32 / (1u64 << 24) as f32
-    }
+pub(crate) fn uniform(seed: u64) -> impl FnMut() -> f32 {
+    let mut u = crate::math::Uniform::new(seed);
+    move || u.next_f32()
 }

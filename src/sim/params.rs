@@ -515,6 +515,33 @@ parameters! {
     max_steps_per_advance: u32 = 8,
     [Steps, Kind::Integer { lo: 1, hi: 1000, odd: false }, 1.0, 64.0],
     |p| p.max_steps_per_advance as f32, |p, v| p.max_steps_per_advance = v as u32;
+
+    /// Smoke and dust particles a scene holds at most (0: none). However many, the cloud does
+    /// not hide the debris: each billboard is at most 35 % opaque and thins as it spreads.
+    particles: u32 = 6000,
+    [One, Kind::Integer { lo: 0, hi: 100000, odd: false }, 0.0, 20000.0],
+    |p| p.particles as f32, |p, v| p.particles = v as u32;
+
+    /// How long a smoke or dust particle lives: it grows and fades over this time (3 s for the
+    /// teapot, 15 of its time units √(L/g)).
+    particle_life: f32 = 3.0,
+    [Second, real(0.05, 600.0), 0.2, 10.0], |p| p.particle_life, |p, v| p.particle_life = v;
+
+    /// Smoke given off, as a multiple of the default amount (from the cracks and the fading
+    /// fireball); 0: none.
+    smoke_amount: f32 = 1.0,
+    [One, real(0.0, 50.0), 0.0, 5.0], |p| p.smoke_amount, |p, v| p.smoke_amount = v;
+
+    /// Dust raised, as a multiple of the default amount (from the cracks and where pieces
+    /// strike the ground); 0: none.
+    dust_amount: f32 = 1.0,
+    [One, real(0.0, 50.0), 0.0, 5.0], |p| p.dust_amount, |p, v| p.dust_amount = v;
+
+    /// The particles' colours: 0 grey smoke and earth-brown dust, 1 black smoke and dark
+    /// dust (oil, rubber), 2 white smoke and pale dust (plaster, snow, steam).
+    particle_palette: u32 = 0,
+    [One, Kind::Integer { lo: 0, hi: 2, odd: false }, 0.0, 2.0],
+    |p| p.particle_palette as f32, |p, v| p.particle_palette = v as u32;
 }
 
 /// Largest memory the grids of one simulation may take (bytes).

@@ -17,6 +17,8 @@
 
 use glam::Vec3;
 
+use crate::math::Length;
+
 use super::Simulation;
 
 /// What a particle is.
@@ -44,7 +46,7 @@ pub struct ParticleLaw {
     pub gravity: Vec3,
     /// Ground height (world y), if there is a ground.
     pub ground: Option<f32>,
-    /// Lifetime (s).
+    /// Lifetime (s): the `particle_life` parameter (scaled with the model).
     pub life: f32,
     /// How much a particle has grown at the end of its life (size × (1 + growth)).
     pub growth: f32,
@@ -70,12 +72,12 @@ impl ParticleLaw {
             time_unit: t_s,
             smoke_drag_time: 0.1 * t_s,
             dust_drag_time: 0.05 * t_s,
-            // Rises about a third of a diagonal in its lifetime while hot.
+            // Rises about a diagonal in its lifetime while hot.
             // (an acceleration: the same at every scale)
-            buoyancy: 1.5 * 9.81,
+            buoyancy: 2.5 * 9.81,
             gravity: p.gravity,
             ground: p.ground_height(),
-            life: 15.0 * t_s,
+            life: p.particle_life,
             growth: 3.0,
             air_share: AIR_SHARE,
         }
@@ -86,6 +88,9 @@ impl ParticleLaw {
 pub fn time_unit(sim: &Simulation) -> f32 {
     libm::sqrtf(super::REFERENCE_SIZE / 9.81) * sim.scale().time_scale()
 }
+
+/// The share of its life a particle takes to fade in (60 ms of the teapot's 3 s).
+pub const FADE_IN: f32 = 0.02;
 
 /// The particles of one blast scene, in arrays.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -130,20 +135,24 @@ impl Particles {
     /// Steps every particle by `dt` in the air `air(p)` moves at (m/s), then drops those
     /// older than the law's lifetime (the order of the others kept).
     pub fn step(&mut self, law: &ParticleLaw, dt: f32, air: impl Fn(Vec3) -> Vec3) {
+        // The decay over a step of each kind's drag, once (the same bits as per particle).
+        let decay = |tau: f32| libm::expf(-dt / tau.max(1e-9));
+        let (smoke_keep, dust_keep) = (decay(law.smoke_drag_time), decay(law.dust_drag_time));
+        let cooling = -3.0 / law.life.max(1e-6);
         for i in 0..self.len() {
             let (kind, age) = (self.kinds[i], self.ages[i]);
-            let (tau, pull) = match kind {
+            let (tau, keep, pull) = match kind {
                 ParticleKind::Smoke => {
-                    let heat = libm::expf(-3.0 * age / law.life.max(1e-6));
-                    (law.smoke_drag_time, Vec3::Y * (law.buoyancy * heat))
+                    let heat = libm::expf(cooling * age);
+                    let up = Vec3::Y * (law.buoyancy * heat);
+                    (law.smoke_drag_time, smoke_keep, up)
                 }
-                ParticleKind::Dust => (law.dust_drag_time, law.gravity),
+                ParticleKind::Dust => (law.dust_drag_time, dust_keep, law.gravity),
             };
             let (p, v) = (self.positions[i], self.velocities[i]);
             // The velocity the particle tends to: the air's plus what the pull gives against
             // the drag; reached exactly as e^(−dt/τ), the position by the same exponential.
             let target = air(p) * law.air_share + pull * tau;
-            let keep = libm::expf(-dt / tau.max(1e-9));
             let v_new = target + (v - target) * keep;
             let mut p_new = p + target * dt + (v - target) * (tau * (1.0 - keep));
             let mut v_new = v_new;
@@ -180,11 +189,11 @@ impl Particles {
     }
 
     /// Particle `i`'s half width now (it grows as it spreads) and opacity (0 to 1: it fades
-    /// in over the first tenth of its life and out over the rest).
+    /// in over the first [`FADE_IN`] of its life and out over the rest).
     pub fn look(&self, law: &ParticleLaw, i: usize) -> (f32, f32) {
         let x = (self.ages[i] / law.life.max(1e-6)).clamp(0.0, 1.0);
         let size = self.sizes[i] * (1.0 + law.growth * x);
-        let fade_in = (x / 0.1).min(1.0);
+        let fade_in = (x / FADE_IN).min(1.0);
         let fade_out = (1.0 - x) * (1.0 - x);
         (size, fade_in * fade_out)
     }
@@ -199,9 +208,9 @@ pub fn air_velocity(sim: &Simulation, p: Vec3) -> Vec3 {
         if sim.time() < b.delay {
             continue;
         }
-        let speed = sim.field(i).sample(p).x.max(0.0);
+        let speed = crate::math::non_negative(sim.field(i).speed_at(p));
         let r = p - b.point;
-        let len = r.length();
+        let len = r.norm();
         if len > 1e-9 && speed > 0.0 {
             w += r * (speed / len);
         }

@@ -6,30 +6,33 @@
 //! - **a puff of dust** where a falling fragment strikes the ground.
 //!
 //! Then every particle moves by the law of [`super::particles`] in the air of
-//! [`air_velocity`]. The same steps give the same particles (a seeded generator, advanced
-//! only here), natively and in wasm.
+//! [`air_velocity`]. How many (`particles`), how long they live (`particle_life`), how much
+//! smoke and dust (`smoke_amount`, `dust_amount`) and their colours (`particle_palette`) are
+//! parameters of the one table ([`super::BlastParams`]). The same steps give the same
+//! particles (a seeded [`Uniform`], advanced only here), natively and in wasm; [`Smoke::rows`]
+//! is what a renderer draws, wherever the particles were stepped (a worker sends the rows).
 
 use glam::Vec3;
 
 use super::effects::fireball;
 use super::particles::{air_velocity, ParticleKind, ParticleLaw, Particles};
 use super::{FragmentState, Simulation};
-
-/// The most particles a scene holds by default.
-pub const DEFAULT_BUDGET: usize = 6000;
+use crate::math::Uniform;
 
 /// Below this heat (v(0, t) / u) the fireball gives off smoke.
 pub const FADING_HEAT: f32 = 0.6;
 
 /// Smoke particles a fading fireball gives off per second of the model's time scale.
-const FIREBALL_RATE: f32 = 600.0;
+const FIREBALL_RATE: f32 = 1000.0;
 
-/// Particles from each fragment's cracks as it wakes (dust, then smoke).
-const CRACK_DUST: u32 = 2;
-const CRACK_SMOKE: u32 = 1;
+/// Particles from the cracks of the whole model as its fragments wake (dust, then smoke):
+/// each fragment gives its share of the model's area, whatever the number of pieces.
+const CRACK_DUST: f32 = 400.0;
+const CRACK_SMOKE: f32 = 200.0;
 
-/// Dust particles in the puff of a fragment striking the ground.
-const STRIKE_DUST: u32 = 3;
+/// Dust particles raised by the whole model striking the ground, each fragment its share of
+/// the area.
+const STRIKE_DUST: f32 = 300.0;
 
 /// A strike raises dust from this downward speed up, in units of √(g L).
 const STRIKE_SPEED: f32 = 0.15;
@@ -37,6 +40,25 @@ const STRIKE_SPEED: f32 = 0.15;
 /// Sizes at birth, as fractions of the model's diagonal.
 const SMOKE_SIZE: f32 = 0.06;
 const DUST_SIZE: f32 = 0.035;
+
+/// The most a billboard's opacity reaches: dozens overlap before the debris behind is hidden
+/// (six at the peak leave a tenth of it, and they thin out as they spread).
+pub const MAX_OPACITY: f32 = 0.35;
+
+/// Smoke glows like the fireball for this share of its life, then greys.
+pub const EMBER_SHARE: f32 = 0.04;
+const EMBER: Vec3 = Vec3::new(1.0, 0.45, 0.12);
+
+/// The palettes of `particle_palette`: (smoke, dust), as displayed.
+const PALETTES: [(Vec3, Vec3); 3] = [
+    (Vec3::new(0.2, 0.19, 0.18), Vec3::new(0.66, 0.58, 0.47)),
+    (Vec3::new(0.05, 0.05, 0.05), Vec3::new(0.28, 0.25, 0.22)),
+    (Vec3::new(0.86, 0.86, 0.85), Vec3::new(0.86, 0.83, 0.76)),
+];
+
+/// One particle as a renderer draws it: `[x, y, z, half width, r, g, b, opacity]` (the
+/// centre and half width in metres, the colour as displayed). The renderer's instance layout.
+pub type ParticleRow = [f32; 8];
 
 /// The smoke and dust of one simulation.
 #[derive(Clone, Debug)]
@@ -46,30 +68,41 @@ pub struct Smoke {
     /// The particles.
     pub particles: Particles,
     budget: usize,
+    /// Particles per emission, the defaults × `smoke_amount` / `dust_amount`.
+    smoke_amount: f32,
+    dust_amount: f32,
+    palette: (Vec3, Vec3),
     /// The simulation's step count this follows.
     steps: u64,
     /// Each fragment's state and whether it touched the ground, after the last step seen.
     states: Vec<FragmentState>,
     grounded: Vec<bool>,
     falling: Vec<f32>,
+    /// Each fragment's share of the model's outer area.
+    shares: Vec<f32>,
     /// Fireball smoke owed (a fraction of a particle carried between steps).
     owed: f32,
-    rng: u64,
+    rng: Uniform,
 }
 
 impl Smoke {
-    /// No particles yet, following `sim` from where it stands, at most `budget` of them.
-    pub fn new(sim: &Simulation, budget: usize) -> Self {
+    /// No particles yet, following `sim` from where it stands, with its parameters.
+    pub fn new(sim: &Simulation) -> Self {
+        let p = sim.params();
         let mut s = Self {
             law: ParticleLaw::for_simulation(sim),
             particles: Particles::new(),
-            budget,
+            budget: p.particles as usize,
+            smoke_amount: p.smoke_amount,
+            dust_amount: p.dust_amount,
+            palette: PALETTES[(p.particle_palette as usize).min(PALETTES.len() - 1)],
             steps: 0,
             states: Vec::new(),
             grounded: Vec::new(),
             falling: Vec::new(),
+            shares: Vec::new(),
             owed: 0.0,
-            rng: 0,
+            rng: Uniform::new(0),
         };
         s.restart(sim);
         s
@@ -83,8 +116,20 @@ impl Smoke {
         self.states.clone_from(&f.state);
         self.grounded.clone_from(&f.grounded);
         self.falling = f.velocity.iter().map(|v| v.y).collect();
+        let total: f32 = f.area.iter().map(|a| a.max(0.0)).sum();
+        self.shares = f
+            .area
+            .iter()
+            .map(|a| a.max(0.0) / total.max(1e-30))
+            .collect();
         self.owed = 0.0;
-        self.rng = 0x9e37_79b9_7f4a_7c15;
+        self.rng = Uniform::new(0);
+    }
+
+    /// Whether this follows `sim` as it stands: its next [`Smoke::step`] goes on from the
+    /// last one rather than starting afresh.
+    pub fn follows(&self, sim: &Simulation) -> bool {
+        sim.steps() == self.steps && sim.fragments().len() == self.states.len()
     }
 
     /// Takes in the step `sim` has just taken: emits and moves the particles. A simulation
@@ -111,26 +156,24 @@ impl Smoke {
             let (p, v) = (f.position[i], f.velocity[i]);
             let reach = libm::sqrtf(f.area[i].max(0.0));
             if self.states[i] == FragmentState::Still && f.state[i] != FragmentState::Still {
-                for k in 0..CRACK_DUST + CRACK_SMOKE {
-                    let kind = if k < CRACK_DUST {
-                        ParticleKind::Dust
+                let share = self.shares[i];
+                let dust = self.rng.round(CRACK_DUST * share * self.dust_amount);
+                let smoke = self.rng.round(CRACK_SMOKE * share * self.smoke_amount);
+                for k in 0..dust + smoke {
+                    let (kind, size) = if k < dust {
+                        (ParticleKind::Dust, DUST_SIZE)
                     } else {
-                        ParticleKind::Smoke
+                        (ParticleKind::Smoke, SMOKE_SIZE)
                     };
-                    let at = p + self.unit() * (0.5 * reach);
-                    let size = diagonal
-                        * if k < CRACK_DUST {
-                            DUST_SIZE
-                        } else {
-                            SMOKE_SIZE
-                        };
-                    self.emit(kind, at, v * 0.6, size);
+                    let at = p + self.rng.direction() * (0.5 * reach);
+                    self.emit(kind, at, v * 0.6, diagonal * size);
                 }
             }
             if f.grounded[i] && !self.grounded[i] && self.falling[i] < -strike {
                 let speed = -self.falling[i];
-                for _ in 0..STRIKE_DUST {
-                    let u = self.unit();
+                let puff = STRIKE_DUST * self.shares[i] * self.dust_amount;
+                for _ in 0..self.rng.round(puff) {
+                    let u = self.rng.direction();
                     let out = Vec3::new(u.x, u.y.abs() * 0.5, u.z) * (0.3 * speed);
                     let ground = sim.params().ground_height().unwrap_or(p.y);
                     self.emit(
@@ -154,10 +197,10 @@ impl Smoke {
             let Some(ball) = fireball(sim, i, sim.time()).filter(|b| b.heat < FADING_HEAT) else {
                 continue;
             };
-            self.owed += FIREBALL_RATE * dt / time_scale.max(1e-9);
+            self.owed += self.smoke_amount * FIREBALL_RATE * dt / time_scale.max(1e-9);
             while self.owed >= 1.0 {
                 self.owed -= 1.0;
-                let at = ball.centre + self.unit() * (ball.radius * self.next());
+                let at = ball.centre + self.rng.direction() * (ball.radius * self.rng.next_f32());
                 self.emit(ParticleKind::Smoke, at, Vec3::ZERO, size);
             }
         }
@@ -169,19 +212,37 @@ impl Smoke {
         }
     }
 
-    /// A uniform value in [0, 1).
-    fn next(&mut self) -> f32 {
-        self.rng ^= self.rng << 13;
-        self.rng ^= self.rng >> 7;
-        self.rng ^= self.rng << 17;
-        (self.rng >> 40) as f32 / (1u64 << 24) as f32
+    /// The colours drawn, as displayed: smoke, dust, and the ember smoke glows with while
+    /// young (`particle_palette`).
+    pub fn colours(&self) -> [Vec3; 3] {
+        [self.palette.0, self.palette.1, EMBER]
     }
 
-    /// A direction, uniform on the sphere.
-    fn unit(&mut self) -> Vec3 {
-        let z = 2.0 * self.next() - 1.0;
-        let a = std::f32::consts::TAU * self.next();
-        let r = libm::sqrtf((1.0 - z * z).max(0.0));
-        Vec3::new(r * libm::cosf(a), z, r * libm::sinf(a))
+    /// The particles as a renderer draws them, into `out` (cleared first): smoke glowing like
+    /// the fireball when young and greying as it cools, dust the palette's earth colour.
+    pub fn rows(&self, out: &mut Vec<ParticleRow>) {
+        let p = &self.particles;
+        let law = &self.law;
+        let (smoke, dust) = self.palette;
+        out.clear();
+        out.extend((0..p.len()).map(|i| {
+            let (size, opacity) = p.look(law, i);
+            let young = (1.0 - p.ages[i] / (EMBER_SHARE * law.life.max(1e-6))).clamp(0.0, 1.0);
+            let rgb = match p.kinds[i] {
+                ParticleKind::Smoke => smoke.lerp(EMBER, young),
+                ParticleKind::Dust => dust,
+            };
+            let c = p.positions[i];
+            [
+                c.x,
+                c.y,
+                c.z,
+                size,
+                rgb.x,
+                rgb.y,
+                rgb.z,
+                opacity * MAX_OPACITY,
+            ]
+        }));
     }
 }

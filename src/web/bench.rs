@@ -46,6 +46,16 @@ pub fn bench_fragments_step(count: u32) -> f64 {
     mean_ms(now_ms, 10, || sim.step())
 }
 
+/// Mean ms of one step of `count` smoke and dust particles in the paper scene's air
+/// ([`workload::particle_cloud`], the native `particles_step_ms` bench's), over ten steps.
+#[wasm_bindgen]
+pub fn bench_particles_step(count: u32) -> Result<f64, JsValue> {
+    let (sim, law, mut cloud) = workload::particle_cloud(count as usize).map_err(err)?;
+    Ok(mean_ms(now_ms, 10, || {
+        workload::step_particles(&sim, &law, &mut cloud)
+    }))
+}
+
 /// Mean ms of one Douglas step with its gradient in compute shaders on an `n`³ grid, on the
 /// browser's WebGPU ([`workload::gpu_douglas_ms`]). Resolves to `[ms, adapter]`; rejects
 /// where WebGPU yields no adapter or device.

@@ -464,8 +464,18 @@ impl BlastView {
         to_js(&self.0.session().camera_info())
     }
 
-    /// Switches a display option: `"front"`, `"slice"`, `"arrows"`, `"cracks"`, `"ground"` or
-    /// `"flash"`.
+    /// For tests: `false` draws every frame as a build that never records the effects (the
+    /// flash, fireballs, smoke and dust) would, whatever `show` lists; the end-to-end tests
+    /// check that a view with `flash` and `smoke` hidden draws exactly that.
+    pub fn record_effects(&mut self, on: bool) {
+        if let Some(s) = self.0.screen_mut() {
+            s.record_effects = on;
+            s.renderer.forget_drawn();
+        }
+    }
+
+    /// Switches a display option: `"front"`, `"slice"`, `"arrows"`, `"cracks"`, `"ground"`,
+    /// `"flash"` or `"smoke"`.
     pub fn set_toggle(&mut self, name: &str, on: bool) -> Result<(), JsValue> {
         self.0.session_mut().set_toggle_named(name, on).map_err(err)
     }

@@ -77,6 +77,7 @@ try {
       if (ms <= 4) best = n; else break;
     }
     res.wasm_max_fragments_within_4ms = best;
+    res.wasm_particles_step_ms_20000 = median(() => m.bench_particles_step(20000), 5);
     // The Douglas step in compute shaders on Chromium's WebGPU (SwiftShader here: recorded, not
     // judged), the read-back that waits for it included.
     for (const [n, steps] of [[65, 20], [129, 5]]) {
@@ -90,9 +91,14 @@ try {
   // The main thread's work per frame, the model still vs exploding (Chromium's trace), on
   // WebGL2 (the blast stepped in the step worker) and WebGPU (in compute shaders), the teapot
   // at the defaults and in 10,000 pieces.
-  Object.assign(out, await frameCost(ctx, '?backend=webgl', '', 4));
-  Object.assign(out, await frameCost(ctx, '', '_webgpu', 4));
-  Object.assign(out, await frameCost(ctx, '?backend=webgl&pieces=10000', '_10000', 8));
+  // Without the smoke and dust (`particles` 0: the flash and the fireball only), as these keys
+  // were first measured; then as the page opens, smoke and dust stepped in the step worker
+  // (on WebGPU with the CPU solver: the GPU solver steps none).
+  Object.assign(out, await frameCost(ctx, '?backend=webgl&p.particles=0', '', 4));
+  Object.assign(out, await frameCost(ctx, '?p.particles=0', '_webgpu', 4));
+  Object.assign(out, await frameCost(ctx, '?backend=webgl&pieces=10000&p.particles=0', '_10000', 8));
+  Object.assign(out, await frameCost(ctx, '?backend=webgl', '_effects', 4));
+  Object.assign(out, await frameCost(ctx, '?solver=cpu', '_effects_webgpu', 4));
   // The page stops drawing (paused, camera still) so that it does not share the GPU process
   // with what follows.
   await page.evaluate(() => window.blastfield.view.set_paused(true));

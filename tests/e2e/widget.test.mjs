@@ -354,7 +354,7 @@ test('every attribute reflects to its property and back, params included, and pr
     speed: 0.5, show: 'front', backend: 'webgl', alt: 'A pot', autoplay: true, controls: true, placeOnClick: true, dropFiles: true, params: { u: 150 },
   });
   assert.deepEqual(r.removed, [false, false]);
-  assert.deepEqual(r.defaults, [null, 86, 1, false, 'relative', 'm', 'model', 1, 'cracks ground flash', 'auto', null]);
+  assert.deepEqual(r.defaults, [null, 86, 1, false, 'relative', 'm', 'model', 1, 'cracks ground flash smoke', 'auto', null]);
   assert.deepEqual(r.upgraded, [true, '14', 'a=0.3']);
   assert.equal(r.u, 150);
   assert.deepEqual(r.u2, [160, 160]);

@@ -24,7 +24,7 @@ export const ATTRIBUTES = Object.freeze([
   row('timeScale', 'time-scale', 'string', 'model'),
   row('speed', 'speed', 'number', 1),
   row('follow', 'follow', 'string', 'blast'),
-  row('show', 'show', 'string', 'cracks ground flash'),
+  row('show', 'show', 'string', 'cracks ground flash smoke'),
   row('backend', 'backend', 'string', 'auto'),
   row('solver', 'solver', 'string', 'auto'),
   row('alt', 'alt', 'string', null),
@@ -35,7 +35,7 @@ export const ATTRIBUTES = Object.freeze([
 ]);
 
 /** The overlays the `show` attribute lists, space-separated. */
-export const OVERLAYS = Object.freeze(['cracks', 'front', 'slice', 'arrows', 'ground', 'flash']);
+export const OVERLAYS = Object.freeze(['cracks', 'front', 'slice', 'arrows', 'ground', 'flash', 'smoke']);
 
 /** Every attribute's name: the element's `observedAttributes`. */
 export const ATTRIBUTE_NAMES = Object.freeze(ATTRIBUTES.map((r) => r.attribute));

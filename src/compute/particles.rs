@@ -1,0 +1,325 @@
+//! Smoke and dust stepped on the GPU beside a [`super::GpuSimulation`]: a ring of particle
+//! slots that `step_particles` (`shaders/fragments.wgsl`) moves by the law of
+//! [`crate::sim::particles`] in the GPU's own fields, after each step's fragments, writing each
+//! slot's billboard into a buffer the renderer draws as its instances. The CPU writes the
+//! newborns into the ring ([`GpuParticles::emit`]; the oldest give way once it is full) and
+//! reads nothing back. `tests/compute_particles.rs` holds it to the CPU's law.
+
+use bytemuck::{Pod, Zeroable};
+use glam::Vec3;
+
+use super::simulation::GROUP;
+use super::{buffer_entry, MAX_GPU_BLASTS};
+use crate::gpu::readback::read_buffer;
+use crate::gpu::shader::Shader;
+use crate::sim::particles::{ParticleKind, ParticleLaw, Particles, FADE_IN};
+use crate::sim::smoke::{ParticleRow, Smoke, EMBER_SHARE, MAX_OPACITY};
+use crate::sim::Simulation;
+
+/// The shader's `EMPTY` kind: a slot with no particle.
+const EMPTY: u32 = 2;
+
+/// The particle law as `step_particles` reads it (`ParticleLaw` in the shader).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub(super) struct ParticleLawRaw {
+    gravity: [f32; 3],
+    air_share: f32,
+    smoke_tau: f32,
+    dust_tau: f32,
+    smoke_keep: f32,
+    dust_keep: f32,
+    buoyancy: f32,
+    cooling: f32,
+    life: f32,
+    dt: f32,
+    ground: u32,
+    ground_y: f32,
+    growth: f32,
+    capacity: u32,
+    fade_in: f32,
+    ember_share: f32,
+    max_opacity: f32,
+    _pad: f32,
+    smoke_rgb: [f32; 4],
+    dust_rgb: [f32; 4],
+    ember_rgb: [f32; 4],
+    points: [[f32; 4]; MAX_GPU_BLASTS],
+}
+
+/// One slot of the ring (`Particle` in the shader).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct ParticleSlot {
+    position: [f32; 3],
+    age: f32,
+    velocity: [f32; 3],
+    size: f32,
+    kind: u32,
+    /// Steps to wait before its first: born that many steps into the batch it is written in.
+    wait: u32,
+    _pad: [u32; 2],
+}
+
+impl ParticleSlot {
+    /// A particle born `wait` steps into the next batch: `kind` at `p` moving at `v`, of half
+    /// width `size`.
+    pub fn born(kind: ParticleKind, p: Vec3, v: Vec3, size: f32, wait: u32) -> Self {
+        Self {
+            position: p.to_array(),
+            velocity: v.to_array(),
+            size,
+            kind: kind as u32,
+            wait,
+            ..Self::default()
+        }
+    }
+}
+
+/// The ring of particle slots on the GPU, its law and its billboards.
+pub struct GpuParticles {
+    capacity: u32,
+    /// The slot the next newborn takes.
+    head: u32,
+    slots: wgpu::Buffer,
+    rows: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+    pipeline: wgpu::ComputePipeline,
+}
+
+impl GpuParticles {
+    /// An empty ring of `sim`'s `particles` slots (one at least), by `sim`'s law and colours;
+    /// `fragments` is the layout of the step's bind group 0 (the fields, the step block).
+    pub(super) fn new(
+        device: &wgpu::Device,
+        fragments: &wgpu::BindGroupLayout,
+        sim: &Simulation,
+    ) -> Self {
+        use wgpu::util::DeviceExt;
+        let capacity = sim.params().particles.max(1);
+        let law = law_raw(sim, capacity);
+        let law = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("blastfield particle law"),
+            contents: bytemuck::bytes_of(&law),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let empty = ParticleSlot {
+            kind: EMPTY,
+            ..ParticleSlot::default()
+        };
+        let slots = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("blastfield particle slots"),
+            contents: bytemuck::cast_slice(&vec![empty; capacity as usize]),
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+        });
+        let rows = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("blastfield particle billboards"),
+            size: u64::from(capacity) * std::mem::size_of::<ParticleRow>() as u64,
+            usage: wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::VERTEX
+                | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let layout = layout(device);
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("blastfield particle bindings"),
+            layout: &layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: law.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: slots.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: rows.as_entire_binding(),
+                },
+            ],
+        });
+        let pipeline = pipeline(device, fragments, &layout);
+        Self {
+            capacity,
+            head: 0,
+            slots,
+            rows,
+            bind_group,
+            pipeline,
+        }
+    }
+
+    /// Slots in the ring.
+    pub fn capacity(&self) -> u32 {
+        self.capacity
+    }
+
+    /// Writes `born` into the ring from its head on, over the oldest once it is full (the last
+    /// `capacity` of them when there are more). Takes effect with the next submission.
+    pub fn emit(&mut self, queue: &wgpu::Queue, born: &[ParticleSlot]) {
+        let cap = self.capacity as usize;
+        let born = &born[born.len().saturating_sub(cap)..];
+        let mut left = born;
+        while !left.is_empty() {
+            let at = self.head as usize;
+            let n = left.len().min(cap - at);
+            let bytes: &[u8] = bytemuck::cast_slice(&left[..n]);
+            let offset = (at * std::mem::size_of::<ParticleSlot>()) as u64;
+            queue.write_buffer(&self.slots, offset, bytes);
+            self.head = ((at + n) % cap) as u32;
+            left = &left[n..];
+        }
+    }
+
+    /// Writes the CPU's `particles` as they are (for the tests: the same cloud on both).
+    pub fn emit_cpu(&mut self, queue: &wgpu::Queue, particles: &Particles) {
+        let born: Vec<ParticleSlot> = (0..particles.len())
+            .map(|i| ParticleSlot {
+                age: particles.ages[i],
+                ..ParticleSlot::born(
+                    particles.kinds[i],
+                    particles.positions[i],
+                    particles.velocities[i],
+                    particles.sizes[i],
+                    0,
+                )
+            })
+            .collect();
+        self.emit(queue, &born);
+    }
+
+    /// Records one step of every slot (after the step's fragments, with its bind group 0 at
+    /// `offset`).
+    pub(super) fn encode(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        step: &wgpu::BindGroup,
+        offset: [u32; 1],
+    ) {
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("blastfield particles"),
+            timestamp_writes: None,
+        });
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, step, &offset);
+        pass.set_bind_group(1, &self.bind_group, &[]);
+        pass.dispatch_workgroups(self.capacity.div_ceil(GROUP), 1, 1);
+    }
+
+    /// The billboards after the last step, one per slot ([`ParticleRow`]s, zero for an empty
+    /// slot), as `VERTEX`: the renderer's instances.
+    pub fn rows(&self) -> (&wgpu::Buffer, u32) {
+        (&self.rows, self.capacity)
+    }
+
+    /// The billboards read back (for the tests).
+    ///
+    /// # Errors
+    /// When the read-back fails (device lost).
+    pub async fn read_rows(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+    ) -> Result<Vec<ParticleRow>, String> {
+        let bytes = read_buffer(device, queue, &self.rows).await?;
+        Ok(bytemuck::pod_collect_to_vec(&bytes))
+    }
+}
+
+/// `sim`'s particle law and colours for a ring of `capacity` slots.
+fn law_raw(sim: &Simulation, capacity: u32) -> ParticleLawRaw {
+    let law = ParticleLaw::for_simulation(sim);
+    let dt = sim.params().tau;
+    let keep = |tau: f32| libm::expf(-dt / tau.max(1e-9));
+    let [smoke, dust, ember] = Smoke::new(sim).colours();
+    let mut points = [[0.0; 4]; MAX_GPU_BLASTS];
+    for (b, p) in points.iter_mut().enumerate().take(sim.blast_count()) {
+        *p = sim.blast(b).point.extend(0.0).to_array();
+    }
+    ParticleLawRaw {
+        gravity: law.gravity.to_array(),
+        air_share: law.air_share,
+        smoke_tau: law.smoke_drag_time,
+        dust_tau: law.dust_drag_time,
+        smoke_keep: keep(law.smoke_drag_time),
+        dust_keep: keep(law.dust_drag_time),
+        buoyancy: law.buoyancy,
+        cooling: -3.0 / law.life.max(1e-6),
+        life: law.life,
+        dt,
+        ground: u32::from(law.ground.is_some()),
+        ground_y: law.ground.unwrap_or(0.0),
+        growth: law.growth,
+        capacity,
+        fade_in: FADE_IN,
+        ember_share: EMBER_SHARE,
+        max_opacity: MAX_OPACITY,
+        _pad: 0.0,
+        smoke_rgb: smoke.extend(0.0).to_array(),
+        dust_rgb: dust.extend(0.0).to_array(),
+        ember_rgb: ember.extend(0.0).to_array(),
+        points,
+    }
+}
+
+/// Group 1 of `step_particles`: the law, the slots, the billboards.
+fn layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
+    let rw = wgpu::BufferBindingType::Storage { read_only: false };
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("blastfield particle layout"),
+        entries: &[
+            buffer_entry(0, wgpu::BufferBindingType::Uniform, false),
+            buffer_entry(1, rw, false),
+            buffer_entry(2, rw, false),
+        ],
+    })
+}
+
+fn pipeline(
+    device: &wgpu::Device,
+    fragments: &wgpu::BindGroupLayout,
+    particles: &wgpu::BindGroupLayout,
+) -> wgpu::ComputePipeline {
+    let module = Shader::Fragments.module(device, "blastfield fragments.wgsl (particles)");
+    let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("blastfield particles"),
+        bind_group_layouts: &[Some(fragments), Some(particles)],
+        immediate_size: 0,
+    });
+    device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some("step_particles"),
+        layout: Some(&layout),
+        module: &module,
+        entry_point: Some("step_particles"),
+        compilation_options: Default::default(),
+        cache: None,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{ParticleLawRaw, ParticleSlot, EMPTY};
+    use crate::compute::simulation::GROUP;
+    use crate::gpu::shader::naga_layout::{constant, module, struct_size, workgroup_size};
+    use crate::gpu::shader::Shader;
+    use crate::sim::particles::ParticleKind;
+    use crate::sim::smoke::ParticleRow;
+    use std::mem::size_of;
+
+    #[test]
+    fn the_particle_pass_is_laid_out_as_the_shader() {
+        let m = module(Shader::Fragments);
+        for (name, size) in [
+            ("ParticleLaw", size_of::<ParticleLawRaw>()),
+            ("Particle", size_of::<ParticleSlot>()),
+            ("ParticleRow", size_of::<ParticleRow>()),
+        ] {
+            assert_eq!(struct_size(&m, name) as usize, size, "struct {name}");
+        }
+        assert_eq!(constant(&m, "SMOKE"), ParticleKind::Smoke as u32);
+        assert_eq!(constant(&m, "DUST"), ParticleKind::Dust as u32);
+        assert_eq!(constant(&m, "EMPTY"), EMPTY);
+        assert_eq!(workgroup_size(&m, "step_particles"), [GROUP, 1, 1]);
+    }
+}
