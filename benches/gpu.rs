@@ -2,7 +2,7 @@
 //! field with its gradient in compute shaders (`blastfield::compute::GpuField`) at 65³ and
 //! 129³, and a whole simulation step (`GpuSimulation`: wake-up, Douglas, gradient, the
 //! fragments' motion and transforms) at 129³ with 100 000 moving fragments, next to the same
-//! step on the CPU, on whatever adapter the machine has (lavapipe when there is no GPU). Writes
+//! step on the CPU, and a step of 100 000 smoke and dust particles, on whatever adapter the machine has (lavapipe when there is no GPU). Writes
 //! target/bench-gpu.json (ms per step, and the adapter they were taken on), which
 //! scripts/bench_summary.py merges into the summary.
 //!
@@ -120,6 +120,38 @@ fn main() {
     out.insert(
         format!("cpu_step_ms_{count}_fragments"),
         serde_json::json!((cpu_ms * 1e4).round() / 1e4),
+    );
+    // Smoke and dust: the paper scene's step with a ring of 100 000 particles spread through
+    // its grid, less the same step without them.
+    let count = if benching { 100_000 } else { 500 };
+    let (scene, _, cloud) = blastfield::workload::particle_cloud(count).expect("the teapot scene");
+    let params = BlastParams {
+        particles: count as u32,
+        ..scene.params().clone()
+    };
+    let blasts = [BlastSpec::at(scene.blast(0).point)];
+    let sim = Simulation::from_bodies(params, scene.bodies(), &blasts, scene.scale())
+        .expect("the teapot scene");
+    let step_ms = |with: bool| {
+        let mut gpu = GpuSimulation::new(&device, &sim).expect("a GPU simulation");
+        if with {
+            gpu.attach_particles(&device, &sim)
+                .expect("particles on this device");
+            gpu.particles_mut().unwrap().emit_cpu(&queue, &cloud);
+        }
+        gpu.step(&device, &queue, 3);
+        wait(&device);
+        median_ms(20, || {
+            gpu.step(&device, &queue, 20);
+            wait(&device);
+        })
+    };
+    let (without, with) = (step_ms(false), step_ms(true));
+    let ms = (with - without).max(0.0);
+    println!("gpu_particles_step_ms_{count}: {ms:.4} ms ({with:.4} with them, {without:.4} without; {adapter_name})");
+    out.insert(
+        format!("gpu_particles_step_ms_{count}"),
+        serde_json::json!((ms * 1e4).round() / 1e4),
     );
     if !benching {
         return;

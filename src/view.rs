@@ -31,8 +31,8 @@ pub struct View {
     pub show_arrows: bool,
     /// Draw the flash at each detonation and the fireball in each blast source.
     pub show_flash: bool,
-    /// Draw the smoke and dust (`Session::particles`, stepped with the CPU solver; a renderer
-    /// draws what was uploaded with `Renderer::update_particles`).
+    /// Draw the smoke and dust (`Session::particles` with the CPU solver, uploaded with
+    /// `Renderer::update_particles`; the GPU solver's own buffer with it).
     pub show_smoke: bool,
 }
 

@@ -194,3 +194,49 @@ fn hostile_parameter_sets_leave_every_billboard_finite() {
     }
     assert!(tried >= 6, "only {tried} sets ran");
 }
+
+#[test]
+fn the_gpu_copy_of_the_teapots_blast_gives_off_smoke_and_dust_as_the_cpu_does() {
+    let Some((device, queue, adapter)) = gpu::device(wgpu::Limits::default()) else {
+        return;
+    };
+    let session = blastfield::session::Session::new(blastfield::session::monotonic_ms).unwrap();
+    let mut sim = session.scene().sim.clone();
+    sim.reset();
+    let mut gpu = GpuSimulation::new(&device, &sim).expect("a GPU simulation");
+    gpu.attach_particles(&device, &sim)
+        .expect("particles on this device");
+    let mut cpu = sim.clone();
+    let mut smoke = Smoke::new(&cpu);
+    let diagonal = sim.scale().diagonal;
+    for _ in 0..6 {
+        gpu.particles_mut().unwrap().emit_births(&queue, &sim, 10);
+        gpu.step(&device, &queue, 10);
+        for _ in 0..10 {
+            cpu.step();
+            smoke.step(&cpu);
+        }
+    }
+    let rows = pollster::block_on(gpu.particles().unwrap().read_rows(&device, &queue)).unwrap();
+    let drawn: Vec<_> = rows.iter().filter(|r| r[3] > 0.0).collect();
+    let on_cpu = smoke.particles.len();
+    eprintln!(
+        "{adapter}: at 0.6 s the GPU draws {} particles, the CPU {on_cpu}",
+        drawn.len()
+    );
+    // The same births but the ground strikes' (the CPU's alone).
+    assert!(
+        drawn.len() as f32 >= 0.6 * on_cpu as f32 && drawn.len() <= on_cpu,
+        "{} on the GPU, {on_cpu} on the CPU",
+        drawn.len()
+    );
+    let point = sim.blast(0).point;
+    for r in drawn {
+        assert!(r.iter().all(|x| x.is_finite()));
+        assert!(
+            Vec3::new(r[0], r[1], r[2]).distance(point) < 4.0 * diagonal,
+            "{r:?}"
+        );
+    }
+    assert!(gpu.particles().unwrap().alive_until() > gpu.time());
+}

@@ -69,8 +69,9 @@ export interface BlastViewStats {
   stable: number;
   /** Whether the view follows the blast now (`follow="blast"` and the camera not moved). */
   following: boolean;
-  /** Smoke and dust particles shown: 0 while `show` lacks `smoke`, and with the GPU solver
-   *  (which steps none yet). The `particles` parameter caps them (6000 by default). */
+  /** Smoke and dust particles the CPU solver shows: 0 while `show` lacks `smoke`, and with
+   *  the GPU solver (which steps them on the GPU and counts none). The `particles` parameter
+   *  caps them (6000 by default). */
   particles: number;
 }
 
@@ -172,7 +173,7 @@ export declare class BlastViewElement extends HTMLElement {
   speed: number;
   /** `show`: the overlays drawn, space-separated (default "cracks ground flash smoke"; `flash`,
    *  the flash and fireball, stays off where the user prefers reduced motion; `smoke`, the
-   *  smoke and dust, is stepped with the CPU solver only). */
+   *  smoke and dust, on either solver). */
   show: string;
   /** `backend` (default "auto"); a change restarts the view. */
   backend: BlastViewBackend;

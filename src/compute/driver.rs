@@ -71,6 +71,12 @@ impl GpuSolver {
         Some((c.sim.transforms(), c.sim.len() as u32))
     }
 
+    /// The GPU simulation's smoke and dust billboards and their slot count, for the renderer,
+    /// when the copy steps them.
+    pub fn particles(&self) -> Option<(&wgpu::Buffer, u32)> {
+        Some(self.compute.as_ref()?.sim.particles()?.rows())
+    }
+
     /// Drops the copy (a lost device): the next [`GpuSolver::run`] makes it anew.
     pub fn forget(&mut self) {
         self.compute = None;
@@ -134,6 +140,9 @@ fn run(
     };
     let steps = session.take_remote_steps();
     if steps > 0 {
+        if let Some(p) = c.sim.particles_mut() {
+            p.emit_births(queue, &session.scene().sim, steps);
+        }
         c.sim.step(device, queue, steps);
     }
     session.remote_stepped_to(c.base, c.sim.steps());
@@ -148,7 +157,11 @@ fn run(
     // resting piece stays at rest), further steps change nothing drawn but the front: the
     // renderer then compares the frame as on the CPU and skips it when it would not change.
     let f = session.scene().sim.fragments();
-    let at_rest = session.settled() && f.count(crate::sim::FragmentState::Still) == 0;
+    let smoke_gone = c
+        .sim
+        .particles()
+        .is_none_or(|p| c.sim.time() >= p.alive_until());
+    let at_rest = session.settled() && f.count(crate::sim::FragmentState::Still) == 0 && smoke_gone;
     Ok(Some(Stepped {
         steps: c.sim.steps(),
         moved: steps > 0 && !at_rest,
@@ -164,7 +177,13 @@ impl Compute {
         spawn: &Spawn,
     ) -> Result<Self, String> {
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let gpu = GpuSimulation::new(device, sim);
+        let gpu = GpuSimulation::new(device, sim).map(|mut gpu| {
+            // Without the storage buffers for them, the blast runs without smoke and dust.
+            if sim.params().particles > 0 {
+                let _ = gpu.attach_particles(device, sim);
+            }
+            gpu
+        });
         let check = scope.pop();
         let gpu = gpu?;
         let verdict: Rc<RefCell<Option<Result<(), String>>>> = Rc::default();

@@ -13,8 +13,8 @@ use super::{buffer_entry, MAX_GPU_BLASTS};
 use crate::gpu::readback::read_buffer;
 use crate::gpu::shader::Shader;
 use crate::sim::particles::{ParticleKind, ParticleLaw, Particles, FADE_IN};
-use crate::sim::smoke::{ParticleRow, Smoke, EMBER_SHARE, MAX_OPACITY};
-use crate::sim::Simulation;
+use crate::sim::smoke::{Birth, Births, ParticleRow, Smoke, EMBER_SHARE, MAX_OPACITY};
+use crate::sim::{step_end, FragmentState, Front, Simulation};
 
 /// The shader's `EMPTY` kind: a slot with no particle.
 const EMPTY: u32 = 2;
@@ -76,9 +76,98 @@ impl ParticleSlot {
     }
 }
 
+/// The newborns of the GPU's steps, found on the CPU without reading anything back: the
+/// fragments a front reaches in a step (as the `wake` pass decides it, from the same
+/// distances and radii: distance ≤ the front's radius at the step's end, blasts in order)
+/// give off their cracks' dust and smoke where they rest; the fading fireballs their smoke
+/// ([`Births`], as on the CPU). Strikes on the ground are not seen: the GPU's contacts stay
+/// on the GPU.
+struct GpuBirths {
+    births: Births,
+    /// Fragment i's distance to blast b, at i · blasts + b.
+    distances: Vec<f32>,
+    woken: Vec<bool>,
+    centres: Vec<Vec3>,
+    reach: Vec<f32>,
+    blasts: Vec<(Front, f32)>,
+    tau: f32,
+    steps: u64,
+    life: f32,
+    /// The simulated time by which every particle born so far has died.
+    alive_until: f32,
+    born: Vec<Birth>,
+}
+
+impl GpuBirths {
+    fn new(sim: &Simulation) -> Self {
+        let f = sim.fragments();
+        let blasts = sim.blast_count();
+        let distances = (0..f.len())
+            .flat_map(|i| (0..blasts).map(move |b| sim.wake(i, b).distance))
+            .collect();
+        Self {
+            births: Births::new(sim),
+            distances,
+            woken: f.state.iter().map(|&s| s != FragmentState::Still).collect(),
+            centres: f.position.clone(),
+            reach: f.area.iter().map(|a| libm::sqrtf(a.max(0.0))).collect(),
+            blasts: (0..blasts)
+                .map(|b| (sim.front(b), sim.blast(b).delay))
+                .collect(),
+            tau: sim.params().tau,
+            steps: sim.steps(),
+            life: ParticleLaw::for_simulation(sim).life,
+            alive_until: f32::NEG_INFINITY,
+            born: Vec::new(),
+        }
+    }
+
+    /// The newborns of the next `count` steps of `sim`'s GPU copy, each waiting for its step.
+    fn next(&mut self, sim: &Simulation, count: u32) -> Vec<ParticleSlot> {
+        let mut slots = Vec::new();
+        let blasts = self.blasts.len();
+        for s in 0..count {
+            let end = step_end(self.steps, self.tau);
+            self.steps += 1;
+            let radii: Vec<Option<f32>> = self
+                .blasts
+                .iter()
+                .map(|(front, delay)| (end - delay >= 0.0).then(|| front.radius(end - delay)))
+                .collect();
+            for i in 0..self.woken.len() {
+                if self.woken[i] {
+                    continue;
+                }
+                let d = &self.distances[i * blasts..(i + 1) * blasts];
+                if d.iter()
+                    .zip(&radii)
+                    .any(|(&d, r)| r.is_some_and(|r| d <= r))
+                {
+                    self.woken[i] = true;
+                    let (p, reach) = (self.centres[i], self.reach[i]);
+                    self.births.crack(i, p, Vec3::ZERO, reach, &mut self.born);
+                }
+            }
+            self.births.fireballs(sim, end, self.tau, &mut self.born);
+            if !self.born.is_empty() {
+                self.alive_until = end + self.life;
+            }
+            slots.extend(
+                self.born
+                    .drain(..)
+                    .filter(|b| b.1.is_finite() && b.2.is_finite())
+                    .map(|(kind, p, v, size)| ParticleSlot::born(kind, p, v, size, s)),
+            );
+        }
+        slots
+    }
+}
+
 /// The ring of particle slots on the GPU, its law and its billboards.
 pub struct GpuParticles {
     capacity: u32,
+    /// Who is born at each step (none for the tests' own clouds).
+    births: Option<GpuBirths>,
     /// The slot the next newborn takes.
     head: u32,
     slots: wgpu::Buffer,
@@ -142,6 +231,7 @@ impl GpuParticles {
         let pipeline = pipeline(device, fragments, &layout);
         Self {
             capacity,
+            births: Some(GpuBirths::new(sim)),
             head: 0,
             slots,
             rows,
@@ -172,8 +262,27 @@ impl GpuParticles {
         }
     }
 
-    /// Writes the CPU's `particles` as they are (for the tests: the same cloud on both).
+    /// Writes the newborns of the next `count` steps (the cracks the fronts reach, the fading
+    /// fireballs of `sim`, the session's simulation this GPU copy was made from), each waiting
+    /// for its step: call it before those steps are recorded.
+    pub fn emit_births(&mut self, queue: &wgpu::Queue, sim: &Simulation, count: u32) {
+        if let Some(b) = &mut self.births {
+            let born = b.next(sim, count);
+            self.emit(queue, &born);
+        }
+    }
+
+    /// The simulated time (s) by which every particle born so far has died (−∞: none born).
+    pub fn alive_until(&self) -> f32 {
+        self.births
+            .as_ref()
+            .map_or(f32::NEG_INFINITY, |b| b.alive_until)
+    }
+
+    /// Writes the CPU's `particles` as they are, and no births from now on (for the tests:
+    /// the same cloud on both).
     pub fn emit_cpu(&mut self, queue: &wgpu::Queue, particles: &Particles) {
+        self.births = None;
         let born: Vec<ParticleSlot> = (0..particles.len())
             .map(|i| ParticleSlot {
                 age: particles.ages[i],

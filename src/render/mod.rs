@@ -90,8 +90,10 @@ pub struct Renderer {
     /// The rest pose's bounds, for [`Renderer::prepare`]: once the front is past all of it,
     /// how much farther it is changes nothing drawn unless the shell is shown.
     rest_bounds: Option<Aabb>,
-    /// The smoke and dust drawn ([`Renderer::update_smoke`]).
+    /// The smoke and dust drawn ([`Renderer::update_particles`]).
     particles: particles::ParticleBuffer,
+    /// The GPU solver's smoke and dust, drawn instead while it has them.
+    gpu_particles: Option<(wgpu::Buffer, u32)>,
 }
 
 /// Fragments moved by the GPU solver, for [`Renderer::prepare_gpu_moved`].
@@ -145,6 +147,7 @@ impl Renderer {
             drawn_slice: Vec::new(),
             rest_bounds: None,
             particles: particles::ParticleBuffer::new(),
+            gpu_particles: None,
         }
     }
 
@@ -476,11 +479,14 @@ impl Renderer {
             slice_nodes: self.slice.n,
             front_radius: uploads::front_of(sim, self.gpu_steps).1,
             fireballs: globals.effects[2] as u32,
-            particles: self
-                .particles
-                .buffer
-                .as_ref()
-                .map(|b| (b, self.particles.count)),
+            particles: match &self.gpu_particles {
+                Some((b, n)) => Some((b, *n)),
+                None => self
+                    .particles
+                    .buffer
+                    .as_ref()
+                    .map(|b| (b, self.particles.count)),
+            },
         };
         let mut encoder = self
             .device
@@ -508,6 +514,12 @@ impl Renderer {
         self.drawn = None;
         let rows = particles::ParticleRaw::cast(rows);
         self.particles.write(&self.device, &self.queue, rows);
+    }
+
+    /// Draws the GPU solver's smoke and dust (`compute::particles`: a billboard per slot, as
+    /// `VERTEX`) instead of those uploaded, while `buffer` is `Some`.
+    pub fn use_gpu_particles(&mut self, buffer: Option<(&wgpu::Buffer, u32)>) {
+        self.gpu_particles = buffer.map(|(b, n)| (b.clone(), n));
     }
 
     /// Forgets the last frame drawn: the next [`Renderer::prepare`] finds its frame new (after

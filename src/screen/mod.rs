@@ -332,6 +332,7 @@ impl Screen {
             self.renderer.update_particles(rows);
             self.particles_uploaded = Some(revision);
         }
+        self.renderer.use_gpu_particles(self.compute.particles());
         let (w, h) = (self.config.width, self.config.height);
         let mut view = *session.view();
         if !self.record_effects {

@@ -94,7 +94,7 @@ impl Session {
     /// The smoke and dust to draw ([`ParticleRow`]s) and a revision that changes whenever
     /// they do: a renderer uploads them when it has not seen that revision. Empty unless the
     /// view shows smoke (`show_smoke`) and the CPU solver steps the blast (here or in the
-    /// step worker).
+    /// step worker): the GPU solver's stay on the GPU (`compute::particles`).
     pub fn particles(&mut self) -> (&[ParticleRow], u64) {
         if !self.view.show_smoke {
             self.cloud.clear();

@@ -60,8 +60,8 @@ pub struct Stats {
     pub stable: f32,
     /// Whether the view is following the blast now (`follow` on and the camera not moved).
     pub following: bool,
-    /// Smoke and dust particles shown (none while `smoke` is hidden, and none with the GPU
-    /// solver, which steps no particles yet).
+    /// Smoke and dust particles the CPU solver shows (none while `smoke` is hidden; the GPU
+    /// solver's are stepped and counted on the GPU only).
     pub particles: u32,
 }
 

@@ -49,6 +49,11 @@ pub const MAX_OPACITY: f32 = 0.35;
 pub const EMBER_SHARE: f32 = 0.04;
 const EMBER: Vec3 = Vec3::new(1.0, 0.45, 0.12);
 
+/// Palette `n` of `particle_palette` (the last for a larger `n`).
+fn palette(n: u32) -> (Vec3, Vec3) {
+    PALETTES[(n as usize).min(PALETTES.len() - 1)]
+}
+
 /// The palettes of `particle_palette`: (smoke, dust), as displayed.
 const PALETTES: [(Vec3, Vec3); 3] = [
     (Vec3::new(0.2, 0.19, 0.18), Vec3::new(0.66, 0.58, 0.47)),
@@ -60,6 +65,87 @@ const PALETTES: [(Vec3, Vec3); 3] = [
 /// centre and half width in metres, the colour as displayed). The renderer's instance layout.
 pub type ParticleRow = [f32; 8];
 
+/// A particle to be born: its kind, where, moving how fast, its half width (m).
+pub type Birth = (ParticleKind, Vec3, Vec3, f32);
+
+/// How many particles each event gives off and where (a fragment's cracks as it wakes, its
+/// strike on the ground, a fading fireball), from a seeded generator: the CPU's [`Smoke`] and
+/// the GPU's (`compute::particles`) are born through this.
+#[derive(Clone, Debug)]
+pub struct Births {
+    /// Particles per event, the defaults × `smoke_amount` / `dust_amount`.
+    smoke_amount: f32,
+    dust_amount: f32,
+    /// Each fragment's share of the model's outer area.
+    shares: Vec<f32>,
+    diagonal: f32,
+    time_unit: f32,
+    /// Fireball smoke owed (a fraction of a particle carried between steps).
+    owed: f32,
+    rng: Uniform,
+}
+
+impl Births {
+    /// The births of `sim`'s fragments and blasts, by its parameters, the generator at its seed.
+    pub fn new(sim: &Simulation) -> Self {
+        let p = sim.params();
+        let area = &sim.fragments().area;
+        let total: f32 = area.iter().map(|a| a.max(0.0)).sum();
+        Self {
+            smoke_amount: p.smoke_amount,
+            dust_amount: p.dust_amount,
+            shares: area.iter().map(|a| a.max(0.0) / total.max(1e-30)).collect(),
+            diagonal: sim.scale().diagonal,
+            time_unit: super::particles::time_unit(sim),
+            owed: 0.0,
+            rng: Uniform::new(0),
+        }
+    }
+
+    /// Fragment `i` woke (the front crossed it) at `p`, moving at `v`, `reach` across: dust
+    /// and smoke from its cracks, its share of the model's.
+    pub fn crack(&mut self, i: usize, p: Vec3, v: Vec3, reach: f32, out: &mut Vec<Birth>) {
+        let share = self.shares.get(i).copied().unwrap_or(0.0);
+        let dust = self.rng.round(CRACK_DUST * share * self.dust_amount);
+        let smoke = self.rng.round(CRACK_SMOKE * share * self.smoke_amount);
+        for k in 0..dust + smoke {
+            let (kind, size) = if k < dust {
+                (ParticleKind::Dust, DUST_SIZE)
+            } else {
+                (ParticleKind::Smoke, SMOKE_SIZE)
+            };
+            let at = p + self.rng.direction() * (0.5 * reach);
+            out.push((kind, at, v * 0.6, self.diagonal * size));
+        }
+    }
+
+    /// Fragment `i` struck the ground at `at` falling at `speed` (m/s): a puff of dust.
+    pub fn strike(&mut self, i: usize, at: Vec3, speed: f32, out: &mut Vec<Birth>) {
+        let share = self.shares.get(i).copied().unwrap_or(0.0);
+        for _ in 0..self.rng.round(STRIKE_DUST * share * self.dust_amount) {
+            let u = self.rng.direction();
+            let v = Vec3::new(u.x, u.y.abs() * 0.5, u.z) * (0.3 * speed);
+            out.push((ParticleKind::Dust, at, v, self.diagonal * DUST_SIZE));
+        }
+    }
+
+    /// The step of `dt` ending at `time`: smoke from each of `sim`'s fireballs that fades.
+    pub fn fireballs(&mut self, sim: &Simulation, time: f32, dt: f32, out: &mut Vec<Birth>) {
+        let size = self.diagonal * SMOKE_SIZE;
+        for i in 0..sim.blast_count() {
+            let Some(ball) = fireball(sim, i, time).filter(|b| b.heat < FADING_HEAT) else {
+                continue;
+            };
+            self.owed += self.smoke_amount * FIREBALL_RATE * dt / self.time_unit.max(1e-9);
+            while self.owed >= 1.0 {
+                self.owed -= 1.0;
+                let at = ball.centre + self.rng.direction() * (ball.radius * self.rng.next_f32());
+                out.push((ParticleKind::Smoke, at, Vec3::ZERO, size));
+            }
+        }
+    }
+}
+
 /// The smoke and dust of one simulation.
 #[derive(Clone, Debug)]
 pub struct Smoke {
@@ -68,9 +154,6 @@ pub struct Smoke {
     /// The particles.
     pub particles: Particles,
     budget: usize,
-    /// Particles per emission, the defaults × `smoke_amount` / `dust_amount`.
-    smoke_amount: f32,
-    dust_amount: f32,
     palette: (Vec3, Vec3),
     /// The simulation's step count this follows.
     steps: u64,
@@ -78,11 +161,8 @@ pub struct Smoke {
     states: Vec<FragmentState>,
     grounded: Vec<bool>,
     falling: Vec<f32>,
-    /// Each fragment's share of the model's outer area.
-    shares: Vec<f32>,
-    /// Fireball smoke owed (a fraction of a particle carried between steps).
-    owed: f32,
-    rng: Uniform,
+    births: Births,
+    born: Vec<Birth>,
 }
 
 impl Smoke {
@@ -93,16 +173,13 @@ impl Smoke {
             law: ParticleLaw::for_simulation(sim),
             particles: Particles::new(),
             budget: p.particles as usize,
-            smoke_amount: p.smoke_amount,
-            dust_amount: p.dust_amount,
-            palette: PALETTES[(p.particle_palette as usize).min(PALETTES.len() - 1)],
+            palette: palette(p.particle_palette),
             steps: 0,
             states: Vec::new(),
             grounded: Vec::new(),
             falling: Vec::new(),
-            shares: Vec::new(),
-            owed: 0.0,
-            rng: Uniform::new(0),
+            births: Births::new(sim),
+            born: Vec::new(),
         };
         s.restart(sim);
         s
@@ -116,14 +193,7 @@ impl Smoke {
         self.states.clone_from(&f.state);
         self.grounded.clone_from(&f.grounded);
         self.falling = f.velocity.iter().map(|v| v.y).collect();
-        let total: f32 = f.area.iter().map(|a| a.max(0.0)).sum();
-        self.shares = f
-            .area
-            .iter()
-            .map(|a| a.max(0.0) / total.max(1e-30))
-            .collect();
-        self.owed = 0.0;
-        self.rng = Uniform::new(0);
+        self.births = Births::new(sim);
     }
 
     /// Whether this follows `sim` as it stands: its next [`Smoke::step`] goes on from the
@@ -142,73 +212,39 @@ impl Smoke {
         }
         self.steps = sim.steps();
         let dt = sim.params().tau;
-        self.emit_from_fragments(sim);
-        self.emit_from_fireballs(sim, dt);
+        let mut born = std::mem::take(&mut self.born);
+        self.watch_fragments(sim, &mut born);
+        self.births.fireballs(sim, sim.time(), dt, &mut born);
+        for &(kind, p, v, size) in &born {
+            if self.particles.len() < self.budget && p.is_finite() && v.is_finite() {
+                self.particles.emit(kind, p, v, size);
+            }
+        }
+        born.clear();
+        self.born = born;
         let law = self.law;
         self.particles.step(&law, dt, |p| air_velocity(sim, p));
     }
 
-    fn emit_from_fragments(&mut self, sim: &Simulation) {
+    /// The fragments that woke or struck the ground in the last step.
+    fn watch_fragments(&mut self, sim: &Simulation, born: &mut Vec<Birth>) {
         let f = sim.fragments();
-        let diagonal = sim.scale().diagonal;
-        let strike = STRIKE_SPEED * libm::sqrtf(sim.params().gravity.length() * diagonal);
+        let strike =
+            STRIKE_SPEED * libm::sqrtf(sim.params().gravity.length() * sim.scale().diagonal);
         for i in 0..f.len() {
             let (p, v) = (f.position[i], f.velocity[i]);
-            let reach = libm::sqrtf(f.area[i].max(0.0));
             if self.states[i] == FragmentState::Still && f.state[i] != FragmentState::Still {
-                let share = self.shares[i];
-                let dust = self.rng.round(CRACK_DUST * share * self.dust_amount);
-                let smoke = self.rng.round(CRACK_SMOKE * share * self.smoke_amount);
-                for k in 0..dust + smoke {
-                    let (kind, size) = if k < dust {
-                        (ParticleKind::Dust, DUST_SIZE)
-                    } else {
-                        (ParticleKind::Smoke, SMOKE_SIZE)
-                    };
-                    let at = p + self.rng.direction() * (0.5 * reach);
-                    self.emit(kind, at, v * 0.6, diagonal * size);
-                }
+                self.births
+                    .crack(i, p, v, libm::sqrtf(f.area[i].max(0.0)), born);
             }
             if f.grounded[i] && !self.grounded[i] && self.falling[i] < -strike {
-                let speed = -self.falling[i];
-                let puff = STRIKE_DUST * self.shares[i] * self.dust_amount;
-                for _ in 0..self.rng.round(puff) {
-                    let u = self.rng.direction();
-                    let out = Vec3::new(u.x, u.y.abs() * 0.5, u.z) * (0.3 * speed);
-                    let ground = sim.params().ground_height().unwrap_or(p.y);
-                    self.emit(
-                        ParticleKind::Dust,
-                        Vec3::new(p.x, ground, p.z),
-                        out,
-                        diagonal * DUST_SIZE,
-                    );
-                }
+                let ground = sim.params().ground_height().unwrap_or(p.y);
+                let at = Vec3::new(p.x, ground, p.z);
+                self.births.strike(i, at, -self.falling[i], born);
             }
             self.states[i] = f.state[i];
             self.grounded[i] = f.grounded[i];
             self.falling[i] = v.y;
-        }
-    }
-
-    fn emit_from_fireballs(&mut self, sim: &Simulation, dt: f32) {
-        let time_scale = self.law.time_unit;
-        let size = sim.scale().diagonal * SMOKE_SIZE;
-        for i in 0..sim.blast_count() {
-            let Some(ball) = fireball(sim, i, sim.time()).filter(|b| b.heat < FADING_HEAT) else {
-                continue;
-            };
-            self.owed += self.smoke_amount * FIREBALL_RATE * dt / time_scale.max(1e-9);
-            while self.owed >= 1.0 {
-                self.owed -= 1.0;
-                let at = ball.centre + self.rng.direction() * (ball.radius * self.rng.next_f32());
-                self.emit(ParticleKind::Smoke, at, Vec3::ZERO, size);
-            }
-        }
-    }
-
-    fn emit(&mut self, kind: ParticleKind, p: Vec3, v: Vec3, size: f32) {
-        if self.particles.len() < self.budget && p.is_finite() && v.is_finite() {
-            self.particles.emit(kind, p, v, size);
         }
     }
 

@@ -122,15 +122,16 @@ const changedAbove = (a, b, top) => changed(a, b, [M, M, a.width - M, Math.max(M
 /** The intact model's top row in `img` (the first row with a pixel off the background). */
 const topRow = (img) => modelBox(img)[1] + Math.round(0.2 / 1.4 * (modelBox(img)[3] - modelBox(img)[1]));
 
-for (const backend of ['webgl', 'webgpu']) {
-  test(`${backend}: smoke and dust rise above the model at 0.3 s and 1 s, and nothing of the effects is drawn with both off`, async () => {
+// The CPU solver steps the smoke in the view's step worker (both backends), the GPU solver in
+// a compute pass (WebGPU's default).
+for (const [backend, solver] of [['webgl', 'cpu'], ['webgpu', 'cpu'], ['webgpu', 'gpu']]) {
+  test(`${backend}, ${solver} solver: smoke and dust rise above the model at 0.3 s and 1 s, and nothing of the effects is drawn with both off`, async () => {
     const { p, problems } = await widgetPage(browser.ctx, browser.url);
-    // The smoke is stepped with the CPU solver, in the view's step worker.
-    const drawn = await p.evaluate(async (b) => {
-      const w = await makeWidget({ id: 'w', backend: b, solver: 'cpu', pieces: '86', follow: 'off' });
-      return w.stats.backend;
-    }, backend);
-    assert.equal(drawn, backend);
+    const drawn = await p.evaluate(async ([b, s]) => {
+      const w = await makeWidget({ id: 'w', backend: b, solver: s, pieces: '86', follow: 'off' });
+      return [w.stats.backend, w.stats.solver];
+    }, [backend, solver]);
+    assert.deepEqual(drawn, [backend, solver]);
     const intact = decodePng(await shot(p, 'cracks ground'));
     const top = topRow(intact);
     for (const t of [0.3, 1]) {
@@ -138,11 +139,12 @@ for (const backend of ['webgl', 'webgpu']) {
       await runTo(p, t);
       const counted = await p.evaluate(() => document.getElementById('w').stats.particles);
       const withSmoke = await shot(p, 'cracks ground smoke');
-      const without = await shot(p, 'cracks ground'); // hiding them drops them: the same state, none drawn
-      await writeFile(`target/artifacts/e2e-smoke-${backend}-${t}s.png`, withSmoke);
+      const without = await shot(p, 'cracks ground'); // hidden: the same state, none drawn
+      await writeFile(`target/artifacts/e2e-smoke-${backend}-${solver}-${t}s.png`, withSmoke);
       const share = changedAbove(decodePng(withSmoke), decodePng(without), top);
-      console.log(`${backend}: ${counted} particles at ${t} s changed ${(100 * share).toFixed(1)} % of the pixels above the model's top row (${top})`);
-      assert.ok(counted > 0, `no particles at ${t} s`);
+      console.log(`${backend}, ${solver}: ${counted} particles at ${t} s changed ${(100 * share).toFixed(1)} % of the pixels above the model's top row (${top})`);
+      // The GPU's are counted on the GPU only.
+      if (solver === 'cpu') assert.ok(counted > 0, `no particles at ${t} s`);
       assert.ok(share >= 0.05, `the smoke changed ${(100 * share).toFixed(1)} % of the pixels above the model at ${t} s only`);
     }
     // With both off, the frame is the one a view that never records the effects draws.
