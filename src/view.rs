@@ -34,6 +34,9 @@ pub struct View {
     /// Draw the smoke and dust (`Session::particles` with the CPU solver, uploaded with
     /// `Renderer::update_particles`; the GPU solver's own buffer with it).
     pub show_smoke: bool,
+    /// Simulated seconds the view plays a real second (the session's playback rate): the
+    /// flash's limit of three a second is in real time.
+    pub playback: f32,
 }
 
 impl Default for View {
@@ -48,6 +51,7 @@ impl Default for View {
             show_arrows: false,
             show_flash: true,
             show_smoke: true,
+            playback: 1.0,
         }
     }
 }

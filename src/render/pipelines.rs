@@ -2,12 +2,12 @@
 //! a pipeline per thing drawn (fragments, ground, fireballs, smoke and dust, wave front, field
 //! slice, velocity lines).
 //!
-//! The overlays' pipelines (all but the fragments', the ground's and the fireballs') are built
-//! the first time one is drawn: a view shows none of the wave front, field slice and velocity
-//! lines by default and the browser uploads no smoke yet, and on WebGL2 each pipeline is a GLSL
-//! program translated, compiled and linked while the GPU context is made (the five of
-//! 2026-12-20 took 110–190 ms of a 190–290 ms context in headless Chromium). The fireballs'
-//! is built with the view: every blast draws it (see `Pipelines::fireball`).
+//! The overlays' pipelines (the wave front's, the field slice's, the velocity lines') are
+//! built the first time one is drawn: a view shows none of them by default, and on WebGL2 each
+//! pipeline is a GLSL program translated, compiled and linked while the GPU context is made
+//! (the five of 2026-12-20 took 110–190 ms of a 190–290 ms context in headless Chromium). The
+//! fireballs' and the smoke's are built with the view: every blast draws them (see
+//! `Pipelines::fireball`).
 
 use std::sync::OnceLock;
 
@@ -21,10 +21,24 @@ pub(super) struct Pipelines {
     pub ground: wgpu::RenderPipeline,
     front: OnceLock<wgpu::RenderPipeline>,
     fireball: wgpu::RenderPipeline,
-    particles: OnceLock<wgpu::RenderPipeline>,
+    particles: wgpu::RenderPipeline,
     slice: OnceLock<wgpu::RenderPipeline>,
     arrows: OnceLock<wgpu::RenderPipeline>,
     common: Common,
+}
+
+/// The smoke and dust billboards' pipeline: one instance per particle.
+fn particles(common: &Common) -> wgpu::RenderPipeline {
+    let attributes = super::particles::ParticleRaw::ATTRIBUTES;
+    let layout = wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<super::particles::ParticleRaw>() as u64,
+        step_mode: wgpu::VertexStepMode::Instance,
+        attributes: &attributes,
+    };
+    common.build(&Stage {
+        buffers: &[Some(layout)],
+        ..stage("blastfield particles", "vs_particle", "fs_particle", true)
+    })
 }
 
 /// One pipeline's shader entry points and fixed-function state.
@@ -81,7 +95,7 @@ impl Pipelines {
                 "fs_fireball",
                 true,
             )),
-            particles: OnceLock::new(),
+            particles: particles(&common),
             slice: OnceLock::new(),
             arrows: OnceLock::new(),
             common,
@@ -109,20 +123,11 @@ impl Pipelines {
         &self.fireball
     }
 
-    /// The smoke and dust billboards, one instance per particle (built on first use).
+    /// The smoke and dust billboards, one instance per particle: built with the view, as the
+    /// fireballs' (built at their first frame, the GLSL compile held the demo page's thread
+    /// for 2.3 s in SwiftShader).
     pub fn particles(&self) -> &wgpu::RenderPipeline {
-        self.particles.get_or_init(|| {
-            let attributes = super::particles::ParticleRaw::ATTRIBUTES;
-            let layout = wgpu::VertexBufferLayout {
-                array_stride: std::mem::size_of::<super::particles::ParticleRaw>() as u64,
-                step_mode: wgpu::VertexStepMode::Instance,
-                attributes: &attributes,
-            };
-            self.common.build(&Stage {
-                buffers: &[Some(layout)],
-                ..stage("blastfield particles", "vs_particle", "fs_particle", true)
-            })
-        })
+        &self.particles
     }
 
     /// The translucent field slice (built on first use).

@@ -251,7 +251,14 @@ impl GlobalsRaw {
             return g;
         }
         let time = crate::sim::step_time(steps, sim.params().tau);
-        let flash = effects::flash(sim, time, FLASH_GAP);
+        // Three flashes a real second at most, whatever the playback rate.
+        let gap = FLASH_GAP
+            * if view.playback > 0.0 {
+                view.playback
+            } else {
+                1.0
+            };
+        let flash = effects::flash(sim, time, gap);
         g.flash = flash.point.extend(flash.intensity).to_array();
         let mut count = 0;
         for i in 0..sim.blast_count() {
@@ -275,8 +282,8 @@ impl GlobalsRaw {
     }
 }
 
-/// The least time between two flashes (s of simulated time; real time at speed 1): at most
-/// three a second (WCAG 2.3.1).
+/// The least real time between two flashes (s; × the view's playback rate in simulated
+/// time): at most three a second (WCAG 2.3.1).
 pub(super) const FLASH_GAP: f32 = 1.0 / 3.0;
 
 #[cfg(test)]
@@ -289,6 +296,33 @@ mod tests {
 
     fn module() -> naga::Module {
         naga_layout::module(Shader::Mesh)
+    }
+
+    #[test]
+    fn the_flash_limit_is_three_a_real_second_at_any_playback_rate() {
+        use crate::sim::{BlastParams, BlastSpec, FragmentShape};
+        let plate = FragmentShape::plate_cloud(4);
+        let blasts = [
+            BlastSpec::at(Vec3::ZERO),
+            BlastSpec {
+                point: Vec3::new(0.1, 0.0, 0.0),
+                delay: 0.2,
+            },
+        ];
+        let sim = Simulation::new(BlastParams::default(), &plate, &blasts).unwrap();
+        let steps = crate::sim::steps_to_reach(0.21, sim.params().tau);
+        let flash = |playback: f32| {
+            let view = View {
+                playback,
+                ..View::default()
+            };
+            GlobalsRaw::effects(&sim, &view, Some(steps), 1.0).flash[3]
+        };
+        // 0.2 s of simulated time apart: a third of a real second at 0.6 s a second and
+        // slower, so the second charge flashes; at real time it is only 0.2 s after the first.
+        assert!(flash(0.5) > 0.5, "{}", flash(0.5));
+        assert!(flash(1.0) < 0.1, "{}", flash(1.0));
+        assert!(flash(10.0) < 0.1, "{}", flash(10.0));
     }
 
     #[test]

@@ -335,6 +335,7 @@ impl Screen {
         self.renderer.use_gpu_particles(self.compute.particles());
         let (w, h) = (self.config.width, self.config.height);
         let mut view = *session.view();
+        view.playback = session.time_scale();
         if !self.record_effects {
             (view.show_flash, view.show_smoke) = (false, false);
         }

@@ -138,13 +138,20 @@ pub fn flash(sim: &Simulation, time: f32, min_gap: f32) -> Flash {
         return none;
     }
     let decay = flash_time(&sim.front(0));
-    let mut delays: Vec<(f32, Vec3)> = (0..sim.blast_count())
-        .map(|i| (sim.blast(i).delay, sim.blast(i).point))
-        .collect();
-    delays.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // One charge (the page's and the widget's) needs no list; several are taken in the order
+    // they go off.
+    let one = [(sim.blast(0).delay, sim.blast(0).point)];
+    let mut several = Vec::new();
+    let delays: &[(f32, Vec3)] = if sim.blast_count() == 1 {
+        &one
+    } else {
+        several.extend((0..sim.blast_count()).map(|i| (sim.blast(i).delay, sim.blast(i).point)));
+        several.sort_by(|a, b| a.0.total_cmp(&b.0));
+        &several
+    };
     let (mut weight, mut point) = (0.0f32, Vec3::ZERO);
     let mut last_shown = f32::NEG_INFINITY;
-    for (delay, at) in delays {
+    for &(delay, at) in delays {
         if delay - last_shown < min_gap {
             continue;
         }

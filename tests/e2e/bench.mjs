@@ -92,13 +92,13 @@ try {
   // WebGL2 (the blast stepped in the step worker) and WebGPU (in compute shaders), the teapot
   // at the defaults and in 10,000 pieces.
   // Without the smoke and dust (`particles` 0: the flash and the fireball only), as these keys
-  // were first measured; then as the page opens, smoke and dust stepped in the step worker
-  // (on WebGPU with the CPU solver: the GPU solver steps none).
+  // were first measured; then as the page opens, with them (on WebGL2 stepped in the step
+  // worker, their rows in each reply; on WebGPU in a compute pass beside the GPU solver's).
   Object.assign(out, await frameCost(ctx, '?backend=webgl&p.particles=0', '', 4));
   Object.assign(out, await frameCost(ctx, '?p.particles=0', '_webgpu', 4));
   Object.assign(out, await frameCost(ctx, '?backend=webgl&pieces=10000&p.particles=0', '_10000', 8));
   Object.assign(out, await frameCost(ctx, '?backend=webgl', '_effects', 4));
-  Object.assign(out, await frameCost(ctx, '?solver=cpu', '_effects_webgpu', 4));
+  Object.assign(out, await frameCost(ctx, '', '_effects_webgpu', 4));
   // The page stops drawing (paused, camera still) so that it does not share the GPU process
   // with what follows.
   await page.evaluate(() => window.blastfield.view.set_paused(true));

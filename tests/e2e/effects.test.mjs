@@ -111,6 +111,17 @@ test('a user who prefers reduced motion gets no flash', async () => {
   await runTo(p, 0.02);
   const [asked, without] = [await shot(p, 'cracks ground flash'), await shot(p, 'cracks ground')];
   assert.ok(asked.equals(without), 'a flash was drawn for a user who prefers reduced motion');
+  // The user changes the setting while the page is open: the view follows at once, `show`
+  // untouched.
+  await shot(p, 'cracks ground flash');
+  await p.emulateMedia({ reducedMotion: 'no-preference' });
+  await p.evaluate(() => frames(document.getElementById('w'), 3));
+  const lit = await p.locator('#w').screenshot();
+  assert.ok(!lit.equals(without), 'no flash after the user allowed motion again');
+  await p.emulateMedia({ reducedMotion: 'reduce' });
+  await p.evaluate(() => frames(document.getElementById('w'), 3));
+  const calm = await p.locator('#w').screenshot();
+  assert.ok(calm.equals(without), 'the flash stayed after the user asked for reduced motion again');
   assert.deepEqual(problems, []);
   await p.close();
 });

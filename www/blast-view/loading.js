@@ -7,6 +7,7 @@
 // hold no baker.
 import { cutter } from '../cutter.js';
 import { defaultOf } from './attributes.js';
+import { reducedMotion } from './settings.js';
 import { readSource } from './source.js';
 import { message, yieldToPage } from '../util.js';
 
@@ -26,7 +27,6 @@ async function bakeParts(view) {
   return out;
 }
 
-const reducedMotion = () => typeof matchMedia === 'function' && matchMedia('(prefers-reduced-motion: reduce)').matches;
 
 export const LoadingMixin = (Base) => class extends Base {
   constructor() {

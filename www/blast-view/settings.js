@@ -10,6 +10,19 @@
 // into the attribute. A value that re-cuts (the shell thickness) is cut in the loading worker.
 import { OVERLAYS, defaultOf } from './attributes.js';
 
+// The user's reduced-motion setting (prefers-reduced-motion): no flash, no autoplay. Views
+// that drew their overlays are told when it changes (weakly held: a view dropped is forgotten).
+const calmQuery = typeof matchMedia === 'function' ? matchMedia('(prefers-reduced-motion: reduce)') : null;
+export const reducedMotion = () => !!calmQuery?.matches;
+const following = new Set();
+calmQuery?.addEventListener?.('change', () => {
+  for (const ref of [...following]) {
+    const el = ref.deref();
+    if (!el) { following.delete(ref); continue; }
+    try { if (el.isConnected && el._view) el._applyShow(); } catch { /* the show attribute was checked when set */ }
+  }
+});
+
 /** "u=120; a=0.3" → [["u", "120"], ["a", "0.3"]] */
 export function parseParams(text) {
   return text.split(/[;,]/).map((s) => s.trim()).filter(Boolean).map((s) => {
@@ -115,8 +128,10 @@ export const SettingsMixin = (Base) => class extends Base {
     const on = this.show.split(/[\s,]+/).filter(Boolean);
     const unknown = on.filter((t) => !OVERLAYS.includes(t));
     if (unknown.length) throw new Error(`show: unknown overlay "${unknown[0]}" (use ${OVERLAYS.join(', ')})`);
-    // No flash for a user who asked for reduced motion (prefers-reduced-motion), whatever the page lists.
-    const calm = typeof matchMedia === 'function' && matchMedia('(prefers-reduced-motion: reduce)').matches;
+    // No flash for a user who asked for reduced motion, whatever the page lists; re-applied
+    // when the user changes the setting.
+    const calm = reducedMotion();
+    if (!this._calmRef) { this._calmRef = new WeakRef(this); following.add(this._calmRef); }
     for (const t of OVERLAYS) this._view.set_toggle(t, on.includes(t) && !(t === 'flash' && calm));
   }
 
