@@ -123,7 +123,7 @@ fn main() {
     );
     // Smoke and dust: the paper scene's step with a ring of 100 000 particles spread through
     // its grid, less the same step without them.
-    let count = if benching { 100_000 } else { 500 };
+    let (count, steps) = if benching { (100_000, 20) } else { (500, 2) };
     let (scene, _, cloud) = blastfield::workload::particle_cloud(count).expect("the teapot scene");
     let params = BlastParams {
         particles: count as u32,
@@ -141,8 +141,8 @@ fn main() {
         }
         gpu.step(&device, &queue, 3);
         wait(&device);
-        median_ms(20, || {
-            gpu.step(&device, &queue, 20);
+        median_ms(steps, || {
+            gpu.step(&device, &queue, steps);
             wait(&device);
         })
     };

@@ -57,16 +57,17 @@ fn fragments(c: &mut Criterion) {
 
 fn particles(c: &mut Criterion) {
     let mut g = c.benchmark_group("particles_step_ms");
-    let count = 20_000;
-    let (sim, law, cloud) = workload::particle_cloud(count).expect("the teapot scene");
-    g.throughput(Throughput::Elements(count as u64));
-    g.bench_with_input(BenchmarkId::from_parameter(count), &count, |b, _| {
-        b.iter_batched_ref(
-            || cloud.clone(),
-            |p| workload::step_particles(&sim, &law, p),
-            BatchSize::LargeInput,
-        )
-    });
+    for count in [20_000usize] {
+        let (sim, law, cloud) = workload::particle_cloud(count).expect("the teapot scene");
+        g.throughput(Throughput::Elements(count as u64));
+        g.bench_with_input(BenchmarkId::from_parameter(count), &count, |b, _| {
+            b.iter_batched_ref(
+                || cloud.clone(),
+                |p| workload::step_particles(&sim, &law, p),
+                BatchSize::LargeInput,
+            )
+        });
+    }
     g.finish();
 }
 

@@ -33,7 +33,11 @@ for (const backend of ['webgl', 'webgpu']) {
   test(`${backend}: a lost GPU context is rebuilt and the same simulation goes on`, async () => {
     const { p, problems } = await bare();
     const before = await p.evaluate(async (backend) => {
-      const w = await makeWidget({ id: 'w', backend, pieces: '20' });
+      // The GPU solver's smoke lives on the GPU only (its checkpoints carry the fragments and
+      // fields): a lost device loses it, and the restored view gives off smoke from then on.
+      // The CPU solver's (WebGL2) comes back with the view.
+      const show = backend === 'webgpu' ? 'cracks ground flash' : 'cracks ground flash smoke';
+      const w = await makeWidget({ id: 'w', backend, pieces: '20', show });
       w.detonate();
       await until(() => w.stats.time > 0.05);
       w.pause();

@@ -15,8 +15,11 @@ test('webgpu: the blast runs in compute shaders by default and is the CPU solver
     // topple=0: whether a piece at rest stands is a discrete test that the GPU's twin takes
     // apart from the CPU's now and then (tests/compute_sim.rs measures it); the pictures are
     // compared over the rest of the step.
-    const gpu = await makeWidget({ id: 'gpu', backend: 'webgpu', pieces: '40', params: 'topple=0' });
-    const cpu = await makeWidget({ id: 'cpu', backend: 'webgpu', pieces: '40', solver: 'cpu', params: 'topple=0' });
+    // The smoke hidden: the two solvers give it off alike but not the same (the GPU raises no
+    // strike dust; tests/compute_particles.rs compares their laws), and the pieces are compared.
+    const show = 'cracks ground flash';
+    const gpu = await makeWidget({ id: 'gpu', backend: 'webgpu', pieces: '40', params: 'topple=0', show });
+    const cpu = await makeWidget({ id: 'cpu', backend: 'webgpu', pieces: '40', solver: 'cpu', params: 'topple=0', show });
     const solvers = [gpu.stats.solver, cpu.stats.solver];
     // The same 45 steps on each (the GPU solver runs them at its next frame, in one go).
     for (let i = 0; i < 45; i++) { gpu.step(); cpu.step(); }
@@ -111,8 +114,11 @@ test('webgpu: a device lost before its state came back resumes the same blast as
     // topple=0: whether a piece at rest stands is a discrete test that the GPU's twin takes
     // apart from the CPU's now and then (tests/compute_sim.rs measures it); the pictures are
     // compared over the rest of the step.
-    const gpu = await makeWidget({ id: 'gpu', backend: 'webgpu', pieces: '40', params: 'topple=0' });
-    const cpu = await makeWidget({ id: 'cpu', backend: 'webgpu', pieces: '40', solver: 'cpu', params: 'topple=0' });
+    // The smoke hidden: the two solvers give it off alike but not the same (the GPU raises no
+    // strike dust; tests/compute_particles.rs compares their laws), and the pieces are compared.
+    const show = 'cracks ground flash';
+    const gpu = await makeWidget({ id: 'gpu', backend: 'webgpu', pieces: '40', params: 'topple=0', show });
+    const cpu = await makeWidget({ id: 'cpu', backend: 'webgpu', pieces: '40', solver: 'cpu', params: 'topple=0', show });
     for (let i = 0; i < 25; i++) { gpu.step(); cpu.step(); }
     await frames(gpu, 1); // the GPU ran them; its read-back has just been asked for
     const asOf = gpu.stats.stateTime;
