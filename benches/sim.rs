@@ -57,6 +57,9 @@ fn fragments(c: &mut Criterion) {
 
 fn particles(c: &mut Criterion) {
     let mut g = c.benchmark_group("particles_step_ms");
+    // A loop over the counts, as the other groups: tests/e2e/benchmarks-doc.test.mjs reads
+    // the keys from it.
+    #[allow(clippy::single_element_loop)]
     for count in [20_000usize] {
         let (sim, law, cloud) = workload::particle_cloud(count).expect("the teapot scene");
         g.throughput(Throughput::Elements(count as u64));
