@@ -13,7 +13,7 @@ mod gpu;
 use blastfield::compute::particles::ParticleSlot;
 use blastfield::compute::GpuSimulation;
 use blastfield::math::Uniform;
-use blastfield::sim::particles::{air_velocity, ParticleKind, ParticleLaw};
+use blastfield::sim::particles::{air_velocity, ParticleKind};
 use blastfield::sim::smoke::{ParticleRow, Smoke};
 use blastfield::sim::{BlastParams, BlastSpec, Simulation, PARAMS};
 use blastfield::workload;
@@ -75,7 +75,6 @@ fn the_gpu_steps_smoke_and_dust_by_the_cpus_law() {
         gpu.step(&device, &queue, 5);
         for _ in 0..5 {
             cpu.step();
-            let law: ParticleLaw = law;
             cloud.step(&law, cpu.params().tau, |p| air_velocity(&cpu, p));
         }
         let rows = pollster::block_on(gpu.particles().unwrap().read_rows(&device, &queue)).unwrap();

@@ -13,7 +13,7 @@ use super::{buffer_entry, MAX_GPU_BLASTS};
 use crate::gpu::readback::read_buffer;
 use crate::gpu::shader::Shader;
 use crate::sim::particles::{ParticleKind, ParticleLaw, Particles, FADE_IN};
-use crate::sim::smoke::{Birth, Births, ParticleRow, Smoke, EMBER_SHARE, MAX_OPACITY};
+use crate::sim::smoke::{colours, Birth, Births, ParticleRow, EMBER_SHARE, MAX_OPACITY};
 use crate::sim::{step_end, FragmentState, Front, Simulation};
 
 /// The shader's `EMPTY` kind: a slot with no particle.
@@ -96,6 +96,8 @@ struct GpuBirths {
     /// The simulated time by which every particle born so far has died.
     alive_until: f32,
     born: Vec<Birth>,
+    /// Each blast's front radius at the step's end, once it has gone off (kept between calls).
+    radii: Vec<Option<f32>>,
 }
 
 impl GpuBirths {
@@ -119,6 +121,7 @@ impl GpuBirths {
             life: ParticleLaw::for_simulation(sim).life,
             alive_until: f32::NEG_INFINITY,
             born: Vec::new(),
+            radii: Vec::new(),
         }
     }
 
@@ -129,18 +132,20 @@ impl GpuBirths {
         for s in 0..count {
             let end = step_end(self.steps, self.tau);
             self.steps += 1;
-            let radii: Vec<Option<f32>> = self
-                .blasts
-                .iter()
-                .map(|(front, delay)| (end - delay >= 0.0).then(|| front.radius(end - delay)))
-                .collect();
+            self.radii.clear();
+            self.radii.extend(
+                self.blasts
+                    .iter()
+                    .map(|(front, delay)| (end - delay >= 0.0).then(|| front.radius(end - delay))),
+            );
+            let radii = &self.radii;
             for i in 0..self.woken.len() {
                 if self.woken[i] {
                     continue;
                 }
                 let d = &self.distances[i * blasts..(i + 1) * blasts];
                 if d.iter()
-                    .zip(&radii)
+                    .zip(radii.iter())
                     .any(|(&d, r)| r.is_some_and(|r| d <= r))
                 {
                     self.woken[i] = true;
@@ -341,7 +346,7 @@ fn law_raw(sim: &Simulation, capacity: u32) -> ParticleLawRaw {
     let law = ParticleLaw::for_simulation(sim);
     let dt = sim.params().tau;
     let keep = |tau: f32| libm::expf(-dt / tau.max(1e-9));
-    let [smoke, dust, ember] = Smoke::new(sim).colours();
+    let [smoke, dust, ember] = colours(sim.params().particle_palette);
     let mut points = [[0.0; 4]; MAX_GPU_BLASTS];
     for (b, p) in points.iter_mut().enumerate().take(sim.blast_count()) {
         *p = sim.blast(b).point.extend(0.0).to_array();

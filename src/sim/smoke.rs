@@ -49,7 +49,13 @@ pub const MAX_OPACITY: f32 = 0.35;
 pub const EMBER_SHARE: f32 = 0.04;
 const EMBER: Vec3 = Vec3::new(1.0, 0.45, 0.12);
 
-/// Palette `n` of `particle_palette` (the last for a larger `n`).
+/// The colours of palette `n` of `particle_palette` (the last for a larger `n`), as
+/// displayed: smoke, dust, and the ember young smoke glows with.
+pub fn colours(n: u32) -> [Vec3; 3] {
+    let (smoke, dust) = palette(n);
+    [smoke, dust, EMBER]
+}
+
 fn palette(n: u32) -> (Vec3, Vec3) {
     PALETTES[(n as usize).min(PALETTES.len() - 1)]
 }
@@ -246,12 +252,6 @@ impl Smoke {
             self.grounded[i] = f.grounded[i];
             self.falling[i] = v.y;
         }
-    }
-
-    /// The colours drawn, as displayed: smoke, dust, and the ember smoke glows with while
-    /// young (`particle_palette`).
-    pub fn colours(&self) -> [Vec3; 3] {
-        [self.palette.0, self.palette.1, EMBER]
     }
 
     /// The particles as a renderer draws them, into `out` (cleared first): smoke glowing like

@@ -130,8 +130,11 @@ test('a user who prefers reduced motion gets no flash', async () => {
  *  from `b`'s by more than 24 in a channel. */
 const changedAbove = (a, b, top) => changed(a, b, [M, M, a.width - M, Math.max(M + 1, top)]);
 
-/** The intact model's top row in `img` (the first row with a pixel off the background). */
-const topRow = (img) => modelBox(img)[1] + Math.round(0.2 / 1.4 * (modelBox(img)[3] - modelBox(img)[1]));
+/** The intact model's top row in `img`: the top of `modelBox`, less the 20 % it was grown by. */
+function topRow(img) {
+  const [, y0, , y1] = modelBox(img);
+  return y0 + Math.round((0.2 / 1.4) * (y1 - y0));
+}
 
 // The CPU solver steps the smoke in the view's step worker (both backends), the GPU solver in
 // a compute pass (WebGPU's default).
